@@ -1,0 +1,174 @@
+// The reference model's kernels against MuJoCo on the same model, in one run.
+//
+// MuJoCo's timings include the kinematic steps its quantities need: the mass matrix is
+// mj_kinematics + mj_comPos + mj_crb (left in MuJoCo's sparse form, which favours MuJoCo);
+// the bias forces add mj_comVel and mj_rne without accelerations; the forward step is
+// mj_forward. After the runs, the ratios the project's targets are stated in are printed.
+#include "reference.h"
+
+#include "description/loader.hpp"
+#include "description/mjcf_export.hpp"
+#include "description/parameters.hpp"
+#include "support/mujoco_oracle.hpp"
+
+#include <benchmark/benchmark.h>
+#include <mujoco/mujoco.h>
+
+#include <cstdio>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr int N = ARS_REFERENCE_DOF;
+
+struct Fixture {
+  ars::gen::Model model = ars::gen::load_description(ARS_SOURCE_DIR "/models/reference.yaml");
+  std::vector<double> theta = ars::gen::default_parameters(model);
+  ars::test::MujocoOracle oracle{model, theta};
+  mjData* d = mj_makeData(oracle.model());
+  std::vector<double> xi, xi_dot, u_bar;
+  std::vector<int> map = ars::gen::mjcf_coordinate_map(model);
+
+  Fixture() {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-0.8, 0.8);
+    for (int i = 0; i < N; ++i) {
+      xi.push_back(u(rng));
+      xi_dot.push_back(u(rng));
+      u_bar.push_back(u(rng));
+    }
+    for (int i = 0; i < N; ++i) {
+      d->qpos[map[i]] = xi[i];
+      d->qvel[map[i]] = xi_dot[i];
+      d->qfrc_applied[map[i]] = u_bar[i];
+    }
+  }
+  ~Fixture() { mj_deleteData(d); }
+};
+
+Fixture& fx() {
+  static Fixture f;
+  return f;
+}
+const mjModel* mjm() { return fx().oracle.model(); }
+
+void ars_mass_matrix(benchmark::State& s) {
+  double B[N * N];
+  for (auto _ : s) {
+    ars_reference_mass_matrix(fx().theta.data(), fx().xi.data(), B);
+    benchmark::DoNotOptimize(B);
+  }
+}
+void mujoco_mass_matrix(benchmark::State& s) {
+  for (auto _ : s) {
+    mj_kinematics(mjm(), fx().d);
+    mj_comPos(mjm(), fx().d);
+    mj_crb(mjm(), fx().d);
+    benchmark::DoNotOptimize(fx().d->qM);
+  }
+}
+void ars_bias(benchmark::State& s) {
+  double h[N];
+  for (auto _ : s) {
+    ars_reference_bias(fx().theta.data(), fx().xi.data(), fx().xi_dot.data(), h);
+    benchmark::DoNotOptimize(h);
+  }
+}
+void mujoco_bias(benchmark::State& s) {
+  for (auto _ : s) {
+    mj_kinematics(mjm(), fx().d);
+    mj_comPos(mjm(), fx().d);
+    mj_comVel(mjm(), fx().d);
+    mj_rne(mjm(), fx().d, 0, fx().d->qfrc_bias);
+    benchmark::DoNotOptimize(fx().d->qfrc_bias);
+  }
+}
+void ars_coriolis(benchmark::State& s) {
+  double c[N];
+  for (auto _ : s) {
+    ars_reference_coriolis(fx().theta.data(), fx().xi.data(), fx().xi_dot.data(), c);
+    benchmark::DoNotOptimize(c);
+  }
+}
+void ars_coriolis_matrix(benchmark::State& s) {
+  double C[N * N];
+  for (auto _ : s) {
+    ars_reference_coriolis_matrix(fx().theta.data(), fx().xi.data(), fx().xi_dot.data(), C);
+    benchmark::DoNotOptimize(C);
+  }
+}
+void ars_gravity(benchmark::State& s) {
+  double g[N];
+  for (auto _ : s) {
+    ars_reference_gravity(fx().theta.data(), fx().xi.data(), g);
+    benchmark::DoNotOptimize(g);
+  }
+}
+void ars_forward_dynamics(benchmark::State& s) {
+  double a[N];
+  for (auto _ : s) {
+    benchmark::DoNotOptimize(ars_reference_forward_dynamics(fx().theta.data(), fx().xi.data(),
+                                                            fx().xi_dot.data(), fx().u_bar.data(), a));
+    benchmark::DoNotOptimize(a);
+  }
+}
+void mujoco_forward(benchmark::State& s) {
+  for (auto _ : s) {
+    mj_forward(mjm(), fx().d);
+    benchmark::DoNotOptimize(fx().d->qacc);
+  }
+}
+
+BENCHMARK(ars_mass_matrix);
+BENCHMARK(mujoco_mass_matrix);
+BENCHMARK(ars_bias);
+BENCHMARK(mujoco_bias);
+BENCHMARK(ars_coriolis);
+BENCHMARK(ars_coriolis_matrix);
+BENCHMARK(ars_gravity);
+BENCHMARK(ars_forward_dynamics);
+BENCHMARK(mujoco_forward);
+
+// Keeps each run's CPU time per iteration (ns) for the ratio table: CPU time, not wall
+// time, so that preemption on a shared machine does not enter the ratios.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) ns_[r.benchmark_name()] = r.GetAdjustedCPUTime();
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void print_ratios() const {
+    auto ratio = [&](const char* slow, const char* fast) {
+      auto a = ns_.find(slow), b = ns_.find(fast);
+      return a == ns_.end() || b == ns_.end() || b->second <= 0 ? 0.0 : a->second / b->second;
+    };
+    std::printf("\nratios (same run; target in brackets)\n");
+    std::printf("  mujoco_mass_matrix / ars_mass_matrix        %6.2fx  [>= 6]\n",
+                ratio("mujoco_mass_matrix", "ars_mass_matrix"));
+    std::printf("  mujoco_bias / ars_bias (C xi_dot + g)       %6.2fx  [>= 6]\n",
+                ratio("mujoco_bias", "ars_bias"));
+    std::printf("  mujoco_forward / ars_forward_dynamics       %6.2fx  [>= 3]\n",
+                ratio("mujoco_forward", "ars_forward_dynamics"));
+    std::printf("  ars_coriolis_matrix / ars_coriolis          %6.2fx  [<= 4]\n",
+                ratio("ars_coriolis_matrix", "ars_coriolis"));
+  }
+
+ private:
+  std::map<std::string, double> ns_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  fx();  // load and compile both models before timing
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  reporter.print_ratios();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,96 @@
+// How the generator scales with the arm: synthetic arms of n = 1..10 revolute joints (axes
+// alternating z, y, x, full inertias, off-axis CoMs) on the reference quadrotor body. For
+// each n: generation time, operation counts of the main kernels, source size, and the time
+// the C compiler takes on the kernels at -O2. Prints a Markdown table.
+//
+//   build/bin/ars-bench-scaling [--max-joints N]
+#include "description/model.hpp"
+#include "emit/generate.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace {
+
+ars::gen::Model synthetic_arm(int n) {
+  using ars::gen::Body;
+  using ars::gen::Joint;
+  ars::gen::Model m;
+  m.name = fmt::format("synthetic{}", n);
+  m.source = m.name + " (in code)";
+  m.source_hash = "synthetic";
+  m.base.name = "base";
+  m.base.inertia.mass = 1.5;
+  m.base.inertia.com << 0.002, -0.001, 0.004;
+  m.base.inertia.I_com << 0.015, 2e-5, -1.5e-4, 2e-5, 0.0155, 3e-5, -1.5e-4, 3e-5, 0.028;
+  const Eigen::Vector3d axes[3] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()};
+  for (int i = 0; i < n; ++i) {
+    Joint j;
+    j.name = fmt::format("q{}", i + 1);
+    j.lower = -2.5, j.upper = 2.5;
+    j.axis = axes[i % 3];
+    if (i == 0) {
+      j.X_parent_joint.R = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      j.X_parent_joint.p << 0, 0, -0.05;
+    } else {
+      j.X_parent_joint.p << 0, 0, 0.08;
+    }
+    m.joints.push_back(j);
+    Body b;
+    b.name = fmt::format("link{}", i + 1);
+    b.inertia.mass = 0.1;
+    b.inertia.com << 0.003, -0.002, 0.04;
+    b.inertia.I_com << 6e-5, 1e-6, -2e-6, 1e-6, 5.8e-5, 1.5e-6, -2e-6, 1.5e-6, 2e-5;
+    m.links.push_back(b);
+  }
+  m.X_base_camera.R = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  m.X_base_camera.p << 0.1, 0, -0.05;
+  m.part_points_ee = {{0.1, 0.1, 0}, {-0.1, 0.1, 0}, {-0.1, -0.1, 0}, {0.1, -0.1, 0}};
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int max_joints = 10;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--max-joints") max_joints = std::atoi(argv[i + 1]);
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "ars_scaling";
+  fs::create_directories(dir);
+
+  fmt::print("| n | dof | generation (ms) | B ops | C xi_dot ops | g ops | C matrix ops | forward dyn. ops | .c size (KiB) | cc -O2 (s) |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (int n = 1; n <= max_joints; ++n) {
+    const ars::gen::Model model = synthetic_arm(n);
+    const ars::gen::Generated gen = ars::gen::generate(model, {model.source, dir.string()});
+    ars::gen::write_atomically(gen, dir.string());
+    auto ops = [&](const std::string& suffix) {
+      for (const auto& k : gen.kernels)
+        if (k.symbol == "ars_" + model.name + "_" + suffix) return k.ops.total();
+      return -1;
+    };
+    const fs::path c_file = dir / (model.name + ".c");
+    const std::string cmd = fmt::format("\"{}\" -O2 -std=c99 -c \"{}\" -o \"{}\"", ARS_C_COMPILER,
+                                        c_file.string(), (dir / (model.name + ".o")).string());
+    const auto t0 = std::chrono::steady_clock::now();
+    const int rc = std::system(cmd.c_str());
+    const double compile_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (rc != 0) {
+      fmt::print(stderr, "ars-bench-scaling: compiling {} failed\n", c_file.string());
+      return 1;
+    }
+    fmt::print("| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {:.0f} | {:.2f} |\n", n, model.dof(),
+               1e3 * gen.seconds, ops("mass_matrix"), ops("coriolis"), ops("gravity"),
+               ops("coriolis_matrix"), ops("forward_dynamics"),
+               static_cast<double>(fs::file_size(c_file)) / 1024.0, compile_s);
+    std::fflush(stdout);
+  }
+  return 0;
+}

@@ -1,0 +1,37 @@
+# ars_add_model(<name> DESCRIPTION <file.yaml> [OUTPUT_DIR <dir>])
+#
+# Generates the kernels of an aerial manipulator from its description at build time with
+# ars-gen and builds them as the library target ars_model_<name> (alias ars::model_<name>).
+# <name> must match the description's `name:`. The generated sources are in OUTPUT_DIR
+# (default: ${CMAKE_CURRENT_BINARY_DIR}/models/<name>) and are regenerated whenever the
+# description or the generator changes.
+function(ars_add_model name)
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "DESCRIPTION;OUTPUT_DIR" "DEPENDS")
+  if(NOT ARG_DESCRIPTION)
+    message(FATAL_ERROR "ars_add_model(${name}): DESCRIPTION <file.yaml> is required")
+  endif()
+  get_filename_component(description "${ARG_DESCRIPTION}" ABSOLUTE)
+  if(NOT ARG_OUTPUT_DIR)
+    set(ARG_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/models/${name}")
+  endif()
+  set(outputs "${ARG_OUTPUT_DIR}/${name}.c" "${ARG_OUTPUT_DIR}/${name}.h"
+              "${ARG_OUTPUT_DIR}/${name}.hpp" "${ARG_OUTPUT_DIR}/${name}.json")
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND $<TARGET_FILE:ars-gen> "${description}" --out "${ARG_OUTPUT_DIR}" --quiet
+    DEPENDS ars-gen "${description}" ${ARG_DEPENDS}
+    COMMENT "ars-gen: generating the kernels of model '${name}'"
+    VERBATIM)
+  ars_model_library(${name} "${ARG_OUTPUT_DIR}" ${outputs})
+endfunction()
+
+# The library target around one model's generated sources (used for committed and for
+# build-time generated models alike).
+function(ars_model_library name dir)
+  add_library(ars_model_${name} STATIC ${ARGN})
+  add_library(ars::model_${name} ALIAS ars_model_${name})
+  target_include_directories(ars_model_${name} PUBLIC "${dir}")
+  target_link_libraries(ars_model_${name} PUBLIC Eigen3::Eigen)
+  target_compile_features(ars_model_${name} PUBLIC cxx_std_20)
+  set_target_properties(ars_model_${name} PROPERTIES C_STANDARD 99 POSITION_INDEPENDENT_CODE ON)
+endfunction()

@@ -1,0 +1,125 @@
+#include "emit/c_emitter.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+namespace ars::gen::emit {
+
+using sym::Id;
+using sym::Input;
+using sym::Node;
+using sym::Op;
+
+std::string format_double(double v) {
+  std::string s = fmt::format("{:.17g}", v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs) {
+  KernelBody body;
+  // Nodes the outputs need.
+  Id last = 0;
+  for (const OutputArray& o : outputs)
+    for (Id id : o.ids) last = std::max(last, id);
+  std::vector<char> need(static_cast<size_t>(last) + 1, 0);
+  for (const OutputArray& o : outputs)
+    for (size_t i = 0; i < o.ids.size(); ++i)
+      if (o.skip.empty() || !o.skip[i]) need[static_cast<size_t>(o.ids[i])] = 1;
+  for (Id i = last; i >= 0; --i) {
+    if (!need[static_cast<size_t>(i)]) continue;
+    const Node& n = g.node(i);
+    if (n.a >= 0) need[static_cast<size_t>(n.a)] = 1;
+    if (n.b >= 0) need[static_cast<size_t>(n.b)] = 1;
+  }
+
+  // A canonical order, independent of the order in which the nodes were created (which
+  // follows the C++ compiler's unspecified evaluation order of arguments): by depth, then by a
+  // structural hash that sees commutative operands unordered; ids only break hash ties.
+  std::vector<std::uint64_t> hash(static_cast<size_t>(last) + 1, 0);
+  std::vector<int> depth(static_cast<size_t>(last) + 1, 0);
+  auto mix = [](std::uint64_t h, std::uint64_t v) {
+    h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+    return h * 0xff51afd7ed558ccdull;
+  };
+  std::vector<Id> order;
+  for (Id i = 0; i <= last; ++i) {
+    if (!need[static_cast<size_t>(i)]) continue;
+    const Node& n = g.node(i);
+    std::uint64_t h = mix(0x51ed27ull, static_cast<std::uint64_t>(n.op));
+    switch (n.op) {
+      case Op::kConst: {
+        std::uint64_t bits;
+        std::memcpy(&bits, &n.value, sizeof bits);
+        h = mix(h, bits);
+        break;
+      }
+      case Op::kVar: h = mix(mix(h, static_cast<std::uint64_t>(n.input)), static_cast<std::uint64_t>(n.index)); break;
+      default: {
+        std::uint64_t ha = hash[static_cast<size_t>(n.a)], hb = n.b >= 0 ? hash[static_cast<size_t>(n.b)] : 0;
+        if ((n.op == Op::kAdd || n.op == Op::kMul) && hb < ha) std::swap(ha, hb);
+        h = mix(mix(h, ha), hb);
+        depth[static_cast<size_t>(i)] = 1 + std::max(depth[static_cast<size_t>(n.a)],
+                                                     n.b >= 0 ? depth[static_cast<size_t>(n.b)] : 0);
+        order.push_back(i);
+      }
+    }
+    hash[static_cast<size_t>(i)] = h;
+  }
+  std::sort(order.begin(), order.end(), [&](Id x, Id y) {
+    const size_t a = static_cast<size_t>(x), b = static_cast<size_t>(y);
+    if (depth[a] != depth[b]) return depth[a] < depth[b];
+    if (hash[a] != hash[b]) return hash[a] < hash[b];
+    return x < y;
+  });
+
+  // Operand text: leaves inline, operations by their temporary.
+  std::vector<std::string> name(static_cast<size_t>(last) + 1);
+  auto text = [&](Id id) -> const std::string& { return name[static_cast<size_t>(id)]; };
+  for (Id i = 0; i <= last; ++i) {
+    if (!need[static_cast<size_t>(i)]) continue;
+    const Node& n = g.node(i);
+    if (n.op == Op::kConst) {
+      name[static_cast<size_t>(i)] = n.value < 0 ? "(" + format_double(n.value) + ")" : format_double(n.value);
+    } else if (n.op == Op::kVar) {
+      const char* arr = n.input == Input::kTheta ? "theta" : n.input == Input::kXi ? "xi" : "xi_dot";
+      (n.input == Input::kTheta ? body.uses_theta
+       : n.input == Input::kXi  ? body.uses_xi
+                                : body.uses_xi_dot) = true;
+      name[static_cast<size_t>(i)] = fmt::format("{}[{}]", arr, n.index);
+    }
+  }
+  int next = 0;
+  for (Id i : order) {
+    const Node& n = g.node(i);
+    // Commutative operands in canonical order too.
+    Id a = n.a, b = n.b;
+    if ((n.op == Op::kAdd || n.op == Op::kMul) && g.node(a).op != Op::kConst &&
+        hash[static_cast<size_t>(b)] < hash[static_cast<size_t>(a)])
+      std::swap(a, b);
+    std::string rhs;
+    switch (n.op) {
+      case Op::kAdd: rhs = text(a) + " + " + text(b), ++body.ops.add; break;
+      case Op::kSub: rhs = text(a) + " - " + text(b), ++body.ops.add; break;
+      case Op::kMul: rhs = text(a) + " * " + text(b), ++body.ops.mul; break;
+      case Op::kDiv: rhs = text(a) + " / " + text(b), ++body.ops.div; break;
+      case Op::kNeg: rhs = "-" + text(a), ++body.ops.add; break;
+      case Op::kSin: rhs = "sin(" + text(a) + ")", ++body.ops.trig; break;
+      case Op::kCos: rhs = "cos(" + text(a) + ")", ++body.ops.trig; break;
+      default: break;
+    }
+    name[static_cast<size_t>(i)] = fmt::format("t{}", next++);
+    body.code += fmt::format("  const double {} = {};\n", name[static_cast<size_t>(i)], rhs);
+  }
+  for (const OutputArray& o : outputs)
+    for (size_t i = 0; i < o.ids.size(); ++i)
+      if (o.skip.empty() || !o.skip[i])
+        body.code += fmt::format("  {}[{}] = {};\n", o.array, i, text(o.ids[i]));
+  return body;
+}
+
+}  // namespace ars::gen::emit

@@ -1,0 +1,42 @@
+// From graph nodes to the body of a flat C function: one `const double tK = ...;` per
+// operation the outputs need, in the graph's topological order, inputs read straight from
+// the argument arrays, constants printed so that they round-trip (%.17g).
+#pragma once
+
+#include "symbolic/graph.hpp"
+
+#include <string>
+#include <vector>
+
+namespace ars::gen::emit {
+
+struct OpCount {
+  int mul = 0, add = 0, div = 0, trig = 0;
+  int total() const { return mul + add + div + trig; }
+  OpCount& operator+=(const OpCount& o) {
+    mul += o.mul, add += o.add, div += o.div, trig += o.trig;
+    return *this;
+  }
+};
+
+// One output array of a kernel: array[i] = ids[i]; entries with skip[i] set are not written.
+struct OutputArray {
+  std::string array;
+  std::vector<sym::Id> ids;
+  std::vector<bool> skip;  // empty: write every entry
+};
+
+struct KernelBody {
+  std::string code;     // statements, each line indented by two spaces
+  OpCount ops;
+  bool uses_theta = false, uses_xi = false, uses_xi_dot = false;
+};
+
+// Operation counts follow the emitted code: a negation that reaches an output counts as an
+// addition; sin and cos each count as one trigonometric call.
+KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs);
+
+// A double literal that parses back to exactly v.
+std::string format_double(double v);
+
+}  // namespace ars::gen::emit

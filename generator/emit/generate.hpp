@@ -1,0 +1,53 @@
+// The emitter's front door: a Model in, the files of its kernels out.
+//
+//   NAME.h     C ABI: extern "C" entry points on flat double arrays (theta, xi, xi_dot, then
+//              caller-owned outputs; column-major), sizes as macros, a table of the kernels
+//   NAME.c     the kernels: flat straight-line code, no allocation, no globals, thread-safe
+//   NAME.hpp   a thin C++ layer with Eigen fixed-size types and compile-time ABI guards
+//   NAME.json  the manifest: coordinates, convention, parameters with defaults, entry points
+//
+// Output is a pure function of the Model and the labels: byte-identical run to run.
+#pragma once
+
+#include "description/model.hpp"
+#include "emit/c_emitter.hpp"
+
+#include <string>
+#include <vector>
+
+namespace ars::gen {
+
+inline constexpr int kKernelAbiVersion = 1;
+
+struct GenerateOptions {
+  // How the banner names the description and the output folder in its "regenerate with"
+  // line: the paths as the user typed them (not resolved), so that the banner is the same
+  // on every machine.
+  std::string source_label;
+  std::string out_label;
+};
+
+struct KernelReport {
+  std::string symbol;
+  emit::OpCount ops;
+  double seconds = 0.0;  // derivation and emission of this kernel
+};
+
+struct GeneratedFile {
+  std::string name;      // file name, no folder
+  std::string contents;
+};
+
+struct Generated {
+  std::vector<GeneratedFile> files;
+  std::vector<KernelReport> kernels;
+  double seconds = 0.0;  // the whole generation
+};
+
+Generated generate(const Model& model, const GenerateOptions& options);
+
+// Writes every file into dir (created if missing) through temporary files renamed into
+// place only once all of them are written: an error leaves no half-written output.
+void write_atomically(const Generated& generated, const std::string& dir);
+
+}  // namespace ars::gen

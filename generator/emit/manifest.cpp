@@ -1,0 +1,73 @@
+#include "emit/manifest.hpp"
+
+#include "description/parameters.hpp"
+#include "emit/c_emitter.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace ars::gen::emit {
+
+namespace {
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+std::string manifest_json(const Model& model, const std::vector<EntryPoint>& entries,
+                          const std::vector<KernelReport>& kernels) {
+  std::string j = "{\n";
+  j += fmt::format("  \"name\": {},\n", quoted(model.name));
+  j += fmt::format("  \"generator_version\": {},\n", quoted(ARS_VERSION));
+  j += fmt::format("  \"kernel_abi_version\": {},\n", kKernelAbiVersion);
+  j += fmt::format("  \"description_sha256\": {},\n", quoted(model.source_hash));
+  j += fmt::format("  \"dof\": {},\n  \"joints\": {},\n  \"part_points\": {},\n", model.dof(),
+                   model.joints.size(), model.part_points_ee.size());
+  j += "  \"coordinates\": [\"x\", \"y\", \"z\", \"roll\", \"pitch\", \"yaw\"";
+  for (const Joint& joint : model.joints) j += ", " + quoted(joint.name);
+  j += "],\n";
+  j += "  \"euler_convention\": \"ZYX: R_WB = Rz(yaw) Ry(pitch) Rx(roll); xi[3..5] = (roll, pitch, yaw)\",\n";
+  j += "  \"frames\": {\"world\": \"z up, gravity along -z\", \"matrices\": \"column-major\"},\n";
+  j += "  \"joint_limits\": [";
+  for (size_t i = 0; i < model.joints.size(); ++i) {
+    const Joint& jt = model.joints[i];
+    auto num = [](double v) { return std::isfinite(v) ? format_double(v) : std::string("null"); };
+    j += fmt::format("{}{{\"name\": {}, \"lower\": {}, \"upper\": {}, \"velocity\": {}, \"effort\": {}}}",
+                     i ? ", " : "", quoted(jt.name), num(jt.lower), num(jt.upper),
+                     format_double(jt.velocity), format_double(jt.effort));
+  }
+  j += "],\n";
+  j += "  \"parameters\": [\n";
+  const std::vector<double> theta = default_parameters(model);
+  const std::vector<std::string> names = parameter_names(model);
+  for (size_t i = 0; i < theta.size(); ++i)
+    j += fmt::format("    {{\"index\": {}, \"name\": {}, \"default\": {}}}{}\n", i, quoted(names[i]),
+                     format_double(theta[i]), i + 1 < theta.size() ? "," : "");
+  j += "  ],\n";
+  j += "  \"entry_points\": [\n";
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const EntryPoint& e = entries[i];
+    j += fmt::format("    {{\"symbol\": {}, \"returns\": {}, \"inputs\": [", quoted(e.symbol), quoted(e.returns));
+    for (size_t k = 0; k < e.inputs.size(); ++k) j += (k ? ", " : "") + quoted(e.inputs[k]);
+    j += "], \"outputs\": [";
+    for (size_t k = 0; k < e.outputs.size(); ++k)
+      j += fmt::format("{}{{\"name\": {}, \"rows\": {}, \"cols\": {}}}", k ? ", " : "",
+                       quoted(e.outputs[k].first), e.outputs[k].second.first, e.outputs[k].second.second);
+    j += "]";
+    for (const KernelReport& r : kernels)
+      if (r.symbol == e.symbol)
+        j += fmt::format(", \"ops\": {{\"mul\": {}, \"add\": {}, \"div\": {}, \"trig\": {}, \"total\": {}}}",
+                         r.ops.mul, r.ops.add, r.ops.div, r.ops.trig, r.ops.total());
+    j += fmt::format(", \"doc\": {}}}{}\n", quoted(e.doc), i + 1 < entries.size() ? "," : "");
+  }
+  j += "  ]\n}\n";
+  return j;
+}
+
+}  // namespace ars::gen::emit

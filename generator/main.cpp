@@ -1,0 +1,116 @@
+// ars-gen: generate the dynamic-model kernels of an aerial manipulator.
+//
+//   ars-gen DESCRIPTION.yaml --out DIR [--mjcf FILE.xml] [--quiet]
+//
+// Loads and validates the description, derives B, C, g and the kinematics by Euler-Lagrange,
+// writes DIR/NAME.{h,c,hpp,json} atomically, and prints each kernel's operation count and
+// generation time. Any error is one line on stderr and a non-zero exit; nothing is written.
+#include "description/error.hpp"
+#include "description/loader.hpp"
+#include "description/mjcf_export.hpp"
+#include "emit/generate.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: ars-gen DESCRIPTION.yaml --out DIR [--mjcf FILE.xml] [--quiet]\n"
+    "  Generates DIR/NAME.h, NAME.c, NAME.hpp and NAME.json from the description.\n"
+    "  --mjcf FILE  also export the model as MuJoCo MJCF (default parameters)\n"
+    "  --quiet      print nothing but errors\n";
+
+struct Args {
+  std::string description, out, mjcf;
+  bool quiet = false;
+};
+
+// Returns false (after printing why) when the command line is not usable.
+bool parse(int argc, char** argv, Args& a) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](std::string& dst) {
+      if (i + 1 >= argc) {
+        fmt::print(stderr, "ars-gen: error: {} expects a value\n", s);
+        return false;
+      }
+      dst = argv[++i];
+      return true;
+    };
+    if (s == "--out") {
+      if (!value(a.out)) return false;
+    } else if (s == "--mjcf") {
+      if (!value(a.mjcf)) return false;
+    } else if (s == "--quiet") {
+      a.quiet = true;
+    } else if (s == "-h" || s == "--help") {
+      fmt::print("{}", kUsage);
+      std::exit(0);
+    } else if (!s.empty() && s[0] == '-') {
+      fmt::print(stderr, "ars-gen: error: unknown option '{}'\n{}", s, kUsage);
+      return false;
+    } else if (a.description.empty()) {
+      a.description = s;
+    } else {
+      fmt::print(stderr, "ars-gen: error: more than one description given ('{}', '{}')\n", a.description, s);
+      return false;
+    }
+  }
+  if (a.description.empty() || a.out.empty()) {
+    fmt::print(stderr, "ars-gen: error: a description and --out DIR are required\n{}", kUsage);
+    return false;
+  }
+  return true;
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    os << text;
+    if (!os) throw std::runtime_error(fmt::format("{}: cannot write", tmp));
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  if (!parse(argc, argv, args)) return 2;
+  try {
+    const ars::gen::Model model = ars::gen::load_description(args.description);
+    const ars::gen::Generated gen = ars::gen::generate(model, {args.description, args.out});
+    ars::gen::write_atomically(gen, args.out);
+    if (!args.mjcf.empty()) write_text_atomically(args.mjcf, ars::gen::to_mjcf(model));
+    if (!args.quiet) {
+      fmt::print("ars-gen {}: model '{}' ({} dof: 6 + {} joints), from {}\n", ARS_VERSION,
+                 model.name, model.dof(), model.joints.size(), args.description);
+      for (const std::string& note : model.notes) fmt::print("  note: {}\n", note);
+      fmt::print("  {:<44} {:>6} {:>6} {:>5} {:>5} {:>7} {:>9}\n", "kernel", "mul", "add", "div",
+                 "trig", "total", "time");
+      for (const ars::gen::KernelReport& k : gen.kernels)
+        fmt::print("  {:<44} {:>6} {:>6} {:>5} {:>5} {:>7} {:>7.2f}ms\n", k.symbol, k.ops.mul,
+                   k.ops.add, k.ops.div, k.ops.trig, k.ops.total(), 1e3 * k.seconds);
+      fmt::print("  generated in {:.3f} s: ", gen.seconds);
+      for (size_t i = 0; i < gen.files.size(); ++i)
+        fmt::print("{}{}/{} ({} bytes)", i ? ", " : "", args.out, gen.files[i].name,
+                   gen.files[i].contents.size());
+      fmt::print("\n");
+    }
+    return 0;
+  } catch (const ars::gen::DescriptionError& e) {
+    fmt::print(stderr, "ars-gen: error: {}\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "ars-gen: error: {}: {}\n", args.description, e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,473 @@
+#include "symbolic/lagrangian.hpp"
+
+#include "description/parameters.hpp"
+#include "symbolic/derivatives.hpp"
+
+#include <cmath>
+#include <unordered_map>
+
+namespace ars::gen::sym {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// 3-vectors and 3x3 matrices of expressions. Zero and unit entries fold in the graph, so a
+// product with a sparse constant matrix costs only its non-trivial entries.
+struct Vec3 {
+  Expr e[3];
+  Expr& operator[](int i) { return e[i]; }
+  const Expr& operator[](int i) const { return e[i]; }
+};
+struct Mat3 {
+  Expr e[3][3];  // e[row][col]
+};
+
+Vec3 operator+(const Vec3& a, const Vec3& b) { return {{a[0] + b[0], a[1] + b[1], a[2] + b[2]}}; }
+Vec3 operator-(const Vec3& a, const Vec3& b) { return {{a[0] - b[0], a[1] - b[1], a[2] - b[2]}}; }
+Vec3 operator*(Expr k, const Vec3& a) { return {{k * a[0], k * a[1], k * a[2]}}; }
+Expr dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
+}
+Vec3 mul(const Mat3& R, const Vec3& x) {
+  Vec3 y;
+  for (int i = 0; i < 3; ++i) y[i] = R.e[i][0] * x[0] + R.e[i][1] * x[1] + R.e[i][2] * x[2];
+  return y;
+}
+Vec3 mul_transpose(const Mat3& R, const Vec3& x) {
+  Vec3 y;
+  for (int i = 0; i < 3; ++i) y[i] = R.e[0][i] * x[0] + R.e[1][i] * x[1] + R.e[2][i] * x[2];
+  return y;
+}
+Mat3 mul(const Mat3& A, const Mat3& B) {
+  Mat3 C;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      C.e[i][j] = A.e[i][0] * B.e[0][j] + A.e[i][1] * B.e[1][j] + A.e[i][2] * B.e[2][j];
+  return C;
+}
+
+double snap(double x) {
+  constexpr double kTol = 1e-14;
+  if (std::abs(x) < kTol) return 0.0;
+  if (std::abs(x - 1.0) < kTol) return 1.0;
+  if (std::abs(x + 1.0) < kTol) return -1.0;
+  return x;
+}
+
+// A symmetric 3x3 matrix of expressions (inertias), stored by its 6 entries.
+struct Sym3 {
+  Expr xx, xy, xz, yy, yz, zz;
+  Expr at(int i, int j) const {
+    if (i > j) std::swap(i, j);
+    if (i == 0) return j == 0 ? xx : j == 1 ? xy : xz;
+    if (i == 1) return j == 1 ? yy : yz;
+    return zz;
+  }
+};
+Vec3 mul(const Sym3& S, const Vec3& x) {
+  Vec3 y;
+  for (int i = 0; i < 3; ++i) y[i] = S.at(i, 0) * x[0] + S.at(i, 1) * x[1] + S.at(i, 2) * x[2];
+  return y;
+}
+
+// Inertial parameters (m, h = m c, I about the origin) of one body, as graph inputs.
+struct BodyParams {
+  Expr m;
+  Vec3 h;
+  Sym3 I;
+};
+
+// ---------------------------------------------------------------------------------------
+// One joint's transform X_parent_child(q) = (R0 Rot(axis, q), p0), applied without forming
+// the product R0 Rot: R0 is a constant (often the identity or a signed permutation) and Rot
+// an elementary rotation whenever the axis is a coordinate axis.
+class JointTransform {
+ public:
+  JointTransform(Graph* g, const Joint& j, Expr q) : g_(g) {
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) R0_.e[r][c] = k(snap(j.X_parent_joint.R(r, c)));
+      p0_[r] = k(snap(j.X_parent_joint.p(r)));
+      axis_[r] = k(snap(j.axis(r)));
+    }
+    const Expr c = cos(q), s = sin(q);
+    // Rot(a, q) = c I + s [a]x + (1 - c) a a^T, folded for the axis's zero entries.
+    const double a[3] = {snap(j.axis(0)), snap(j.axis(1)), snap(j.axis(2))};
+    const Expr one_minus_c = k(1.0) - c;
+    for (int r = 0; r < 3; ++r)
+      for (int col = 0; col < 3; ++col) {
+        const double aa = a[r] * a[col];
+        Expr e = r == col ? (aa == 1.0 ? k(1.0) : c + (aa == 0.0 ? k(0.0) : aa * one_minus_c))
+                          : (aa == 0.0 ? k(0.0) : aa * one_minus_c);
+        // [a]x entries: (r, col) = -eps_{r col k} a_k
+        const int kk = 3 - r - col;
+        if (r != col) {
+          const double sign = ((col - r + 3) % 3 == 1) ? -1.0 : 1.0;  // [a]x(0,1) = -a_z
+          if (a[kk] != 0.0) e = e + (sign * a[kk]) * s;
+        }
+        Rot_.e[r][col] = e;
+      }
+  }
+
+  // x expressed in the child frame from x in the parent frame: Rot^T R0^T x.
+  Vec3 to_child(const Vec3& x) const { return mul_transpose(Rot_, mul_transpose(R0_, x)); }
+  // x expressed in the parent frame from x in the child frame: R0 Rot x.
+  Vec3 to_parent(const Vec3& x) const { return mul(R0_, mul(Rot_, x)); }
+  // R S R^T of a symmetric matrix given in the child frame.
+  Sym3 rotate_to_parent(const Sym3& S) const {
+    Mat3 full;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) full.e[i][j] = S.at(i, j);
+    const Mat3 R = mul(R0_, Rot_);
+    const Mat3 RS = mul(R, full);
+    auto entry = [&](int i, int j) {
+      return RS.e[i][0] * R.e[j][0] + RS.e[i][1] * R.e[j][1] + RS.e[i][2] * R.e[j][2];
+    };
+    return {entry(0, 0), entry(0, 1), entry(0, 2), entry(1, 1), entry(1, 2), entry(2, 2)};
+  }
+  Mat3 rotation() const { return mul(R0_, Rot_); }
+  const Vec3& origin() const { return p0_; }  // p0, in the parent frame
+  const Vec3& axis() const { return axis_; }  // in the child frame
+
+ private:
+  Expr k(double v) const { return Expr(g_, g_->constant(v)); }
+  Graph* g_;
+  Mat3 R0_, Rot_;
+  Vec3 p0_, axis_;
+};
+
+// ---------------------------------------------------------------------------------------
+class Deriver {
+ public:
+  Deriver(const Model& model, SymbolicModel& out) : model_(model), out_(out), g_(&out.graph) {
+    n_ = static_cast<int>(model.joints.size());
+    N_ = 6 + n_;
+    out_.n = n_;
+    out_.dof = N_;
+    out_.points = static_cast<int>(model.part_points_ee.size());
+    for (int i = 0; i < N_; ++i) {
+      xi_.push_back(var(Input::kXi, i));
+      xid_.push_back(var(Input::kXiDot, i));
+    }
+    for (int i = 0; i < n_; ++i) joints_.emplace_back(g_, model.joints[i], xi_[6 + i]);
+    load_parameters();
+    roll_s_ = sin(xi_[3]), roll_c_ = cos(xi_[3]);
+    pitch_s_ = sin(xi_[4]), pitch_c_ = cos(xi_[4]);
+    yaw_s_ = sin(xi_[5]), yaw_c_ = cos(xi_[5]);
+  }
+
+  void run() {
+    lagrangian();
+    gravity();
+    coriolis();
+    mass_matrix();
+    coriolis_matrix();
+    kinematics();
+  }
+
+ private:
+  Expr k(double v) const { return Expr(g_, g_->constant(v)); }
+  Expr var(Input in, int i) const { return Expr(g_, g_->variable(in, i)); }
+  Vec3 k3(const Eigen::Vector3d& v) const { return {{k(snap(v(0))), k(snap(v(1))), k(snap(v(2)))}}; }
+  Mat3 k33(const Eigen::Matrix3d& R) const {
+    Mat3 M;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) M.e[r][c] = k(snap(R(r, c)));
+    return M;
+  }
+
+  // theta -> per-body parameter expressions; the payload point mass folds into the last link:
+  // m += mp, h += mp r, I_o += mp (|r|^2 I3 - r r^T).
+  void load_parameters() {
+    auto block = [&](int b) {
+      const int o = kParamsPerBody * b;
+      auto t = [&](int i) { return var(Input::kTheta, o + i); };
+      return BodyParams{t(0), {{t(1), t(2), t(3)}}, {t(4), t(5), t(6), t(7), t(8), t(9)}};
+    };
+    for (int b = 0; b <= n_; ++b) bodies_.push_back(block(b));
+    const Expr mp = var(Input::kTheta, payload_parameter_index(model_));
+    const Eigen::Vector3d r = (model_.X_tip_ee.R * model_.payload_point_ee + model_.X_tip_ee.p)
+                                  .unaryExpr([](double x) { return snap(x); });
+    const Eigen::Matrix3d S = r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
+    BodyParams& last = bodies_.back();
+    last.m = last.m + mp;
+    for (int i = 0; i < 3; ++i)
+      if (r(i) != 0.0) last.h[i] = last.h[i] + r(i) * mp;
+    auto add_I = [&](Expr& e, int i, int j) {
+      if (S(i, j) != 0.0) e = e + S(i, j) * mp;
+    };
+    add_I(last.I.xx, 0, 0), add_I(last.I.xy, 0, 1), add_I(last.I.xz, 0, 2);
+    add_I(last.I.yy, 1, 1), add_I(last.I.yz, 1, 2), add_I(last.I.zz, 2, 2);
+    gravity_ = var(Input::kTheta, gravity_parameter_index(model_));
+  }
+
+  // R_WB x = Rz(yaw) Ry(pitch) Rx(roll) x, as three elementary rotations.
+  Vec3 body_to_world(const Vec3& x) const {
+    const Vec3 a{{x[0], roll_c_ * x[1] - roll_s_ * x[2], roll_s_ * x[1] + roll_c_ * x[2]}};
+    const Vec3 b{{pitch_c_ * a[0] + pitch_s_ * a[2], a[1], pitch_c_ * a[2] - pitch_s_ * a[0]}};
+    return {{yaw_c_ * b[0] - yaw_s_ * b[1], yaw_s_ * b[0] + yaw_c_ * b[1], b[2]}};
+  }
+  Vec3 world_to_body(const Vec3& x) const {
+    const Vec3 a{{yaw_c_ * x[0] + yaw_s_ * x[1], yaw_c_ * x[1] - yaw_s_ * x[0], x[2]}};
+    const Vec3 b{{pitch_c_ * a[0] - pitch_s_ * a[2], a[1], pitch_s_ * a[0] + pitch_c_ * a[2]}};
+    return {{b[0], roll_c_ * b[1] + roll_s_ * b[2], roll_c_ * b[2] - roll_s_ * b[1]}};
+  }
+  // E(phi): omega_B = E phi_dot (body-frame angular velocity from the Euler rates).
+  Mat3 euler_to_body_rate() const {
+    Mat3 E;
+    E.e[0][0] = k(1), E.e[0][1] = k(0), E.e[0][2] = -pitch_s_;
+    E.e[1][0] = k(0), E.e[1][1] = roll_c_, E.e[1][2] = roll_s_ * pitch_c_;
+    E.e[2][0] = k(0), E.e[2][1] = -roll_s_, E.e[2][2] = roll_c_ * pitch_c_;
+    return E;
+  }
+
+  // T_b = 1/2 m |v|^2 + v.(w x h) + 1/2 w.I w, with v, w the body's velocities in its frame.
+  Expr body_kinetic(const BodyParams& p, const Vec3& v, const Vec3& w) const {
+    const Expr half = k(0.5);
+    const Expr wIw = p.I.xx * (w[0] * w[0]) + p.I.yy * (w[1] * w[1]) + p.I.zz * (w[2] * w[2]) +
+                     k(2.0) * (p.I.xy * (w[0] * w[1]) + p.I.xz * (w[0] * w[2]) +
+                               p.I.yz * (w[1] * w[2]));
+    return half * (p.m * dot(v, v) + wIw) + dot(v, cross(w, p.h));
+  }
+
+  // dT_b/dv = m v + w x h and dT_b/dw = I w + h x v: the body's momentum, in closed form,
+  // recorded as the adjoints of v and w for the reverse sweep (see coriolis()).
+  void record_momentum(const BodyParams& p, const Vec3& v, const Vec3& w) {
+    const Vec3 lin = p.m * v + cross(w, p.h);
+    const Vec3 ang = mul(p.I, w) + cross(p.h, v);
+    for (int i = 0; i < 3; ++i) {
+      momentum_seeds_.emplace_back(v[i].id(), lin[i].id());
+      momentum_seeds_.emplace_back(w[i].id(), ang[i].id());
+    }
+  }
+
+  // ---- L = T - U, link by link --------------------------------------------------------
+  void lagrangian() {
+    const Vec3 pdot{{xid_[0], xid_[1], xid_[2]}};
+    const Vec3 phid{{xid_[3], xid_[4], xid_[5]}};
+    // Body: v_B = R_WB^T p_dot, omega_B = E phi_dot; e_z (world up) seen in the body frame.
+    Vec3 v = world_to_body(pdot);
+    Vec3 w = mul(euler_to_body_rate(), phid);
+    Vec3 up{{-pitch_s_, roll_s_ * pitch_c_, roll_c_ * pitch_c_}};
+    Expr height = xi_[2];
+    Expr T = body_kinetic(bodies_[0], v, w);
+    record_momentum(bodies_[0], v, w);
+    Expr U = bodies_[0].m * height + dot(up, bodies_[0].h);
+    // Links: velocities in each link's frame from its parent's.
+    for (int i = 0; i < n_; ++i) {
+      const JointTransform& J = joints_[i];
+      v = J.to_child(v + cross(w, J.origin()));
+      w = J.to_child(w) + xid_[6 + i] * J.axis();
+      height = height + dot(up, J.origin());
+      up = J.to_child(up);
+      T = T + body_kinetic(bodies_[i + 1], v, w);
+      record_momentum(bodies_[i + 1], v, w);
+      U = U + bodies_[i + 1].m * height + dot(up, bodies_[i + 1].h);
+    }
+    kinetic_ = T;
+    potential_ = gravity_ * U;
+    out_.kinetic = T.id();
+    out_.energy = {T.id(), potential_.id()};
+  }
+
+  // ---- g = dU/dxi -----------------------------------------------------------------------
+  void gravity() {
+    std::vector<Id> wrt;
+    for (const Expr& x : xi_) wrt.push_back(x.id());
+    out_.gravity = sym::gradient(*g_, potential_.id(), wrt);
+  }
+
+  // ---- C xi_dot = d/dt (dT/dxi_dot) - dT/dxi at xi_ddot = 0 -----------------------------
+  void coriolis() {
+    std::vector<Id> wrt;
+    for (const Expr& x : xid_) wrt.push_back(x.id());
+    for (const Expr& x : xi_) wrt.push_back(x.id());
+    // T = sum_b T_b(v_b, w_b): one reverse sweep from the bodies' velocities, seeded with
+    // their momenta, gives p = dT/dxi_dot and dT/dxi together.
+    const std::vector<Id> grad = sym::gradient(*g_, momentum_seeds_, wrt);
+    const std::vector<Id> p(grad.begin(), grad.begin() + N_);
+    std::unordered_map<Id, Id> along_xi_dot;
+    for (int i = 0; i < N_; ++i) along_xi_dot[xi_[i].id()] = xid_[i].id();
+    const std::vector<Id> p_dot = forward_derivative(*g_, p, along_xi_dot);
+    out_.momentum = p;
+    out_.coriolis.resize(N_);
+    for (int i = 0; i < N_; ++i) out_.coriolis[i] = g_->sub(p_dot[i], grad[N_ + i]);
+  }
+
+  // ---- B = d^2T/dxi_dot^2, grouped into composite inertias ------------------------------
+  void mass_matrix() {
+    // Composite inertia of the subtree of each body, in that body's frame, tip to root.
+    std::vector<BodyParams> comp(bodies_);
+    for (int i = n_ - 1; i >= 0; --i) {
+      const JointTransform& J = joints_[i];
+      const BodyParams& c = comp[i + 1];
+      BodyParams& P = comp[i];
+      const Vec3 h = J.to_parent(c.h);  // child's first moment about the child's origin
+      const Sym3 Ic = J.rotate_to_parent(c.I);
+      const Vec3& r = J.origin();
+      const Expr rh = dot(r, h);
+      const Expr rr = dot(r, r);
+      P.m = P.m + c.m;
+      P.h = P.h + h + c.m * r;
+      // I about the parent origin = R I_c R^T + m (|r|^2 I3 - r r^T) - (h r^T + r h^T) + 2 (r.h) I3
+      auto shift = [&](int a, int b) {
+        Expr e = c.m * ((a == b ? rr : k(0)) - r[a] * r[b]) - (h[a] * r[b] + r[a] * h[b]);
+        if (a == b) e = e + k(2.0) * rh;
+        return e;
+      };
+      P.I.xx = P.I.xx + Ic.xx + shift(0, 0);
+      P.I.xy = P.I.xy + Ic.xy + shift(0, 1);
+      P.I.xz = P.I.xz + Ic.xz + shift(0, 2);
+      P.I.yy = P.I.yy + Ic.yy + shift(1, 1);
+      P.I.yz = P.I.yz + Ic.yz + shift(1, 2);
+      P.I.zz = P.I.zz + Ic.zz + shift(2, 2);
+    }
+
+    std::vector<Expr> B(static_cast<size_t>(N_ * N_), k(0));
+    auto set = [&](int r, int c, Expr e) {
+      B[static_cast<size_t>(r + N_ * c)] = e;
+      B[static_cast<size_t>(c + N_ * r)] = e;
+    };
+    const Mat3 E = euler_to_body_rate();
+    // Columns of the arm joints: the momentum (L about the origin, P) of subtree j moving
+    // with a unit rate of joint j, carried toward the root; B_kj = axis_k . L in frame k.
+    for (int j = 0; j < n_; ++j) {
+      const Vec3& a = joints_[j].axis();
+      Vec3 L = mul(comp[j + 1].I, a);
+      Vec3 P = cross(a, comp[j + 1].h);
+      set(6 + j, 6 + j, dot(a, L));
+      for (int kk = j - 1; kk >= -1; --kk) {
+        const JointTransform& J = joints_[kk + 1];
+        P = J.to_parent(P);
+        L = J.to_parent(L) + cross(J.origin(), P);
+        if (kk >= 0) set(6 + kk, 6 + j, dot(joints_[kk].axis(), L));
+      }
+      // Base: v_B = R^T p_dot pairs with P, omega_B = E phi_dot with L.
+      const Vec3 Pw = body_to_world(P);
+      const Vec3 Lphi = mul_transpose(E, L);
+      for (int r = 0; r < 3; ++r) {
+        set(r, 6 + j, Pw[r]);
+        set(3 + r, 6 + j, Lphi[r]);
+      }
+    }
+    // Base block: B_pp = M I3, B_pphi = -R [H]x E, B_phiphi = E^T J E.
+    const BodyParams& all = comp[0];
+    for (int r = 0; r < 3; ++r) set(r, r, all.m);
+    for (int c = 0; c < 3; ++c) {
+      const Vec3 Ec{{E.e[0][c], E.e[1][c], E.e[2][c]}};
+      const Vec3 col = body_to_world(cross(Ec, all.h));  // -[H]x E_c = E_c x H
+      for (int r = 0; r < 3; ++r) set(r, 3 + c, col[r]);
+      const Vec3 JEc = mul(all.I, Ec);
+      for (int r = 0; r <= c; ++r) {
+        const Vec3 Er{{E.e[0][r], E.e[1][r], E.e[2][r]}};
+        set(3 + r, 3 + c, dot(Er, JEc));
+      }
+    }
+    out_.mass_matrix.clear();
+    for (const Expr& e : B) out_.mass_matrix.push_back(e.id());
+  }
+
+  // ---- Christoffel C = 1/2 (B_dot + D - D^T), D_ij = d p_i / d xi_j ----------------------
+  void coriolis_matrix() {
+    std::unordered_map<Id, Id> along_xi_dot;
+    for (int i = 0; i < N_; ++i) along_xi_dot[xi_[i].id()] = xid_[i].id();
+    const std::vector<Id> B_dot = forward_derivative(*g_, out_.mass_matrix, along_xi_dot);
+    std::vector<Id> D(static_cast<size_t>(N_ * N_), g_->zero());
+    for (int j = 0; j < N_; ++j) {
+      const std::vector<Id> col = forward_derivative(*g_, out_.momentum, {{xi_[j].id(), g_->one()}});
+      for (int i = 0; i < N_; ++i) D[static_cast<size_t>(i + N_ * j)] = col[i];
+    }
+    const Id half = g_->constant(0.5);
+    out_.coriolis_matrix.resize(static_cast<size_t>(N_ * N_));
+    for (int j = 0; j < N_; ++j)
+      for (int i = 0; i < N_; ++i) {
+        const size_t ij = static_cast<size_t>(i + N_ * j), ji = static_cast<size_t>(j + N_ * i);
+        out_.coriolis_matrix[ij] = g_->mul(half, g_->add(B_dot[ij], g_->sub(D[ij], D[ji])));
+      }
+  }
+
+  // ---- Kinematics for the controllers and the visual servo ------------------------------
+  void kinematics() {
+    // R_WB, column by column.
+    Mat3 R_WB;
+    for (int c = 0; c < 3; ++c) {
+      Vec3 ec{{k(c == 0), k(c == 1), k(c == 2)}};
+      const Vec3 col = body_to_world(ec);
+      for (int r = 0; r < 3; ++r) R_WB.e[r][c] = col[r];
+    }
+    push(out_.body_rotation, R_WB);
+
+    // Arm forward kinematics in the body frame, then the end effector.
+    Mat3 R_BL = k33(Eigen::Matrix3d::Identity());
+    Vec3 p_BL = k3(Eigen::Vector3d::Zero());
+    for (int i = 0; i < n_; ++i) {
+      p_BL = p_BL + mul(R_BL, joints_[i].origin());
+      R_BL = mul(R_BL, joints_[i].rotation());
+    }
+    const Mat3 R_BE = mul(R_BL, k33(model_.X_tip_ee.R));
+    const Vec3 p_BE = p_BL + mul(R_BL, k3(model_.X_tip_ee.p));
+    const Vec3 p_WE = Vec3{{xi_[0], xi_[1], xi_[2]}} + body_to_world(p_BE);
+    for (int r = 0; r < 3; ++r) out_.ee_position.push_back(p_WE[r].id());
+    push(out_.ee_rotation, mul(R_WB, R_BE));
+
+    // Part points in the camera frame: p_S = R_BS^T (p_BE + R_BE r - p_BS), and dp_S/dq.
+    const Mat3 R_BS = k33(model_.X_base_camera.R);
+    const Vec3 p_BS = k3(model_.X_base_camera.p);
+    for (const Eigen::Vector3d& r : model_.part_points_ee) {
+      const Vec3 p_S = mul_transpose(R_BS, p_BE + mul(R_BE, k3(r)) - p_BS);
+      for (int i = 0; i < 3; ++i) out_.part_points.push_back(p_S[i].id());
+    }
+    for (int j = 0; j < n_; ++j) {
+      const std::vector<Id> col =
+          forward_derivative(*g_, out_.part_points, {{xi_[6 + j].id(), g_->one()}});
+      out_.part_jacobian.insert(out_.part_jacobian.end(), col.begin(), col.end());
+    }
+
+    // T(phi): omega_W = Rz Ry e_x roll_dot + Rz e_y pitch_dot + e_z yaw_dot.
+    Mat3 T;
+    T.e[0][0] = yaw_c_ * pitch_c_, T.e[0][1] = -yaw_s_, T.e[0][2] = k(0);
+    T.e[1][0] = yaw_s_ * pitch_c_, T.e[1][1] = yaw_c_, T.e[1][2] = k(0);
+    T.e[2][0] = -pitch_s_, T.e[2][1] = k(0), T.e[2][2] = k(1);
+    push(out_.euler_rate, T);
+    std::unordered_map<Id, Id> along_xi_dot;
+    for (int i = 3; i < 6; ++i) along_xi_dot[xi_[i].id()] = xid_[i].id();
+    out_.euler_rate_dot = forward_derivative(*g_, out_.euler_rate, along_xi_dot);
+  }
+
+  static void push(std::vector<Id>& out, const Mat3& M) {  // column-major
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) out.push_back(M.e[r][c].id());
+  }
+
+  const Model& model_;
+  SymbolicModel& out_;
+  Graph* g_;
+  int n_ = 0, N_ = 0;
+  std::vector<Expr> xi_, xid_;
+  std::vector<JointTransform> joints_;
+  std::vector<BodyParams> bodies_;
+  Expr gravity_, kinetic_, potential_;
+  std::vector<std::pair<Id, Id>> momentum_seeds_;
+  Expr roll_s_, roll_c_, pitch_s_, pitch_c_, yaw_s_, yaw_c_;
+};
+
+}  // namespace
+
+SymbolicModel derive(const Model& model) {
+  SymbolicModel sm;
+  Deriver(model, sm).run();
+  return sm;
+}
+
+std::vector<Id> kinetic_hessian(SymbolicModel& sm) {
+  Graph& g = sm.graph;
+  std::vector<Id> H(static_cast<size_t>(sm.dof * sm.dof));
+  for (int k = 0; k < sm.dof; ++k) {
+    const Id xdk = g.variable(Input::kXiDot, k);
+    const std::vector<Id> col = forward_derivative(g, sm.momentum, {{xdk, g.one()}});
+    for (int i = 0; i < sm.dof; ++i) H[static_cast<size_t>(i + sm.dof * k)] = col[i];
+  }
+  return H;
+}
+
+}  // namespace ars::gen::sym

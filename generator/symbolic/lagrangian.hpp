@@ -1,0 +1,67 @@
+// The symbolic model of an aerial manipulator, derived by Euler-Lagrange on one shared
+// expression graph.
+//
+// Coordinates xi = (x, y, z, roll, pitch, yaw, q1..qn): the body origin in the world frame
+// (z up), the ZYX Euler angles of the body, R_WB = Rz(yaw) Ry(pitch) Rx(roll), and the arm
+// joints. Inputs of every expression: theta (parameters, layout in
+// description/parameters.hpp), xi and xi_dot.
+//
+// How each quantity is obtained (docs/derivation.md has the derivation):
+// - The Lagrangian L = T - U is built link by link: each body's angular and linear velocity
+//   in its own frame propagates outward from its parent's, and its kinetic energy
+//   T_b = 1/2 m |v|^2 + v.(w x m c) + 1/2 w.I_o w is linear in theta.
+// - g = dU/dxi, one reverse (adjoint) sweep over U's graph.
+// - C xi_dot = d/dt(dT/dxi_dot) - dT/dxi at zero acceleration, the Euler-Lagrange residual:
+//   p = dT/dxi_dot and dT/dxi from one reverse sweep over T, then the time derivative of p
+//   along xi_dot by forward mode.
+// - B = d^2 T / dxi_dot^2, with the Hessian's sums over links grouped tip to root into
+//   composite inertias (the regrouping turns n^2 sums into n); a test checks it against the
+//   Hessian of T's graph.
+// - C (Christoffel) = 1/2 (B_dot + D - D^T), D = dp/dxi, so that B_dot - 2C is skew and
+//   C xi_dot equals the residual above.
+// - Kinematics: end-effector pose, the carried part's points in the camera frame and their
+//   Jacobian dp_S/dq (forward mode), and T(phi) with omega_W = T phi_dot, and T_dot.
+#pragma once
+
+#include "description/model.hpp"
+#include "symbolic/graph.hpp"
+
+#include <vector>
+
+namespace ars::gen::sym {
+
+struct SymbolicModel {
+  Graph graph;
+  int n = 0;        // arm joints
+  int dof = 0;      // 6 + n
+  int points = 0;   // part points m
+
+  // Every matrix column-major.
+  std::vector<Id> mass_matrix;        // dof x dof, B(xi), both triangles
+  std::vector<Id> coriolis;           // dof, C(xi, xi_dot) xi_dot
+  std::vector<Id> coriolis_matrix;    // dof x dof, Christoffel C(xi, xi_dot)
+  std::vector<Id> gravity;            // dof, g(xi)
+  std::vector<Id> energy;             // 2: kinetic T, potential U
+  std::vector<Id> body_rotation;      // 3 x 3, R_WB
+  std::vector<Id> ee_position;        // 3, p_WE in the world frame
+  std::vector<Id> ee_rotation;        // 3 x 3, R_WE
+  std::vector<Id> part_points;        // 3 x m, p_S of each point of the part, camera frame
+  std::vector<Id> part_jacobian;      // (3m) x n, d p_S / d q
+  std::vector<Id> euler_rate;         // 3 x 3, T(phi): omega_W = T (roll, pitch, yaw)_dot
+  std::vector<Id> euler_rate_dot;     // 3 x 3, d/dt T(phi)
+
+  // Not emitted; kept for the generator's self-checks.
+  Id kinetic = -1;                    // T
+  std::vector<Id> momentum;           // dof, p = dT/dxi_dot
+};
+
+// Derives the model. Geometry (joint origins and axes, frames, points) becomes constants of
+// the graph, with near-zero and near-unit rotation entries (|x| < 1e-14 off) snapped to the
+// exact value so that they fold; inertial parameters, payload mass and gravity stay inputs.
+SymbolicModel derive(const Model& model);
+
+// The Hessian d^2T/dxi_dot^2 straight from T's graph (reverse then forward mode), without
+// composite inertias: the reference that derive()'s mass matrix is tested against.
+std::vector<Id> kinetic_hessian(SymbolicModel& sm);
+
+}  // namespace ars::gen::sym

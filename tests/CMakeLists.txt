@@ -1,0 +1,35 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+# ars_add_test_suite(<target> <folder> LIBS ...): one Catch2 executable from every
+# <folder>/*_test.cpp, each test case registered with CTest.
+function(ars_add_test_suite target folder)
+  cmake_parse_arguments(PARSE_ARGV 2 ARG "" "" "LIBS")
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp")
+  add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/support/catch_main.cpp ${sources})
+  target_link_libraries(${target} PRIVATE ars_test_support ${ARG_LIBS} Catch2::Catch2 ars::warnings)
+  target_compile_definitions(${target} PRIVATE
+    ARS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARS_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    ARS_SHARED_DIR="${ARS_SHARED_DIR}" ARS_GEN_EXE="$<TARGET_FILE:ars-gen>")
+  catch_discover_tests(${target} TEST_PREFIX "${folder}/")
+endfunction()
+
+# Independent oracles (numeric forward kinematics, MuJoCo) and reusable matchers.
+file(GLOB support_sources CONFIGURE_DEPENDS support/*.cpp)
+list(FILTER support_sources EXCLUDE REGEX "catch_main\\.cpp$")
+add_library(ars_test_support STATIC ${support_sources})
+target_include_directories(ars_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ars_test_support PUBLIC ars::generator Eigen3::Eigen Catch2::Catch2 PRIVATE ars::warnings)
+if(ARS_WITH_MUJOCO)
+  find_package(mujoco REQUIRED)
+  target_link_libraries(ars_test_support PUBLIC mujoco::mujoco)
+  target_compile_definitions(ars_test_support PUBLIC ARS_WITH_MUJOCO=1)
+endif()
+
+# A model generated at build time from a real URDF, through the same CMake function a user
+# calls for a new arm.
+ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml
+              DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
+
+ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
+ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad)

@@ -1,0 +1,86 @@
+// ars-gen as a user runs it: output files on success; on bad input one line on stderr naming
+// the file, a non-zero exit, and no output at all.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int status;
+  std::string err;
+};
+
+Run ars_gen(const std::string& args) {
+  const fs::path err_file = fs::temp_directory_path() / "ars_cli_test_stderr.txt";
+  const std::string cmd = std::string("\"") + ARS_GEN_EXE + "\" " + args + " >/dev/null 2>\"" + err_file.string() + "\"";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream is(err_file);
+  std::stringstream ss;
+  ss << is.rdbuf();
+  return {rc, ss.str()};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / name;
+  fs::remove_all(d);
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("cli: ars-gen writes the four files of a model", "[cli]") {
+  const fs::path out = fresh_dir("ars_cli_ok");
+  const Run r = ars_gen(std::string(ARS_SOURCE_DIR) + "/models/reference.yaml --out " + out.string() + " --quiet");
+  CHECK(r.status == 0);
+  CHECK(r.err.empty());
+  for (const char* f : {"reference.h", "reference.c", "reference.hpp", "reference.json"})
+    CHECK(fs::exists(out / f));
+  // No temporary files left behind.
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(out)) ++n;
+  CHECK(n == 4);
+}
+
+TEST_CASE("cli: a bad description is one line on stderr, a non-zero exit, no output", "[cli]") {
+  const fs::path dir = fresh_dir("ars_cli_bad");
+  fs::create_directories(dir);
+  const fs::path yaml = dir / "negative_mass.yaml";
+  std::ofstream(yaml) << "name: bad\n"
+                         "body:\n"
+                         "  mass: -1.5\n"
+                         "  inertia: {ixx: 0.03, iyy: 0.03, izz: 0.05}\n"
+                         "arm:\n"
+                         "  joints:\n"
+                         "    - name: q1\n"
+                         "      type: revolute\n"
+                         "      axis: [0, 0, 1]\n"
+                         "      limit: {lower: -1, upper: 1}\n"
+                         "      link: {name: l1, inertial: {mass: 0.1, inertia: {ixx: 1e-4, iyy: 1e-4, izz: 1e-4}}}\n";
+  const fs::path out = dir / "out";
+  const Run r = ars_gen(yaml.string() + " --out " + out.string());
+  CHECK(r.status != 0);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK_THAT(r.err, Catch::Matchers::Contains("negative_mass.yaml"));
+  CHECK_THAT(r.err, Catch::Matchers::Contains("mass"));
+  CHECK_THAT(r.err, Catch::Matchers::Contains("-1.5"));
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[cli]") {
+  const fs::path out = fresh_dir("ars_cli_missing");
+  Run r = ars_gen("/nonexistent/arm.yaml --out " + out.string());
+  CHECK(r.status != 0);
+  CHECK_THAT(r.err, Catch::Matchers::Contains("/nonexistent/arm.yaml"));
+  CHECK_FALSE(fs::exists(out));
+  r = ars_gen("--bogus");
+  CHECK(r.status != 0);
+  CHECK_THAT(r.err, Catch::Matchers::Contains("--bogus"));
+}

@@ -1,0 +1,126 @@
+// The symbolic model on the reference description, checked against other formulations on the
+// same graph: the composite-inertia B against the plain Hessian of T, the Christoffel C
+// against the Euler-Lagrange residual, structure the physics dictates. (The generated code
+// against independent numeric and MuJoCo implementations: tests/generated.)
+#include "description/loader.hpp"
+#include "description/parameters.hpp"
+#include "emit/c_emitter.hpp"
+#include "symbolic/lagrangian.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <random>
+
+using namespace ars::gen;
+
+namespace {
+
+const Model& reference() {
+  static const Model m = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
+  return m;
+}
+
+// Does the expression read input `in`[index]?
+bool depends_on(const sym::Graph& g, sym::Id root, sym::Input in, int index) {
+  std::vector<char> seen(static_cast<size_t>(root) + 1, 0);
+  seen[static_cast<size_t>(root)] = 1;
+  for (sym::Id i = root; i >= 0; --i) {
+    if (!seen[static_cast<size_t>(i)]) continue;
+    const sym::Node& n = g.node(i);
+    if (n.op == sym::Op::kVar && n.input == in && n.index == index) return true;
+    if (n.a >= 0) seen[static_cast<size_t>(n.a)] = 1;
+    if (n.b >= 0) seen[static_cast<size_t>(n.b)] = 1;
+  }
+  return false;
+}
+
+struct State {
+  std::vector<double> theta, xi, xi_dot;
+  sym::Inputs inputs() const { return {theta.data(), xi.data(), xi_dot.data()}; }
+};
+
+State random_state(const Model& m, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  State s{default_parameters(m), std::vector<double>(m.dof()), std::vector<double>(m.dof())};
+  s.theta[payload_parameter_index(m)] = 0.15;  // the paper's grasped mass
+  for (double& x : s.xi) x = u(rng);
+  for (double& x : s.xi_dot) x = u(rng);
+  return s;
+}
+
+double max_abs(const std::vector<double>& v) {
+  double r = 0;
+  for (double x : v) r = std::max(r, std::abs(x));
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("lagrangian: composite-inertia B equals the Hessian of T in xi_dot", "[lagrangian]") {
+  sym::SymbolicModel sm = sym::derive(reference());
+  const std::vector<sym::Id> H = sym::kinetic_hessian(sm);
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 10; ++trial) {
+    const State s = random_state(reference(), rng);
+    const std::vector<double> B = sym::evaluate(sm.graph, sm.mass_matrix, s.inputs());
+    const std::vector<double> Hv = sym::evaluate(sm.graph, H, s.inputs());
+    // Two exact formulations of the same quantity: they differ by rounding only.
+    for (size_t i = 0; i < B.size(); ++i) CHECK(B[i] == Approx(Hv[i]).margin(1e-13 * max_abs(Hv)));
+  }
+}
+
+TEST_CASE("lagrangian: Christoffel C times xi_dot is the Euler-Lagrange residual", "[lagrangian]") {
+  sym::SymbolicModel sm = sym::derive(reference());
+  const int N = sm.dof;
+  std::mt19937_64 rng(12);
+  for (int trial = 0; trial < 10; ++trial) {
+    const State s = random_state(reference(), rng);
+    const std::vector<double> C = sym::evaluate(sm.graph, sm.coriolis_matrix, s.inputs());
+    const std::vector<double> c = sym::evaluate(sm.graph, sm.coriolis, s.inputs());
+    for (int i = 0; i < N; ++i) {
+      double Cv = 0;
+      for (int j = 0; j < N; ++j) Cv += C[i + N * j] * s.xi_dot[j];
+      CHECK(Cv == Approx(c[i]).margin(1e-12 * max_abs(c)));
+    }
+  }
+}
+
+TEST_CASE("lagrangian: C(xi, 0) = 0 exactly", "[lagrangian]") {
+  sym::SymbolicModel sm = sym::derive(reference());
+  std::mt19937_64 rng(13);
+  State s = random_state(reference(), rng);
+  std::fill(s.xi_dot.begin(), s.xi_dot.end(), 0.0);
+  for (double v : sym::evaluate(sm.graph, sm.coriolis, s.inputs())) CHECK(v == 0.0);
+  for (double v : sym::evaluate(sm.graph, sm.coriolis_matrix, s.inputs())) CHECK(v == 0.0);
+}
+
+TEST_CASE("lagrangian: the structure of B that the physics dictates", "[lagrangian]") {
+  const sym::SymbolicModel sm = sym::derive(reference());
+  const sym::Graph& g = sm.graph;
+  const int N = sm.dof;
+  auto B = [&](int i, int j) { return sm.mass_matrix[static_cast<size_t>(i + N * j)]; };
+  // B11 = m_total I3, structurally (one node on the diagonal, exact zeros off it).
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      if (i == j) CHECK(B(i, j) == B(0, 0));
+      else CHECK(g.is_constant(B(i, j), 0.0));
+    }
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) {
+      CHECK(B(i, j) == B(j, i));  // symmetric by construction
+      for (int k = 0; k < N; ++k) CHECK_FALSE(depends_on(g, B(i, j), sym::Input::kXiDot, k));
+      // Translation never enters B; yaw only rotates the rows of the translational block.
+      for (int k = 0; k < 3; ++k) CHECK_FALSE(depends_on(g, B(i, j), sym::Input::kXi, k));
+      if (i >= 3 && j >= 3) CHECK_FALSE(depends_on(g, B(i, j), sym::Input::kXi, 5));
+    }
+}
+
+TEST_CASE("lagrangian: the reference kernels stay within their operation budgets", "[lagrangian][ops]") {
+  // Operation counts are a deterministic property of the derivation, not a timing.
+  sym::SymbolicModel sm = sym::derive(reference());
+  const emit::OpCount B = emit::emit_body(sm.graph, {{"B", sm.mass_matrix, {}}}).ops;
+  const emit::OpCount g = emit::emit_body(sm.graph, {{"g", sm.gravity, {}}}).ops;
+  INFO("B: " << B.total() << " ops, g: " << g.total() << " ops");
+  CHECK(B.total() <= 1500);
+  CHECK(g.total() <= 250);
+}
