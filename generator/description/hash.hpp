@@ -7,6 +7,8 @@
 
 namespace ars::gen {
 
+// The SHA-256 digest of `data` (any bytes, embedded NULs included), as 64 lower-case hex
+// digits, e.g. sha256_hex("abc") == "ba7816bf...f20015ad".
 std::string sha256_hex(std::string_view data);
 
 }  // namespace ars::gen

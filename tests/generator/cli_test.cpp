@@ -18,8 +18,9 @@ struct Run {
   std::string err;
 };
 
-Run ars_gen(const std::string& args) {
-  const fs::path err_file = fs::temp_directory_path() / "ars_cli_test_stderr.txt";
+// `tag` keeps the stderr files of test cases apart: CTest runs them in parallel.
+Run ars_gen(const std::string& args, const std::string& tag) {
+  const fs::path err_file = fs::temp_directory_path() / ("ars_cli_test_" + tag + ".stderr");
   const std::string cmd = std::string("\"") + ARS_GEN_EXE + "\" " + args + " >/dev/null 2>\"" + err_file.string() + "\"";
   const int rc = std::system(cmd.c_str());
   std::ifstream is(err_file);
@@ -38,7 +39,7 @@ fs::path fresh_dir(const std::string& name) {
 
 TEST_CASE("cli: ars-gen writes the four files of a model", "[cli]") {
   const fs::path out = fresh_dir("ars_cli_ok");
-  const Run r = ars_gen(std::string(ARS_SOURCE_DIR) + "/models/reference.yaml --out " + out.string() + " --quiet");
+  const Run r = ars_gen(std::string(ARS_SOURCE_DIR) + "/models/reference.yaml --out " + out.string() + " --quiet", "ok");
   CHECK(r.status == 0);
   CHECK(r.err.empty());
   for (const char* f : {"reference.h", "reference.c", "reference.hpp", "reference.json"})
@@ -65,7 +66,7 @@ TEST_CASE("cli: a bad description is one line on stderr, a non-zero exit, no out
                          "      limit: {lower: -1, upper: 1}\n"
                          "      link: {name: l1, inertial: {mass: 0.1, inertia: {ixx: 1e-4, iyy: 1e-4, izz: 1e-4}}}\n";
   const fs::path out = dir / "out";
-  const Run r = ars_gen(yaml.string() + " --out " + out.string());
+  const Run r = ars_gen(yaml.string() + " --out " + out.string(), "bad");
   CHECK(r.status != 0);
   CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
   CHECK_THAT(r.err, Catch::Matchers::Contains("negative_mass.yaml"));
@@ -76,11 +77,11 @@ TEST_CASE("cli: a bad description is one line on stderr, a non-zero exit, no out
 
 TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[cli]") {
   const fs::path out = fresh_dir("ars_cli_missing");
-  Run r = ars_gen("/nonexistent/arm.yaml --out " + out.string());
+  Run r = ars_gen("/nonexistent/arm.yaml --out " + out.string(), "missing");
   CHECK(r.status != 0);
   CHECK_THAT(r.err, Catch::Matchers::Contains("/nonexistent/arm.yaml"));
   CHECK_FALSE(fs::exists(out));
-  r = ars_gen("--bogus");
+  r = ars_gen("--bogus", "bogus");
   CHECK(r.status != 0);
   CHECK_THAT(r.err, Catch::Matchers::Contains("--bogus"));
 }
