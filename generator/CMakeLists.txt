@@ -9,6 +9,7 @@ add_library(ars_generator STATIC
   symbolic/graph.cpp
   symbolic/derivatives.cpp
   symbolic/lagrangian.cpp
+  symbolic/forward_dynamics.cpp
   emit/c_emitter.cpp
   emit/manifest.cpp
   emit/generate.cpp)

@@ -80,7 +80,7 @@ void ars_reference_euler_rate_matrix(const double* xi, double* T);
    T_dot: 3x3, column-major */
 void ars_reference_euler_rate_matrix_dot(const double* xi, const double* xi_dot, double* T_dot);
 
-/* xi_ddot solving B xi_ddot + C xi_dot + g = u_bar, using B11 = m I3 (Schur complement, Cholesky). Returns 0, 1 if B is not positive definite, 2 if the result is not finite.
+/* xi_ddot solving B xi_ddot + C xi_dot + g = u_bar, using B11 = m I3 (Schur complement, L D L^T). Returns 0, 1 if B is not positive definite, 2 if the result is not finite (xi_ddot is then unspecified).
    xi_ddot: 11x1 */
 int ars_reference_forward_dynamics(const double* theta, const double* xi, const double* xi_dot, const double* u_bar, double* xi_ddot);
 

@@ -37,6 +37,26 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     if (n.b >= 0) need[static_cast<size_t>(n.b)] = 1;
   }
 
+  // A negated difference whose difference has no other use is emitted as the reversed
+  // difference, -(a - b) as b - a: `folded` marks those differences.
+  std::vector<int> uses(static_cast<size_t>(last) + 1, 0);
+  for (Id i = 0; i <= last; ++i) {
+    if (!need[static_cast<size_t>(i)]) continue;
+    const Node& n = g.node(i);
+    if (n.a >= 0) ++uses[static_cast<size_t>(n.a)];
+    if (n.b >= 0) ++uses[static_cast<size_t>(n.b)];
+  }
+  for (const OutputArray& o : outputs)
+    for (size_t i = 0; i < o.ids.size(); ++i)
+      if (o.skip.empty() || !o.skip[i]) ++uses[static_cast<size_t>(o.ids[i])];
+  std::vector<char> folded(static_cast<size_t>(last) + 1, 0);
+  for (Id i = 0; i <= last; ++i) {
+    const Node& n = g.node(i);
+    if (need[static_cast<size_t>(i)] && n.op == Op::kNeg && g.node(n.a).op == Op::kSub &&
+        uses[static_cast<size_t>(n.a)] == 1)
+      folded[static_cast<size_t>(n.a)] = 1;
+  }
+
   // A canonical order, independent of the order in which the nodes were created (which
   // follows the C++ compiler's unspecified evaluation order of arguments): by depth, then by a
   // structural hash that sees commutative operands unordered; ids only break hash ties.
@@ -60,6 +80,12 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       }
       case Op::kVar: h = mix(mix(h, static_cast<std::uint64_t>(n.input)), static_cast<std::uint64_t>(n.index)); break;
       default: {
+        if (folded[static_cast<size_t>(i)]) {  // emitted inside its Neg: hashed, not ordered
+          std::uint64_t ha = hash[static_cast<size_t>(n.a)], hb = hash[static_cast<size_t>(n.b)];
+          h = mix(mix(h, ha), hb);
+          depth[static_cast<size_t>(i)] = 1 + std::max(depth[static_cast<size_t>(n.a)], depth[static_cast<size_t>(n.b)]);
+          break;
+        }
         std::uint64_t ha = hash[static_cast<size_t>(n.a)], hb = n.b >= 0 ? hash[static_cast<size_t>(n.b)] : 0;
         if ((n.op == Op::kAdd || n.op == Op::kMul) && hb < ha) std::swap(ha, hb);
         h = mix(mix(h, ha), hb);
@@ -86,10 +112,10 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     if (n.op == Op::kConst) {
       name[static_cast<size_t>(i)] = n.value < 0 ? "(" + format_double(n.value) + ")" : format_double(n.value);
     } else if (n.op == Op::kVar) {
-      const char* arr = n.input == Input::kTheta ? "theta" : n.input == Input::kXi ? "xi" : "xi_dot";
-      (n.input == Input::kTheta ? body.uses_theta
-       : n.input == Input::kXi  ? body.uses_xi
-                                : body.uses_xi_dot) = true;
+      static const char* const kArrays[] = {"theta", "xi", "xi_dot", "u_bar"};
+      bool* const used[] = {&body.uses_theta, &body.uses_xi, &body.uses_xi_dot, &body.uses_u_bar};
+      const char* arr = kArrays[static_cast<int>(n.input)];
+      *used[static_cast<int>(n.input)] = true;
       name[static_cast<size_t>(i)] = fmt::format("{}[{}]", arr, n.index);
     }
   }
@@ -107,7 +133,15 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       case Op::kSub: rhs = text(a) + " - " + text(b), ++body.ops.add; break;
       case Op::kMul: rhs = text(a) + " * " + text(b), ++body.ops.mul; break;
       case Op::kDiv: rhs = text(a) + " / " + text(b), ++body.ops.div; break;
-      case Op::kNeg: rhs = "-" + text(a), ++body.ops.add; break;
+      case Op::kNeg:
+        if (folded[static_cast<size_t>(a)]) {
+          const Node& d = g.node(a);
+          rhs = text(d.b) + " - " + text(d.a);
+        } else {
+          rhs = "-" + text(a);
+        }
+        ++body.ops.add;
+        break;
       case Op::kSin: rhs = "sin(" + text(a) + ")", ++body.ops.trig; break;
       case Op::kCos: rhs = "cos(" + text(a) + ")", ++body.ops.trig; break;
       default: break;

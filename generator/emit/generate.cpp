@@ -3,6 +3,7 @@
 #include "description/parameters.hpp"
 #include "emit/manifest.hpp"
 #include "emit/template.hpp"
+#include "symbolic/forward_dynamics.hpp"
 #include "symbolic/lagrangian.hpp"
 
 #include <fmt/format.h>
@@ -59,7 +60,10 @@ std::string doc_comment(const emit::EntryPoint& e) {
 std::string unused_inputs(const emit::EntryPoint& e, const emit::KernelBody& body) {
   std::string out;
   for (const std::string& in : e.inputs) {
-    const bool used = in == "theta" ? body.uses_theta : in == "xi" ? body.uses_xi : body.uses_xi_dot;
+    const bool used = in == "theta"    ? body.uses_theta
+                      : in == "xi"     ? body.uses_xi
+                      : in == "xi_dot" ? body.uses_xi_dot
+                                       : body.uses_u_bar;
     if (!used) out += "  (void)" + in + ";\n";
   }
   return out;
@@ -161,69 +165,19 @@ static const ars_kernels kTable = {
 const ars_kernels* ars_{{NAME}}_kernels(void) { return &kTable; }
 )";
 
-// Forward dynamics: B xi_ddot = u_bar - h, using B11 = m I3. The Schur complement of B11,
-// S = B22 - B21 B12 / m, is factorised by Cholesky; B is read from its lower triangle.
+// Forward dynamics: straight-line code from symbolic/forward_dynamics (B, h, the Schur
+// complement of B11 = m I3 and its L D L^T factors on one graph), then the checks.
 constexpr const char* kForwardDynamics = R"(
 int ars_{{NAME}}_forward_dynamics(const double* theta, const double* xi, const double* xi_dot,
                                  const double* u_bar, double* xi_ddot) {
-  enum { N = {{DOF}}, K = {{DOF}} - 3 };
-  double B[N * N];
-  double h[N];
-  double S[K * K];
-  double r[N];
-  int i, j, k;
-  /* B (lower triangle) and h = C xi_dot + g on one shared expression graph. */
+  double pivot[{{PIVOTS}}];
+  int i;
 {{BODY}}
-  for (i = 0; i < N; ++i) r[i] = u_bar[i] - h[i];
-  /* Schur complement of B11 = m I3 and the reduced right-hand side. */
-  {
-    const double m = B[0];
-    double inv_m, inv_d[K];
-    if (!(m > 0.0)) return 1;
-    inv_m = 1.0 / m;
-    for (j = 0; j < K; ++j) {
-      for (i = j; i < K; ++i) {
-        double s = 0.0;
-        for (k = 0; k < 3; ++k) s += B[(3 + i) + N * k] * B[(3 + j) + N * k];
-        S[i + K * j] = B[(3 + i) + N * (3 + j)] - inv_m * s;
-      }
-    }
-    for (i = 0; i < K; ++i)
-      for (k = 0; k < 3; ++k) r[3 + i] -= inv_m * B[(3 + i) + N * k] * r[k];
-    /* S = L L^T in place, L in the lower triangle; inv_d holds 1 / L_jj. */
-    for (j = 0; j < K; ++j) {
-      double d = S[j + K * j];
-      for (k = 0; k < j; ++k) d -= S[j + K * k] * S[j + K * k];
-      if (!(d > 0.0)) return 1;
-      d = sqrt(d);
-      S[j + K * j] = d;
-      inv_d[j] = 1.0 / d;
-      for (i = j + 1; i < K; ++i) {
-        double s = S[i + K * j];
-        for (k = 0; k < j; ++k) s -= S[i + K * k] * S[j + K * k];
-        S[i + K * j] = s * inv_d[j];
-      }
-    }
-    /* L y = r2, then L^T x2 = y. */
-    for (i = 0; i < K; ++i) {
-      double s = r[3 + i];
-      for (k = 0; k < i; ++k) s -= S[i + K * k] * xi_ddot[3 + k];
-      xi_ddot[3 + i] = s * inv_d[i];
-    }
-    for (i = K - 1; i >= 0; --i) {
-      double s = xi_ddot[3 + i];
-      for (k = i + 1; k < K; ++k) s -= S[k + K * i] * xi_ddot[3 + k];
-      xi_ddot[3 + i] = s * inv_d[i];
-    }
-    /* Translational accelerations: m a = r1 - B12 x2. */
-    for (k = 0; k < 3; ++k) {
-      double s = r[k];
-      for (i = 0; i < K; ++i) s -= B[(3 + i) + N * k] * xi_ddot[3 + i];
-      xi_ddot[k] = s * inv_m;
-    }
-  }
-  for (i = 0; i < N; ++i)
-    if (!(xi_ddot[i] == xi_ddot[i])) return 2;
+  /* B > 0 iff the total mass and every pivot of the Schur complement are positive. */
+  for (i = 0; i < {{PIVOTS}}; ++i)
+    if (!(pivot[i] > 0.0)) return 1;
+  for (i = 0; i < {{DOF}}; ++i)
+    if (!(xi_ddot[i] - xi_ddot[i] == 0.0)) return 2;
   return 0;
 }
 )";
@@ -390,25 +344,22 @@ Generated generate(const Model& model, const GenerateOptions& options) {
     out.kernels.push_back({def.entry.symbol, body.ops, since(t0)});
   }
 
-  // Forward dynamics: B's lower triangle and h in one body, then the structured solve.
+  // Forward dynamics: B and h, the structured solve, all on the graph.
   std::string fd_code;
   {
     const auto t0 = Clock::now();
-    std::vector<bool> upper(static_cast<size_t>(N * N), false);
-    for (int j = 0; j < N; ++j)
-      for (int i = 0; i < j; ++i) upper[static_cast<size_t>(i + N * j)] = true;
-    const emit::KernelBody body = emit::emit_body(sm.graph, {{"B", sm.mass_matrix, upper}, {"h", bias, {}}});
-    // The solve assumes B11 = m I3: check that the derivation produced exactly that.
-    const auto& B = sm.mass_matrix;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        if ((i == j && B[i + N * j] != B[0]) || (i != j && !sm.graph.is_constant(B[i + N * j], 0.0)))
-          throw std::logic_error("generate: B11 is not m*I3; the structured solve does not apply");
-    fd_code = emit::render(kForwardDynamics, {{"NAME", name}, {"DOF", std::to_string(N)}, {"BODY", body.code}});
+    const sym::ForwardDynamics fd = sym::forward_dynamics(sm.graph, sm.mass_matrix, bias, N);
+    std::vector<sym::Id> pivots = {sm.mass_matrix[0]};  // the total mass
+    pivots.insert(pivots.end(), fd.pivots.begin(), fd.pivots.end());
+    const emit::KernelBody body = emit::emit_body(sm.graph, {{"xi_ddot", fd.xi_ddot, {}}, {"pivot", pivots, {}}});
+    fd_code = emit::render(kForwardDynamics, {{"NAME", name},
+                                              {"DOF", std::to_string(N)},
+                                              {"PIVOTS", std::to_string(pivots.size())},
+                                              {"BODY", body.code}});
     emit::EntryPoint e = entry("forward_dynamics",
                                "xi_ddot solving B xi_ddot + C xi_dot + g = u_bar, using B11 = m I3 "
-                               "(Schur complement, Cholesky). Returns 0, 1 if B is not positive "
-                               "definite, 2 if the result is not finite.",
+                               "(Schur complement, L D L^T). Returns 0, 1 if B is not positive "
+                               "definite, 2 if the result is not finite (xi_ddot is then unspecified).",
                                {"theta", "xi", "xi_dot", "u_bar"}, {{"xi_ddot", {N, 1}}});
     e.returns = "int";
     prototypes += doc_comment(e) + signature(e) + ";\n\n";

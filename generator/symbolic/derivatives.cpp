@@ -36,12 +36,18 @@ std::vector<char> active(const Graph& g, Id last, const std::vector<char>& leaf)
   return act;
 }
 
-// y = c A +- s B (or s A - c B) with c = cos(t), s = sin(t): one component of a rotation by
-// t. Its derivative is the rotation of the tangents plus t_dot times the other component,
-// c B - s A or s A + c B, which the rotation already computed: hash-consing finds it, so
-// the derivative costs 3 products instead of 6. Returns -1 when y is not of this form.
-Id rotation_derivative(Graph& g, const Node& y, const std::vector<Id>& dot) {
-  if (y.op != Op::kAdd && y.op != Op::kSub) return -1;
+// One component of a rotation by an angle t, c = cos(t), s = sin(t):
+//   kind 1: y = c A + s B,   kind 2: y = c A - s B,   kind 3: y = s A - c B.
+// Its partial derivative in t is the other component of the same rotation (c B - s A,
+// -(s A + c B), c A + s B), which the rotation already computed: hash-consing finds it.
+// Both modes use this: a derivative in t costs one product instead of four.
+struct Rotation {
+  int kind = 0;
+  Id t = -1, A = -1, B = -1;
+};
+
+bool match_rotation(const Graph& g, const Node& y, Rotation* r) {
+  if (y.op != Op::kAdd && y.op != Op::kSub) return false;
   // Splits Mul(trig(t), X) into (trig op, t, X).
   auto split = [&](Id e, Op* trig, Id* angle, Id* other) {
     const Node& m = g.node(e);
@@ -57,22 +63,86 @@ Id rotation_derivative(Graph& g, const Node& y, const std::vector<Id>& dot) {
   };
   Op ta, tb;
   Id xa, xb, A, B;
-  if (!split(y.a, &ta, &xa, &A) || !split(y.b, &tb, &xb, &B) || xa != xb || ta == tb) return -1;
-  const Id t_dot = dot[static_cast<size_t>(xa)];
-  const Id c = g.cos(xa), s = g.sin(xa);
-  auto d = [&](Id x) { return dot[static_cast<size_t>(x)]; };
-  if (y.op == Op::kAdd) {  // c A + s B, in either order
+  if (!split(y.a, &ta, &xa, &A) || !split(y.b, &tb, &xb, &B) || xa != xb || ta == tb) return false;
+  r->t = xa;
+  if (y.op == Op::kAdd) {
     if (ta == Op::kSin) std::swap(A, B);
-    const Id other = g.sub(g.mul(c, B), g.mul(s, A));
-    return g.add(g.add(g.mul(c, d(A)), g.mul(s, d(B))), g.mul(t_dot, other));
+    r->kind = 1;
+  } else {
+    r->kind = ta == Op::kCos ? 2 : 3;
   }
-  if (ta == Op::kCos) {  // c A - s B
-    const Id other = g.add(g.mul(s, A), g.mul(c, B));
-    return g.sub(g.sub(g.mul(c, d(A)), g.mul(s, d(B))), g.mul(t_dot, other));
+  r->A = A, r->B = B;
+  return true;
+}
+
+// dy/dt of a matched rotation component, as a node.
+Id rotation_angle_derivative(Graph& g, const Rotation& r) {
+  const Id c = g.cos(r.t), s = g.sin(r.t);
+  switch (r.kind) {
+    case 1: return g.sub(g.mul(c, r.B), g.mul(s, r.A));
+    case 2: return g.neg(g.add(g.mul(s, r.A), g.mul(c, r.B)));
+    default: return g.add(g.mul(c, r.A), g.mul(s, r.B));
   }
-  // s A - c B
-  const Id other = g.add(g.mul(c, A), g.mul(s, B));
-  return g.add(g.sub(g.mul(s, d(A)), g.mul(c, d(B))), g.mul(t_dot, other));
+}
+
+// The forward derivative of a rotation component: the rotation of the tangents plus t_dot
+// times the other component (3 products instead of 6). -1 when y is not of this form.
+Id rotation_derivative(Graph& g, const Node& y, const std::vector<Id>& dot) {
+  Rotation r;
+  if (!match_rotation(g, y, &r)) return -1;
+  const Id c = g.cos(r.t), s = g.sin(r.t);
+  auto d = [&](Id x) { return dot[static_cast<size_t>(x)]; };
+  const Id along_t = g.mul(d(r.t), rotation_angle_derivative(g, r));
+  switch (r.kind) {
+    case 1: return g.add(g.add(g.mul(c, d(r.A)), g.mul(s, d(r.B))), along_t);
+    case 2: return g.add(g.sub(g.mul(c, d(r.A)), g.mul(s, d(r.B))), along_t);
+    default: return g.add(g.sub(g.mul(s, d(r.A)), g.mul(c, d(r.B))), along_t);
+  }
+}
+
+// Sums the adjoint contributions of one node. A cos(t) X and a sin(t) Y term (either one
+// possibly negated) are first combined into one rotation component, so that derivatives
+// of adjoints find the rotation form above too; the rest are added in order.
+Id sum_contributions(Graph& g, const std::vector<Id>& terms) {
+  auto trig_term = [&](Id e, Op* trig, Id* angle, bool* negated) {
+    *negated = false;
+    if (g.node(e).op == Op::kNeg) e = g.node(e).a, *negated = true;
+    const Node& m = g.node(e);
+    if (m.op != Op::kMul) return false;
+    for (Id f : {m.a, m.b}) {
+      const Node& t = g.node(f);
+      if (t.op == Op::kSin || t.op == Op::kCos) {
+        *trig = t.op, *angle = t.a;
+        return true;
+      }
+    }
+    return false;
+  };
+  std::vector<char> used(terms.size(), 0);
+  Id sum = g.zero();
+  for (size_t i = 0; i < terms.size(); ++i) {
+    if (used[i]) continue;
+    Op ti;
+    Id ai;
+    bool ni;
+    if (trig_term(terms[i], &ti, &ai, &ni)) {
+      for (size_t j = i + 1; j < terms.size(); ++j) {
+        Op tj;
+        Id aj;
+        bool nj;
+        if (used[j] || !trig_term(terms[j], &tj, &aj, &nj) || aj != ai || tj == ti) continue;
+        const Id cos_term = ti == Op::kCos ? terms[i] : terms[j];
+        const Id sin_term = ti == Op::kCos ? terms[j] : terms[i];
+        sum = g.add(sum, g.add(cos_term, sin_term));  // add() turns a negated term into sub()
+        used[i] = used[j] = 1;
+        break;
+      }
+      if (used[i]) continue;
+    }
+    sum = g.add(sum, terms[i]);
+    used[i] = 1;
+  }
+  return sum;
 }
 
 }  // namespace
@@ -132,19 +202,35 @@ std::vector<Id> gradient(Graph& g, const std::vector<std::pair<Id, Id>>& seeds,
     if (v <= last) leaf[static_cast<size_t>(v)] = 1;
   const std::vector<char> act = active(g, last, leaf);
 
-  std::vector<Id> bar(need.size(), g.zero());
+  // Each node's adjoint contributions are collected and summed when the sweep reaches it
+  // (all its users have larger ids, so all contributions are in by then).
+  std::vector<std::vector<Id>> contrib(need.size());
   auto accumulate = [&](Id x, Id contribution) {
-    if (x >= 0 && act[static_cast<size_t>(x)])
-      bar[static_cast<size_t>(x)] = g.add(bar[static_cast<size_t>(x)], contribution);
+    if (x >= 0 && act[static_cast<size_t>(x)] && !g.is_constant(contribution, 0.0))
+      contrib[static_cast<size_t>(x)].push_back(contribution);
   };
   for (const auto& [node, adjoint] : seeds) accumulate(node, adjoint);
+  std::vector<Id> bar(need.size(), g.zero());
   // Sweep from the outputs back to the leaves; ids are a topological order.
   for (Id i = last; i >= 0; --i) {
     if (!need[static_cast<size_t>(i)] || !act[static_cast<size_t>(i)]) continue;
-    const Id w = bar[static_cast<size_t>(i)];
+    const Id w = sum_contributions(g, contrib[static_cast<size_t>(i)]);
+    contrib[static_cast<size_t>(i)].clear();
+    bar[static_cast<size_t>(i)] = w;
     if (g.is_constant(w, 0.0)) continue;
     const Node n = g.node(i);
     auto is_act = [&](Id x) { return x >= 0 && act[static_cast<size_t>(x)]; };
+    Rotation rot;
+    if (match_rotation(g, n, &rot)) {
+      // y(A, B, t): straight to A, B and the angle, bypassing the products.
+      const Id c = g.cos(rot.t), s = g.sin(rot.t);
+      const Id dA = rot.kind == 3 ? s : c;
+      const Id dB = rot.kind == 1 ? s : rot.kind == 2 ? g.neg(s) : g.neg(c);
+      if (is_act(rot.A)) accumulate(rot.A, g.mul(dA, w));
+      if (is_act(rot.B)) accumulate(rot.B, g.mul(dB, w));
+      if (is_act(rot.t)) accumulate(rot.t, g.mul(w, rotation_angle_derivative(g, rot)));
+      continue;
+    }
     switch (n.op) {
       case Op::kConst:
       case Op::kVar: break;

@@ -118,6 +118,9 @@ Id Graph::sub(Id a, Id b) {
   if (a == b) return zero_;
   if (nb.op == Op::kNeg) return add(a, nb.a);
   if (na.op == Op::kNeg) return neg(add(na.a, b));
+  // One of a - b and b - a: operands in id order, the other as its negation (which the
+  // nearest sum absorbs).
+  if (a > b) return neg(sub(b, a));
   Node n{};
   n.op = Op::kSub;
   n.a = a;
@@ -170,7 +173,6 @@ Id Graph::neg(Id a) {
   const Node na = node(a);
   if (na.op == Op::kConst) return constant(-na.value);
   if (na.op == Op::kNeg) return na.a;
-  if (na.op == Op::kSub) return sub(na.b, na.a);
   Node n{};
   n.op = Op::kNeg;
   n.a = a;
@@ -209,9 +211,10 @@ std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, con
     switch (n.op) {
       case Op::kConst: r = n.value; break;
       case Op::kVar: {
-        const double* src = n.input == Input::kTheta ? in.theta
-                            : n.input == Input::kXi  ? in.xi
-                                                     : in.xi_dot;
+        const double* src = n.input == Input::kTheta  ? in.theta
+                            : n.input == Input::kXi   ? in.xi
+                            : n.input == Input::kXiDot ? in.xi_dot
+                                                       : in.u_bar;
         if (!src) throw std::logic_error("sym::evaluate: an input array is missing");
         r = src[n.index];
         break;

@@ -19,7 +19,7 @@ using Id = std::int32_t;
 enum class Op : std::uint8_t { kConst, kVar, kAdd, kSub, kMul, kDiv, kNeg, kSin, kCos };
 
 // A leaf names one entry of one of the kernels' input arrays.
-enum class Input : std::uint8_t { kTheta, kXi, kXiDot };
+enum class Input : std::uint8_t { kTheta, kXi, kXiDot, kUBar };
 
 struct Node {
   Op op;
@@ -111,6 +111,7 @@ struct Inputs {
   const double* theta = nullptr;
   const double* xi = nullptr;
   const double* xi_dot = nullptr;
+  const double* u_bar = nullptr;
 };
 std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, const Inputs& in);
 
