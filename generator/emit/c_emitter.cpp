@@ -96,12 +96,50 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     }
     hash[static_cast<size_t>(i)] = h;
   }
-  std::sort(order.begin(), order.end(), [&](Id x, Id y) {
+  // Emission order: depth-first from each output in turn, the deeper operand first
+  // (Sethi-Ullman), so that a value is computed close to its uses and few are live at once;
+  // the order depends on the hashes, not on the ids.
+  auto before = [&](Id x, Id y) {
     const size_t a = static_cast<size_t>(x), b = static_cast<size_t>(y);
-    if (depth[a] != depth[b]) return depth[a] < depth[b];
+    if (depth[a] != depth[b]) return depth[a] > depth[b];
     if (hash[a] != hash[b]) return hash[a] < hash[b];
     return x < y;
-  });
+  };
+  order.clear();
+  std::vector<char> placed(static_cast<size_t>(last) + 1, 0);
+  std::vector<std::pair<Id, int>> stack;  // (node, operands pushed?)
+  auto is_op = [&](Id x) {
+    const Op op = g.node(x).op;
+    return op != Op::kConst && op != Op::kVar;
+  };
+  for (const OutputArray& o : outputs)
+    for (size_t k = 0; k < o.ids.size(); ++k) {
+      if (!(o.skip.empty() || !o.skip[k]) || !is_op(o.ids[k])) continue;
+      stack.push_back({o.ids[k], 0});
+      while (!stack.empty()) {
+        auto [x, expanded] = stack.back();
+        if (placed[static_cast<size_t>(x)]) {
+          stack.pop_back();
+          continue;
+        }
+        const Node& n = g.node(x);
+        // A difference folded into its negation is emitted by the negation.
+        Id a = n.a, b = n.b;
+        if (n.op == Op::kNeg && folded[static_cast<size_t>(a)]) a = g.node(n.a).a, b = g.node(n.a).b;
+        if (!expanded) {
+          stack.back().second = 1;
+          Id first = a, second = b;
+          if (second >= 0 && before(second, first)) std::swap(first, second);
+          // Pushed in reverse: `first` is visited first.
+          if (second >= 0 && is_op(second) && !placed[static_cast<size_t>(second)]) stack.push_back({second, 0});
+          if (first >= 0 && is_op(first) && !placed[static_cast<size_t>(first)]) stack.push_back({first, 0});
+          continue;
+        }
+        stack.pop_back();
+        placed[static_cast<size_t>(x)] = 1;
+        if (!folded[static_cast<size_t>(x)]) order.push_back(x);
+      }
+    }
 
   // Operand text: leaves inline, operations by their temporary.
   std::vector<std::string> name(static_cast<size_t>(last) + 1);
