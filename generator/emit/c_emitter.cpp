@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
 
 namespace ars::gen::emit {
 
@@ -150,6 +151,7 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     if (n.op == Op::kConst) {
       name[static_cast<size_t>(i)] = n.value < 0 ? "(" + format_double(n.value) + ")" : format_double(n.value);
     } else if (n.op == Op::kVar) {
+      if (n.input == Input::kAux) throw std::logic_error("emit: a placeholder reached the emitted code");
       static const char* const kArrays[] = {"theta", "xi", "xi_dot", "u_bar"};
       bool* const used[] = {&body.uses_theta, &body.uses_xi, &body.uses_xi_dot, &body.uses_u_bar};
       const char* arr = kArrays[static_cast<int>(n.input)];

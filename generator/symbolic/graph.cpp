@@ -203,7 +203,16 @@ std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, con
   Id last = 0;
   for (Id o : outputs) last = std::max(last, o);
   std::vector<double> v(static_cast<size_t>(last) + 1);
+  std::vector<char> need(static_cast<size_t>(last) + 1, 0);  // only what the outputs read
+  for (Id o : outputs) need[static_cast<size_t>(o)] = 1;
+  for (Id i = last; i >= 0; --i) {
+    if (!need[static_cast<size_t>(i)]) continue;
+    const Node& n = g.node(i);
+    if (n.a >= 0) need[static_cast<size_t>(n.a)] = 1;
+    if (n.b >= 0) need[static_cast<size_t>(n.b)] = 1;
+  }
   for (Id i = 0; i <= last; ++i) {
+    if (!need[static_cast<size_t>(i)]) continue;
     const Node& n = g.node(i);
     auto A = [&] { return v[static_cast<size_t>(n.a)]; };
     auto B = [&] { return v[static_cast<size_t>(n.b)]; };
@@ -214,7 +223,8 @@ std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, con
         const double* src = n.input == Input::kTheta  ? in.theta
                             : n.input == Input::kXi   ? in.xi
                             : n.input == Input::kXiDot ? in.xi_dot
-                                                       : in.u_bar;
+                            : n.input == Input::kUBar  ? in.u_bar
+                                                       : nullptr;
         if (!src) throw std::logic_error("sym::evaluate: an input array is missing");
         r = src[n.index];
         break;
@@ -231,6 +241,38 @@ std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, con
   std::vector<double> out;
   out.reserve(outputs.size());
   for (Id o : outputs) out.push_back(v[static_cast<size_t>(o)]);
+  return out;
+}
+
+std::vector<Id> substitute(Graph& g, const std::vector<Id>& outputs,
+                           const std::unordered_map<Id, Id>& with) {
+  Id last = 0;
+  for (Id o : outputs) last = std::max(last, o);
+  std::vector<Id> image(static_cast<size_t>(last) + 1);
+  for (Id i = 0; i <= last; ++i) {
+    if (auto it = with.find(i); it != with.end()) {
+      image[static_cast<size_t>(i)] = it->second;
+      continue;
+    }
+    const Node n = g.node(i);
+    auto A = [&] { return image[static_cast<size_t>(n.a)]; };
+    auto B = [&] { return image[static_cast<size_t>(n.b)]; };
+    Id r = i;
+    switch (n.op) {
+      case Op::kConst:
+      case Op::kVar: break;
+      case Op::kAdd: r = g.add(A(), B()); break;
+      case Op::kSub: r = g.sub(A(), B()); break;
+      case Op::kMul: r = g.mul(A(), B()); break;
+      case Op::kDiv: r = g.div(A(), B()); break;
+      case Op::kNeg: r = g.neg(A()); break;
+      case Op::kSin: r = g.sin(A()); break;
+      case Op::kCos: r = g.cos(A()); break;
+    }
+    image[static_cast<size_t>(i)] = r;
+  }
+  std::vector<Id> out;
+  for (Id o : outputs) out.push_back(image[static_cast<size_t>(o)]);
   return out;
 }
 

@@ -19,7 +19,8 @@ using Id = std::int32_t;
 enum class Op : std::uint8_t { kConst, kVar, kAdd, kSub, kMul, kDiv, kNeg, kSin, kCos };
 
 // A leaf names one entry of one of the kernels' input arrays.
-enum class Input : std::uint8_t { kTheta, kXi, kXiDot, kUBar };
+// kAux: placeholders the derivation substitutes away before anything is emitted.
+enum class Input : std::uint8_t { kTheta, kXi, kXiDot, kUBar, kAux };
 
 struct Node {
   Op op;
@@ -114,5 +115,10 @@ struct Inputs {
   const double* u_bar = nullptr;
 };
 std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, const Inputs& in);
+
+// The outputs with each node in `with` replaced by its image, rebuilt through the graph's
+// constructors (so that folding applies to the result).
+std::vector<Id> substitute(Graph& g, const std::vector<Id>& outputs,
+                           const std::unordered_map<Id, Id>& with);
 
 }  // namespace ars::gen::sym

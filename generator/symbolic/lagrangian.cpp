@@ -248,6 +248,7 @@ class Deriver {
     // Body: v_B = R_WB^T p_dot, omega_B = E phi_dot; e_z (world up) seen in the body frame.
     Vec3 v = world_to_body(pdot);
     Vec3 w = mul(euler_to_body_rate(), phid);
+    base_v_ = v, base_w_ = w;
     Vec3 up{{-pitch_s_, roll_s_ * pitch_c_, roll_c_ * pitch_c_}};
     Expr height = xi_[2];
     Expr T = body_kinetic(bodies_[0], v, w);
@@ -343,6 +344,7 @@ class Deriver {
         if (kk >= 0) set(6 + kk, 6 + j, dot(joints_[kk].axis(), L));
       }
       // Base: v_B = R^T p_dot pairs with P, omega_B = E phi_dot with L.
+      joint_L0_.push_back(L), joint_P0_.push_back(P);
       const Vec3 Pw = body_to_world(P);
       const Vec3 Lphi = mul_transpose(E, L);
       for (int r = 0; r < 3; ++r) {
@@ -352,6 +354,15 @@ class Deriver {
     }
     // Base block: B_pp = M I3, B_pphi = -R [H]x E, B_phiphi = E^T J E.
     const BodyParams& all = comp[0];
+    composite_ = all;
+    // The system's momentum in the body frame, mu_B = M(q) nu restricted to the body rows:
+    // the composite body moving with (w_B, v_B), plus each joint's unit-motion momentum.
+    system_L_ = mul(all.I, base_w_) + cross(all.h, base_v_);
+    system_P_ = all.m * base_v_ + cross(base_w_, all.h);
+    for (int j = 0; j < n_; ++j) {
+      system_L_ = system_L_ + xid_[6 + j] * joint_L0_[j];
+      system_P_ = system_P_ + xid_[6 + j] * joint_P0_[j];
+    }
     for (int r = 0; r < 3; ++r) set(r, r, all.m);
     for (int c = 0; c < 3; ++c) {
       const Vec3 Ec{{E.e[0][c], E.e[1][c], E.e[2][c]}};
@@ -367,14 +378,60 @@ class Deriver {
     for (const Expr& e : B) out_.mass_matrix.push_back(e.id());
   }
 
+  // dp/d(phi_k) for a body angle, without differentiating the whole momentum graph. With the
+  // body-frame velocity nu = (w_B, v_B, q_dot) = S(phi) xi_dot, T = 1/2 nu^T M(q) nu and M
+  // does not depend on the body's pose, so p = S^T M nu gives
+  //   dp/dphi_k = (dS/dphi_k)^T mu + S^T M (dS/dphi_k xi_dot),   mu = M nu,
+  // mu being the system's momentum in the body frame (from the reverse sweep) and M's body
+  // columns the composite inertia of the whole system and the joints' unit-motion momenta
+  // (from the composite-inertia pass).
+  std::vector<Id> momentum_derivative_in_angle(int k) {
+    const std::unordered_map<Id, Id> along = {{xi_[k].id(), g_->one()}};
+    std::vector<Id> col(static_cast<size_t>(N_), g_->zero());
+    // (dS/dphi_k)^T mu: R_WB X and E^T Y differentiated for placeholders X, Y, which then
+    // become the momentum (held fixed under the derivative).
+    const Mat3 E = euler_to_body_rate();
+    Vec3 X, Y;
+    std::unordered_map<Id, Id> fill;
+    for (int i = 0; i < 3; ++i) {
+      X[i] = var(Input::kAux, i), Y[i] = var(Input::kAux, 3 + i);
+      fill[X[i].id()] = system_P_[i].id(), fill[Y[i].id()] = system_L_[i].id();
+    }
+    const Vec3 RX = body_to_world(X);
+    const Vec3 EY = mul_transpose(E, Y);
+    std::vector<Id> pose_part;
+    for (int i = 0; i < 3; ++i) pose_part.push_back(RX[i].id());
+    for (int i = 0; i < 3; ++i) pose_part.push_back(EY[i].id());
+    const std::vector<Id> d_pose = substitute(*g_, forward_derivative(*g_, pose_part, along), fill);
+    // dS/dphi_k xi_dot = (d w_B, d v_B) / d phi_k.
+    std::vector<Id> nu;
+    for (int i = 0; i < 3; ++i) nu.push_back(base_w_[i].id());
+    for (int i = 0; i < 3; ++i) nu.push_back(base_v_[i].id());
+    const std::vector<Id> d_nu = forward_derivative(*g_, nu, along);
+    const Vec3 dw{{Expr(g_, d_nu[0]), Expr(g_, d_nu[1]), Expr(g_, d_nu[2])}};
+    const Vec3 dv{{Expr(g_, d_nu[3]), Expr(g_, d_nu[4]), Expr(g_, d_nu[5])}};
+    // M (dS/dphi_k xi_dot): the composite body's momentum, and each joint's coupling.
+    const Vec3 L = mul(composite_.I, dw) + cross(composite_.h, dv);
+    const Vec3 P = composite_.m * dv + cross(dw, composite_.h);
+    const Vec3 PwM = body_to_world(P);
+    const Vec3 LphiM = mul_transpose(E, L);
+    for (int i = 0; i < 3; ++i) {
+      col[i] = g_->add(d_pose[i], PwM[i].id());
+      col[3 + i] = g_->add(d_pose[3 + i], LphiM[i].id());
+    }
+    for (int j = 0; j < n_; ++j) col[6 + j] = (dot(joint_L0_[j], dw) + dot(joint_P0_[j], dv)).id();
+    return col;
+  }
+
   // ---- Christoffel C = 1/2 (B_dot + D - D^T), D_ij = d p_i / d xi_j ----------------------
   void coriolis_matrix() {
     std::unordered_map<Id, Id> along_xi_dot;
     for (int i = 0; i < N_; ++i) along_xi_dot[xi_[i].id()] = xid_[i].id();
     const std::vector<Id> B_dot = forward_derivative(*g_, out_.mass_matrix, along_xi_dot);
     std::vector<Id> D(static_cast<size_t>(N_ * N_), g_->zero());
-    for (int j = 0; j < N_; ++j) {
-      const std::vector<Id> col = forward_derivative(*g_, out_.momentum, {{xi_[j].id(), g_->one()}});
+    for (int j = 3; j < N_; ++j) {
+      const std::vector<Id> col = j < 6 ? momentum_derivative_in_angle(j)
+                                        : forward_derivative(*g_, out_.momentum, {{xi_[j].id(), g_->one()}});
       for (int i = 0; i < N_; ++i) D[static_cast<size_t>(i + N_ * j)] = col[i];
     }
     const Id half = g_->constant(0.5);
@@ -448,6 +505,10 @@ class Deriver {
   std::vector<BodyParams> bodies_;
   Expr gravity_, kinetic_, potential_;
   std::vector<std::pair<Id, Id>> momentum_seeds_;
+  Vec3 base_v_, base_w_;              // v_B, w_B: the body's velocity in its frame
+  Vec3 system_L_, system_P_;          // the system's momentum in the body frame
+  BodyParams composite_;              // the whole system as one body, in the body frame
+  std::vector<Vec3> joint_L0_, joint_P0_;  // each joint's unit-motion momentum, body frame
   Expr roll_s_, roll_c_, pitch_s_, pitch_c_, yaw_s_, yaw_c_;
 };
 
