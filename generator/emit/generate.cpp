@@ -275,8 +275,7 @@ Generated generate(const Model& model, const GenerateOptions& options) {
     return emit::EntryPoint{sym_prefix + suffix, std::move(doc), std::move(inputs),
                             std::move(outs)};
   };
-  std::vector<sym::Id> bias(static_cast<size_t>(N));
-  for (int i = 0; i < N; ++i) bias[i] = sm.graph.add(sm.coriolis[i], sm.gravity[i]);
+  const std::vector<sym::Id>& bias = sm.bias;
 
   std::vector<KernelDef> defs = {
       {entry("mass_matrix", "B(xi), the generalised inertia matrix of eq. (2).", {"theta", "xi"},

@@ -293,6 +293,14 @@ class Deriver {
     out_.momentum = p;
     out_.coriolis.resize(N_);
     for (int i = 0; i < N_; ++i) out_.coriolis[i] = g_->sub(p_dot[i], grad[N_ + i]);
+    // Gravity for free: g(xi) = dU/dxi = grav * B(xi) e_z (the potential is the work of
+    // lifting every mass, and B's z column is the momentum of a unit vertical velocity), so
+    // C xi_dot + g is the same residual evaluated with xi_ddot = grav e_z instead of 0 (as
+    // Newton-Euler adds gravity as an upward acceleration of the base).
+    along_xi_dot[xid_[2].id()] = gravity_.id();
+    const std::vector<Id> p_dot_lifted = forward_derivative(*g_, p, along_xi_dot);
+    out_.bias.resize(N_);
+    for (int i = 0; i < N_; ++i) out_.bias[i] = g_->sub(p_dot_lifted[i], grad[N_ + i]);
   }
 
   // ---- B = d^2T/dxi_dot^2, grouped into composite inertias ------------------------------

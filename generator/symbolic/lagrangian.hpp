@@ -11,6 +11,7 @@
 //   in its own frame propagates outward from its parent's, and its kinetic energy
 //   T_b = 1/2 m |v|^2 + v.(w x m c) + 1/2 w.I_o w is linear in theta.
 // - g = dU/dxi, one reverse (adjoint) sweep over U's graph.
+// - C xi_dot + g: the residual below at xi_ddot = g e_z, since g(xi) = g B(xi) e_z.
 // - C xi_dot = d/dt(dT/dxi_dot) - dT/dxi at zero acceleration, the Euler-Lagrange residual:
 //   p = dT/dxi_dot and dT/dxi from one reverse sweep over T, then the time derivative of p
 //   along xi_dot by forward mode.
@@ -41,6 +42,7 @@ struct SymbolicModel {
   std::vector<Id> coriolis;           // dof, C(xi, xi_dot) xi_dot
   std::vector<Id> coriolis_matrix;    // dof x dof, Christoffel C(xi, xi_dot)
   std::vector<Id> gravity;            // dof, g(xi)
+  std::vector<Id> bias;               // dof, C xi_dot + g
   std::vector<Id> energy;             // 2: kinetic T, potential U
   std::vector<Id> body_rotation;      // 3 x 3, R_WB
   std::vector<Id> ee_position;        // 3, p_WE in the world frame

@@ -124,3 +124,23 @@ TEST_CASE("lagrangian: the reference kernels stay within their operation budgets
   CHECK(B.total() <= 1500);
   CHECK(g.total() <= 250);
 }
+
+TEST_CASE("lagrangian: g is gravity times B's vertical column, and the bias uses it", "[lagrangian]") {
+  // U is the work of lifting every mass, so dU/dxi = grav * B e_z: the identity that lets the
+  // bias kernel get gravity from the residual with xi_ddot = grav e_z.
+  sym::SymbolicModel sm = sym::derive(reference());
+  const int N = sm.dof;
+  std::mt19937_64 rng(14);
+  for (int trial = 0; trial < 10; ++trial) {
+    const State s = random_state(reference(), rng);
+    const double grav = s.theta[gravity_parameter_index(reference())];
+    const std::vector<double> g = sym::evaluate(sm.graph, sm.gravity, s.inputs());
+    const std::vector<double> B = sym::evaluate(sm.graph, sm.mass_matrix, s.inputs());
+    const std::vector<double> c = sym::evaluate(sm.graph, sm.coriolis, s.inputs());
+    const std::vector<double> h = sym::evaluate(sm.graph, sm.bias, s.inputs());
+    for (int i = 0; i < N; ++i) {
+      CHECK(g[i] == Approx(grav * B[i + N * 2]).margin(1e-12 * max_abs(g)));
+      CHECK(h[i] == Approx(c[i] + g[i]).margin(1e-12 * (max_abs(c) + max_abs(g))));
+    }
+  }
+}
