@@ -149,7 +149,7 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     if (!need[static_cast<size_t>(i)]) continue;
     const Node& n = g.node(i);
     if (n.op == Op::kConst) {
-      name[static_cast<size_t>(i)] = n.value < 0 ? "(" + format_double(n.value) + ")" : format_double(n.value);
+      name[static_cast<size_t>(i)] = n.value < 0 ? fmt::format("({})", format_double(n.value)) : format_double(n.value);
     } else if (n.op == Op::kVar) {
       if (n.input == Input::kAux) throw std::logic_error("emit: a placeholder reached the emitted code");
       static const char* const kArrays[] = {"theta", "xi", "xi_dot", "u_bar"};
@@ -169,21 +169,21 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       std::swap(a, b);
     std::string rhs;
     switch (n.op) {
-      case Op::kAdd: rhs = text(a) + " + " + text(b), ++body.ops.add; break;
-      case Op::kSub: rhs = text(a) + " - " + text(b), ++body.ops.add; break;
-      case Op::kMul: rhs = text(a) + " * " + text(b), ++body.ops.mul; break;
-      case Op::kDiv: rhs = text(a) + " / " + text(b), ++body.ops.div; break;
+      case Op::kAdd: rhs = fmt::format("{} + {}", text(a), text(b)), ++body.ops.add; break;
+      case Op::kSub: rhs = fmt::format("{} - {}", text(a), text(b)), ++body.ops.add; break;
+      case Op::kMul: rhs = fmt::format("{} * {}", text(a), text(b)), ++body.ops.mul; break;
+      case Op::kDiv: rhs = fmt::format("{} / {}", text(a), text(b)), ++body.ops.div; break;
       case Op::kNeg:
         if (folded[static_cast<size_t>(a)]) {
           const Node& d = g.node(a);
-          rhs = text(d.b) + " - " + text(d.a);
+          rhs = fmt::format("{} - {}", text(d.b), text(d.a));
         } else {
-          rhs = "-" + text(a);
+          rhs = fmt::format("-{}", text(a));
         }
         ++body.ops.add;
         break;
-      case Op::kSin: rhs = "sin(" + text(a) + ")", ++body.ops.trig; break;
-      case Op::kCos: rhs = "cos(" + text(a) + ")", ++body.ops.trig; break;
+      case Op::kSin: rhs = fmt::format("sin({})", text(a)), ++body.ops.trig; break;
+      case Op::kCos: rhs = fmt::format("cos({})", text(a)), ++body.ops.trig; break;
       default: break;
     }
     name[static_cast<size_t>(i)] = fmt::format("t{}", next++);
