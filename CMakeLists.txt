@@ -26,12 +26,17 @@ add_library(ars_warnings INTERFACE)
 target_compile_options(ars_warnings INTERFACE
   $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor>
   $<$<COMPILE_LANG_AND_ID:C,GNU,Clang>:-Wall -Wextra -Wpedantic>
-  $<$<BOOL:${ARS_WERROR}>:-Werror>)
+  $<$<BOOL:${ARS_WERROR}>:-Werror>
+  # GCC 12's -Wrestrict misfires inside libstdc++'s std::string concatenation at -O3 (GCC
+  # bug 105329): reported, never fatal.
+  $<$<AND:$<BOOL:${ARS_WERROR}>,$<CXX_COMPILER_ID:GNU>>:-Wno-error=restrict>)
 add_library(ars::warnings ALIAS ars_warnings)
 
 add_subdirectory(generator)
 include(cmake/ArsModel.cmake)
 add_subdirectory(generated)
+add_subdirectory(runtime)
+add_subdirectory(sim)
 
 if(ARS_BUILD_TESTS)
   enable_testing()

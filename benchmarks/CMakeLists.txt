@@ -12,3 +12,8 @@ endif()
 add_executable(ars-bench-scaling scaling_bench.cpp)
 target_link_libraries(ars-bench-scaling PRIVATE ars::generator ars::warnings)
 target_compile_definitions(ars-bench-scaling PRIVATE ARS_C_COMPILER="${CMAKE_C_COMPILER}")
+
+# The paper's 50 s closed loop against real time (target >= 1000x), with its parts as baselines.
+add_executable(ars-bench-closed-loop closed_loop_bench.cpp)
+target_link_libraries(ars-bench-closed-loop PRIVATE ars::sim benchmark::benchmark ars::warnings)
+target_compile_definitions(ars-bench-closed-loop PRIVATE ARS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -33,3 +33,6 @@ ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml
 
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
 ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad)
+ars_add_test_suite(ars_runtime_tests runtime LIBS ars::runtime ars::model_reference)
+ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::model_reference)
+add_dependencies(ars_sim_tests ars)  # the command-line tests run build/bin/ars

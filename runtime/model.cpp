@@ -1,0 +1,39 @@
+#include "runtime/model.hpp"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+namespace ars::runtime {
+
+Model::Model(const ars_kernels* kernels) : kernels_(kernels) {
+  if (kernels == nullptr) throw std::invalid_argument("ars::runtime::Model: kernels is null");
+  if (kernels->dof != 6 + kernels->num_joints)
+    throw std::invalid_argument(fmt::format("ars::runtime::Model '{}': expected dof = 6 + joints, "
+                                            "found dof {} with {} joints",
+                                            kernels->name, kernels->dof, kernels->num_joints));
+  theta_.resize(kernels->num_params);
+  kernels->default_parameters(theta_.data());
+}
+
+Model::Model(const ars_kernels* kernels, const Eigen::VectorXd& theta) : Model(kernels) {
+  set_theta(theta);
+}
+
+void Model::set_theta(const Eigen::VectorXd& theta) {
+  if (theta.size() != num_params())
+    throw std::invalid_argument(fmt::format("model '{}': expected {} parameters, found {}",
+                                            kernels_->name, num_params(), theta.size()));
+  if (!theta.allFinite())
+    throw std::invalid_argument(fmt::format("model '{}': expected finite parameters",
+                                            kernels_->name));
+  theta_ = theta;
+}
+
+double Model::total_mass() const {
+  double m = theta_(payload_index());
+  for (int body = 0; body <= num_joints(); ++body) m += theta_(10 * body);
+  return m;
+}
+
+}  // namespace ars::runtime

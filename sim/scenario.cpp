@@ -1,0 +1,370 @@
+#include "sim/scenario.hpp"
+
+#include "reference.h"
+#include "sim/rng.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+
+namespace ars::sim {
+
+double Sinusoid::at(double t) const {
+  if (period == 0) return offset;
+  return offset + amplitude * std::sin(2 * std::numbers::pi * t / period + phase);
+}
+
+std::uint64_t Scenario::noise_seed() const { return Rng::derive(seed, 100); }
+std::uint64_t Scenario::model_error_seed() const { return Rng::derive(seed, 200); }
+
+std::string Scenario::check(int num_joints) const {
+  auto bad = [](double x) { return !std::isfinite(x); };
+  if (bad(duration) || duration <= 0)
+    return fmt::format("duration: expected a duration > 0 s, found {}", duration);
+  if (bad(control_rate) || control_rate <= 0)
+    return fmt::format("rates.control: expected a rate > 0 Hz, found {}", control_rate);
+  if (bad(camera_rate) || camera_rate <= 0 || camera_rate > control_rate)
+    return fmt::format("rates.camera: expected a rate in (0, {}] Hz, found {}", control_rate,
+                       camera_rate);
+  const double ratio = control_rate / camera_rate;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9)
+    return fmt::format("rates.camera: expected a rate dividing rates.control = {} Hz, found {} Hz",
+                       control_rate, camera_rate);
+  if (plant_substeps < 1)
+    return fmt::format("rates.plant_substeps: expected an integer >= 1, found {}", plant_substeps);
+  if (q0.size() != num_joints)
+    return fmt::format("initial.q: expected {} joint angles, found {}", num_joints, q0.size());
+  if (references.q_dot.size() != static_cast<size_t>(num_joints))
+    return fmt::format("references.q_dot: expected {} channels, found {}", num_joints,
+                       references.q_dot.size());
+  if (std::abs(attitude(0)) >= limits.max_tilt || std::abs(attitude(1)) >= limits.max_tilt)
+    return fmt::format("initial.attitude: expected |roll|, |pitch| < limits.max_tilt = {}, "
+                       "found ({}, {})", limits.max_tilt, attitude(0), attitude(1));
+  if (bad(model_error) || model_error < 0 || model_error >= 1)
+    return fmt::format("model_error.fraction: expected a fraction in [0, 1), found {}",
+                       model_error);
+  for (size_t i = 0; i < events.size(); ++i)
+    if (bad(events[i].time) || events[i].time < 0 || bad(events[i].mass) || events[i].mass < 0)
+      return fmt::format("events[{}]: expected time >= 0 s and payload_mass >= 0 kg, found "
+                         "time {} and mass {}", i, events[i].time, events[i].mass);
+  if (std::string m = noise.check(); !m.empty()) return m;
+  if (std::string m = gains.check(num_joints); !m.empty()) return "controller.gains." + m;
+  return {};
+}
+
+const ars_kernels* find_model(const std::string& name) {
+  if (name == "reference") return ars_reference_kernels();
+  return nullptr;
+}
+
+std::string known_models() { return "reference"; }
+
+namespace {
+
+// A number: a decimal, `pi`, or a product/quotient of those with an optional sign.
+std::optional<double> evaluate_number(std::string_view s) {
+  size_t i = 0;
+  auto skip = [&] {
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+  };
+  auto atom = [&]() -> std::optional<double> {
+    skip();
+    if (s.substr(i, 2) == "pi") {
+      i += 2;
+      return std::numbers::pi;
+    }
+    double value = 0;
+    const auto [ptr, ec] = std::from_chars(s.data() + i, s.data() + s.size(), value);
+    if (ec != std::errc() || ptr == s.data() + i) return std::nullopt;
+    i = static_cast<size_t>(ptr - s.data());
+    return value;
+  };
+  skip();
+  double sign = 1;
+  if (i < s.size() && (s[i] == '-' || s[i] == '+')) sign = s[i++] == '-' ? -1 : 1;
+  std::optional<double> v = atom();
+  if (!v) return std::nullopt;
+  double result = sign * *v;
+  for (skip(); i < s.size(); skip()) {
+    const char op = s[i++];
+    if (op != '*' && op != '/') return std::nullopt;
+    v = atom();
+    if (!v) return std::nullopt;
+    result = op == '*' ? result * *v : result / *v;
+  }
+  if (!std::isfinite(result)) return std::nullopt;
+  return result;
+}
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Sequence: return fmt::format("a list of {}", node.size());
+    case YAML::NodeType::Scalar: return fmt::format("'{}'", node.Scalar());
+    case YAML::NodeType::Null: return "nothing";
+    default: return "no value";
+  }
+}
+
+// One node with its key path and line, and the strict accessors of the format.
+struct Node {
+  YAML::Node node;
+  std::string key;
+  int line;
+  const std::string* file;
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ScenarioError(fmt::format("{}:{}: {}: {}", *file, line, key.empty() ? "(top level)" : key,
+                                    what));
+  }
+  [[noreturn]] void expected(const std::string& what) const {
+    fail(fmt::format("expected {}, found {}", what, describe(node)));
+  }
+  bool present() const { return node.IsDefined() && !node.IsNull(); }
+
+  // A map whose keys must all be in `keys`.
+  void require_keys(std::initializer_list<const char*> keys) const {
+    if (!node.IsMap()) expected("a map");
+    const std::set<std::string> allowed(keys.begin(), keys.end());
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
+      const int key_line = it->first.Mark().is_null() ? line : it->first.Mark().line + 1;
+      if (!allowed.count(name)) {
+        std::string list;
+        for (const char* k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
+        throw ScenarioError(fmt::format("{}:{}: {}: expected one of {}, found unknown key '{}'",
+                                        *file, key_line, key.empty() ? "(top level)" : key, list,
+                                        name));
+      }
+      if (!seen.insert(name).second)
+        throw ScenarioError(fmt::format("{}:{}: {}: expected each key once, found '{}' twice",
+                                        *file, key_line, key.empty() ? "(top level)" : key, name));
+    }
+  }
+  Node get(const std::string& name) const {
+    const YAML::Node child = node[name];
+    const int l = child.IsDefined() && !child.Mark().is_null() ? child.Mark().line + 1 : line;
+    return Node{child, key.empty() ? name : key + "." + name, l, file};
+  }
+  Node required(const std::string& name, const std::string& what) const {
+    Node n = get(name);
+    if (!n.present())
+      throw ScenarioError(fmt::format("{}:{}: {}: expected {} (required), found none", *file, line,
+                                      n.key, what));
+    return n;
+  }
+  std::vector<Node> items() const {
+    if (!node.IsSequence()) expected("a list");
+    std::vector<Node> out;
+    for (size_t i = 0; i < node.size(); ++i)
+      out.push_back(Node{node[i], fmt::format("{}[{}]", key, i),
+                         node[i].Mark().is_null() ? line : node[i].Mark().line + 1, file});
+    return out;
+  }
+  double number() const {
+    if (!node.IsScalar()) expected("a number");
+    const auto v = evaluate_number(node.Scalar());
+    if (!v) expected("a finite number (a decimal, pi, or a product/quotient like 2*pi/180)");
+    return *v;
+  }
+  double number(double fallback) const { return present() ? number() : fallback; }
+  double at_least(double fallback, double lower, bool strict, const char* unit) const {
+    const double v = number(fallback);
+    if (strict ? !(v > lower) : !(v >= lower))
+      fail(fmt::format("expected a value {} {}{}, found {}", strict ? ">" : ">=", lower, unit, v));
+    return v;
+  }
+  std::string string(const std::string& fallback) const {
+    if (!present()) return fallback;
+    if (!node.IsScalar()) expected("a string");
+    return node.Scalar();
+  }
+  bool boolean(bool fallback) const {
+    if (!present()) return fallback;
+    bool b = false;
+    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, b)) expected("true or false");
+    return b;
+  }
+  Eigen::VectorXd vector(int size) const {
+    const std::vector<Node> xs = items();
+    if (size >= 0 && static_cast<int>(xs.size()) != size)
+      expected(fmt::format("a list of {} numbers", size));
+    Eigen::VectorXd v(xs.size());
+    for (size_t i = 0; i < xs.size(); ++i) v(i) = xs[i].number();
+    return v;
+  }
+};
+
+Sinusoid read_sinusoid(const Node& n) {
+  n.require_keys({"offset", "amplitude", "period", "phase"});
+  Sinusoid s;
+  s.offset = n.get("offset").number(0);
+  s.amplitude = n.get("amplitude").at_least(0, 0, false, "");
+  s.period = n.get("period").at_least(0, 0, false, " s");
+  s.phase = n.get("phase").number(0);
+  if (s.amplitude > 0 && s.period == 0)
+    n.fail(fmt::format("expected a period > 0 s with amplitude {}, found period 0", s.amplitude));
+  return s;
+}
+
+runtime::Gains read_gains(const Node& n, std::string& preset_name) {
+  n.require_keys({"preset", "k1", "alpha1", "k2", "alpha2", "K_r", "alpha_r"});
+  runtime::Gains g;
+  preset_name = n.get("preset").string("");
+  if (preset_name == "paper_velocity_control") {
+    g = runtime::Gains::paper_velocity_control();
+  } else if (preset_name == "paper_visual_servo") {
+    g = runtime::Gains::paper_visual_servo();
+  } else if (!preset_name.empty()) {
+    n.get("preset").expected("one of paper_velocity_control, paper_visual_servo");
+  } else {
+    for (const char* key : {"k1", "alpha1", "k2", "alpha2", "K_r", "alpha_r"})
+      n.required(key, "a gain (no preset given)");
+  }
+  g.outer.k1 = n.get("k1").number(g.outer.k1);
+  g.outer.alpha1 = n.get("alpha1").number(g.outer.alpha1);
+  g.outer.k2 = n.get("k2").number(g.outer.k2);
+  g.outer.alpha2 = n.get("alpha2").number(g.outer.alpha2);
+  if (n.get("K_r").present()) g.inner.K_r = n.get("K_r").vector(-1);
+  if (n.get("alpha_r").present()) g.inner.alpha_r = n.get("alpha_r").vector(-1);
+  return g;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(fmt::format("{}:{}: (top level): expected YAML, found a syntax error: {}",
+                                    file, e.mark.line + 1, e.msg));
+  }
+  Scenario s;
+  s.file = file;
+  const Node top{root, "", 1, &s.file};
+  top.require_keys({"name", "description", "model", "duration", "seed", "rates", "controller",
+                    "initial", "references", "noise", "model_error", "events", "limits",
+                    "metrics", "integral"});
+  s.name = top.required("name", "a string").string("");
+  s.description = top.get("description").string("");
+  s.model = top.get("model").string("reference");
+  const ars_kernels* kernels = find_model(s.model);
+  if (!kernels)
+    top.get("model").expected(fmt::format("a model built into ars ({})", known_models()));
+  const int n = kernels->num_joints;
+  s.duration = top.required("duration", "a duration in s").at_least(0, 0, true, " s");
+  {
+    const Node seed = top.get("seed");
+    const double v = seed.number(1);
+    if (v < 0 || v != std::floor(v) || v > 9.007199254740992e15)
+      seed.expected("an integer seed in [0, 2^53]");
+    s.seed = static_cast<std::uint64_t>(v);
+  }
+  s.integral = top.get("integral").boolean(true);
+
+  if (const Node r = top.get("rates"); r.present()) {
+    r.require_keys({"control", "camera", "plant_substeps"});
+    s.control_rate = r.get("control").at_least(s.control_rate, 0, true, " Hz");
+    s.camera_rate = r.get("camera").at_least(s.camera_rate, 0, true, " Hz");
+    const double sub = r.get("plant_substeps").at_least(1, 1, false, "");
+    if (sub != std::floor(sub)) r.get("plant_substeps").expected("an integer >= 1");
+    s.plant_substeps = static_cast<int>(sub);
+  }
+  if (const Node c = top.get("controller"); c.present()) {
+    c.require_keys({"gains", "min_thrust", "camera_rpy"});
+    if (c.get("gains").present()) s.gains = read_gains(c.get("gains"), s.gains_preset);
+    s.min_thrust = c.get("min_thrust").at_least(s.min_thrust, 0, true, " N");
+    if (c.get("camera_rpy").present()) s.camera_rpy = c.get("camera_rpy").vector(3);
+  }
+  s.q0 = Eigen::VectorXd::Zero(n);
+  if (const Node i = top.get("initial"); i.present()) {
+    i.require_keys({"position", "attitude", "q"});
+    if (i.get("position").present()) s.position = i.get("position").vector(3);
+    if (i.get("attitude").present()) s.attitude = i.get("attitude").vector(3);
+    if (i.get("q").present()) s.q0 = i.get("q").vector(n);
+  }
+  {
+    const Node r = top.required("references", "the velocity references");
+    r.require_keys({"v_x", "v_y", "v_z", "omega_z", "q_dot"});
+    const char* v_keys[3] = {"v_x", "v_y", "v_z"};
+    for (int k = 0; k < 3; ++k)
+      if (r.get(v_keys[k]).present()) s.references.v_W[k] = read_sinusoid(r.get(v_keys[k]));
+    if (r.get("omega_z").present()) s.references.omega_z = read_sinusoid(r.get("omega_z"));
+    s.references.q_dot.assign(n, Sinusoid{});
+    if (r.get("q_dot").present()) {
+      const std::vector<Node> qs = r.get("q_dot").items();
+      if (static_cast<int>(qs.size()) != n)
+        r.get("q_dot").expected(fmt::format("a list of {} joint-rate references", n));
+      for (int j = 0; j < n; ++j) s.references.q_dot[j] = read_sinusoid(qs[j]);
+    }
+  }
+  if (const Node z = top.get("noise"); z.present()) {
+    z.require_keys({"attitude", "angular_velocity", "velocity", "joint_angle", "joint_rate"});
+    s.noise.attitude = z.get("attitude").at_least(0, 0, false, " rad");
+    s.noise.angular_velocity = z.get("angular_velocity").at_least(0, 0, false, " rad/s");
+    s.noise.velocity = z.get("velocity").at_least(0, 0, false, " m/s");
+    s.noise.joint_angle = z.get("joint_angle").at_least(0, 0, false, " rad");
+    s.noise.joint_rate = z.get("joint_rate").at_least(0, 0, false, " rad/s");
+  }
+  if (const Node e = top.get("model_error"); e.present()) {
+    e.require_keys({"fraction"});
+    s.model_error = e.get("fraction").at_least(0, 0, false, "");
+    if (s.model_error >= 1) e.get("fraction").expected("a fraction in [0, 1)");
+  }
+  if (const Node ev = top.get("events"); ev.present()) {
+    for (const Node& item : ev.items()) {
+      item.require_keys({"time", "payload_mass"});
+      PayloadEvent p;
+      p.time = item.required("time", "a time in s").at_least(0, 0, false, " s");
+      p.mass = item.required("payload_mass", "a mass in kg").at_least(0, 0, false, " kg");
+      s.events.push_back(p);
+    }
+  }
+  if (const Node l = top.get("limits"); l.present()) {
+    l.require_keys({"max_tilt", "max_speed", "max_angular_rate", "max_joint_rate", "max_distance"});
+    s.limits.max_tilt = l.get("max_tilt").at_least(s.limits.max_tilt, 0, true, " rad");
+    if (s.limits.max_tilt >= std::numbers::pi / 2)
+      l.get("max_tilt").expected("a tilt below pi/2 (T(phi) is singular at pitch = 90 deg)");
+    s.limits.max_speed = l.get("max_speed").at_least(s.limits.max_speed, 0, true, " m/s");
+    s.limits.max_angular_rate =
+        l.get("max_angular_rate").at_least(s.limits.max_angular_rate, 0, true, " rad/s");
+    s.limits.max_joint_rate =
+        l.get("max_joint_rate").at_least(s.limits.max_joint_rate, 0, true, " rad/s");
+    s.limits.max_distance = l.get("max_distance").at_least(s.limits.max_distance, 0, true, " m");
+  }
+  if (const Node m = top.get("metrics"); m.present()) {
+    m.require_keys({"transient", "tolerance", "recovery_limit", "thrust_window", "thrust_lag"});
+    s.metrics.transient = m.get("transient").at_least(s.metrics.transient, 0, false, " s");
+    s.metrics.tolerance = m.get("tolerance").at_least(s.metrics.tolerance, 0, true, "");
+    s.metrics.recovery_limit =
+        m.get("recovery_limit").at_least(s.metrics.recovery_limit, 0, true, " s");
+    s.metrics.thrust_window =
+        m.get("thrust_window").at_least(s.metrics.thrust_window, 0, true, " s");
+    s.metrics.thrust_lag = m.get("thrust_lag").at_least(s.metrics.thrust_lag, 0, false, " s");
+  }
+  if (std::string msg = s.check(n); !msg.empty())
+    throw ScenarioError(fmt::format("{}: {}", file, msg));
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw ScenarioError(fmt::format("{}: (file): expected a readable scenario file, found none",
+                                    path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), path);
+}
+
+}  // namespace ars::sim

@@ -1,0 +1,108 @@
+// A closed-loop scenario: the model, gains, references, rates, noise, model error, events,
+// duration and seed of one run, read from a strict YAML file (every key known, every value
+// typed; errors name the file, the line, the key, what was expected and what was found).
+#pragma once
+
+#include "runtime/gains.hpp"
+#include "sim/sensors.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ars::sim {
+
+/// The one error type of scenario files; its message is a single line, e.g.
+///   scenarios/x.yaml:12: references.v_z.period: expected a period >= 0 s, found -3
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// offset + amplitude sin(2 pi t / period + phase); period 0 means the constant offset.
+struct Sinusoid {
+  double offset = 0;     ///< value at rest (unit of the channel)
+  double amplitude = 0;  ///< the channel's reference amplitude (unit of the channel)
+  double period = 0;     ///< s
+  double phase = 0;      ///< rad
+  /// The value at time t (s).
+  double at(double t) const;
+};
+
+/// The velocity references of the run (section III of the paper).
+struct References {
+  Sinusoid v_W[3];              ///< bv* x, y, z in W, m/s
+  Sinusoid omega_z;             ///< bw_z*, about W's z axis, rad/s
+  std::vector<Sinusoid> q_dot;  ///< q_dot*, rad/s, one per joint
+};
+
+/// At `time`, a point mass `mass` attaches at the end effector of the plant only.
+struct PayloadEvent {
+  double time = 0;  ///< s
+  double mass = 0;  ///< kg
+};
+
+/// Bounds whose violation stops the run as diverged.
+struct DivergenceLimits {
+  double max_tilt = 1.3962634015954636;  ///< |roll|, |pitch| bound, rad (80 deg; T is singular at 90)
+  double max_speed = 20;                 ///< |bv|, m/s
+  double max_angular_rate = 20;          ///< |omega_B|, rad/s
+  double max_joint_rate = 30;            ///< |q_dot_i|, rad/s
+  double max_distance = 1000;            ///< |p_W| from the start, m
+};
+
+/// How summary.json measures the run.
+struct MetricsOptions {
+  double transient = 2;          ///< RMS errors are taken after this time, s
+  double tolerance = 0.02;       ///< recovered = |error| within tolerance x amplitude
+  double recovery_limit = 3;     ///< the recovery time a run must meet (pass flags), s
+  double thrust_window = 4;      ///< thrust averaged over this long before the grasp, s
+  double thrust_lag = 25;        ///< ... and over the same window this much later, s
+};
+
+/// One run.
+struct Scenario {
+  std::string file;         ///< where it was read from ("" when built in code)
+  std::string name;         ///< short name
+  std::string description;  ///< what it shows
+  std::string model = "reference";
+  double duration = 50;     ///< s
+  std::uint64_t seed = 1;   ///< the seed every stream derives from
+  double control_rate = 1000;  ///< Hz (controller and sensors)
+  double camera_rate = 25;     ///< Hz (references sampled, zero-order hold)
+  int plant_substeps = 1;      ///< RK4 steps per control period
+  runtime::Gains gains = runtime::Gains::paper_velocity_control();
+  std::string gains_preset = "paper_velocity_control";
+  double min_thrust = 0.1;                                  ///< N
+  Eigen::Vector3d camera_rpy{0, 3.141592653589793, 0};      ///< {Rs} in B, roll-pitch-yaw (ZYX)
+  Eigen::Vector3d position{0, 0, 0}, attitude{0, 0, 0};     ///< initial p_W (m), phi (rad)
+  Eigen::VectorXd q0;                                       ///< initial joints, rad
+  References references;
+  SensorNoise noise;
+  double model_error = 0;  ///< fraction (0.3 = 30%)
+  std::vector<PayloadEvent> events;
+  DivergenceLimits limits;
+  MetricsOptions metrics;
+  bool integral = true;  ///< false: every integral gain zeroed (the alpha = 0 comparison)
+
+  /// Seeds of the noise and the model error, derived from `seed`.
+  std::uint64_t noise_seed() const;
+  std::uint64_t model_error_seed() const;
+  /// Empty when the scenario is consistent with a model of `num_joints` joints, else one line.
+  std::string check(int num_joints) const;
+};
+
+/// Reads a scenario file. Throws ScenarioError (one line: file:line: key: expected ..., found ...).
+Scenario load_scenario(const std::string& path);
+/// Parses scenario text; `file` names it in messages.
+Scenario parse_scenario(const std::string& text, const std::string& file);
+
+/// The kernel table of a model built into this binary ("reference"); nullptr if unknown.
+const ars_kernels* find_model(const std::string& name);
+/// The names find_model() knows, comma-separated.
+std::string known_models();
+
+}  // namespace ars::sim

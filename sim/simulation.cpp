@@ -1,0 +1,271 @@
+#include "sim/simulation.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace ars::sim {
+
+size_t Log::column(const std::string& name) const {
+  for (size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == name) return i;
+  throw std::out_of_range("log has no column '" + name + "'");
+}
+
+namespace {
+
+const ars_kernels* kernels_of(const Scenario& s) {
+  const ars_kernels* k = find_model(s.model);
+  if (!k) throw ScenarioError(fmt::format("{}: model: expected one of {}, found '{}'", s.file,
+                                          known_models(), s.model));
+  if (std::string m = s.check(k->num_joints); !m.empty())
+    throw ScenarioError(fmt::format("{}: {}", s.file.empty() ? "(scenario)" : s.file, m));
+  return k;
+}
+
+Eigen::VectorXd default_theta(const ars_kernels* k) {
+  Eigen::VectorXd theta(k->num_params);
+  k->default_parameters(theta.data());
+  return theta;
+}
+
+// R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d rotation_zyx(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy(2), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy(1), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy(0), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+}  // namespace
+
+runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
+                                                            const ars_kernels* kernels,
+                                                            const Eigen::VectorXd& theta_true,
+                                                            std::vector<BodyError>& factors) {
+  Eigen::VectorXd theta = theta_true;
+  theta(10 * (kernels->num_joints + 1)) = 0;  // the controller never knows the payload
+  factors = perturb_parameters(theta, kernels->num_joints, s.model_error, s.model_error_seed());
+  runtime::ControllerOptions options;
+  options.dt = 1.0 / s.control_rate;
+  options.min_thrust = s.min_thrust;
+  Eigen::Matrix3d R_BS = rotation_zyx(s.camera_rpy);
+  // Clean the round-off of pi in the YAML (sin(pi) = 1.2e-16) so diag(-1, 1, -1) is exact.
+  R_BS = R_BS.unaryExpr([](double x) { return std::abs(x) < 1e-12 ? 0.0 : x; });
+  options.R_BS = R_BS;
+  runtime::Gains gains = s.integral ? s.gains : s.gains.without_integral();
+  return runtime::BacksteppingController(runtime::Model(kernels, theta), gains, options);
+}
+
+Simulation::Simulation(const Scenario& scenario)
+    : scenario_(scenario),
+      kernels_(kernels_of(scenario)),
+      n_(kernels_->num_joints),
+      dt_(1.0 / scenario.control_rate),
+      total_steps_(std::lround(scenario.duration * scenario.control_rate)),
+      camera_every_(std::lround(scenario.control_rate / scenario.camera_rate)),
+      theta_true0_(default_theta(kernels_)),
+      plant_(kernels_, theta_true0_),
+      controller_(make_controller(scenario, kernels_, theta_true0_, factors_)),
+      sensors_(kernels_, scenario.noise, scenario.noise_seed()),
+      measurement_(n_),
+      reference_(n_),
+      event_done_(scenario.events.size(), false) {
+  // Initial state: at rest at the scenario's pose.
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(kernels_->dof), xi_dot = xi;
+  xi.head<3>() = scenario.position;
+  xi.segment<3>(3) = scenario.attitude;
+  xi.tail(n_) = scenario.q0;
+  plant_.set_state(xi, xi_dot);
+  sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
+  controller_.reset(measurement_);
+  define_columns();
+  log_.values.reserve(static_cast<size_t>(total_steps_ + 1) * log_.columns.size());
+}
+
+void Simulation::define_columns() {
+  auto& c = log_.columns;
+  const char* axes[3] = {"x", "y", "z"};
+  const char* euler[3] = {"roll", "pitch", "yaw"};
+  c.push_back("t [s]");
+  for (const char* a : axes) c.push_back(fmt::format("v_ref_{}_W [m/s]", a));
+  c.push_back("omega_ref_z_W [rad/s]");
+  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("qdot_ref_{} [rad/s]", j + 1));
+  for (const char* a : axes) c.push_back(fmt::format("v_{}_W [m/s]", a));
+  c.push_back("omega_z_W [rad/s]");
+  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("qdot_{} [rad/s]", j + 1));
+  for (const char* a : axes) c.push_back(fmt::format("v_meas_{}_W [m/s]", a));
+  for (const char* a : axes) c.push_back(fmt::format("omega_meas_{}_B [rad/s]", a));
+  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("qdot_meas_{} [rad/s]", j + 1));
+  for (const char* a : axes) c.push_back(fmt::format("p_{}_W [m]", a));
+  for (const char* e : euler) c.push_back(fmt::format("{} [rad]", e));
+  for (const char* e : euler) c.push_back(fmt::format("{}_meas [rad]", e));
+  for (const char* a : axes) c.push_back(fmt::format("omega_{}_B [rad/s]", a));
+  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("q_{} [rad]", j + 1));
+  c.push_back("u [N]");
+  c.push_back("u_dot_star [N/s]");
+  for (const char* a : axes) c.push_back(fmt::format("omega_star_{}_B [rad/s]", a));
+  for (const char* e : euler) c.push_back(fmt::format("Gamma_{} [N m]", e));
+  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("tau_{} [N m]", j + 1));
+  for (const char* a : axes) c.push_back(fmt::format("delta1_{}_W [m/s]", a));
+  for (const char* a : axes) c.push_back(fmt::format("sigma1_{}_W [m]", a));
+  for (const char* a : axes) c.push_back(fmt::format("delta2_{}_W [m/s]", a));
+  for (const char* a : axes) c.push_back(fmt::format("sigma2_{}_W [m]", a));
+  for (const char* a : axes) c.push_back(fmt::format("sigma_r_omega_{}_S [rad]", a));
+  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("sigma_r_q_{} [rad]", j + 1));
+  c.push_back("payload_true [kg]");
+
+  const size_t ref0 = 1, true0 = 1 + 4 + n_;
+  for (int k = 0; k < 3; ++k)
+    channels_.push_back({fmt::format("v_{}", axes[k]), "m/s", ref0 + k, true0 + k,
+                         scenario_.references.v_W[k].amplitude});
+  channels_.push_back({"omega_z", "rad/s", ref0 + 3, true0 + 3, scenario_.references.omega_z.amplitude});
+  for (int j = 0; j < n_; ++j)
+    channels_.push_back({fmt::format("qdot_{}", j + 1), "rad/s", ref0 + 4 + j, true0 + 4 + j,
+                         scenario_.references.q_dot[j].amplitude});
+}
+
+bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
+                                  const Eigen::Vector3d& omega_B) {
+  const Eigen::VectorXd& xi = plant_.xi();
+  const Eigen::VectorXd& xi_dot = plant_.xi_dot();
+  const DivergenceLimits& L = scenario_.limits;
+  const char* cause = nullptr;
+  double value = 0, bound = 0;
+  if (!xi.allFinite() || !xi_dot.allFinite()) {
+    cause = "the state is not finite";
+  } else if (!u_bar.allFinite()) {
+    cause = "the controller's command is not finite";
+  } else if (std::abs(xi(3)) > L.max_tilt || std::abs(xi(4)) > L.max_tilt) {
+    cause = std::abs(xi(4)) > L.max_tilt ? "|pitch| beyond the limit (T(phi) is singular at 90 deg)"
+                                         : "|roll| beyond the limit";
+    value = std::max(std::abs(xi(3)), std::abs(xi(4)));
+    bound = L.max_tilt;
+  } else if (xi_dot.head<3>().norm() > L.max_speed) {
+    cause = "|bv| beyond the limit", value = xi_dot.head<3>().norm(), bound = L.max_speed;
+  } else if (omega_B.norm() > L.max_angular_rate) {
+    cause = "|omega_B| beyond the limit", value = omega_B.norm(), bound = L.max_angular_rate;
+  } else if (xi_dot.tail(n_).cwiseAbs().maxCoeff() > L.max_joint_rate) {
+    cause = "a joint rate beyond the limit";
+    value = xi_dot.tail(n_).cwiseAbs().maxCoeff(), bound = L.max_joint_rate;
+  } else if ((xi.head<3>() - scenario_.position).norm() > L.max_distance) {
+    cause = "the distance from the start beyond the limit";
+    value = (xi.head<3>() - scenario_.position).norm(), bound = L.max_distance;
+  }
+  if (!cause) return false;
+  // Only on the way out: formatting allocates.
+  Eigen::IOFormat fmt_vec(6, Eigen::DontAlignCols, ", ", ", ", "", "", "(", ")");
+  std::ostringstream xs, vs;
+  xs << xi.transpose().format(fmt_vec);
+  vs << xi_dot.transpose().format(fmt_vec);
+  outcome_.diverged = true;
+  outcome_.message =
+      bound > 0 ? fmt::format("diverged at t = {:.3f} s: {} ({:.4g} > {:.4g}); xi = {}, xi_dot = {}",
+                              t, cause, value, bound, xs.str(), vs.str())
+                : fmt::format("diverged at t = {:.3f} s: {}; xi = {}, xi_dot = {}", t, cause,
+                              xs.str(), vs.str());
+  return true;
+}
+
+bool Simulation::step() {
+  if (ended_) return false;
+  const double t = static_cast<double>(k_) * dt_;
+  outcome_.end_time = t;
+
+  // Events: the payload attaches to the plant only; the controller is not told.
+  for (size_t i = 0; i < scenario_.events.size(); ++i)
+    if (!event_done_[i] && t >= scenario_.events[i].time - 0.5 * dt_) {
+      plant_.theta()(10 * (n_ + 1)) += scenario_.events[i].mass;
+      event_done_[i] = true;
+    }
+
+  // Camera clock: the high-level references update at the camera rate and are held.
+  if (k_ % camera_every_ == 0) {
+    const References& r = scenario_.references;
+    for (int a = 0; a < 3; ++a) reference_.v_W(a) = r.v_W[a].at(t);
+    reference_.omega_z_W = r.omega_z.at(t);
+    for (int j = 0; j < n_; ++j) reference_.q_dot(j) = r.q_dot[j].at(t);
+  }
+
+  // Sensors, then the controller (1 kHz).
+  sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
+  const Eigen::VectorXd& u_bar = controller_.step(measurement_, reference_);
+  const runtime::ControllerState& cs = controller_.state();
+
+  // The true angular velocity, omega_W = T phi_dot = R_WB omega_B.
+  const Eigen::VectorXd& xi = plant_.xi();
+  const Eigen::VectorXd& xi_dot = plant_.xi_dot();
+  Eigen::Matrix3d R_WB, T;
+  kernels_->body_rotation(xi.data(), R_WB.data());
+  kernels_->euler_rate_matrix(xi.data(), T.data());
+  const Eigen::Vector3d omega_W = T * xi_dot.segment<3>(3);
+  const Eigen::Vector3d omega_B = R_WB.transpose() * omega_W;
+
+  // The log row at t.
+  if (logging_ || k_ == 0) {
+  auto& v = log_.values;
+  auto put = [&v](double x) { v.push_back(x); };
+  auto put_vec = [&v](const auto& x) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) v.push_back(x(i));
+  };
+  put(t);
+  put_vec(reference_.v_W);
+  put(reference_.omega_z_W);
+  put_vec(reference_.q_dot);
+  put_vec(xi_dot.head<3>());
+  put(omega_W.z());
+  put_vec(xi_dot.tail(n_));
+  put_vec(measurement_.v_W);
+  put_vec(measurement_.omega_B);
+  put_vec(measurement_.q_dot);
+  put_vec(xi.head<3>());
+  put_vec(xi.segment<3>(3));
+  put_vec(measurement_.phi);
+  put_vec(omega_B);
+  put_vec(xi.tail(n_));
+  put(cs.u);
+  put(cs.u_dot_star);
+  put_vec(cs.omega_B_star);
+  put_vec(cs.tau);
+  put_vec(cs.delta1);
+  put_vec(cs.sigma1);
+  put_vec(cs.delta2);
+  put_vec(cs.sigma2);
+  put_vec(cs.sigma_r);
+  put(plant_.theta()(10 * (n_ + 1)));
+  if (k_ == 0 && v.size() != log_.columns.size())
+    throw std::logic_error("Simulation: a log row does not match the columns");
+  }
+
+  if (check_divergence(t, u_bar, omega_B)) {
+    ended_ = true;
+    return false;
+  }
+  // The plant over one control period, the input held.
+  if (!plant_.step(u_bar, dt_, scenario_.plant_substeps)) {
+    outcome_.diverged = true;
+    outcome_.message = fmt::format("diverged at t = {:.3f} s: {}", t, plant_.reason());
+    ended_ = true;
+    return false;
+  }
+  ++k_;
+  if (k_ >= total_steps_) {
+    ended_ = true;
+    return false;
+  }
+  return true;
+}
+
+Outcome Simulation::run(const std::function<void(double, double)>& progress) {
+  const long every = std::max<long>(1, total_steps_ / 50);
+  while (step())
+    if (progress && k_ % every == 0) progress(static_cast<double>(k_) * dt_, scenario_.duration);
+  if (progress) progress(outcome_.end_time, scenario_.duration);
+  return outcome_;
+}
+
+}  // namespace ars::sim

@@ -1,0 +1,121 @@
+// The closed loop on one deterministic multi-rate schedule: the plant (true parameters,
+// RK4), the sensors and the controller at the control rate, the references sampled at the
+// camera rate and held, payload events, divergence detection, and an in-memory log (one row
+// per control step, storage reserved up front so the loop never allocates).
+#pragma once
+
+#include "runtime/backstepping.hpp"
+#include "sim/model_error.hpp"
+#include "sim/plant.hpp"
+#include "sim/scenario.hpp"
+#include "sim/sensors.hpp"
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ars::sim {
+
+/// The rows of a run: column names (with unit and frame) and row-major values.
+struct Log {
+  std::vector<std::string> columns;
+  std::vector<double> values;  ///< rows() x columns.size(), row-major
+  /// Number of complete rows.
+  size_t rows() const { return columns.empty() ? 0 : values.size() / columns.size(); }
+  /// Value of row r, column c.
+  double at(size_t r, size_t c) const { return values[r * columns.size() + c]; }
+  /// Index of a column by its name; throws std::out_of_range when absent.
+  size_t column(const std::string& name) const;
+};
+
+/// A tracked channel: its reference and true-value columns and its amplitude.
+struct Channel {
+  std::string name;  ///< e.g. "v_z"
+  std::string unit;  ///< e.g. "m/s"
+  size_t reference_column = 0, true_column = 0;
+  double amplitude = 0;  ///< the reference's amplitude (the scale of the 2% criteria)
+};
+
+/// How a run ended.
+struct Outcome {
+  bool diverged = false;
+  std::string message;  ///< when diverged: the time, the cause and the state
+  double end_time = 0;  ///< s, the last logged time
+};
+
+/// One closed-loop run of a scenario.
+class Simulation {
+ public:
+  /// Builds the plant (true parameters), the controller's model (with the scenario's model
+  /// error), the sensors and the log. Throws ScenarioError when the scenario is inconsistent.
+  explicit Simulation(const Scenario& scenario);
+
+  /// Runs to the scenario's duration or to divergence. `progress(t, duration)` is called
+  /// about every 2% of the simulated time (may be empty).
+  Outcome run(const std::function<void(double, double)>& progress = {});
+  /// One control period: events, references (camera clock), sensors, controller, log row,
+  /// divergence check, plant integration. Returns false when the run has ended (duration
+  /// reached or diverged). No heap allocation.
+  bool step();
+
+  /// The rows logged so far (one per control step).
+  const Log& log() const { return log_; }
+  /// The tracked channels (v_x, v_y, v_z, omega_z, qdot_1..n) and their log columns.
+  const std::vector<Channel>& channels() const { return channels_; }
+  /// How the run ended (so far).
+  const Outcome& outcome() const { return outcome_; }
+  /// The scenario being run.
+  const Scenario& scenario() const { return scenario_; }
+  /// The plant (true state and parameters).
+  const Plant& plant() const { return plant_; }
+  /// The plant, mutable (tests that drive the parts by hand).
+  Plant& plant() { return plant_; }
+  /// The controller (its model, gains and last state).
+  const runtime::BacksteppingController& controller() const { return controller_; }
+  /// The parameters the controller uses (num_params x 1).
+  const Eigen::VectorXd& controller_theta() const { return controller_.model().theta(); }
+  /// The model-error factors drawn per body.
+  const std::vector<BodyError>& model_error_factors() const { return factors_; }
+  /// The plant's parameters at the start (before any payload event).
+  const Eigen::VectorXd& true_theta_initial() const { return theta_true0_; }
+  /// The sensors (for the seeds).
+  const Sensors& sensors() const { return sensors_; }
+  /// The control period, s.
+  double dt() const { return dt_; }
+  /// Turns the per-step log on (default) or off (benchmarks: the loop alone).
+  void set_logging(bool on) { logging_ = on; }
+  /// The number of control steps taken.
+  long steps() const { return k_; }
+
+ private:
+  static runtime::BacksteppingController make_controller(const Scenario& s,
+                                                         const ars_kernels* kernels,
+                                                         const Eigen::VectorXd& theta_true,
+                                                         std::vector<BodyError>& factors);
+  void define_columns();
+  bool check_divergence(double t, const Eigen::VectorXd& u_bar, const Eigen::Vector3d& omega_B);
+
+  Scenario scenario_;
+  const ars_kernels* kernels_;
+  int n_;
+  double dt_;
+  long total_steps_, camera_every_;
+  long k_ = 0;
+  Eigen::VectorXd theta_true0_;
+  std::vector<BodyError> factors_;
+  Plant plant_;
+  runtime::BacksteppingController controller_;
+  Sensors sensors_;
+  runtime::Measurement measurement_;
+  runtime::Reference reference_;
+  std::vector<bool> event_done_;
+  Log log_;
+  std::vector<Channel> channels_;
+  Outcome outcome_;
+  bool ended_ = false;
+  bool logging_ = true;
+};
+
+}  // namespace ars::sim

@@ -1,0 +1,76 @@
+// The `ars sim` command line: outputs, exit codes and its one-line errors.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kArs = ARS_BINARY_DIR "/bin/ars";
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+Result run(const std::string& args, const fs::path& dir) {
+  const std::string cmd = kArs + " " + args + " >" + (dir / "stdout").string() + " 2>" +
+                          (dir / "stderr").string();
+  const int raw = std::system(cmd.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+}
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::path(ARS_BINARY_DIR) / "test-cli" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+}  // namespace
+
+TEST_CASE("ars sim writes the log, the summary and says what it did", "[cli]") {
+  const fs::path d = fresh("ok");
+  write(d / "s.yaml", "name: short\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n");
+  const Result r = run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() +
+                           " --no-plots --quiet", d);
+  CHECK(r.status == 0);
+  CHECK_THAT(r.out, Catch::Contains("ars sim short: 0.5 s simulated"));
+  const std::string csv = slurp(d / "out" / "log.csv");
+  CHECK_THAT(csv, Catch::Contains("\nt [s],v_ref_x_W [m/s],"));
+  CHECK_THAT(csv, Catch::Contains("# seeds: scenario 1, noise "));
+  CHECK_THAT(slurp(d / "out" / "summary.json"), Catch::Contains("\"diverged\": false"));
+  // No temporary left behind by the atomic writes.
+  for (const auto& e : fs::directory_iterator(d / "out"))
+    CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
+}
+
+TEST_CASE("a bad scenario file is one line on stderr and exit status 2", "[cli]") {
+  const fs::path d = fresh("bad");
+  write(d / "s.yaml", "name: x\nduration: 1\nreferences:\n  v_x: {amplitude: 1, perod: 3}\n");
+  const Result r = run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string(), d);
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars sim: " + (d / "s.yaml").string() +
+                     ":4: references.v_x: expected one of offset, amplitude, period, phase, "
+                     "found unknown key 'perod'\n");
+  CHECK(run("simulate", d).status == 2);
+}
+
+TEST_CASE("a diverging run exits 3 and keeps its log", "[cli]") {
+  const fs::path d = fresh("diverge");
+  write(d / "s.yaml", "name: d\nduration: 5\nreferences:\n  v_x: {offset: 4}\nlimits: {max_tilt: 0.2}\n");
+  const Result r = run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() +
+                           " --no-plots --quiet", d);
+  CHECK(r.status == 3);
+  CHECK_THAT(r.err, Catch::Contains("diverged at t = ") && Catch::Contains("|pitch| beyond the limit"));
+  CHECK_THAT(slurp(d / "out" / "log.csv"), Catch::Contains("# diverged at t = "));
+  CHECK_THAT(slurp(d / "out" / "summary.json"), Catch::Contains("\"diverged\": true"));
+}
