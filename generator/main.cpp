@@ -1,6 +1,7 @@
 // ars-gen: generate the dynamic-model kernels of an aerial manipulator.
 //
 //   ars-gen DESCRIPTION.yaml --out DIR [--mjcf FILE.xml] [--quiet]
+//   ars-gen DESCRIPTION.yaml --check DIR
 //
 // Loads and validates the description, derives B, C, g and the kinematics by Euler-Lagrange,
 // writes DIR/NAME.{h,c,hpp,json} atomically, and prints each kernel's operation count and
@@ -17,18 +18,21 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 namespace {
 
 constexpr const char* kUsage =
     "usage: ars-gen DESCRIPTION.yaml --out DIR [--mjcf FILE.xml] [--quiet]\n"
+    "       ars-gen DESCRIPTION.yaml --check DIR\n"
     "  Generates DIR/NAME.h, NAME.c, NAME.hpp and NAME.json from the description.\n"
+    "  --check DIR  write nothing; exit 1 if DIR's files are not what --out DIR would write\n"
     "  --mjcf FILE  also export the model as MuJoCo MJCF (default parameters)\n"
     "  --quiet      print nothing but errors\n";
 
 struct Args {
-  std::string description, out, mjcf;
+  std::string description, out, mjcf, check;
   bool quiet = false;
 };
 
@@ -48,6 +52,8 @@ bool parse(int argc, char** argv, Args& a) {
       if (!value(a.out)) return false;
     } else if (s == "--mjcf") {
       if (!value(a.mjcf)) return false;
+    } else if (s == "--check") {
+      if (!value(a.check)) return false;
     } else if (s == "--quiet") {
       a.quiet = true;
     } else if (s == "-h" || s == "--help") {
@@ -63,11 +69,16 @@ bool parse(int argc, char** argv, Args& a) {
       return false;
     }
   }
-  if (a.description.empty() || a.out.empty()) {
-    fmt::print(stderr, "ars-gen: error: a description and --out DIR are required\n{}", kUsage);
+  if (a.description.empty() || (a.out.empty() == a.check.empty())) {
+    fmt::print(stderr, "ars-gen: error: a description and one of --out DIR, --check DIR are required\n{}", kUsage);
     return false;
   }
   return true;
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream is(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(is), std::istreambuf_iterator<char>());
 }
 
 void write_text_atomically(const std::string& path, const std::string& text) {
@@ -87,6 +98,20 @@ int main(int argc, char** argv) {
   if (!parse(argc, argv, args)) return 2;
   try {
     const ars::gen::Model model = ars::gen::load_description(args.description);
+    if (!args.check.empty()) {
+      // The files --out DIR would write, compared byte for byte with DIR's.
+      const ars::gen::Generated gen = ars::gen::generate(model, {args.description, args.check});
+      for (const ars::gen::GeneratedFile& f : gen.files) {
+        const std::string path = args.check + "/" + f.name;
+        if (read_all(path) != f.contents) {
+          fmt::print(stderr, "ars-gen: {} is stale: run build/bin/ars-gen {} --out {}\n", path,
+                     args.description, args.check);
+          return 1;
+        }
+      }
+      fmt::print("ars-gen: {} is up to date with {}\n", args.check, args.description);
+      return 0;
+    }
     const ars::gen::Generated gen = ars::gen::generate(model, {args.description, args.out});
     ars::gen::write_atomically(gen, args.out);
     if (!args.mjcf.empty()) write_text_atomically(args.mjcf, ars::gen::to_mjcf(model));

@@ -85,3 +85,21 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK(r.status != 0);
   CHECK_THAT(r.err, Catch::Matchers::Contains("--bogus"));
 }
+
+TEST_CASE("cli: --check tells a current folder from a stale one, writing nothing", "[cli]") {
+  const fs::path out = fresh_dir("ars_cli_check");
+  const std::string yaml = std::string(ARS_SOURCE_DIR) + "/models/reference.yaml";
+  REQUIRE(ars_gen(yaml + " --out " + out.string() + " --quiet", "check_gen").status == 0);
+  Run r = ars_gen(yaml + " --check " + out.string(), "check_ok");
+  CHECK(r.status == 0);
+  // One changed byte makes the folder stale, and the message says how to regenerate it.
+  {
+    std::fstream f(out / "reference.c", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(-2, std::ios::end);
+    f.put('#');
+  }
+  r = ars_gen(yaml + " --check " + out.string(), "check_stale");
+  CHECK(r.status != 0);
+  CHECK_THAT(r.err, Catch::Matchers::Contains("reference.c is stale: run build/bin/ars-gen"));
+  CHECK_THAT(r.err, Catch::Matchers::Contains("--out " + out.string()));
+}
