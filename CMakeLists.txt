@@ -37,6 +37,7 @@ include(cmake/ArsModel.cmake)
 add_subdirectory(generated)
 add_subdirectory(runtime)
 add_subdirectory(sim)
+add_subdirectory(sim/tune)
 
 if(ARS_BUILD_TESTS)
   enable_testing()

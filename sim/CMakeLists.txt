@@ -9,4 +9,4 @@ target_link_libraries(ars_sim PUBLIC ars::runtime ars::model_reference Eigen3::E
 target_compile_features(ars_sim PUBLIC cxx_std_20)
 
 add_executable(ars main.cpp)
-target_link_libraries(ars PRIVATE ars::sim fmt::fmt ars::warnings)
+target_link_libraries(ars PRIVATE ars::sim ars::tune fmt::fmt ars::warnings)  # ars tune: sim/tune

@@ -1,6 +1,7 @@
-// The `ars` command line: closed-loop runs of scenario files.
+// The `ars` command line: closed-loop runs of scenario files, and gain-tuning jobs.
 //
 //   ars sim SCENARIO --out DIR [--no-integral] [--no-plots] [--quiet]
+//   ars tune JOB.yaml --out DIR [--quiet]          (sim/tune/cli.hpp)
 //
 // Writes DIR/log.csv, DIR/summary.json and DIR/*.png. Exit status: 0 when the run completed,
 // 3 when it diverged (its log up to that point is still written), 2 for bad usage or input
@@ -9,6 +10,7 @@
 #include "sim/output.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
+#include "sim/tune/cli.hpp"
 
 #include <fmt/format.h>
 
@@ -23,7 +25,9 @@ namespace {
 constexpr const char* kUsage =
     "usage: ars sim SCENARIO --out DIR [--no-integral] [--no-plots] [--quiet]\n"
     "  runs the closed loop of a scenario file (scenarios/*.yaml) and writes DIR/log.csv,\n"
-    "  DIR/summary.json and PNG plots; --no-integral zeroes alpha1, alpha2 and alpha_r.\n";
+    "  DIR/summary.json and PNG plots; --no-integral zeroes alpha1, alpha2 and alpha_r.\n"
+    "usage: ars tune JOB.yaml --out DIR [--quiet]\n"
+    "  tunes the gains with Ipopt under the stability bound (38) (jobs/*.yaml).\n";
 
 int sim_command(int argc, char** argv) {
   std::string scenario_path, out_dir;
@@ -103,6 +107,7 @@ int sim_command(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "sim") return sim_command(argc, argv);
+  if (argc >= 2 && std::string(argv[1]) == "tune") return ars::tune::tune_command(argc - 1, argv + 1);
   fmt::print(stderr, "{}", kUsage);
   return 2;
 }

@@ -35,4 +35,5 @@ ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
 ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad)
 ars_add_test_suite(ars_runtime_tests runtime LIBS ars::runtime ars::model_reference)
 ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::model_reference)
+ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::model_reference)
 add_dependencies(ars_sim_tests ars)  # the command-line tests run build/bin/ars

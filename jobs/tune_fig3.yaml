@@ -1,0 +1,61 @@
+# Gain tuning on the paper's Fig. 3 scenario (30% model error, 150 g grasped at t = 9 s): Ipopt
+# varies the outer-loop gains and the joint-rate loops' diagonals of K_r and alpha_r, under the
+# stability bound (38) with a 10% margin, trained on four model-error seeds and judged on eight
+# held-out seeds it never sees, at the scenario's full 50 s. docs/tuning.md explains each key.
+#
+#   build/bin/ars-tune jobs/tune_fig3.yaml --out results/tune_fig3
+name: tune_fig3
+description: "Fig. 3 (30% model error, 150 g grasp): outer gains and joint-rate loops tuned under (38)"
+
+scenarios: [../scenarios/fig3_velocity_robust.yaml]
+
+# The seeds draw the model error's signs (sim/model_error.hpp): each is another wrong model.
+# Training: two ordinary draws (11, 13) and the two extreme draws for the distal links, where
+# the tuning stiffens the loops: 354 (every factor of links 3-5 at +30%: the model's inertia
+# there up to 2.2x the truth, the adversarial case for the sampled joint loops) and 281 (every
+# factor of links 1-5 at -30%). Training runs stop at 20 s: the grasp at 9 s and 11 s of
+# recovery, one full period of the joint-rate references (20 s), 0.8 and 0.5 of the velocity
+# ones (25 s, 40 s) (docs/tuning.md, "Training duration"). Held out: eight seeds the tuning
+# never sees, at the full 50 s.
+training: {seeds: [11, 13, 354, 281], duration: 20}
+held_out: {seeds: [101, 102, 103, 104, 105, 106, 107, 108]}
+cost: {transient: 2}
+
+# gain: [lower, upper]; the starting point is the scenario's gains (the paper's).
+vary:
+  k1: [0.5, 30]
+  alpha1: [0.1, 100]
+  k2: [1, 100]
+  alpha2: [0.1, 100]
+  # The joint-rate loops, eta_tilde_dot = -K_r eta_tilde - alpha_r sigma_r with the model's
+  # inertia: sampled at dt = 1 ms the loop needs K_r dt (B_true / B_model) < 2, and a 30% error
+  # makes the ratio up to 1.3 (1 / 0.7 for the wrong side), so K_r < 2000 / 1.3 = 1538 at best.
+  # (38) does not cover this discrete-time limit of the inner loop: the bound 1200 does, with a
+  # 22% margin (an upper bound of 1900 let one held-out seed diverge in 12 ms; docs/tuning.md).
+  K_r[3]: [100, 1200]
+  K_r[4]: [100, 1200]
+  K_r[5]: [100, 1200]
+  K_r[6]: [100, 1200]
+  K_r[7]: [100, 1200]
+  alpha_r[3]: [10, 100000]
+  alpha_r[4]: [10, 100000]
+  alpha_r[5]: [10, 100000]
+  alpha_r[6]: [10, 100000]
+  alpha_r[7]: [10, 100000]
+
+stability:
+  margin: 0.1            # each form of (38) must hold as value <= 0.9
+  samples: 4096          # uniform draws in the joint box, on top of the grid
+  seed: 1
+  attitudes: [[0, 0, 0]] # the paper's derivation is at hover
+  # payload_masses: default 0 and the scenario's grasped 0.15 kg
+
+# Ends at Ipopt's tolerance, or when 3 iterations in a row change the cost by < 0.1% with the
+# scaled NLP error below 1e-2, or when the best cost holding (38) improved by < 0.1% over 4
+# iterations (the finite differences' plateau), or at 30 iterations, or between iterations
+# after 420 s of wall time.
+ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 1e-2, acceptable_iter: 3,
+        acceptable_obj_change_tol: 1e-3, plateau_iter: 4, plateau_tol: 1e-3, print_level: 5,
+        max_wall_time: 420}
+# Forward differences: 15 training batches of 4 runs per gradient (central: 29).
+gradient: {scheme: forward, step: 1e-3, threads: 2}

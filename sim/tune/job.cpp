@@ -1,0 +1,340 @@
+#include "sim/tune/job.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#ifndef ARS_TUNE_REFERENCE_MANIFEST
+#define ARS_TUNE_REFERENCE_MANIFEST ""
+#endif
+
+namespace ars::tune {
+
+std::string GainVariable::name() const {
+  switch (kind) {
+    case Kind::k1: return "k1";
+    case Kind::alpha1: return "alpha1";
+    case Kind::k2: return "k2";
+    case Kind::alpha2: return "alpha2";
+    case Kind::K_r: return fmt::format("K_r[{}]", index);
+    case Kind::alpha_r: return fmt::format("alpha_r[{}]", index);
+  }
+  return "?";
+}
+
+double GainVariable::get(const runtime::Gains& g) const {
+  switch (kind) {
+    case Kind::k1: return g.outer.k1;
+    case Kind::alpha1: return g.outer.alpha1;
+    case Kind::k2: return g.outer.k2;
+    case Kind::alpha2: return g.outer.alpha2;
+    case Kind::K_r: return g.inner.K_r(index);
+    case Kind::alpha_r: return g.inner.alpha_r(index);
+  }
+  return 0;
+}
+
+void GainVariable::set(runtime::Gains& g, double value) const {
+  switch (kind) {
+    case Kind::k1: g.outer.k1 = value; break;
+    case Kind::alpha1: g.outer.alpha1 = value; break;
+    case Kind::k2: g.outer.k2 = value; break;
+    case Kind::alpha2: g.outer.alpha2 = value; break;
+    case Kind::K_r: g.inner.K_r(index) = value; break;
+    case Kind::alpha_r: g.inner.alpha_r(index) = value; break;
+  }
+}
+
+std::optional<GainVariable> GainVariable::parse(const std::string& name) {
+  GainVariable v;
+  if (name == "k1") v.kind = Kind::k1;
+  else if (name == "alpha1") v.kind = Kind::alpha1;
+  else if (name == "k2") v.kind = Kind::k2;
+  else if (name == "alpha2") v.kind = Kind::alpha2;
+  else {
+    const size_t open = name.find('[');
+    if (open == std::string::npos || name.back() != ']') return std::nullopt;
+    const std::string base = name.substr(0, open);
+    if (base == "K_r") v.kind = Kind::K_r;
+    else if (base == "alpha_r") v.kind = Kind::alpha_r;
+    else return std::nullopt;
+    const std::string digits = name.substr(open + 1, name.size() - open - 2);
+    int index = -1;
+    const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+    if (ec != std::errc() || ptr != digits.data() + digits.size() || index < 0) return std::nullopt;
+    v.index = index;
+  }
+  return v;
+}
+
+std::string default_manifest(const std::string& model) {
+  if (model == "reference") return ARS_TUNE_REFERENCE_MANIFEST;
+  return {};
+}
+
+namespace {
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Sequence: return fmt::format("a list of {}", node.size());
+    case YAML::NodeType::Scalar: return fmt::format("'{}'", node.Scalar());
+    case YAML::NodeType::Null: return "nothing";
+    default: return "no value";
+  }
+}
+
+// One node with its key path and line, and the strict accessors of the format.
+struct Node {
+  YAML::Node node;
+  std::string key;
+  int line;
+  const std::string* file;
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw JobError(fmt::format("{}:{}: {}: {}", *file, line, key.empty() ? "(top level)" : key,
+                               what));
+  }
+  [[noreturn]] void expected(const std::string& what) const {
+    fail(fmt::format("expected {}, found {}", what, describe(node)));
+  }
+  bool present() const { return node.IsDefined() && !node.IsNull(); }
+
+  void require_keys(std::initializer_list<const char*> keys) const {
+    if (!node.IsMap()) expected("a map");
+    const std::set<std::string> allowed(keys.begin(), keys.end());
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
+      const int key_line = it->first.Mark().is_null() ? line : it->first.Mark().line + 1;
+      if (!allowed.count(name)) {
+        std::string list;
+        for (const char* k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
+        throw JobError(fmt::format("{}:{}: {}: expected one of {}, found unknown key '{}'", *file,
+                                   key_line, key.empty() ? "(top level)" : key, list, name));
+      }
+      if (!seen.insert(name).second)
+        throw JobError(fmt::format("{}:{}: {}: expected each key once, found '{}' twice", *file,
+                                   key_line, key.empty() ? "(top level)" : key, name));
+    }
+  }
+  Node get(const std::string& name) const {
+    const YAML::Node child = node[name];
+    const int l = child.IsDefined() && !child.Mark().is_null() ? child.Mark().line + 1 : line;
+    return Node{child, key.empty() ? name : key + "." + name, l, file};
+  }
+  Node required(const std::string& name, const std::string& what) const {
+    Node n = get(name);
+    if (!n.present())
+      throw JobError(fmt::format("{}:{}: {}: expected {} (required), found none", *file, line,
+                                 n.key, what));
+    return n;
+  }
+  std::vector<Node> items() const {
+    if (!node.IsSequence()) expected("a list");
+    std::vector<Node> out;
+    for (size_t i = 0; i < node.size(); ++i)
+      out.push_back(Node{node[i], fmt::format("{}[{}]", key, i),
+                         node[i].Mark().is_null() ? line : node[i].Mark().line + 1, file});
+    return out;
+  }
+  double number() const {
+    if (!node.IsScalar()) expected("a number");
+    const std::string& s = node.Scalar();
+    double v = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v))
+      expected("a finite number");
+    return v;
+  }
+  double number(double fallback) const { return present() ? number() : fallback; }
+  double in_range(double fallback, double lower, double upper, const char* what) const {
+    const double v = number(fallback);
+    if (!(v >= lower && v <= upper)) fail(fmt::format("expected {}, found {}", what, v));
+    return v;
+  }
+  long integer(long fallback, long lower, long upper) const {
+    if (!present()) return fallback;
+    const double v = number();
+    if (v != std::floor(v) || v < static_cast<double>(lower) || v > static_cast<double>(upper))
+      fail(fmt::format("expected an integer in [{}, {}], found {}", lower, upper, node.Scalar()));
+    return static_cast<long>(v);
+  }
+  std::string string(const std::string& fallback) const {
+    if (!present()) return fallback;
+    if (!node.IsScalar()) expected("a string");
+    return node.Scalar();
+  }
+  std::vector<std::uint64_t> seeds() const {
+    std::vector<std::uint64_t> out;
+    for (const Node& s : items()) out.push_back(static_cast<std::uint64_t>(s.integer(0, 0, 1L << 53)));
+    if (out.empty()) expected("a non-empty list of integer seeds");
+    return out;
+  }
+};
+
+std::string resolve(const std::string& job_file, const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  return (fs::path(job_file).parent_path() / path).lexically_normal().string();
+}
+
+}  // namespace
+
+Job parse_job(const std::string& text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw JobError(fmt::format("{}:{}: (top level): expected YAML, found a syntax error: {}", file,
+                               e.mark.line + 1, e.msg));
+  }
+  Job job;
+  job.file = file;
+  const Node top{root, "", 1, &job.file};
+  top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "vary",
+                    "stability", "ipopt", "gradient"});
+  job.name = top.required("name", "a string").string("");
+  job.description = top.get("description").string("");
+
+  // Scenarios, loaded through the simulator's own strict reader.
+  {
+    const Node s = top.required("scenarios", "a list of scenario files");
+    for (const Node& item : s.items()) {
+      const std::string path = resolve(file, item.string(""));
+      if (path.empty()) item.expected("a scenario file path");
+      job.scenario_files.push_back(path);
+      job.scenarios.push_back(sim::load_scenario(path));
+    }
+    if (job.scenarios.empty()) s.expected("at least one scenario file");
+  }
+  const sim::Scenario& first = job.scenarios.front();
+  for (const sim::Scenario& sc : job.scenarios)
+    if (sc.model != first.model)
+      top.get("scenarios").fail(fmt::format("expected scenarios of one model, found '{}' and '{}'",
+                                            first.model, sc.model));
+  job.start = first.gains;
+  const int n = static_cast<int>(first.q0.size());
+
+  {
+    const Node t = top.required("training", "the training seeds");
+    t.require_keys({"seeds", "duration"});
+    job.training_seeds = t.required("seeds", "a list of seeds").seeds();
+    job.training_duration = t.get("duration").in_range(0, 0, 1e6, "a duration >= 0 s");
+  }
+  {
+    const Node h = top.required("held_out", "the held-out seeds");
+    h.require_keys({"seeds"});
+    job.held_out_seeds = h.required("seeds", "a list of seeds").seeds();
+    const Node seeds = h.get("seeds");
+    for (std::uint64_t s : job.held_out_seeds)
+      for (std::uint64_t t : job.training_seeds)
+        if (s == t)
+          seeds.fail(fmt::format("expected seeds the training never sees, found {} in "
+                                 "training.seeds too", s));
+  }
+  if (const Node c = top.get("cost"); c.present()) {
+    c.require_keys({"transient"});
+    job.cost_transient = c.get("transient").in_range(-1, 0, 1e6, "a time >= 0 s");
+  }
+  {
+    const Node v = top.required("vary", "a map of gain: [lower, upper]");
+    if (!v.node.IsMap() || v.node.size() == 0) v.expected("a non-empty map of gain: [lower, upper]");
+    std::set<std::string> seen;
+    for (auto it = v.node.begin(); it != v.node.end(); ++it) {
+      const std::string name = it->first.Scalar();
+      const int l = it->first.Mark().line + 1;
+      const Node item{it->second, "vary." + name, l, &job.file};
+      std::optional<GainVariable> var = GainVariable::parse(name);
+      if (!var)
+        item.fail(fmt::format("expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found "
+                              "'{}'", name));
+      if ((var->kind == GainVariable::Kind::K_r || var->kind == GainVariable::Kind::alpha_r) &&
+          var->index >= 3 + n)
+        item.fail(fmt::format("expected an index in [0, {}] (3 + {} joints), found {}", 2 + n, n,
+                              var->index));
+      if (!seen.insert(var->name()).second) item.fail("expected each gain once, found it twice");
+      const std::vector<Node> b = item.items();
+      if (b.size() != 2) item.expected("[lower, upper]");
+      var->lower = b[0].number();
+      var->upper = b[1].number();
+      if (!(var->lower > 0) || !(var->upper >= var->lower))
+        item.fail(fmt::format("expected bounds 0 < lower <= upper (the tuner works on log(gain)), "
+                              "found [{}, {}]", var->lower, var->upper));
+      job.variables.push_back(*var);
+    }
+  }
+  job.manifest = default_manifest(first.model);
+  if (const Node s = top.get("stability"); s.present()) {
+    s.require_keys({"margin", "samples", "seed", "attitudes", "payload_masses", "manifest"});
+    job.margin = s.get("margin").in_range(job.margin, 0, 0.99, "a margin in [0, 0.99]");
+    job.workspace_samples = static_cast<int>(s.get("samples").integer(job.workspace_samples, 0, 10000000));
+    job.workspace_seed = static_cast<std::uint64_t>(s.get("seed").integer(1, 0, 1L << 53));
+    if (const Node a = s.get("attitudes"); a.present()) {
+      job.attitudes.clear();
+      for (const Node& item : a.items()) {
+        const std::vector<Node> xs = item.items();
+        if (xs.size() != 3) item.expected("[roll, pitch, yaw] in rad");
+        job.attitudes.emplace_back(xs[0].number(), xs[1].number(), xs[2].number());
+        if (std::abs(job.attitudes.back()(1)) >= 1.5) item.fail("expected |pitch| < 1.5 rad");
+      }
+      if (job.attitudes.empty()) a.expected("at least one attitude");
+    }
+    if (const Node p = s.get("payload_masses"); p.present()) {
+      for (const Node& item : p.items()) {
+        job.payload_masses.push_back(item.number());
+        if (!(job.payload_masses.back() >= 0)) item.fail("expected a mass >= 0 kg");
+      }
+    }
+    if (s.get("manifest").present()) job.manifest = resolve(file, s.get("manifest").string(""));
+  }
+  if (job.manifest.empty())
+    top.get("stability").fail(fmt::format("expected stability.manifest (the joint limits of model "
+                                          "'{}'), found none", first.model));
+  if (const Node i = top.get("ipopt"); i.present()) {
+    i.require_keys({"max_iter", "tol", "acceptable_tol", "acceptable_iter",
+                    "acceptable_obj_change_tol", "print_level", "limited_memory_max_history",
+                    "max_wall_time", "plateau_iter", "plateau_tol"});
+    IpoptOptions& o = job.ipopt;
+    o.max_iter = static_cast<int>(i.get("max_iter").integer(o.max_iter, 0, 100000));
+    o.tol = i.get("tol").in_range(o.tol, 1e-12, 1, "a tolerance in [1e-12, 1]");
+    o.acceptable_tol = i.get("acceptable_tol").in_range(o.acceptable_tol, 1e-12, 1e3, "a tolerance in [1e-12, 1e3]");
+    o.acceptable_iter = static_cast<int>(i.get("acceptable_iter").integer(o.acceptable_iter, 0, 1000));
+    o.acceptable_obj_change_tol = i.get("acceptable_obj_change_tol")
+                                      .in_range(o.acceptable_obj_change_tol, 0, 1e20, "a tolerance >= 0");
+    o.print_level = static_cast<int>(i.get("print_level").integer(o.print_level, 0, 12));
+    o.limited_memory_max_history =
+        static_cast<int>(i.get("limited_memory_max_history").integer(o.limited_memory_max_history, 1, 100));
+    o.plateau_iter = static_cast<int>(i.get("plateau_iter").integer(o.plateau_iter, 0, 1000));
+    o.plateau_tol = i.get("plateau_tol").in_range(o.plateau_tol, 0, 1, "a relative change in [0, 1]");
+    o.max_wall_time = i.get("max_wall_time").in_range(o.max_wall_time, 1, 1e6, "a time in [1, 1e6] s");
+  }
+  if (const Node g = top.get("gradient"); g.present()) {
+    g.require_keys({"scheme", "step", "threads"});
+    const std::string scheme = g.get("scheme").string("central");
+    if (scheme != "central" && scheme != "forward") g.get("scheme").expected("central or forward");
+    job.gradient.central = scheme == "central";
+    job.gradient.step = g.get("step").in_range(job.gradient.step, 1e-8, 0.1, "a step in [1e-8, 0.1] (log gain)");
+    job.gradient.threads = static_cast<int>(g.get("threads").integer(job.gradient.threads, 1, 256));
+  }
+  // Every varied gain's starting value exists (inner diagonals sized for the model).
+  if (std::string m = job.start.check(n); !m.empty())
+    top.get("scenarios").fail("expected usable starting gains, found " + m);
+  return job;
+}
+
+Job load_job(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw JobError(fmt::format("{}: (file): expected a readable job file, found none", path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_job(text.str(), path);
+}
+
+}  // namespace ars::tune

@@ -1,0 +1,107 @@
+// A gain-tuning job: which gains vary within which bounds, the scenarios and seeds the tuning
+// trains on, the held-out seeds it is judged on, the stability margin and the optimiser's
+// options, read from a strict YAML file (every key known, every value typed; errors are one line,
+// "file:line: key: expected ..., found ...").
+#pragma once
+
+#include "runtime/gains.hpp"
+#include "sim/scenario.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ars::tune {
+
+/// The one error type of job files; its message is a single line.
+class JobError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One gain the optimiser varies: an outer gain or one entry of an inner diagonal.
+struct GainVariable {
+  enum class Kind { k1, alpha1, k2, alpha2, K_r, alpha_r };
+  Kind kind = Kind::k1;
+  int index = 0;       ///< entry of K_r / alpha_r (0-based), unused for outer gains
+  double lower = 0;    ///< > 0 (the optimiser works on log(gain))
+  double upper = 0;    ///< >= lower
+
+  /// "k1", "K_r[3]", ...
+  std::string name() const;
+  /// The gain's value in `g`.
+  double get(const runtime::Gains& g) const;
+  /// Sets the gain's value in `g`.
+  void set(runtime::Gains& g, double value) const;
+  /// Parses "k1", "alpha1", "k2", "alpha2", "K_r[i]", "alpha_r[i]"; nullopt when malformed.
+  static std::optional<GainVariable> parse(const std::string& name);
+};
+
+/// Ipopt's options that a job may set (the rest are fixed by the tuner: limited-memory Hessian,
+/// finite-difference gradients, and the tolerances below).
+struct IpoptOptions {
+  int max_iter = 40;
+  double tol = 1e-4;             ///< Ipopt's tol (scaled NLP error)
+  double acceptable_tol = 1e-3;  ///< Ipopt's acceptable_tol
+  int acceptable_iter = 3;       ///< Ipopt's acceptable_iter
+  /// Ipopt's acceptable_obj_change_tol: with acceptable_iter iterations changing the objective
+  /// by less than this fraction, the solve ends as Solved_To_Acceptable_Level (the plateau a
+  /// finite-difference gradient reaches). Default 1e20: off, as in Ipopt.
+  double acceptable_obj_change_tol = 1e20;
+  int print_level = 5;           ///< Ipopt's iteration log (0 silences it)
+  int limited_memory_max_history = 6;
+  double max_wall_time = 480;    ///< s; the tuner stops Ipopt between iterations past it
+  /// The tuner's own plateau stop (0: off): Ipopt is stopped between iterations when the best
+  /// cost that holds (38) with the margin improved by less than plateau_tol (relative) over the
+  /// last plateau_iter iterations.
+  int plateau_iter = 0;
+  double plateau_tol = 1e-3;
+};
+
+/// How the objective's gradient is approximated.
+struct GradientOptions {
+  bool central = true;    ///< central differences (2 runs per variable) or forward (1)
+  double step = 1e-3;     ///< step in log(gain), i.e. a relative change of the gain
+  int threads = 2;        ///< simulations run in parallel (std::thread)
+};
+
+/// Everything a tuning run needs.
+struct Job {
+  std::string file;          ///< where it was read from
+  std::string name, description;
+  std::vector<sim::Scenario> scenarios;     ///< the training and evaluation scenarios
+  std::vector<std::string> scenario_files;  ///< their paths as resolved
+  std::vector<std::uint64_t> training_seeds;
+  std::vector<std::uint64_t> held_out_seeds;
+  double training_duration = 0;   ///< s; 0 = the scenarios' own duration
+  double cost_transient = -1;     ///< s; < 0 = each scenario's metrics.transient
+  std::vector<GainVariable> variables;
+  runtime::Gains start;           ///< the starting point (the first scenario's gains)
+
+  // Stability bound (38).
+  double margin = 0.1;            ///< each form must hold as value <= 1 - margin
+  int workspace_samples = 4096;
+  std::uint64_t workspace_seed = 1;
+  std::vector<Eigen::Vector3d> attitudes{Eigen::Vector3d::Zero()};
+  std::vector<double> payload_masses;  ///< empty: 0 and each scenario's grasped total
+  std::string manifest;                ///< the model's NAME.json (joint limits)
+
+  IpoptOptions ipopt;
+  GradientOptions gradient;
+};
+
+/// Reads a job file; scenario and manifest paths are relative to the job file's folder.
+/// Throws JobError (one line: file:line: key: expected ..., found ...); a scenario's own errors
+/// come through as that scenario file's ScenarioError message.
+Job load_job(const std::string& path);
+/// Parses job text; `file` names it in messages and anchors relative paths.
+Job parse_job(const std::string& text, const std::string& file);
+
+/// The manifest of the built-in reference model (compiled-in path).
+std::string default_manifest(const std::string& model);
+
+}  // namespace ars::tune

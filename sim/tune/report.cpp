@@ -1,0 +1,353 @@
+#include "sim/tune/report.hpp"
+
+#include "sim/output.hpp"
+#include "sim/scenario.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace ars::tune {
+
+namespace {
+
+std::string list(const Eigen::VectorXd& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += fmt::format("{}{}", i ? ", " : "", v(i));
+  return s + "]";
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("{}: expected a readable file, found none", path));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string pct(double x) { return fmt::format("{:+.1f}%", 100 * x); }
+
+// A table cell: '|' escaped.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char ch : text) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
+  return out;
+}
+
+std::string vec_text(const Eigen::VectorXd& v, int digits = 3) {
+  std::string s;
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += fmt::format("{}{:.{}f}", i ? ", " : "", v(i), digits);
+  return s;
+}
+
+}  // namespace
+
+std::string gains_yaml_map(const runtime::Gains& g) {
+  // fmt's default double format is the shortest representation that round-trips.
+  return fmt::format("{{k1: {}, alpha1: {}, k2: {}, alpha2: {}, K_r: {}, alpha_r: {}}}", g.outer.k1,
+                     g.outer.alpha1, g.outer.k2, g.outer.alpha2, list(g.inner.K_r),
+                     list(g.inner.alpha_r));
+}
+
+std::string tuned_scenario_text(const std::string& text, const std::string& file,
+                                const runtime::Gains& g, const std::string& header) {
+  std::string out;
+  const YAML::Node root = YAML::Load(text);
+  const YAML::Node controller = root["controller"];
+  const YAML::Node gains = controller ? controller["gains"] : YAML::Node();
+  const std::string map = gains_yaml_map(g);
+  if (gains && gains.IsMap() && gains.Style() == YAML::EmitterStyle::Flow) {
+    // A flow map: replace its text, from '{' to the matching '}'.
+    const size_t begin = static_cast<size_t>(gains.Mark().pos);
+    size_t end = begin;
+    int depth = 0;
+    for (; end < text.size(); ++end) {
+      if (text[end] == '{') ++depth;
+      if (text[end] == '}' && --depth == 0) break;
+    }
+    if (begin >= text.size() || text[begin] != '{' || end >= text.size())
+      throw std::runtime_error(fmt::format("{}: controller.gains: expected a flow map", file));
+    out = text.substr(0, begin) + map + text.substr(end + 1);
+  } else if (gains && gains.IsMap()) {
+    // A block map: replace its lines (those indented at least as deep as its first key).
+    const int line = gains.Mark().line, column = gains.Mark().column;
+    std::istringstream in(text);
+    std::string l, body;
+    int i = 0;
+    bool replaced = false;
+    while (std::getline(in, l)) {
+      const size_t indent = l.find_first_not_of(' ');
+      const bool inside = i >= line && !replaced &&
+                          (indent == std::string::npos || static_cast<int>(indent) >= column);
+      if (i == line) {
+        body += std::string(static_cast<size_t>(column), ' ') + "{}\n";  // placeholder
+      } else if (i > line && inside) {
+        // dropped: part of the old block map
+      } else {
+        if (i > line) replaced = true;
+        body += l + "\n";
+      }
+      ++i;
+    }
+    // The block's key line ("gains:") ends the previous line; put the flow map after it.
+    const std::string placeholder = std::string(static_cast<size_t>(column), ' ') + "{}\n";
+    const size_t at = body.find(placeholder);
+    out = body;
+    if (at != std::string::npos) out.replace(at, placeholder.size(), std::string(static_cast<size_t>(column), ' ') + map + "\n");
+  } else {
+    // No gains in the file: re-emit the document with controller.gains set (comments lost).
+    YAML::Node copy = YAML::Clone(root);
+    copy["controller"]["gains"] = YAML::Load(map);
+    YAML::Emitter e;
+    e << copy;
+    out = std::string(e.c_str()) + "\n";
+  }
+  std::string head;
+  std::istringstream h(header);
+  for (std::string l; std::getline(h, l);) head += "# " + l + "\n";
+  out = head + out;
+
+  // It must read back with exactly these gains.
+  const sim::Scenario s = sim::parse_scenario(out, file);
+  if (s.gains.outer.k1 != g.outer.k1 || s.gains.outer.alpha1 != g.outer.alpha1 ||
+      s.gains.outer.k2 != g.outer.k2 || s.gains.outer.alpha2 != g.outer.alpha2 ||
+      s.gains.inner.K_r != g.inner.K_r || s.gains.inner.alpha_r != g.inner.alpha_r)
+    throw std::runtime_error(fmt::format("{}: the tuned copy does not read back with the tuned "
+                                         "gains", file));
+  return out;
+}
+
+std::string history_csv(const JobResult& r) {
+  std::string s = "iteration,cost,cost_vs_start,inf_pr,inf_du,mu,alpha_pr";
+  for (const GainVariable& v : r.job.variables) s += fmt::format(",{}", v.name());
+  s += ",slack_38a,slack_38b,slack_condensed,min_slack,wall_s,cost_evaluations\n";
+  for (const IterationRecord& h : r.tuning.history) {
+    s += fmt::format("{},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g}", h.iteration, h.cost,
+                     h.cost / r.tuning.start_cost, h.inf_pr, h.inf_du, h.mu, h.alpha_pr);
+    for (const GainVariable& v : r.job.variables) s += fmt::format(",{:.9g}", v.get(h.gains));
+    s += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g},{:.3f},{}\n", h.slacks[0], h.slacks[1],
+                     h.slacks[2], *std::min_element(h.slacks.begin(), h.slacks.end()), h.wall,
+                     h.cost_evaluations);
+  }
+  return s;
+}
+
+std::string report_markdown(const JobResult& r, const std::string& plots) {
+  const Job& job = r.job;
+  const StabilityConstraints& c = r.constraints;
+  const WorkspaceBound& w = r.workspace;
+  const runtime::Gains& g0 = job.start;
+  const runtime::Gains& g1 = r.tuning.gains;
+  std::string s;
+  s += fmt::format("# Gain tuning: {}\n\n{}\n\n", job.name, job.description);
+  s += fmt::format("Job `{}`; scenarios {}; training seeds {}{}; held-out seeds {} (full "
+                   "duration).\n\n",
+                   job.file, fmt::join(job.scenario_files, ", "), fmt::join(job.training_seeds, ", "),
+                   job.training_duration > 0 ? fmt::format(" (runs shortened to {} s)", job.training_duration) : "",
+                   fmt::join(job.held_out_seeds, ", "));
+
+  s += "## Result\n\n";
+  s += fmt::format("| | start gains ({}) | tuned gains |\n|---|---|---|\n",
+                   job.scenarios.front().gains_preset.empty() ? "the scenario's" : job.scenarios.front().gains_preset);
+  double train0 = 0, train1 = 0;
+  for (size_t i = 0; i < r.training_start.size(); ++i)
+    train0 += r.training_start[i].cost / r.training_start.size(),
+        train1 += r.training_tuned[i].cost / r.training_tuned.size();
+  s += fmt::format("| training cost (mean J over {} runs) | {:.5e} | {:.5e} ({}) |\n",
+                   r.training_start.size(), train0, train1, pct(train1 / train0 - 1));
+  s += fmt::format("| **held-out cost** (mean J over {} runs, never seen by the tuning) | {:.5e} | "
+                   "{:.5e} (**{}**) |\n",
+                   r.held_out.size(), r.held_out_start, r.held_out_tuned, pct(-r.reduction));
+  const auto s0 = c.slacks(g0.outer), s1 = c.slacks(g1.outer);
+  s += fmt::format("| smallest slack of (38) (margin {:.3g}) | {:.4f} | {:.4f} |\n",
+                   c.margin, *std::min_element(s0.begin(), s0.end()),
+                   *std::min_element(s1.begin(), s1.end()));
+  s += fmt::format("| held-out runs that diverged | {} | {} |\n", r.held_out_diverged_start,
+                   r.held_out_diverged_tuned);
+  s += fmt::format("\nHeld-out reduction **{:.1f}%** (target >= 20%); every form of (38) holds "
+                   "with the margin at the tuned gains: **{}**. Ipopt: {} after {} iterations, {} "
+                   "cost evaluations ({} simulations in all); wall time: job {:.1f} s (bound + "
+                   "tuning {:.1f} s + held-out evaluation {:.1f} s) on {} threads.\n\n",
+                   100 * r.reduction, r.bound_holds ? "yes" : "NO", r.tuning.status,
+                   r.tuning.iterations, r.tuning.cost_evaluations,
+                   r.tuning.cost_evaluations * static_cast<long>(r.training_start.size()) +
+                       2 * static_cast<long>(r.held_out.size()),
+                   r.wall, r.tuning_wall, r.held_out_wall, job.gradient.threads);
+  s += "J is the mean over the tracked channels of the mean squared error normalised by the "
+       "channel's reference amplitude, after the transient (docs/tuning.md).\n\n";
+
+  s += "## Gains\n\n| gain | bounds | start | tuned | tuned / start |\n|---|---|---|---|---|\n";
+  for (const GainVariable& v : job.variables)
+    s += fmt::format("| {} | [{:.4g}, {:.4g}] | {:.6g} | {:.6g} | {:.3f} |\n", v.name(), v.lower,
+                     v.upper, v.get(g0), v.get(g1), v.get(g1) / v.get(g0));
+  s += fmt::format("\nAll tuned gains (`gains.yaml`): `{}`\n\n", gains_yaml_map(g1));
+
+  s += "## The stability bound (38)\n\n";
+  s += fmt::format("Over the workspace ({}): worst beta = (1/u)|B12 A^+|_2 = **{:.6g} s^2** at q = "
+                   "({}) rad, attitude ({}) rad, payload {} kg; worst k = |B11|_2/|B12|_2 = "
+                   "**{:.6g} 1/m** at q = ({}), payload {} kg; hover thrust u = |B11|_2 g in "
+                   "[{:.4g}, {:.4g}] N. A is the 3x3 matrix of (33), A = -[R_WB e3]x T(phi); "
+                   "|.| the spectral norm.\n\n",
+                   w.sampling, w.beta, vec_text(w.q_beta), vec_text(w.rpy_beta), w.payload_beta,
+                   w.k, vec_text(w.q_k), w.payload_k, w.u_min, w.u_max);
+  s += fmt::format("With margin m = {:.3g} each form must satisfy value <= 1 - m, i.e. alpha1 <= "
+                   "{:.5g}, k1(k1+k2)+alpha1 <= {:.5g} (38b) and <= {:.5g} (condensed).\n\n",
+                   c.margin, c.limit_a(), c.limit_b(), c.limit_condensed());
+  s += "| form | value, start | slack, start | value, tuned | slack, tuned | holds with margin |\n"
+       "|---|---|---|---|---|---|\n";
+  const auto v0 = c.values(g0.outer), v1 = c.values(g1.outer);
+  for (int i = 0; i < StabilityConstraints::kCount; ++i)
+    s += fmt::format("| {} | {:.5g} | {:.5f} | {:.5g} | {:.5f} | {} |\n", cell(StabilityConstraints::name(i)),
+                     v0[i], s0[i], v1[i], s1[i], s1[i] >= c.margin ? "yes" : "NO");
+  s += fmt::format("\nk1(k1+k2)+alpha1: start {:.5g}, tuned {:.5g} (> 0 required).\n\n",
+                   gain_combination(g0.outer), gain_combination(g1.outer));
+
+  s += "## Held-out runs (full duration)\n\n| scenario | seed | J start | J tuned | change |\n"
+       "|---|---|---|---|---|\n";
+  for (const HeldOutRun& h : r.held_out)
+    s += fmt::format("| {} | {} | {:.5e}{} | {:.5e}{} | {} |\n", h.scenario, h.seed, h.start.cost,
+                     h.start.diverged ? " (diverged)" : "", h.tuned.cost,
+                     h.tuned.diverged ? " (diverged)" : "", pct(h.tuned.cost / h.start.cost - 1));
+  if (!r.held_out.empty() && !r.held_out.front().start.channels.empty()) {
+    s += "\nPer channel, mean over the held-out runs of mean((y - y*)/A)^2 (and the RMS as a "
+         "fraction of the amplitude):\n\n| channel | start | tuned |\n|---|---|---|\n";
+    const HeldOutRun& f = r.held_out.front();
+    for (size_t ch = 0; ch < f.start.channels.size(); ++ch) {
+      double a = 0, b = 0;
+      for (const HeldOutRun& h : r.held_out)
+        a += h.start.channel_costs[ch] / r.held_out.size(), b += h.tuned.channel_costs[ch] / r.held_out.size();
+      s += fmt::format("| {} | {:.4e} ({:.2f}%) | {:.4e} ({:.2f}%) |\n", f.start.channels[ch], a,
+                       100 * std::sqrt(a), b, 100 * std::sqrt(b));
+    }
+  }
+  s += "\n## Training runs\n\n| run | J start | J tuned |\n|---|---|---|\n";
+  const std::vector<sim::Scenario> runs = training_runs(job);
+  for (size_t i = 0; i < r.training_start.size(); ++i)
+    s += fmt::format("| {} seed {} ({} s) | {:.5e} | {:.5e} |\n", runs[i].name, runs[i].seed,
+                     runs[i].duration, r.training_start[i].cost, r.training_tuned[i].cost);
+
+  s += fmt::format("\n## Optimiser\n\nIpopt {} (TNLP), limited-memory Hessian (history {}), "
+                   "objective gradient by {} differences in log(gain) with step {:g}, {} "
+                   "simulations in parallel; tol {:g}, acceptable_tol {:g}, max_iter {}. Status "
+                   "{}, {} iterations; history in `history.csv`.\n\n",
+                   "3.11", job.ipopt.limited_memory_max_history,
+                   job.gradient.central ? "central" : "forward", job.gradient.step,
+                   job.gradient.threads, job.ipopt.tol, job.ipopt.acceptable_tol,
+                   job.ipopt.max_iter, r.tuning.status, r.tuning.iterations);
+  s += "## Plots\n\n" + plots + "\n\n";
+  s += "![cost](cost.png)\n\n![slack](slack.png)\n\n![convergence](convergence.png)\n\n"
+       "![gains](gains.png)\n";
+  return s;
+}
+
+namespace {
+
+// The PNGs: data files and a gnuplot script in a hidden folder, then renamed into place.
+std::string write_plots(const JobResult& r, const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::string tmp = dir + "/.plots";
+  fs::create_directories(tmp);
+  // Costs per held-out run.
+  std::string cost = "# run start tuned\n";
+  for (const HeldOutRun& h : r.held_out)
+    cost += fmt::format("\"held-out s{}{}\" {:.9g} {:.9g}\n", h.seed,
+                        r.job.scenarios.size() > 1 ? " " + h.scenario : "", h.start.cost, h.tuned.cost);
+  const std::vector<sim::Scenario> runs = training_runs(r.job);
+  for (size_t i = 0; i < r.training_start.size(); ++i)
+    cost += fmt::format("\"train s{}{}\" {:.9g} {:.9g}\n", runs[i].seed,
+                        r.job.scenarios.size() > 1 ? " " + runs[i].name : "", r.training_start[i].cost,
+                        r.training_tuned[i].cost);
+  sim::write_file_atomically(tmp + "/cost.dat", cost);
+  // Slack per form.
+  const auto s0 = r.constraints.slacks(r.job.start.outer), s1 = r.constraints.slacks(r.tuning.gains.outer);
+  std::string slack = "# form start tuned\n";
+  const char* names[3] = {"38a", "38b", "condensed"};
+  for (int i = 0; i < 3; ++i) slack += fmt::format("{} {:.9g} {:.9g}\n", names[i], s0[i], s1[i]);
+  sim::write_file_atomically(tmp + "/slack.dat", slack);
+  // Gain ratios.
+  std::string gains = "# gain tuned/start\n";
+  for (const GainVariable& v : r.job.variables)
+    gains += fmt::format("\"{}\" {:.9g}\n", v.name(), v.get(r.tuning.gains) / v.get(r.job.start));
+  sim::write_file_atomically(tmp + "/gains.dat", gains);
+  sim::write_file_atomically(tmp + "/history.csv", fmt::format("#{}", history_csv(r)));  // header as a comment
+
+  std::string gp = "set terminal pngcairo noenhanced size 1100,600 font ',11'\nset grid ytics\n";
+  gp += "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n";
+  gp += "set xtics rotate by -30\nset key top right\n";
+  gp += fmt::format("set output 'cost.png'\nset title '{}: tracking cost J per run, start vs tuned "
+                    "gains (held-out: full duration)'\nset ylabel 'J'\nset logscale y\n"
+                    "plot 'cost.dat' using 2:xtic(1) title 'start (paper)', '' using 3 title 'tuned'\n"
+                    "unset logscale y\n", r.job.name);
+  gp += fmt::format("set output 'slack.png'\nset title 'slack 1 - value of each form of (38); "
+                    "margin {:.3g}'\nset ylabel 'slack'\nset yrange [0:1.05]\n"
+                    "plot 'slack.dat' using 2:xtic(1) title 'start (paper)', '' using 3 title "
+                    "'tuned', {:.9g} with lines lw 2 dt 2 lc rgb 'red' title 'margin'\nset yrange [*:*]\n",
+                    r.constraints.margin, r.constraints.margin);
+  gp += "set output 'gains.png'\nset title 'tuned / start gain'\nset ylabel 'ratio'\nset logscale y\n"
+        "plot 'gains.dat' using 2:xtic(1) title 'tuned / start', 1 with lines dt 2 lc rgb 'black' notitle\n"
+        "unset logscale y\n";
+  gp += "set output 'convergence.png'\nset style data linespoints\nunset xtics\nset xtics\n"
+        "set datafile separator ','\nset title 'convergence: cost (left) and smallest slack of (38) (right)'\n"
+        "set xlabel 'Ipopt iteration'\nset ylabel 'J / J(start)'\nset y2label 'smallest slack'\n"
+        "set y2tics\nset ytics nomirror\nset logscale y\nset y2range [0:1]\n"
+        "plot 'history.csv' using 1:3 axes x1y1 lw 2 title 'J / J(start) (log)', '' using 1:" +
+        std::to_string(11 + r.job.variables.size()) + " axes x1y2 lw 2 title 'smallest slack', " +
+        fmt::format("{:.9g}", r.constraints.margin) + " axes x1y2 with lines dt 2 lc rgb 'red' title 'margin'\n";
+  gp += "unset output\n";
+  sim::write_file_atomically(tmp + "/plots.gp", gp);
+  const std::string cmd = fmt::format("cd '{}' && gnuplot plots.gp > gnuplot.log 2>&1", tmp);
+  if (std::system(cmd.c_str()) != 0)
+    return fmt::format("Plots skipped: gnuplot failed or is missing (see {}/gnuplot.log).", tmp);
+  std::string written;
+  for (const char* f : {"cost.png", "slack.png", "gains.png", "convergence.png"}) {
+    std::error_code ec;
+    fs::rename(tmp + "/" + f, dir + "/" + f, ec);
+    if (ec) return fmt::format("Plots skipped: gnuplot wrote no {}.", f);
+    written += (written.empty() ? "" : ", ") + std::string(f);
+  }
+  fs::remove_all(tmp);
+  return "Plots: " + written + ".";
+}
+
+}  // namespace
+
+std::string write_outputs(const JobResult& r, const std::string& dir) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  std::vector<std::string> files;
+  sim::write_file_atomically(
+      dir + "/gains.yaml",
+      fmt::format("# Tuned by ars-tune, job {} ({}): the value of a scenario's controller.gains.\n"
+                  "# Held-out cost {:.5e} vs {:.5e} with the start gains ({:+.1f}%); (38) with "
+                  "margin {:.3g}: {}.\n{}\n",
+                  r.job.name, r.job.file, r.held_out_tuned, r.held_out_start, -100 * r.reduction,
+                  r.constraints.margin, r.bound_holds ? "holds" : "VIOLATED",
+                  gains_yaml_map(r.tuning.gains)));
+  files.push_back("gains.yaml");
+  for (size_t i = 0; i < r.job.scenarios.size(); ++i) {
+    const sim::Scenario& s = r.job.scenarios[i];
+    const std::string name = s.name + "_tuned.yaml";
+    const std::string header = fmt::format(
+        "A copy of {} with controller.gains replaced by the gains ars-tune found (job {},\n"
+        "{}); everything else is unchanged. Run it with: build/bin/ars sim {}/{} --out DIR",
+        r.job.scenario_files[i], r.job.name, r.job.file, dir, name);
+    sim::write_file_atomically(
+        dir + "/" + name,
+        tuned_scenario_text(read_text(r.job.scenario_files[i]), dir + "/" + name, r.tuning.gains, header));
+    files.push_back(name);
+  }
+  sim::write_file_atomically(dir + "/history.csv", history_csv(r));
+  files.push_back("history.csv");
+  const std::string plots = write_plots(r, dir);
+  sim::write_file_atomically(dir + "/report.md", report_markdown(r, plots));
+  files.push_back("report.md");
+  return fmt::format("{}; {}", fmt::join(files, ", "), plots);
+}
+
+}  // namespace ars::tune

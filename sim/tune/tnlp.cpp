@@ -1,0 +1,482 @@
+#include "sim/tune/tnlp.hpp"
+
+#include <IpDenseVector.hpp>
+#include <IpIpoptApplication.hpp>
+#include <IpIpoptData.hpp>
+#include <IpTNLP.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace ars::tune {
+
+runtime::Gains gains_at(const std::vector<GainVariable>& variables, const runtime::Gains& base,
+                        const double* x) {
+  runtime::Gains g = base;
+  for (size_t i = 0; i < variables.size(); ++i) variables[i].set(g, std::exp(x[i]));
+  return g;
+}
+
+namespace {
+
+// Position of k1, alpha1, k2 in the variables (-1 when fixed).
+std::array<int, 3> outer_positions(const std::vector<GainVariable>& vars) {
+  std::array<int, 3> pos = {-1, -1, -1};
+  for (size_t i = 0; i < vars.size(); ++i) {
+    if (vars[i].kind == GainVariable::Kind::k1) pos[0] = static_cast<int>(i);
+    if (vars[i].kind == GainVariable::Kind::alpha1) pos[1] = static_cast<int>(i);
+    if (vars[i].kind == GainVariable::Kind::k2) pos[2] = static_cast<int>(i);
+  }
+  return pos;
+}
+
+// The starting gains clipped into the bounds.
+runtime::Gains clipped_start(const TuningProblem& p) {
+  runtime::Gains g = p.start;
+  for (const GainVariable& v : p.variables) v.set(g, std::clamp(v.get(g), v.lower, v.upper));
+  return g;
+}
+
+const char* status_text(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    default: return "Ipopt_Internal_Error";
+  }
+}
+
+// The Ipopt view of a TuningProblem.
+class TuningTnlp : public Ipopt::TNLP {
+ public:
+  TuningTnlp(const TuningProblem& p, TuningResult& result, std::FILE* progress, double f0)
+      : p_(p), forms_(active_forms(p.variables)), outer_(outer_positions(p.variables)),
+        result_(result), progress_(progress), f0_(f0), start_(std::chrono::steady_clock::now()) {
+    base_ = clipped_start(p);
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
+                    Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
+    n = static_cast<Ipopt::Index>(p_.variables.size());
+    m = static_cast<Ipopt::Index>(forms_.size());
+    nnz_jac_g = 0;
+    for (int f : forms_) nnz_jac_g += static_cast<Ipopt::Index>(jac_columns(f).size());
+    nnz_h_lag = 0;  // limited-memory Hessian
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
+                       Ipopt::Number* g_l, Ipopt::Number* g_u) override {
+    for (Ipopt::Index i = 0; i < n; ++i) {
+      x_l[i] = std::log(p_.variables[i].lower);
+      x_u[i] = std::log(p_.variables[i].upper);
+    }
+    // Each form <= 1 - margin, with a 1e-7 guard so that Ipopt's constraint tolerance never
+    // leaves the final point on the wrong side of the margin.
+    for (Ipopt::Index j = 0; j < m; ++j) {
+      g_l[j] = forms_[j] == 2 ? 0.0 : -2e19;
+      g_u[j] = 1 - p_.constraints.margin - 1e-7;
+    }
+    return true;
+  }
+
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool, Ipopt::Number*,
+                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
+    if (init_x)
+      for (Ipopt::Index i = 0; i < n; ++i) x[i] = std::log(p_.variables[i].get(base_));
+    return true;
+  }
+
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
+    const double f = cost_at(n, x);
+    if (!std::isfinite(f)) return false;
+    obj_value = f;
+    return true;
+  }
+
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool,
+                   Ipopt::Number* grad_f) override {
+    // Ipopt asks twice at the starting point (its gradient-based scaling, then iteration 0).
+    if (grad_x_.size() == static_cast<size_t>(n) && std::equal(x, x + n, grad_x_.begin())) {
+      std::copy(grad_.begin(), grad_.end(), grad_f);
+      return true;
+    }
+    // The whole stencil in one batch: the simulations share the threads.
+    const double h = p_.gradient.step;
+    const bool central = p_.gradient.central;
+    std::vector<runtime::Gains> batch;
+    std::vector<double> xs(x, x + n);
+    const bool have_f = cached(n, x);
+    if (!have_f) batch.push_back(gains_at(p_.variables, base_, x));
+    for (Ipopt::Index i = 0; i < n; ++i) {
+      xs[i] = x[i] + h;
+      batch.push_back(gains_at(p_.variables, base_, xs.data()));
+      if (central) {
+        xs[i] = x[i] - h;
+        batch.push_back(gains_at(p_.variables, base_, xs.data()));
+      }
+      xs[i] = x[i];
+    }
+    const std::vector<double> c = evaluate(batch);
+    size_t k = 0;
+    if (!have_f) remember(n, x, c[k++]);
+    const double f = cache_f_;
+    std::vector<double> plus(n), minus(n, std::nan(""));
+    for (Ipopt::Index i = 0; i < n; ++i) {
+      plus[i] = c[k++];
+      if (central) minus[i] = c[k++];
+    }
+    // Forward differences: where x + h e_i failed (its run diverged), try x - h e_i.
+    if (!central) {
+      std::vector<runtime::Gains> retry;
+      std::vector<Ipopt::Index> which;
+      for (Ipopt::Index i = 0; i < n; ++i)
+        if (!std::isfinite(plus[i])) {
+          xs[i] = x[i] - h;
+          retry.push_back(gains_at(p_.variables, base_, xs.data()));
+          xs[i] = x[i];
+          which.push_back(i);
+        }
+      if (!retry.empty()) {
+        const std::vector<double> r = evaluate(retry);
+        for (size_t j = 0; j < which.size(); ++j) minus[which[j]] = r[j];
+      }
+    }
+    for (Ipopt::Index i = 0; i < n; ++i) {
+      if (central && std::isfinite(plus[i]) && std::isfinite(minus[i]))
+        grad_f[i] = (plus[i] - minus[i]) / (2 * h);
+      else if (std::isfinite(plus[i]) && std::isfinite(f)) grad_f[i] = (plus[i] - f) / h;
+      else if (std::isfinite(minus[i]) && std::isfinite(f)) grad_f[i] = (f - minus[i]) / h;
+      else return false;
+    }
+    grad_x_.assign(x, x + n);
+    grad_.assign(grad_f, grad_f + n);
+    return true;
+  }
+
+  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m,
+              Ipopt::Number* g) override {
+    const auto v = p_.constraints.values(gains_at(p_.variables, base_, x).outer);
+    (void)n;
+    for (Ipopt::Index j = 0; j < m; ++j) g[j] = v[forms_[j]];
+    return true;
+  }
+
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index,
+                  Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override {
+    Ipopt::Index k = 0;
+    if (!values) {
+      for (Ipopt::Index j = 0; j < m; ++j)
+        for (int col : jac_columns(forms_[j])) iRow[k] = j, jCol[k] = col, ++k;
+      return true;
+    }
+    // Chain rule through gain = exp(x): d/dx = gain d/dgain.
+    const runtime::Gains g = gains_at(p_.variables, base_, x);
+    const auto J = p_.constraints.jacobian(g.outer);
+    const std::array<double, 3> outer = {g.outer.k1, g.outer.alpha1, g.outer.k2};
+    for (Ipopt::Index j = 0; j < m; ++j)
+      for (int o = 0; o < 3; ++o)
+        if (outer_[o] >= 0 && (forms_[j] != 0 || o == 1)) values[k++] = J[forms_[j]][o] * outer[o];
+    return true;
+  }
+
+  bool eval_h(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Number, Ipopt::Index,
+              const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index*, Ipopt::Index*,
+              Ipopt::Number*) override {
+    return false;  // limited-memory Hessian approximation
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number obj_value,
+                             Ipopt::Number inf_pr, Ipopt::Number inf_du, Ipopt::Number mu,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number alpha_pr,
+                             Ipopt::Index, const Ipopt::IpoptData* ip_data,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    // The iterate itself (Ipopt 3.11 has no get_curr_iterate: read its dense x when it has the
+    // TNLP's size; otherwise the last point whose cost was evaluated).
+    const size_t n = p_.variables.size();
+    std::vector<double> x = cache_x_;
+    if (ip_data && IsValid(ip_data->curr())) {
+      const auto* dense = dynamic_cast<const Ipopt::DenseVector*>(GetRawPtr(ip_data->curr()->x()));
+      if (dense && static_cast<size_t>(dense->Dim()) == n) {
+        const double* values = dense->ExpandedValues();
+        x.assign(values, values + n);
+      }
+    }
+    IterationRecord r;
+    r.iteration = static_cast<int>(iter);
+    // obj_value is the unscaled objective (restoration mode reports another one; then the cost
+    // last evaluated stands in).
+    r.cost = mode == Ipopt::RegularMode ? obj_value : cache_f_;
+    r.inf_pr = inf_pr, r.inf_du = inf_du, r.mu = mu, r.alpha_pr = alpha_pr;
+    r.gains = x.size() == n ? gains_at(p_.variables, base_, x.data()) : base_;
+    r.slacks = p_.constraints.slacks(r.gains.outer);
+    r.wall = seconds();
+    r.cost_evaluations = evaluations_;
+    result_.history.push_back(r);
+    if (progress_) {
+      std::fflush(stdout);  // Ipopt's own line for this iteration first
+      std::string gains;
+      for (const GainVariable& v : p_.variables) gains += fmt::format(" {}={:.4g}", v.name(), v.get(r.gains));
+      const double min_slack = *std::min_element(r.slacks.begin(), r.slacks.end());
+      fmt::print(progress_, "ars-tune iter {:3d}: cost {:.5e} ({:+.1f}% vs start), min slack of "
+                 "(38) {:.3f} (margin {:.3g}), {} evaluations, {:.1f} s{}:{}\n",
+                 r.iteration, r.cost, 100 * (r.cost / f0_ - 1), min_slack, p_.constraints.margin,
+                 r.cost_evaluations, r.wall, mode == Ipopt::RestorationPhaseMode ? " (restoration)" : "",
+                 gains);
+      std::fflush(progress_);
+    }
+    if (mode == Ipopt::RestorationPhaseMode) {
+      // Every iterate is feasible for the bound constraints; a restoration phase means the line
+      // search failed, i.e. the step reached the finite differences' noise floor.
+      if (progress_)
+        fmt::print(progress_, "ars-tune: stopping: Ipopt entered its restoration phase (the line "
+                   "search failed at the finite differences' noise floor); keeping the best point\n");
+      return false;
+    }
+    best_history_.push_back(best_cost_);
+    const size_t window = static_cast<size_t>(p_.ipopt.plateau_iter);
+    if (window > 0 && best_history_.size() > window) {
+      const double before = best_history_[best_history_.size() - 1 - window];
+      if (std::isfinite(best_cost_) && before - best_cost_ <= p_.ipopt.plateau_tol * best_cost_) {
+        if (progress_)
+          fmt::print(progress_, "ars-tune: stopping: the best cost holding (38) improved by {:.3g}% "
+                     "over the last {} iterations (plateau_tol {:.3g}%)\n",
+                     100 * (before - best_cost_) / best_cost_, window, 100 * p_.ipopt.plateau_tol);
+        return false;
+      }
+    }
+    if (r.wall > p_.ipopt.max_wall_time) {
+      if (progress_)
+        fmt::print(progress_, "ars-tune: stopping: {:.0f} s past ipopt.max_wall_time = {:.0f} s\n",
+                   r.wall, p_.ipopt.max_wall_time);
+      return false;
+    }
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number obj_value,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    result_.gains = gains_at(p_.variables, base_, x);
+    result_.cost = cached(n, x) ? cache_f_ : obj_value;
+    final_x_.assign(x, x + n);
+  }
+
+  const std::vector<double>& final_x() const { return final_x_; }
+  long evaluations() const { return evaluations_; }
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::vector<int> jac_columns(int form) const {
+    // 38a depends on alpha1; 38b and the condensed form on k1, alpha1, k2.
+    std::vector<int> cols;
+    for (int o = 0; o < 3; ++o) {
+      const bool depends = form == 0 ? o == 1 : true;
+      if (depends && outer_[o] >= 0) cols.push_back(outer_[o]);
+    }
+    return cols;
+  }
+  std::vector<double> evaluate(const std::vector<runtime::Gains>& batch) {
+    evaluations_ += static_cast<long>(batch.size());
+    return p_.cost(batch);
+  }
+  bool cached(Ipopt::Index n, const Ipopt::Number* x) const {
+    return have_cache_ && std::equal(x, x + n, cache_x_.begin(), cache_x_.end());
+  }
+  void remember(Ipopt::Index n, const Ipopt::Number* x, double f) {
+    cache_x_.assign(x, x + n), cache_f_ = f, have_cache_ = true;
+  }
+  double cost_at(Ipopt::Index n, const Ipopt::Number* x) {
+    if (!cached(n, x)) {
+      const runtime::Gains g = gains_at(p_.variables, base_, x);
+      remember(n, x, evaluate({g})[0]);
+      // The best point evaluated so far that holds (38) with the margin.
+      if (std::isfinite(cache_f_) && cache_f_ < best_cost_ && p_.constraints.hold(g.outer))
+        best_cost_ = cache_f_, best_gains_ = g;
+    }
+    return cache_f_;
+  }
+
+ public:
+  /// The best evaluated point that holds (38) with the margin (cost +inf when none).
+  double best_cost() const { return best_cost_; }
+  const runtime::Gains& best_gains() const { return best_gains_; }
+  /// A point evaluated outside Ipopt's iterations (kept when it holds (38) with the margin).
+  void offer_best(const runtime::Gains& g, double cost) {
+    if (std::isfinite(cost) && cost < best_cost_ && p_.constraints.hold(g.outer))
+      best_cost_ = cost, best_gains_ = g;
+  }
+
+ private:
+
+  const TuningProblem& p_;
+  std::vector<int> forms_;
+  std::array<int, 3> outer_;
+  TuningResult& result_;
+  std::FILE* progress_;
+  double f0_;
+  std::chrono::steady_clock::time_point start_;
+  runtime::Gains base_;
+  std::vector<double> cache_x_, final_x_;
+  double cache_f_ = std::nan("");
+  double best_cost_ = std::numeric_limits<double>::infinity();
+  std::vector<double> best_history_;
+  std::vector<double> grad_x_, grad_;
+  runtime::Gains best_gains_;
+  bool have_cache_ = false;
+  long evaluations_ = 0;
+};
+
+}  // namespace
+
+std::vector<int> active_forms(const std::vector<GainVariable>& variables) {
+  const std::array<int, 3> pos = outer_positions(variables);
+  std::vector<int> forms;
+  if (pos[1] >= 0) forms.push_back(0);
+  if (pos[0] >= 0 || pos[1] >= 0 || pos[2] >= 0) forms.push_back(1), forms.push_back(2);
+  return forms;
+}
+
+std::string infeasibility(const TuningProblem& p) {
+  // Every form increases with k1, alpha1, k2 (> 0): the smallest gains the bounds allow are the
+  // most favourable point; if a form fails there it fails everywhere.
+  runtime::Gains best = p.start;
+  for (const GainVariable& v : p.variables) v.set(best, v.lower);
+  const StabilityConstraints& c = p.constraints;
+  const auto values = c.values(best.outer);
+  const double combo = gain_combination(best.outer);
+  const std::string at = fmt::format("k1 = {:.6g}, alpha1 = {:.6g}, k2 = {:.6g}", best.outer.k1,
+                                     best.outer.alpha1, best.outer.k2);
+  for (int i = 0; i < StabilityConstraints::kCount; ++i) {
+    if (values[i] <= 1 - c.margin) continue;
+    const std::string what =
+        i == 0 ? fmt::format("alpha1 = {:.6g} > its limit (1 - margin) / beta = {:.6g}",
+                             best.outer.alpha1, c.limit_a())
+        : i == 1 ? fmt::format("k1(k1+k2)+alpha1 = {:.6g} > its limit (1 - margin) / beta = {:.6g}",
+                               combo, c.limit_b())
+                 : fmt::format("k1(k1+k2)+alpha1 = {:.6g} > its limit (1 - margin) 2 k g = {:.6g}",
+                               combo, c.limit_condensed());
+    return fmt::format("stability form {} cannot be met with margin {:.3g}: at the smallest gains "
+                       "the bounds allow ({}) the form's value is {:.6g} > 1 - margin = {:.6g}, "
+                       "i.e. {} (beta = (1/u)|B12 A^+| = {:.6g} s^2, k = {:.6g} 1/m); lower the "
+                       "bounds of vary.k1/k2/alpha1 or the margin",
+                       StabilityConstraints::name(i), c.margin, at, values[i], 1 - c.margin, what,
+                       c.beta, c.k);
+  }
+  return {};
+}
+
+TuningResult solve(const TuningProblem& p, std::FILE* progress) {
+  if (p.variables.empty()) throw std::invalid_argument("solve: expected at least one gain to vary");
+  if (std::string m = infeasibility(p); !m.empty()) throw InfeasibleError(m);
+  const auto start = std::chrono::steady_clock::now();
+
+  // The starting cost scales the objective to 1 for Ipopt.
+  TuningResult result;
+  const runtime::Gains g0 = clipped_start(p);
+  result.start_cost = p.cost({g0})[0];
+  if (!std::isfinite(result.start_cost) || result.start_cost <= 0)
+    throw std::runtime_error(fmt::format("solve: the starting gains give no usable cost ({}): a "
+                                         "training run diverged or tracks perfectly",
+                                         result.start_cost));
+
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
+  o->SetStringValue("hessian_approximation", "limited-memory");
+  o->SetIntegerValue("limited_memory_max_history", p.ipopt.limited_memory_max_history);
+  o->SetIntegerValue("max_iter", p.ipopt.max_iter);
+  o->SetNumericValue("tol", p.ipopt.tol);
+  o->SetNumericValue("acceptable_tol", p.ipopt.acceptable_tol);
+  o->SetIntegerValue("acceptable_iter", p.ipopt.acceptable_iter);
+  o->SetNumericValue("acceptable_obj_change_tol", p.ipopt.acceptable_obj_change_tol);
+  o->SetNumericValue("constr_viol_tol", 1e-8);
+  o->SetNumericValue("obj_scaling_factor", 1 / result.start_cost);
+  o->SetStringValue("mu_strategy", "adaptive");
+  o->SetIntegerValue("print_level", p.ipopt.print_level);
+  o->SetStringValue("sb", "yes");  // no Ipopt banner
+  if (app->Initialize() != Ipopt::Solve_Succeeded)
+    throw std::runtime_error("solve: Ipopt failed to initialise");
+
+  Ipopt::SmartPtr<TuningTnlp> tnlp = new TuningTnlp(p, result, progress, result.start_cost);
+  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+  result.status = status_text(status);
+  result.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  result.iterations = result.history.empty() ? 0 : result.history.back().iteration;
+  result.cost_evaluations = tnlp->evaluations() + 1;
+  if (tnlp->final_x().empty()) result.gains = g0, result.cost = result.start_cost;
+  // Ipopt's last iterate may break the margin slightly (an interior-point method is feasible
+  // only at convergence). Then the point where the segment from the best feasible point to it
+  // crosses the margin (bisection in log(gain) on the analytic constraints) is evaluated too.
+  // (When Ipopt is stopped between iterations it may not report a final point: the last
+  // iterate seen by intermediate_callback stands in.)
+  const runtime::Gains last = !tnlp->final_x().empty() ? result.gains
+                              : !result.history.empty() ? result.history.back().gains
+                                                        : g0;
+  if (!p.constraints.hold(last.outer) && std::isfinite(tnlp->best_cost())) {
+    const runtime::Gains a = tnlp->best_gains();
+    auto blend = [&](double t) {
+      runtime::Gains g = a;
+      for (const GainVariable& v : p.variables)
+        v.set(g, std::exp((1 - t) * std::log(v.get(a)) + t * std::log(v.get(last))));
+      return g;
+    };
+    double lo = 0, hi = 1;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (p.constraints.hold(blend(mid).outer) ? lo : hi) = mid;
+    }
+    if (lo > 0) {
+      const runtime::Gains g = blend(lo);
+      const double c = p.cost({g})[0];
+      ++result.cost_evaluations;
+      if (progress)
+        fmt::print(progress, "ars-tune: the last iterate breaks the margin of (38); on the margin "
+                   "between it and the best feasible point (t = {:.4f}) the cost is {:.6e} (best "
+                   "feasible so far {:.6e})\n", lo, c, tnlp->best_cost());
+      tnlp->offer_best(g, c);
+    }
+  }
+  // The result is the best evaluated point that holds (38) with the margin (the final iterate
+  // unless Ipopt stopped after a worse trial point).
+  if (tnlp->best_cost() < result.cost || !std::isfinite(result.cost) ||
+      !p.constraints.hold(result.gains.outer)) {
+    if (std::isfinite(tnlp->best_cost())) result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
+  }
+  // Never a point that breaks the margin when the start holds it.
+  if (!p.constraints.hold(result.gains.outer) && p.constraints.hold(g0.outer))
+    result.gains = g0, result.cost = result.start_cost;
+  result.slacks = p.constraints.slacks(result.gains.outer);
+  result.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (status == Ipopt::Infeasible_Problem_Detected) {
+    int worst = 0;
+    for (int i = 1; i < StabilityConstraints::kCount; ++i)
+      if (result.slacks[i] < result.slacks[worst]) worst = i;
+    throw InfeasibleError(fmt::format("Ipopt: {}: stability form {} cannot be met with margin "
+                                      "{:.3g} (slack {:.4g} at the last iterate)",
+                                      result.status, StabilityConstraints::name(worst),
+                                      p.constraints.margin, result.slacks[worst]));
+  }
+  return result;
+}
+
+}  // namespace ars::tune

@@ -1,0 +1,91 @@
+// The gain-tuning nonlinear program and its Ipopt solve:
+//
+//   minimise    J(gains)                         (sim/tune/objective.hpp, or any BatchCost)
+//   over        x_i = log(gain_i),  log(lower_i) <= x_i <= log(upper_i)
+//   subject to  the forms of (38) that depend on a varied gain, each <= 1 - margin
+//               (sim/tune/stability_bound.hpp)
+//
+// Ipopt (C++ TNLP interface) with the limited-memory (L-BFGS) Hessian approximation; the
+// objective's gradient by finite differences in log(gain) (central or forward), every stencil
+// point of one gradient evaluated in one batch so that the simulations run in parallel; the
+// constraints' Jacobian analytic. A stencil point whose run diverges falls back to the one-sided
+// difference on the other side; a trial point whose run diverges is an evaluation error (Ipopt
+// then shortens its step). Working in log(gain) makes every variable's scale a relative change,
+// so gains of 3 and of 12500 are treated alike.
+#pragma once
+
+#include "sim/tune/job.hpp"
+#include "sim/tune/objective.hpp"
+#include "sim/tune/stability_bound.hpp"
+
+#include <array>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ars::tune {
+
+/// Thrown when the variable bounds contradict the stability bound (38); the message names the
+/// form that cannot be met and by how much.
+class InfeasibleError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The problem Ipopt solves.
+struct TuningProblem {
+  std::vector<GainVariable> variables;  ///< what varies, with bounds
+  runtime::Gains start;                 ///< fixed gains, and the starting values (clipped to bounds)
+  StabilityConstraints constraints;     ///< (38) with its margin
+  BatchCost cost;                       ///< J for a batch of candidates (NaN: failed)
+  GradientOptions gradient;
+  IpoptOptions ipopt;
+};
+
+/// One Ipopt iteration, as intermediate_callback saw it.
+struct IterationRecord {
+  int iteration = 0;
+  double cost = 0;          ///< J at the iterate (unscaled)
+  double inf_pr = 0, inf_du = 0, mu = 0, alpha_pr = 0;
+  runtime::Gains gains;     ///< the iterate
+  std::array<double, StabilityConstraints::kCount> slacks{};  ///< 1 - value of each form
+  double wall = 0;          ///< s since the solve started
+  long cost_evaluations = 0;  ///< candidates evaluated so far (each = one batch entry)
+};
+
+/// The outcome of a solve.
+struct TuningResult {
+  runtime::Gains gains;      ///< the final iterate
+  double cost = 0;           ///< J at it
+  double start_cost = 0;     ///< J at the starting point
+  std::string status;        ///< Ipopt's return status, in words
+  bool converged = false;    ///< Solve_Succeeded or Solved_To_Acceptable_Level
+  int iterations = 0;
+  std::vector<IterationRecord> history;
+  std::array<double, StabilityConstraints::kCount> slacks{};
+  double wall = 0;           ///< s
+  long cost_evaluations = 0;
+};
+
+/// Empty when some point within the bounds satisfies every form of (38) with the margin;
+/// otherwise one line naming the form that cannot be met, e.g.
+/// "stability form 38b: [k1(k1+k2)+alpha1] (1/u)|B12 A^+| < 1 cannot be met with margin 0.1:
+///  at the smallest gains the bounds allow (k1 = 20, alpha1 = 5, k2 = 40) ...".
+/// Every form increases with k1, alpha1 and k2, so the smallest gains are the best case.
+std::string infeasibility(const TuningProblem& problem);
+
+/// Which constraint indices (forms of (38)) depend on a varied gain.
+std::vector<int> active_forms(const std::vector<GainVariable>& variables);
+
+/// Solves the problem with Ipopt. Its iteration log goes to stdout (ipopt.print_level); one
+/// progress line per iteration goes to `progress` (may be null). Throws InfeasibleError when
+/// infeasibility() is not empty, or when Ipopt reports the problem infeasible (naming the most
+/// violated form), std::runtime_error when Ipopt fails to start.
+TuningResult solve(const TuningProblem& problem, std::FILE* progress);
+
+/// The gains at log-gains x (x.size() == variables.size()), the other gains from `base`.
+runtime::Gains gains_at(const std::vector<GainVariable>& variables, const runtime::Gains& base,
+                        const double* x);
+
+}  // namespace ars::tune

@@ -1,0 +1,136 @@
+#include "sim/tune/tuner.hpp"
+
+#include "sim/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace ars::tune {
+
+namespace {
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+WorkspaceBound job_workspace(const Job& job) {
+  const sim::Scenario& first = job.scenarios.front();
+  const ars_kernels* kernels = sim::find_model(first.model);
+  if (!kernels) throw JobError(fmt::format("{}: model '{}' is not built in", job.file, first.model));
+  Eigen::VectorXd theta(kernels->num_params);
+  kernels->default_parameters(theta.data());
+
+  WorkspaceOptions w;
+  w.joints = read_joint_limits(job.manifest);
+  w.samples = job.workspace_samples;
+  w.seed = job.workspace_seed;
+  w.attitudes = job.attitudes;
+  w.payload_masses = job.payload_masses;
+  if (w.payload_masses.empty()) {
+    // No payload, and the total each scenario grasps (the plant's mass after its events).
+    w.payload_masses = {0.0};
+    for (const sim::Scenario& s : job.scenarios) {
+      double total = 0;
+      for (const sim::PayloadEvent& e : s.events) total += e.mass;
+      if (total > 0 && std::find(w.payload_masses.begin(), w.payload_masses.end(), total) ==
+                           w.payload_masses.end())
+        w.payload_masses.push_back(total);
+    }
+  }
+  for (const sim::Scenario& s : job.scenarios) w.extra_configurations.push_back(s.q0);
+  return evaluate_workspace(kernels, theta, w);
+}
+
+std::vector<sim::Scenario> training_runs(const Job& job) {
+  std::vector<sim::Scenario> runs;
+  for (const sim::Scenario& s : job.scenarios)
+    for (std::uint64_t seed : job.training_seeds) {
+      sim::Scenario r = s;
+      r.seed = seed;
+      if (job.training_duration > 0) r.duration = std::min(r.duration, job.training_duration);
+      runs.push_back(r);
+    }
+  return runs;
+}
+
+std::vector<sim::Scenario> held_out_runs(const Job& job) {
+  std::vector<sim::Scenario> runs;
+  for (const sim::Scenario& s : job.scenarios)
+    for (std::uint64_t seed : job.held_out_seeds) {
+      sim::Scenario r = s;
+      r.seed = seed;
+      runs.push_back(r);
+    }
+  return runs;
+}
+
+JobResult run_job(const Job& job, std::FILE* progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  JobResult out;
+  out.job = job;
+
+  // The bound (38) over the workspace.
+  out.workspace = job_workspace(job);
+  out.constraints.beta = out.workspace.beta;
+  out.constraints.k = out.workspace.k;
+  out.constraints.g = out.workspace.g;
+  out.constraints.margin = job.margin;
+  if (progress)
+    fmt::print(progress,
+               "ars-tune {}: bound (38) over the workspace: beta = (1/u)|B12 A^+| <= {:.5g} s^2, "
+               "k = |B11|/|B12| >= {:.5g} 1/m; with margin {:.3g}: alpha1 <= {:.5g}, "
+               "k1(k1+k2)+alpha1 <= {:.5g} (38b) and <= {:.5g} (condensed)\n  {}\n",
+               job.name, out.workspace.beta, out.workspace.k, job.margin,
+               out.constraints.limit_a(), out.constraints.limit_b(),
+               out.constraints.limit_condensed(), out.workspace.sampling);
+
+  // The tuning on the training runs.
+  const TrackingObjective objective(training_runs(job), job.cost_transient, job.gradient.threads);
+  TuningProblem problem;
+  problem.variables = job.variables;
+  problem.start = job.start;
+  problem.constraints = out.constraints;
+  problem.cost = [&objective](const std::vector<runtime::Gains>& c) { return objective(c); };
+  problem.gradient = job.gradient;
+  problem.ipopt = job.ipopt;
+  const auto t_tune = std::chrono::steady_clock::now();
+  out.tuning = solve(problem, progress);
+  out.tuning_wall = since(t_tune);
+  out.bound_holds = out.constraints.hold(out.tuning.gains.outer);
+
+  // Training runs at both gain sets (for the report), then the held-out runs at full length.
+  out.training_start = objective.runs(job.start);
+  out.training_tuned = objective.runs(out.tuning.gains);
+  const auto t_held = std::chrono::steady_clock::now();
+  const std::vector<sim::Scenario> held = held_out_runs(job);
+  std::vector<sim::Scenario> all;
+  for (const sim::Scenario& s : held) {
+    sim::Scenario a = s, b = s;
+    a.gains = job.start;
+    b.gains = out.tuning.gains, b.gains_preset.clear();
+    all.push_back(a), all.push_back(b);
+  }
+  if (progress)
+    fmt::print(progress, "ars-tune {}: evaluating {} held-out runs (full duration) at the start "
+               "and the tuned gains\n", job.name, held.size());
+  const std::vector<RunCost> costs = simulate_costs(all, job.cost_transient, job.gradient.threads);
+  for (size_t i = 0; i < held.size(); ++i) {
+    HeldOutRun h;
+    h.scenario = held[i].name;
+    h.seed = held[i].seed;
+    h.start = costs[2 * i], h.tuned = costs[2 * i + 1];
+    out.held_out_diverged_start += h.start.diverged, out.held_out_diverged_tuned += h.tuned.diverged;
+    out.held_out_start += h.start.cost / static_cast<double>(held.size());
+    out.held_out_tuned += h.tuned.cost / static_cast<double>(held.size());
+    out.held_out.push_back(h);
+  }
+  out.reduction = 1 - out.held_out_tuned / out.held_out_start;
+  out.held_out_wall = since(t_held);
+  out.wall = since(t0);
+  return out;
+}
+
+}  // namespace ars::tune

@@ -1,0 +1,55 @@
+// A whole tuning job: the workspace bound (38) from the model, the Ipopt solve on the training
+// runs, and the evaluation of the paper's and the tuned gains on the held-out seeds at the
+// scenarios' full duration.
+#pragma once
+
+#include "sim/tune/job.hpp"
+#include "sim/tune/objective.hpp"
+#include "sim/tune/stability_bound.hpp"
+#include "sim/tune/tnlp.hpp"
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace ars::tune {
+
+/// One held-out run with the starting (paper) gains and with the tuned gains.
+struct HeldOutRun {
+  std::string scenario;   ///< the scenario's name
+  std::uint64_t seed = 0;
+  RunCost start, tuned;
+};
+
+/// Everything a job produced.
+struct JobResult {
+  Job job;
+  WorkspaceBound workspace;
+  StabilityConstraints constraints;
+  TuningResult tuning;
+  std::vector<RunCost> training_start, training_tuned;  ///< per training run
+  std::vector<HeldOutRun> held_out;
+  double held_out_start = 0, held_out_tuned = 0;  ///< mean J over the held-out runs
+  double reduction = 0;   ///< 1 - tuned / start on the held-out runs
+  int held_out_diverged_start = 0, held_out_diverged_tuned = 0;  ///< runs that diverged
+  bool bound_holds = false;  ///< every form of (38) with the margin, at the tuned gains
+  double wall = 0;        ///< s, the whole job (bound, tuning, held-out evaluation)
+  double tuning_wall = 0; ///< s, the Ipopt solve alone
+  double held_out_wall = 0;
+};
+
+/// The worst case of (38) for a job: the model's default parameters, its joint limits from the
+/// manifest, the job's attitudes and payload masses (default 0 and each scenario's total
+/// grasped mass), the scenarios' initial configurations included.
+WorkspaceBound job_workspace(const Job& job);
+
+/// The training runs: each scenario at each training seed, with the training duration.
+std::vector<sim::Scenario> training_runs(const Job& job);
+/// The held-out runs: each scenario at each held-out seed, at its full duration.
+std::vector<sim::Scenario> held_out_runs(const Job& job);
+
+/// Runs the job. Ipopt's log goes to stdout, progress lines to `progress` (may be null).
+/// Throws InfeasibleError when the bounds contradict (38), JobError/ScenarioError on bad input.
+JobResult run_job(const Job& job, std::FILE* progress);
+
+}  // namespace ars::tune

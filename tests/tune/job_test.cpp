@@ -1,0 +1,116 @@
+// Job files: the shipped one loads; bad ones fail with one line naming the file, the line, the
+// key, what was expected and what was found. The tuned scenario copy reads back with its gains.
+#include "sim/tune/job.hpp"
+#include "sim/tune/report.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <sstream>
+
+using namespace ars::tune;
+using Catch::Matchers::Contains;
+
+namespace {
+
+const std::string kScenario = ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml";
+
+std::string job(const std::string& extra, const std::string& vary = "{k1: [1, 10]}") {
+  return "name: t\n"
+         "scenarios: [" + kScenario + "]\n"
+         "training: {seeds: [1, 2]}\n"
+         "held_out: {seeds: [3]}\n"
+         "vary: " + vary + "\n" + extra;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_job(text, "j.yaml");
+  } catch (const JobError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST_CASE("the shipped tuning job loads", "[job]") {
+  const Job j = load_job(ARS_SOURCE_DIR "/jobs/tune_fig3.yaml");
+  CHECK(j.name == "tune_fig3");
+  REQUIRE(j.scenarios.size() == 1);
+  CHECK(j.scenarios[0].name == "fig3_velocity_robust");
+  CHECK(j.scenarios[0].model_error == 0.3);
+  CHECK(j.training_seeds.size() >= 2);
+  CHECK(j.held_out_seeds.size() >= 4);
+  CHECK(j.margin > 0);
+  CHECK(j.variables.size() >= 4);
+  CHECK(j.variables[0].name() == "k1");
+  CHECK(j.start.outer.k1 == 3);  // the paper's velocity-control gains
+  CHECK(j.manifest.find("reference.json") != std::string::npos);
+}
+
+TEST_CASE("gain names parse and print back", "[job]") {
+  for (const char* name : {"k1", "alpha1", "k2", "alpha2", "K_r[0]", "alpha_r[7]"}) {
+    const auto v = GainVariable::parse(name);
+    REQUIRE(v);
+    CHECK(v->name() == name);
+  }
+  CHECK_FALSE(GainVariable::parse("K_r"));
+  CHECK_FALSE(GainVariable::parse("K_r[x]"));
+  CHECK_FALSE(GainVariable::parse("k3"));
+}
+
+TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
+  CHECK(error_of(job("bogus: 1\n")) ==
+        "j.yaml:6: (top level): expected one of name, description, scenarios, training, "
+        "held_out, cost, vary, stability, ipopt, gradient, found unknown key 'bogus'");
+  CHECK(error_of(job("", "{k3: [1, 2]}")) ==
+        "j.yaml:5: vary.k3: expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found 'k3'");
+  // Block style (in a flow map a bracketed name needs quotes: {"K_r[8]": [1, 2]}).
+  CHECK(error_of(job("", "\n  k1: [1, 2]\n  K_r[8]: [1, 2]")) ==
+        "j.yaml:7: vary.K_r[8]: expected an index in [0, 7] (3 + 5 joints), found 8");
+  CHECK(error_of(job("", "{\"alpha_r[8]\": [1, 2]}")) ==
+        "j.yaml:5: vary.alpha_r[8]: expected an index in [0, 7] (3 + 5 joints), found 8");
+  CHECK(error_of(job("", "{k1: [0, 2]}")) ==
+        "j.yaml:5: vary.k1: expected bounds 0 < lower <= upper (the tuner works on log(gain)), "
+        "found [0, 2]");
+  CHECK(error_of(job("", "{k1: 3}")) == "j.yaml:5: vary.k1: expected a list, found '3'");
+  CHECK(error_of(job("stability: {margin: 1.5}\n")) ==
+        "j.yaml:6: stability.margin: expected a margin in [0, 0.99], found 1.5");
+  CHECK(error_of(job("gradient: {scheme: backward}\n")) ==
+        "j.yaml:6: gradient.scheme: expected central or forward, found 'backward'");
+  CHECK(error_of("name: t\nscenarios: [" + kScenario +
+                 "]\ntraining: {seeds: [1, 2]}\nheld_out: {seeds: [2]}\nvary: {k1: [1, 2]}\n") ==
+        "j.yaml:4: held_out.seeds: expected seeds the training never sees, found 2 in "
+        "training.seeds too");
+  CHECK(error_of("name: t\nscenarios: [" + kScenario + "]\nvary: {k1: [1, 2]}\n") ==
+        "j.yaml:1: training: expected the training seeds (required), found none");
+  // A scenario's own error comes through as the scenario file's message.
+  CHECK_THROWS_WITH(parse_job("name: t\nscenarios: [/nonexistent.yaml]\n", "j.yaml"),
+                    Contains("/nonexistent.yaml: (file): expected a readable scenario file"));
+}
+
+TEST_CASE("the tuned scenario copy keeps the file and reads back with the tuned gains", "[job]") {
+  std::ifstream in(kScenario);
+  std::stringstream text;
+  text << in.rdbuf();
+  ars::runtime::Gains g = ars::runtime::Gains::paper_velocity_control();
+  g.outer.k1 = 3.1415926535897931;
+  g.inner.alpha_r(7) = 12345.678901234567;
+  const std::string out = tuned_scenario_text(text.str(), "x_tuned.yaml", g, "tuned copy\nline 2");
+  CHECK(out.rfind("# tuned copy\n# line 2\n", 0) == 0);
+  CHECK_THAT(out, Contains("# The paper's Fig. 3"));         // comments kept
+  CHECK_THAT(out, Contains("model_error: {fraction: 0.3}"));  // the rest unchanged
+  CHECK_THAT(out, Contains("k1: 3.141592653589793"));
+  const ars::sim::Scenario s = ars::sim::parse_scenario(out, "x_tuned.yaml");
+  CHECK(s.gains.outer.k1 == g.outer.k1);
+  CHECK(s.gains.inner.alpha_r == g.inner.alpha_r);
+  CHECK(s.gains_preset.empty());
+  // A block-style gains map is replaced too.
+  const std::string block =
+      "name: b\nduration: 1\ncontroller:\n  gains:\n    preset: paper_velocity_control\n"
+      "    k1: 4\n  min_thrust: 0.1\nreferences:\n  v_x: {amplitude: 0.5, period: 25}\n";
+  const ars::sim::Scenario b = ars::sim::parse_scenario(tuned_scenario_text(block, "b.yaml", g, "h"), "b.yaml");
+  CHECK(b.gains.outer.k1 == g.outer.k1);
+  CHECK(b.min_thrust == 0.1);
+}

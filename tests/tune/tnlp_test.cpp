@@ -1,0 +1,124 @@
+// The Ipopt problem through the TNLP with analytic objectives: an interior optimum is found, an
+// optimum on the stability bound ends on the bound (feasible side), and a job whose bounds
+// contradict (38) fails with a message naming the form.
+#include "sim/tune/tnlp.hpp"
+
+#include "sim/tune/job.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace ars::tune;
+using Catch::Matchers::Contains;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+// A job file's text around `vary` and `margin`, on the shipped Fig. 3 scenario (not simulated:
+// the objectives below are analytic).
+std::string job_text(const std::string& vary, double margin) {
+  return "name: t\n"
+         "scenarios: [" ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml]\n"
+         "training: {seeds: [1]}\n"
+         "held_out: {seeds: [2]}\n"
+         "vary: " + vary + "\n" +
+         "stability: {margin: " + std::to_string(margin) + "}\n"
+         "ipopt: {print_level: 0, max_iter: 200, tol: 1e-8, acceptable_tol: 1e-8}\n"
+         "gradient: {scheme: central, step: 1e-5, threads: 1}\n";
+}
+
+TuningProblem problem_of(const Job& job, double beta, double k, BatchCost cost) {
+  TuningProblem p;
+  p.variables = job.variables;
+  p.start = job.start;
+  p.constraints = {beta, k, 9.81, job.margin};
+  p.cost = std::move(cost);
+  p.gradient = job.gradient;
+  p.ipopt = job.ipopt;
+  return p;
+}
+
+// Applies f to each candidate.
+template <class F>
+BatchCost each(F f) {
+  return [f](const std::vector<ars::runtime::Gains>& c) {
+    std::vector<double> out;
+    for (const auto& g : c) out.push_back(f(g));
+    return out;
+  };
+}
+
+}  // namespace
+
+TEST_CASE("Ipopt finds a known interior optimum through the TNLP", "[tnlp]") {
+  // J = 1 + (k1 - 4)^2 + (k2 - 12)^2 / 4 + (alpha2 - 2)^2, minimum 1 at (4, 12, 2); the bound
+  // (beta = 1e-4: k1(k1+k2)+alpha1 <= 9000) is far from it. Central differences of a quadratic
+  // are exact up to round-off, so Ipopt reaches tol 1e-8: 1e-5 relative on the gains is loose.
+  const Job job = parse_job(job_text("{k1: [0.5, 20], k2: [1, 100], alpha2: [0.1, 50]}", 0.1), "t.yaml");
+  const TuningProblem p = problem_of(job, 1e-4, 100, each([](const ars::runtime::Gains& g) {
+    return 1 + std::pow(g.outer.k1 - 4, 2) + std::pow(g.outer.k2 - 12, 2) / 4 +
+           std::pow(g.outer.alpha2 - 2, 2);
+  }));
+  const TuningResult r = solve(p, nullptr);
+  CHECK(r.converged);
+  CHECK_THAT(r.gains.outer.k1, WithinRel(4.0, 1e-5));
+  CHECK_THAT(r.gains.outer.k2, WithinRel(12.0, 1e-5));
+  CHECK_THAT(r.gains.outer.alpha2, WithinRel(2.0, 1e-5));
+  CHECK_THAT(r.cost, WithinAbs(1.0, 1e-9));
+  CHECK(r.gains.outer.alpha1 == 5);  // not varied: the scenario's (the paper's) value
+  // Start cost at the paper's gains (3, 10, 5): 1 + 1 + 1 + 9 = 12.
+  CHECK_THAT(r.start_cost, WithinRel(12.0, 1e-12));
+  CHECK_FALSE(r.history.empty());
+}
+
+TEST_CASE("a job whose optimum sits on the bound (38) ends on the bound", "[tnlp]") {
+  // J = 1 / k1 improves monotonically with k1, whose box allows up to 30; (38b) with
+  // beta = 1/500 and margin 0.1 caps k1 (k1 + 10) + 5 <= 450, i.e.
+  // k1 <= (-10 + sqrt(100 + 4 * 445)) / 2 = 16.680..., below the box's 30.
+  const Job job = parse_job(job_text("{k1: [0.5, 30]}", 0.1), "t.yaml");
+  const TuningProblem p = problem_of(job, 1.0 / 500, 100, each([](const ars::runtime::Gains& g) {
+    return 1 / g.outer.k1;
+  }));
+  const TuningResult r = solve(p, nullptr);
+  CHECK(r.converged);
+  const double k1_max = (-10 + std::sqrt(100 + 4 * 445.0)) / 2;
+  // On the bound to Ipopt's tolerance (the guard of 1e-7 keeps it on the feasible side).
+  CHECK_THAT(r.gains.outer.k1, WithinRel(k1_max, 1e-6));
+  CHECK(r.gains.outer.k1 <= k1_max);
+  CHECK_THAT(r.slacks[1], WithinAbs(0.1, 1e-6));
+  CHECK(r.slacks[1] >= 0.1);
+  CHECK(p.constraints.hold(r.gains.outer));
+}
+
+TEST_CASE("bounds that contradict (38) end with a report naming the form", "[tnlp]") {
+  // k1 >= 20: k1 (k1 + 10) + 5 >= 605 > (1 - 0.1) * 500 = 450, whatever the optimiser does.
+  const Job job = parse_job(job_text("{k1: [20, 30], k2: [5, 20]}", 0.1), "t.yaml");
+  const TuningProblem p = problem_of(job, 1.0 / 500, 100, each([](const ars::runtime::Gains& g) {
+    return 1 / g.outer.k1;
+  }));
+  const std::string m = infeasibility(p);
+  CHECK_THAT(m, Contains("stability form 38b: [k1(k1+k2)+alpha1] (1/u)|B12 A^+| < 1 cannot be met "
+                         "with margin 0.1"));
+  CHECK_THAT(m, Contains("k1 = 20, alpha1 = 5, k2 = 5"));
+  CHECK_THAT(m, Contains("k1(k1+k2)+alpha1 = 505 > its limit (1 - margin) / beta = 450"));
+  CHECK_THROWS_AS(solve(p, nullptr), InfeasibleError);
+  // The condensed form alone (beta small, k small): named as such.
+  const TuningProblem q = problem_of(job, 1e-5, 10, p.cost);
+  CHECK_THAT(infeasibility(q), Contains("stability form condensed: 0 < k1(k1+k2)+alpha1 < 2 k g"));
+}
+
+TEST_CASE("a diverging trial point is an evaluation error, not a result", "[tnlp]") {
+  // J = 1 / k1 but every k1 > 8 "diverges" (NaN): Ipopt cuts its steps back and ends below 8,
+  // close to it.
+  const Job job = parse_job(job_text("{k1: [0.5, 30]}", 0.1), "t.yaml");
+  TuningProblem p = problem_of(job, 1e-5, 1e5, each([](const ars::runtime::Gains& g) {
+    return g.outer.k1 > 8 ? std::nan("") : 1 / g.outer.k1;
+  }));
+  p.ipopt.max_iter = 60;
+  const TuningResult r = solve(p, nullptr);
+  CHECK(r.gains.outer.k1 <= 8);
+  CHECK(r.gains.outer.k1 > 6);
+  CHECK(std::isfinite(r.cost));
+}

@@ -1,0 +1,59 @@
+// A whole job end to end on short runs: the workspace bound, a few Ipopt iterations on real
+// simulations, the held-out evaluation, and every output file (the tuned scenario reads back
+// with the tuned gains). Runs of 1.5 s keep it to a few seconds.
+#include "sim/tune/tuner.hpp"
+
+#include "sim/tune/report.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace ars::tune;
+using Catch::Matchers::Contains;
+
+TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(ARS_BINARY_DIR) / "tests" / "tune_job_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A 1.5 s copy of the Fig. 3 scenario (no grasp: it is at 9 s).
+  std::ifstream in(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "duration: 50", to = "duration: 1.5";
+  text.replace(text.find(from), from.size(), to);
+  std::ofstream(dir / "short.yaml") << text;
+  std::ofstream(dir / "job.yaml")
+      << "name: short\n"
+         "scenarios: [short.yaml]\n"
+         "training: {seeds: [11, 13]}\n"
+         "held_out: {seeds: [101]}\n"
+         "cost: {transient: 0.5}\n"
+         "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
+         "stability: {margin: 0.1, samples: 16}\n"
+         "ipopt: {max_iter: 3, print_level: 0}\n"
+         "gradient: {scheme: forward, threads: 2}\n";
+  const Job job = load_job((dir / "job.yaml").string());
+  const JobResult r = run_job(job, nullptr);
+  CHECK(r.bound_holds);
+  CHECK(r.constraints.hold(r.tuning.gains.outer));
+  CHECK(r.workspace.beta > 0);
+  // The scenario's 150 g grasp (at 9 s, after this short run ends) is still in the workspace:
+  // the bound covers every payload the scenario can carry, and it is the worst case.
+  CHECK(r.workspace.payload_beta == 0.15);
+  CHECK(r.tuning.cost <= r.tuning.start_cost);
+  REQUIRE(r.held_out.size() == 1);
+  CHECK(r.held_out[0].seed == 101);
+  CHECK(std::isfinite(r.held_out_start));
+
+  const std::string files = write_outputs(r, (dir / "out").string());
+  CHECK_THAT(files, Contains("gains.yaml"));
+  for (const char* f : {"gains.yaml", "fig3_velocity_robust_tuned.yaml", "report.md", "history.csv"})
+    CHECK(fs::exists(dir / "out" / f));
+  const ars::sim::Scenario tuned =
+      ars::sim::load_scenario((dir / "out" / "fig3_velocity_robust_tuned.yaml").string());
+  CHECK(tuned.gains.outer.k1 == r.tuning.gains.outer.k1);
+  CHECK(tuned.gains.inner.K_r(7) == r.tuning.gains.inner.K_r(7));
+  CHECK(tuned.duration == 1.5);
+}
