@@ -1,6 +1,6 @@
 // The `ars` command line: closed-loop runs of scenario files, and gain-tuning jobs.
 //
-//   ars sim SCENARIO --out DIR [--no-integral] [--no-plots] [--quiet]
+//   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--no-plots] [--quiet]
 //   ars tune JOB.yaml --out DIR [--quiet]          (sim/tune/cli.hpp)
 //
 // Writes DIR/log.csv, DIR/summary.json and DIR/*.png. Exit status: 0 when the run completed,
@@ -23,18 +23,20 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: ars sim SCENARIO --out DIR [--no-integral] [--no-plots] [--quiet]\n"
+    "usage: ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--no-plots] [--quiet]\n"
     "  runs the closed loop of a scenario file (scenarios/*.yaml) and writes DIR/log.csv,\n"
-    "  DIR/summary.json and PNG plots; --no-integral zeroes alpha1, alpha2 and alpha_r.\n"
+    "  DIR/summary.json and PNG plots; --gains replaces the scenario's gains with a gains file\n"
+    "  (e.g. the gains.yaml of ars tune); --no-integral zeroes alpha1, alpha2 and alpha_r.\n"
     "usage: ars tune JOB.yaml --out DIR [--quiet]\n"
     "  tunes the gains with Ipopt under the stability bound (38) (jobs/*.yaml).\n";
 
 int sim_command(int argc, char** argv) {
-  std::string scenario_path, out_dir;
+  std::string scenario_path, out_dir, gains_path;
   bool integral = true, plots = true, quiet = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
+    else if (a == "--gains" && i + 1 < argc) gains_path = argv[++i];
     else if (a == "--no-integral") integral = false;
     else if (a == "--no-plots") plots = false;
     else if (a == "--quiet") quiet = true;
@@ -50,6 +52,13 @@ int sim_command(int argc, char** argv) {
   }
   try {
     ars::sim::Scenario scenario = ars::sim::load_scenario(scenario_path);
+    if (!gains_path.empty()) {
+      scenario.gains = ars::sim::load_gains(gains_path);
+      scenario.gains_preset = gains_path;
+      const ars_kernels* k = ars::sim::find_model(scenario.model);
+      if (std::string msg = scenario.gains.check(k ? k->num_joints : 0); k && !msg.empty())
+        throw ars::sim::ScenarioError(fmt::format("{}: {}", gains_path, msg));
+    }
     scenario.integral = scenario.integral && integral;
     std::filesystem::create_directories(out_dir);
     ars::sim::Simulation sim(scenario);

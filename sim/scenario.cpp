@@ -357,6 +357,25 @@ Scenario parse_scenario(const std::string& text, const std::string& file) {
   return s;
 }
 
+runtime::Gains load_gains(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw ScenarioError(fmt::format("{}: (file): expected a readable gains file, found none", path));
+  std::ostringstream text;
+  text << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(fmt::format("{}:{}: (top level): expected YAML, found a syntax error: {}",
+                                    path, e.mark.line + 1, e.msg));
+  }
+  const Node top{root, "", 1, &path};
+  if (!top.node.IsMap()) top.expected("a map of gains (the schema of a scenario's controller.gains)");
+  std::string preset;
+  return read_gains(top, preset);
+}
+
 Scenario load_scenario(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in)

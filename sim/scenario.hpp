@@ -97,6 +97,9 @@ struct Scenario {
 
 /// Reads a scenario file. Throws ScenarioError (one line: file:line: key: expected ..., found ...).
 Scenario load_scenario(const std::string& path);
+/// Reads a gains file: a map in the schema of a scenario's `controller.gains` (what
+/// `ars tune` writes as gains.yaml). Throws ScenarioError (one line: file:line: key: ...).
+runtime::Gains load_gains(const std::string& path);
 /// Parses scenario text; `file` names it in messages.
 Scenario parse_scenario(const std::string& text, const std::string& file);
 

@@ -4,6 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <fstream>
+
 using namespace ars::sim;
 
 namespace {
@@ -81,4 +84,35 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
                                         Catch::Contains("expected YAML, found a syntax error"));
   CHECK_THROWS_WITH(load_scenario("/nonexistent.yaml"),
                     "/nonexistent.yaml: (file): expected a readable scenario file, found none");
+}
+
+TEST_CASE("a gains file (what ars tune writes) loads, and its errors name file, line and key",
+          "[scenario][gains]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "ars_gains_test";
+  fs::create_directories(dir);
+  const fs::path good = dir / "gains.yaml";
+  std::ofstream(good) << "{k1: 4.5, alpha1: 2, k2: 11, alpha2: 3.5,\n"
+                         " K_r: [1, 2, 3, 4, 5, 6, 7, 8], alpha_r: [0, 0, 0, 1, 1, 1, 1, 1]}\n";
+  const ars::runtime::Gains g = load_gains(good.string());
+  CHECK(g.outer.k1 == 4.5);
+  CHECK(g.outer.alpha1 == 2);
+  CHECK(g.outer.k2 == 11);
+  CHECK(g.outer.alpha2 == 3.5);
+  REQUIRE(g.inner.K_r.size() == 8);
+  CHECK(g.inner.K_r(7) == 8);
+  CHECK(g.inner.alpha_r(3) == 1);
+  CHECK(g.check(5).empty());
+
+  const fs::path bad = dir / "bad_gains.yaml";
+  std::ofstream(bad) << "k1: 4.5\nalpha1: 2\nk2: 11\nalpha2: 3.5\nK_r: [1, 2]\nalpha_r: [0]\nkp: 3\n";
+  try {
+    load_gains(bad.string());
+    FAIL("a gains file with an unknown key loaded");
+  } catch (const ScenarioError& e) {
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("bad_gains.yaml:"));
+    CHECK_THAT(e.what(), Catch::Matchers::Contains("unknown key 'kp'"));
+  }
+  CHECK_THROWS_WITH(load_gains((dir / "missing.yaml").string()),
+                    Catch::Matchers::Contains("missing.yaml: (file): expected a readable gains file"));
 }
