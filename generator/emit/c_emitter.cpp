@@ -58,16 +58,15 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       folded[static_cast<size_t>(n.a)] = 1;
   }
 
-  // A canonical order, independent of the order in which the nodes were created (which
-  // follows the C++ compiler's unspecified evaluation order of arguments): by depth, then by a
-  // structural hash that sees commutative operands unordered; ids only break hash ties.
+  // Keys for an emission order independent of the order in which the nodes were created
+  // (which follows the C++ compiler's unspecified evaluation order of arguments): each node's
+  // depth and a structural hash that sees commutative operands unordered.
   std::vector<std::uint64_t> hash(static_cast<size_t>(last) + 1, 0);
   std::vector<int> depth(static_cast<size_t>(last) + 1, 0);
   auto mix = [](std::uint64_t h, std::uint64_t v) {
     h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
     return h * 0xff51afd7ed558ccdull;
   };
-  std::vector<Id> order;
   for (Id i = 0; i <= last; ++i) {
     if (!need[static_cast<size_t>(i)]) continue;
     const Node& n = g.node(i);
@@ -81,18 +80,11 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       }
       case Op::kVar: h = mix(mix(h, static_cast<std::uint64_t>(n.input)), static_cast<std::uint64_t>(n.index)); break;
       default: {
-        if (folded[static_cast<size_t>(i)]) {  // emitted inside its Neg: hashed, not ordered
-          std::uint64_t ha = hash[static_cast<size_t>(n.a)], hb = hash[static_cast<size_t>(n.b)];
-          h = mix(mix(h, ha), hb);
-          depth[static_cast<size_t>(i)] = 1 + std::max(depth[static_cast<size_t>(n.a)], depth[static_cast<size_t>(n.b)]);
-          break;
-        }
         std::uint64_t ha = hash[static_cast<size_t>(n.a)], hb = n.b >= 0 ? hash[static_cast<size_t>(n.b)] : 0;
         if ((n.op == Op::kAdd || n.op == Op::kMul) && hb < ha) std::swap(ha, hb);
         h = mix(mix(h, ha), hb);
         depth[static_cast<size_t>(i)] = 1 + std::max(depth[static_cast<size_t>(n.a)],
                                                      n.b >= 0 ? depth[static_cast<size_t>(n.b)] : 0);
-        order.push_back(i);
       }
     }
     hash[static_cast<size_t>(i)] = h;
@@ -106,7 +98,7 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     if (hash[a] != hash[b]) return hash[a] < hash[b];
     return x < y;
   };
-  order.clear();
+  std::vector<Id> order;
   std::vector<char> placed(static_cast<size_t>(last) + 1, 0);
   std::vector<std::pair<Id, int>> stack;  // (node, operands pushed?)
   auto is_op = [&](Id x) {
