@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -134,6 +135,9 @@ typedef struct ars_kernels {
   void (*part_jacobian_camera)(const double* xi, double* J);
   void (*euler_rate_matrix)(const double* xi, double* T);
   void (*euler_rate_matrix_dot)(const double* xi, const double* xi_dot, double* T_dot);
+  /* Since ABI 2: the visual servo's camera pose and the joints' limits. */
+  void (*camera_pose)(const double* xi, double* p_WS, double* R_WS);
+  void (*joint_limits)(double* lower, double* upper, double* velocity);
 } ars_kernels;
 #endif
 
@@ -160,7 +164,8 @@ static const ars_kernels kTable = {
   ars_{{NAME}}_coriolis_matrix, ars_{{NAME}}_gravity, ars_{{NAME}}_bias,
   ars_{{NAME}}_forward_dynamics, ars_{{NAME}}_energy, ars_{{NAME}}_body_rotation,
   ars_{{NAME}}_ee_pose, ars_{{NAME}}_part_points_camera, ars_{{NAME}}_part_jacobian_camera,
-  ars_{{NAME}}_euler_rate_matrix, ars_{{NAME}}_euler_rate_matrix_dot};
+  ars_{{NAME}}_euler_rate_matrix, ars_{{NAME}}_euler_rate_matrix_dot, ars_{{NAME}}_camera_pose,
+  ars_{{NAME}}_joint_limits};
 
 const ars_kernels* ars_{{NAME}}_kernels(void) { return &kTable; }
 )";
@@ -206,11 +211,16 @@ using Vector = Eigen::Matrix<double, kDof, 1>;
 using Matrix = Eigen::Matrix<double, kDof, kDof>;
 using Points = Eigen::Matrix<double, 3, kPoints>;
 using PartJacobian = Eigen::Matrix<double, 3 * kPoints, kJoints>;
+using JointVector = Eigen::Matrix<double, kJoints, 1>;
 
 inline Parameters default_parameters() {
   Parameters theta;
   ars_{{NAME}}_default_parameters(theta.data());
   return theta;
+}
+// Position limits in rad (-inf, +inf for continuous joints), velocity limits in rad/s.
+inline void joint_limits(JointVector& lower, JointVector& upper, JointVector& velocity) {
+  ars_{{NAME}}_joint_limits(lower.data(), upper.data(), velocity.data());
 }
 inline void mass_matrix(const Parameters& theta, const Vector& xi, Matrix& B) {
   ars_{{NAME}}_mass_matrix(theta.data(), xi.data(), B.data());
@@ -239,6 +249,9 @@ inline void body_rotation(const Vector& xi, Eigen::Matrix3d& R_WB) {
 }
 inline void ee_pose(const Vector& xi, Eigen::Vector3d& p_WE, Eigen::Matrix3d& R_WE) {
   ars_{{NAME}}_ee_pose(xi.data(), p_WE.data(), R_WE.data());
+}
+inline void camera_pose(const Vector& xi, Eigen::Vector3d& p_WS, Eigen::Matrix3d& R_WS) {
+  ars_{{NAME}}_camera_pose(xi.data(), p_WS.data(), R_WS.data());
 }
 inline void part_points_camera(const Vector& xi, Points& p_S) {
   ars_{{NAME}}_part_points_camera(xi.data(), p_S.data());
@@ -303,6 +316,10 @@ Generated generate(const Model& model, const GenerateOptions& options) {
       {entry("ee_pose", "The end-effector pose in the world frame.", {"xi"},
              {{"p_WE", {3, 1}}, {"R_WE", {3, 3}}}),
        {{"p_WE", sm.ee_position, {}}, {"R_WE", sm.ee_rotation, {}}}},
+      {entry("camera_pose",
+             "The camera frame {Rs} in the world frame: p_WS = p_WB + R_WB p_BS, R_WS = R_WB R_BS.",
+             {"xi"}, {{"p_WS", {3, 1}}, {"R_WS", {3, 3}}}),
+       {{"p_WS", sm.camera_position, {}}, {"R_WS", sm.camera_rotation, {}}}},
       {entry("part_points_camera", "The carried part's points in the camera frame {Rs}.", {"xi"},
              {{"p_S", {3, m}}}),
        {{"p_S", sm.part_points, {}}}},
@@ -330,6 +347,26 @@ Generated generate(const Model& model, const GenerateOptions& options) {
     emit::EntryPoint e{sym_prefix + "default_parameters",
                        "The description's parameters theta (the payload mass at its default).",
                        {}, {{"theta", {num_parameters(model), 1}}}};
+    prototypes += doc_comment(e) + signature(e) + ";\n\n";
+    entries.push_back(e);
+  }
+  {
+    emit::EntryPoint e{sym_prefix + "joint_limits",
+                       "The joints' position limits in rad (-HUGE_VAL, HUGE_VAL for continuous "
+                       "joints) and velocity limits in rad/s (0 where the description gives none).",
+                       {}, {{"lower", {n, 1}}, {"upper", {n, 1}}, {"velocity", {n, 1}}}};
+    // Continuous joints have no position limits: +-HUGE_VAL (math.h), infinity in IEEE 754.
+    auto limit = [](double v) {
+      return std::isfinite(v) ? emit::format_double(v) : std::string(v < 0 ? "-HUGE_VAL" : "HUGE_VAL");
+    };
+    std::string limits = "\n" + doc_comment(e) + signature(e) + " {\n";
+    for (int i = 0; i < n; ++i) {
+      const Joint& joint = model.joints[i];
+      limits += fmt::format("  lower[{0}] = {1}; upper[{0}] = {2}; velocity[{0}] = {3}; /* {4} */\n", i,
+                            limit(joint.lower), limit(joint.upper), emit::format_double(joint.velocity),
+                            joint.name);
+    }
+    kernels_code += limits + "}\n";
     prototypes += doc_comment(e) + signature(e) + ";\n\n";
     entries.push_back(e);
   }

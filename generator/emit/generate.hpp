@@ -17,7 +17,8 @@
 
 namespace ars::gen {
 
-inline constexpr int kKernelAbiVersion = 1;
+// 2: camera_pose and joint_limits, appended to the ars_kernels table.
+inline constexpr int kKernelAbiVersion = 2;
 
 struct GenerateOptions {
   // How the banner names the description and the output folder in its "regenerate with"

@@ -43,6 +43,18 @@ std::string manifest_json(const Model& model, const std::vector<EntryPoint>& ent
                      format_double(jt.velocity), format_double(jt.effort));
   }
   j += "],\n";
+  // The visual servo's geometry: the camera frame {Rs} in the body frame (X_BS, R_BS
+  // column-major) and the carried part's points in the end-effector frame.
+  auto vec3 = [](const Eigen::Vector3d& v) {
+    return fmt::format("[{}, {}, {}]", format_double(v(0)), format_double(v(1)), format_double(v(2)));
+  };
+  const Eigen::Matrix3d& R_BS = model.X_base_camera.R;
+  j += fmt::format("  \"camera\": {{\"frame\": \"{{Rs}} in the body frame\", \"p_BS\": {}, \"R_BS\": [", vec3(model.X_base_camera.p));
+  for (int k = 0; k < 9; ++k) j += (k ? ", " : "") + format_double(R_BS(k % 3, k / 3));
+  j += "]},\n";
+  j += "  \"part_points_ee\": [";
+  for (size_t i = 0; i < model.part_points_ee.size(); ++i) j += (i ? ", " : "") + vec3(model.part_points_ee[i]);
+  j += "],\n";
   j += "  \"parameters\": [\n";
   const std::vector<double> theta = default_parameters(model);
   const std::vector<std::string> names = parameter_names(model);

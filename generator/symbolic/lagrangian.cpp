@@ -475,9 +475,14 @@ class Deriver {
     for (int r = 0; r < 3; ++r) out_.ee_position.push_back(p_WE[r].id());
     push(out_.ee_rotation, mul(R_WB, R_BE));
 
-    // Part points in the camera frame: p_S = R_BS^T (p_BE + R_BE r - p_BS), and dp_S/dq.
+    // The camera frame {Rs} in the world: p_WS = p_WB + R_WB p_BS, R_WS = R_WB R_BS.
     const Mat3 R_BS = k33(model_.X_base_camera.R);
     const Vec3 p_BS = k3(model_.X_base_camera.p);
+    const Vec3 p_WS = Vec3{{xi_[0], xi_[1], xi_[2]}} + body_to_world(p_BS);
+    for (int r = 0; r < 3; ++r) out_.camera_position.push_back(p_WS[r].id());
+    push(out_.camera_rotation, mul(R_WB, R_BS));
+
+    // Part points in the camera frame: p_S = R_BS^T (p_BE + R_BE r - p_BS), and dp_S/dq.
     for (const Eigen::Vector3d& r : model_.part_points_ee) {
       const Vec3 p_S = mul_transpose(R_BS, p_BE + mul(R_BE, k3(r)) - p_BS);
       for (int i = 0; i < 3; ++i) out_.part_points.push_back(p_S[i].id());

@@ -20,8 +20,8 @@
 //   Hessian of T's graph.
 // - C (Christoffel) = 1/2 (B_dot + D - D^T), D = dp/dxi, so that B_dot - 2C is skew and
 //   C xi_dot equals the residual above.
-// - Kinematics: end-effector pose, the carried part's points in the camera frame and their
-//   Jacobian dp_S/dq (forward mode), and T(phi) with omega_W = T phi_dot, and T_dot.
+// - Kinematics: end-effector pose, camera pose, the carried part's points in the camera frame
+//   and their Jacobian dp_S/dq (forward mode), and T(phi) with omega_W = T phi_dot, and T_dot.
 #pragma once
 
 #include "description/model.hpp"
@@ -47,6 +47,8 @@ struct SymbolicModel {
   std::vector<Id> body_rotation;      // 3 x 3, R_WB
   std::vector<Id> ee_position;        // 3, p_WE in the world frame
   std::vector<Id> ee_rotation;        // 3 x 3, R_WE
+  std::vector<Id> camera_position;    // 3, p_WS: the camera frame {Rs} in the world frame
+  std::vector<Id> camera_rotation;    // 3 x 3, R_WS
   std::vector<Id> part_points;        // 3 x m, p_S of each point of the part, camera frame
   std::vector<Id> part_jacobian;      // (3m) x n, d p_S / d q
   std::vector<Id> euler_rate;         // 3 x 3, T(phi): omega_W = T (roll, pitch, yaw)_dot

@@ -1,10 +1,12 @@
-// The generated kinematics kernels (end-effector pose, part points and their Jacobian in the
-// camera frame, the Euler rate matrix and its derivative) against the numeric oracle's
-// world-frame forward kinematics and against finite differences, for every generated model.
+// The generated kinematics kernels (end-effector pose, camera pose, part points and their
+// Jacobian in the camera frame, the Euler rate matrix and its derivative) against the numeric
+// oracle's world-frame forward kinematics, against each other and against finite differences,
+// for every generated model.
 //
 // Tolerances:
 // - Poses and points: both sides are products of ~10 exact transforms, so they differ by
-//   rounding only: 1e-12 norm-wise relative.
+//   rounding only: 1e-12 norm-wise relative. Part points recomputed from world-frame poses
+//   lose ~1 digit in the difference of positions of a few metres (see that test): 1e-11.
 // - T(phi): the oracle's T is exact (product rule on the elementary rotations): 1e-13.
 // - Derivatives by sixth-order central differences (finite_difference.hpp), ~1e-13 relative
 //   on unit-scale angles: part Jacobian, T_dot, omega_W vs R_dot: 1e-9.
@@ -55,6 +57,58 @@ TEST_CASE("generated: ee pose equals the numeric forward kinematics", "[generate
         CHECK_THAT(Eigen::MatrixXd(R.transpose() * R),
                    IsApproxRel(Eigen::Matrix3d::Identity(), 1e-14));
         CHECK(R.determinant() == Approx(1.0).epsilon(1e-14));
+      }
+    }
+  }
+}
+
+TEST_CASE("generated: the camera pose is the body pose composed with the description's camera",
+          "[generated][kinematics]") {
+  for (const KernelApi& api : generated_models()) {
+    DYNAMIC_SECTION(api.name) {
+      const Kernels k(api);
+      const gen::Pose& X_BS = k.model().X_base_camera;
+      const NumericDynamics oracle(k.model());
+      for (const TestState& s : test_states(k.model(), 0xd0007, kRandomStates)) {
+        INFO("state: " << s.name << "\nxi = " << s.xi.transpose());
+        const Eigen::Matrix4d X_WS = k.camera_pose(s.xi);
+        const Eigen::Matrix3d R_WS = X_WS.topLeftCorner<3, 3>();
+        const Eigen::Vector3d p_WS = X_WS.topRightCorner<3, 1>();
+        // R_WS = R_WB R_BS and p_WS = p_WB + R_WB p_BS, with R_WB from body_rotation.
+        const Eigen::Matrix3d R_WB = k.body_rotation(s.xi);
+        CHECK_THAT(Eigen::MatrixXd(R_WS), IsApproxRel(R_WB * X_BS.R, kRoundingTol));
+        CHECK_THAT(Eigen::MatrixXd(p_WS),
+                   IsApproxRel(s.xi.head<3>() + R_WB * X_BS.p, kRoundingTol));
+        // The oracle's X_W,B X_BS, with its own R_WB.
+        CHECK_THAT(Eigen::MatrixXd(X_WS), IsApproxRel(oracle.camera_transform(s.xi), kRoundingTol));
+        // The joints do not move the camera.
+        Eigen::VectorXd bent = s.xi;
+        bent.tail(k.dof() - 6).array() += 0.3;
+        CHECK_THAT(Eigen::MatrixXd(k.camera_pose(bent)), IsApproxRel(X_WS, 1e-15));
+      }
+    }
+  }
+}
+
+TEST_CASE("generated: the part points are the ee pose's points seen from the camera pose",
+          "[generated][kinematics]") {
+  // p_S,i = R_WS^T (p_WE + R_WE r_i - p_WS): camera_pose and ee_pose against
+  // part_points_camera, three kernels that share no emitted code.
+  for (const KernelApi& api : generated_models()) {
+    DYNAMIC_SECTION(api.name) {
+      const Kernels k(api);
+      const std::vector<Eigen::Vector3d>& r = k.model().part_points_ee;
+      for (const TestState& s : test_states(k.model(), 0xd0008, kRandomStates)) {
+        INFO("state: " << s.name << "\nxi = " << s.xi.transpose());
+        const Eigen::Matrix4d X_WS = k.camera_pose(s.xi), X_WE = k.ee_pose(s.xi);
+        const Eigen::Matrix3d R_WS = X_WS.topLeftCorner<3, 3>(), R_WE = X_WE.topLeftCorner<3, 3>();
+        const Eigen::Vector3d p_WS = X_WS.topRightCorner<3, 1>(), p_WE = X_WE.topRightCorner<3, 1>();
+        Eigen::Matrix3Xd expected(3, r.size());
+        for (size_t i = 0; i < r.size(); ++i)
+          expected.col(static_cast<Eigen::Index>(i)) = R_WS.transpose() * (p_WE + R_WE * r[i] - p_WS);
+        // Positions of up to ~4 m enter the difference p_WE - p_WS, whose size is ~0.5 m: the
+        // rounding of p is amplified ~10 times relative to the points.
+        CHECK_THAT(Eigen::MatrixXd(k.part_points_camera(s.xi)), IsApproxRel(expected, 1e-11));
       }
     }
   }

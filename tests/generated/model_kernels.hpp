@@ -35,6 +35,11 @@ struct KernelApi {
   void (*part_jacobian_camera)(const double* xi, double* J);
   void (*euler_rate_matrix)(const double* xi, double* T);
   void (*euler_rate_matrix_dot)(const double* xi, const double* xi_dot, double* T_dot);
+  void (*energy)(const double* theta, const double* xi, const double* xi_dot, double* TU);
+  void (*body_rotation)(const double* xi, double* R_WB);
+  void (*camera_pose)(const double* xi, double* p_WS, double* R_WS);
+  void (*joint_limits)(double* lower, double* upper, double* velocity);
+  const ars_kernels* (*kernels)(void);  // the model's table of the same entry points
 };
 
 #define ARS_TEST_KERNEL_API(name, NAME)                                                      \
@@ -44,7 +49,9 @@ struct KernelApi {
         &ars_##name##_coriolis, &ars_##name##_coriolis_matrix, &ars_##name##_gravity,          \
         &ars_##name##_bias, &ars_##name##_forward_dynamics, &ars_##name##_ee_pose,             \
         &ars_##name##_part_points_camera, &ars_##name##_part_jacobian_camera,                  \
-        &ars_##name##_euler_rate_matrix, &ars_##name##_euler_rate_matrix_dot                   \
+        &ars_##name##_euler_rate_matrix, &ars_##name##_euler_rate_matrix_dot,                  \
+        &ars_##name##_energy, &ars_##name##_body_rotation, &ars_##name##_camera_pose,          \
+        &ars_##name##_joint_limits, &ars_##name##_kernels                                      \
   }
 
 // One generated model: its kernels called with Eigen arguments, and its description.
@@ -115,6 +122,30 @@ class Kernels {
     X.topLeftCorner<3, 3>() = R;
     X.topRightCorner<3, 1>() = p;
     return X;
+  }
+  Eigen::Matrix3d body_rotation(const Eigen::VectorXd& xi) const {
+    Eigen::Matrix3d R_WB;
+    api_.body_rotation(xi.data(), R_WB.data());
+    return R_WB;
+  }
+  // X_WS, the camera frame {Rs} in the world, as a 4x4 homogeneous transform.
+  Eigen::Matrix4d camera_pose(const Eigen::VectorXd& xi) const {
+    Eigen::Vector3d p;
+    Eigen::Matrix3d R;
+    api_.camera_pose(xi.data(), p.data(), R.data());
+    Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+    X.topLeftCorner<3, 3>() = R;
+    X.topRightCorner<3, 1>() = p;
+    return X;
+  }
+  struct JointLimits {
+    Eigen::VectorXd lower, upper, velocity;  // n each: rad, rad, rad/s
+  };
+  JointLimits joint_limits() const {
+    const int n = dof() - 6;
+    JointLimits l{Eigen::VectorXd(n), Eigen::VectorXd(n), Eigen::VectorXd(n)};
+    api_.joint_limits(l.lower.data(), l.upper.data(), l.velocity.data());
+    return l;
   }
   // 3 x m; flattened column-major it is the stacked vector (p_1; ...; p_m).
   Eigen::Matrix3Xd part_points_camera(const Eigen::VectorXd& xi) const {

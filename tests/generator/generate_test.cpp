@@ -65,10 +65,61 @@ TEST_CASE("generate: banner and manifest say what the files are", "[generate]") 
   CHECK_THAT(json, Catch::Matchers::Contains("\"description_sha256\": \"" + model.source_hash + "\""));
   for (const std::string& name : parameter_names(model))
     CHECK_THAT(json, Catch::Matchers::Contains("\"name\": \"" + name + "\""));
-  for (const char* symbol : {"mass_matrix", "coriolis", "coriolis_matrix", "gravity", "bias",
-                             "forward_dynamics", "ee_pose", "part_points_camera",
+  for (const char* symbol : {"default_parameters", "joint_limits", "mass_matrix", "coriolis",
+                             "coriolis_matrix", "gravity", "bias", "forward_dynamics", "energy",
+                             "body_rotation", "ee_pose", "camera_pose", "part_points_camera",
                              "part_jacobian_camera", "euler_rate_matrix", "euler_rate_matrix_dot"})
     CHECK_THAT(json, Catch::Matchers::Contains(std::string("\"symbol\": \"ars_reference_") + symbol + "\""));
+  CHECK_THAT(json, Catch::Matchers::Contains("\"kernel_abi_version\": 2,"));
+  // The visual servo's geometry: the camera 10 cm ahead, 5 cm below, sRu = diag(-1, 1, -1)
+  // (column-major), and the part's four corners in the ee frame.
+  CHECK_THAT(json, Catch::Matchers::Contains(
+                       "\"camera\": {\"frame\": \"{Rs} in the body frame\", "
+                       "\"p_BS\": [0.10000000000000001, 0.0, -0.050000000000000003], "
+                       "\"R_BS\": [-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]},"));
+  CHECK_THAT(json, Catch::Matchers::Contains(
+                       "\"part_points_ee\": [[0.10000000000000001, 0.10000000000000001, 0.0], "
+                       "[-0.10000000000000001, 0.10000000000000001, 0.0], "
+                       "[-0.10000000000000001, -0.10000000000000001, 0.0], "
+                       "[0.10000000000000001, -0.10000000000000001, 0.0]],"));
+}
+
+TEST_CASE("generate: the table ends with the entry points ABI 2 added", "[generate]") {
+  // Code built against ABI 1 reads the table by field name: the new fields go at the end.
+  const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
+  const Generated gen = generate(model, kReferenceLabels);
+  const std::string& h = gen.files[0].contents;
+  const std::string& c = gen.files[1].contents;
+  REQUIRE(gen.files[0].name == "reference.h");
+  REQUIRE(gen.files[1].name == "reference.c");
+  CHECK_THAT(h, Catch::Matchers::Contains(
+                    "  void (*euler_rate_matrix_dot)(const double* xi, const double* xi_dot, double* T_dot);\n"
+                    "  /* Since ABI 2: the visual servo's camera pose and the joints' limits. */\n"
+                    "  void (*camera_pose)(const double* xi, double* p_WS, double* R_WS);\n"
+                    "  void (*joint_limits)(double* lower, double* upper, double* velocity);\n"
+                    "} ars_kernels;"));
+  CHECK_THAT(h, Catch::Matchers::Contains(
+                    "void ars_reference_camera_pose(const double* xi, double* p_WS, double* R_WS);"));
+  CHECK_THAT(h, Catch::Matchers::Contains(
+                    "void ars_reference_joint_limits(double* lower, double* upper, double* velocity);"));
+  CHECK_THAT(c, Catch::Matchers::Contains(
+                    "ars_reference_euler_rate_matrix_dot, ars_reference_camera_pose,\n"
+                    "  ars_reference_joint_limits};"));
+}
+
+TEST_CASE("generate: joint limits print round-trip, continuous joints as HUGE_VAL", "[generate]") {
+  // inline_arm.yaml: q1 revolute in [-pi/2, pi/2] at 2 rad/s; q2 continuous, no velocity limit.
+  const Model model = load_description(ARS_SOURCE_DIR "/tests/generator/data/inline_arm.yaml");
+  const Generated gen = generate(model, {"inline_arm.yaml", "out"});
+  REQUIRE(gen.files[1].name == "two_link.c");
+  CHECK_THAT(gen.files[1].contents,
+             Catch::Matchers::Contains(
+                 "void ars_two_link_joint_limits(double* lower, double* upper, double* velocity) {\n"
+                 "  lower[0] = -1.5707963267948966; upper[0] = 1.5707963267948966; velocity[0] = 2.0; /* q1 */\n"
+                 "  lower[1] = -HUGE_VAL; upper[1] = HUGE_VAL; velocity[1] = 0.0; /* q2 */\n"
+                 "}\n"));
+  CHECK_THAT(gen.files[3].contents,
+             Catch::Matchers::Contains("{\"name\": \"q2\", \"lower\": null, \"upper\": null"));
 }
 
 TEST_CASE("emit: a small expression emits as pinned", "[emit][golden]") {

@@ -7,6 +7,7 @@
 #include "emit/c_emitter.hpp"
 #include "symbolic/lagrangian.hpp"
 
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
 #include <random>
@@ -141,6 +142,41 @@ TEST_CASE("lagrangian: g is gravity times B's vertical column, and the bias uses
     for (int i = 0; i < N; ++i) {
       CHECK(g[i] == Approx(grav * B[i + N * 2]).margin(1e-12 * max_abs(g)));
       CHECK(h[i] == Approx(c[i] + g[i]).margin(1e-12 * (max_abs(c) + max_abs(g))));
+    }
+  }
+}
+
+TEST_CASE("lagrangian: the camera pose is X_WB X_BS, and the part points are seen from it",
+          "[lagrangian][kinematics]") {
+  // A camera tilted about all three axes and off every body axis, so that R_BS against R_BS^T,
+  // R_WB R_BS against R_BS R_WB or a dropped offset would all show.
+  auto rotation = [](double roll, double pitch, double yaw) {
+    return Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                           Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+  };
+  Model model = reference();
+  model.X_base_camera = {rotation(0.3, -0.7, 1.1), Eigen::Vector3d(0.12, -0.04, -0.06)};
+  sym::SymbolicModel sm = sym::derive(model);
+  auto matrix = [](const std::vector<double>& v) { return Eigen::Map<const Eigen::Matrix3d>(v.data()).eval(); };
+  auto vector = [](const std::vector<double>& v) { return Eigen::Map<const Eigen::Vector3d>(v.data()).eval(); };
+  std::mt19937_64 rng(15);
+  for (int trial = 0; trial < 10; ++trial) {
+    const State s = random_state(model, rng);
+    const Eigen::Vector3d p_WB(s.xi[0], s.xi[1], s.xi[2]);
+    const Eigen::Matrix3d R_WB = rotation(s.xi[3], s.xi[4], s.xi[5]);
+    const Eigen::Matrix3d R_WS = matrix(sym::evaluate(sm.graph, sm.camera_rotation, s.inputs()));
+    const Eigen::Vector3d p_WS = vector(sym::evaluate(sm.graph, sm.camera_position, s.inputs()));
+    // Rounding of a product of two rotations and a 0.15 m offset added to ~1.5 m: 1e-14.
+    CHECK((R_WS - R_WB * model.X_base_camera.R).norm() <= 1e-14);
+    CHECK((p_WS - (p_WB + R_WB * model.X_base_camera.p)).norm() <= 1e-14);
+    // p_S = R_WS^T (p_WE + R_WE r - p_WS), from the ee pose, against the part-point outputs.
+    const Eigen::Matrix3d R_WE = matrix(sym::evaluate(sm.graph, sm.ee_rotation, s.inputs()));
+    const Eigen::Vector3d p_WE = vector(sym::evaluate(sm.graph, sm.ee_position, s.inputs()));
+    const std::vector<double> p_S = sym::evaluate(sm.graph, sm.part_points, s.inputs());
+    for (size_t i = 0; i < model.part_points_ee.size(); ++i) {
+      const Eigen::Vector3d expected = R_WS.transpose() * (p_WE + R_WE * model.part_points_ee[i] - p_WS);
+      CHECK((Eigen::Map<const Eigen::Vector3d>(p_S.data() + 3 * i) - expected).norm() <= 1e-13);
     }
   }
 }
