@@ -1,6 +1,6 @@
 # The paper's controllers (section III), written against the model-agnostic kernel table
 # (ars_kernels in generated/*/NAME.h): any generated model works.
-add_library(ars_runtime STATIC model.cpp gains.cpp backstepping.cpp)
+add_library(ars_runtime STATIC model.cpp gains.cpp backstepping.cpp visual_servo.cpp)
 add_library(ars::runtime ALIAS ars_runtime)
 target_include_directories(ars_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 # The kernel table's type comes from any generated header; the reference model provides it.

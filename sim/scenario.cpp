@@ -24,6 +24,7 @@ double Sinusoid::at(double t) const {
 
 std::uint64_t Scenario::noise_seed() const { return Rng::derive(seed, 100); }
 std::uint64_t Scenario::model_error_seed() const { return Rng::derive(seed, 200); }
+std::uint64_t Scenario::camera_seed() const { return Rng::derive(seed, 300); }
 
 std::string Scenario::check(int num_joints) const {
   auto bad = [](double x) { return !std::isfinite(x); };
@@ -239,6 +240,123 @@ runtime::Gains read_gains(const Node& n, std::string& preset_name) {
   return g;
 }
 
+// R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d rotation_zyx(double roll, double pitch, double yaw) {
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch),
+               cy = std::cos(yaw), sy = std::sin(yaw);
+  Eigen::Matrix3d Rx, Ry, Rz;
+  Rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
+  Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
+  Rz << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
+  return Rz * Ry * Rx;
+}
+
+VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels_joints) {
+  v.require_keys({"target", "camera", "noise", "gain", "weights", "secondary", "bounds", "omega_compensation", "fast_compensation", "compensation_depth", "warmup",
+                  "damping", "success"});
+  VisualServoScenario vs;
+  vs.enabled = true;
+  {
+    const Node t = v.required("target", "the target's points or square");
+    t.require_keys({"points", "square"});
+    if (t.get("points").present() == t.get("square").present())
+      t.expected("exactly one of points (a list of [x, y, z] in W) or square");
+    if (t.get("points").present()) {
+      const std::vector<Node> ps = t.get("points").items();
+      vs.target.resize(3, static_cast<Eigen::Index>(ps.size()));
+      for (size_t i = 0; i < ps.size(); ++i) vs.target.col(static_cast<Eigen::Index>(i)) = ps[i].vector(3);
+    } else {
+      // The square of the paper: its corners in the order of the reference model's part points,
+      // (+,+), (-,+), (-,-), (+,-) in a frame R_t = Rz(yaw) Ry(tilt) Rx(pi) at `center`: the
+      // pose the end effector has to take (docs/visual-servo.md, "The target").
+      const Node q = t.get("square");
+      q.require_keys({"center", "side", "tilt", "yaw"});
+      const Eigen::Vector3d c = q.required("center", "[x, y, z] in W").vector(3);
+      const double side = q.required("side", "a length in m").at_least(0, 0, true, " m");
+      const double tilt = q.get("tilt").number(0), yaw = q.get("yaw").number(0);
+      const Eigen::Matrix3d R = rotation_zyx(std::numbers::pi, tilt, yaw);
+      const double h = side / 2;
+      const double corners[4][2] = {{h, h}, {-h, h}, {-h, -h}, {h, -h}};
+      vs.target.resize(3, 4);
+      for (int i = 0; i < 4; ++i) vs.target.col(i) = c + R * Eigen::Vector3d(corners[i][0], corners[i][1], 0);
+    }
+    if (vs.target.cols() != num_points)
+      t.expected(fmt::format("{} target points (one per part point of the model)", num_points));
+  }
+  if (const Node c = v.get("camera"); c.present()) {
+    c.require_keys({"fx", "fy", "cx", "cy", "width", "height", "min_depth"});
+    CameraIntrinsics& K = vs.camera;
+    K.fx = c.get("fx").at_least(K.fx, 0, true, " px");
+    K.fy = c.get("fy").at_least(K.fy, 0, true, " px");
+    K.width = c.get("width").at_least(K.width, 0, false, " px");
+    K.height = c.get("height").at_least(K.height, 0, false, " px");
+    K.cx = c.get("cx").number(K.width / 2);
+    K.cy = c.get("cy").number(K.height / 2);
+    K.min_depth = c.get("min_depth").at_least(K.min_depth, 0, true, " m");
+    if (std::string m = K.check(); !m.empty()) c.fail(m);
+  }
+  if (const Node z = v.get("noise"); z.present()) {
+    z.require_keys({"image", "depth"});
+    vs.noise.image = z.get("image").at_least(0, 0, false, "");
+    vs.noise.depth = z.get("depth").at_least(0, 0, false, " m");
+  }
+  runtime::VisualServoOptions& o = vs.options;
+  if (const Node g = v.get("gain"); g.present()) {
+    g.require_keys({"law", "lambda_max", "lambda_min", "beta", "lambda_zero", "lambda_infinity",
+                    "slope_zero"});
+    const std::string law = g.get("law").string("paper");
+    if (law == "paper") o.gain.law = runtime::AdaptiveGain::Law::paper;
+    else if (law == "exponential") o.gain.law = runtime::AdaptiveGain::Law::exponential;
+    else g.get("law").expected("paper or exponential");
+    o.gain.lambda_max = g.get("lambda_max").number(o.gain.lambda_max);
+    o.gain.lambda_min = g.get("lambda_min").number(o.gain.lambda_min);
+    o.gain.beta = g.get("beta").number(o.gain.beta);
+    o.gain.lambda_zero = g.get("lambda_zero").number(o.gain.lambda_zero);
+    o.gain.lambda_infinity = g.get("lambda_infinity").number(o.gain.lambda_infinity);
+    o.gain.slope_zero = g.get("slope_zero").number(o.gain.slope_zero);
+  }
+  if (const Node w = v.get("weights"); w.present()) {
+    w.require_keys({"error_half", "floor", "limit_margin", "joint_limits"});
+    o.weights.error_half = w.get("error_half").number(o.weights.error_half);
+    o.weights.floor = w.get("floor").number(o.weights.floor);
+    o.weights.limit_margin = w.get("limit_margin").number(o.weights.limit_margin);
+    o.weights.joint_limits = w.get("joint_limits").boolean(o.weights.joint_limits);
+  }
+  vs.warmup = v.get("warmup").at_least(0, 0, false, " s");
+  o.omega_compensation = v.get("omega_compensation").number(o.omega_compensation);
+  o.fast_compensation = v.get("fast_compensation").boolean(o.fast_compensation);
+  o.compensation_depth = v.get("compensation_depth").at_least(o.compensation_depth, 0, false, " m");
+  if (const Node sec = v.get("secondary"); sec.present()) {
+    sec.require_keys({"gain", "rest"});
+    o.secondary_gain = sec.get("gain").at_least(o.secondary_gain, 0, false, " 1/s");
+    if (sec.get("rest").present()) o.rest_posture = sec.get("rest").vector(kernels_joints);
+  }
+  if (const Node b = v.get("bounds"); b.present()) {
+    b.require_keys({"max_speed", "max_yaw_rate", "joint_rate_limits", "min_points"});
+    o.max_speed = b.get("max_speed").at_least(o.max_speed, 0, false, " m/s");
+    o.max_yaw_rate = b.get("max_yaw_rate").at_least(o.max_yaw_rate, 0, false, " rad/s");
+    o.joint_rate_limits = b.get("joint_rate_limits").boolean(o.joint_rate_limits);
+    const double mp = b.get("min_points").at_least(o.min_points, 1, false, "");
+    if (mp != std::floor(mp) || mp > num_points)
+      b.get("min_points").expected(fmt::format("an integer in [1, {}]", num_points));
+    o.min_points = static_cast<int>(mp);
+  }
+  if (const Node d = v.get("damping"); d.present()) {
+    d.require_keys({"far", "threshold", "max"});
+    o.far_damping = d.get("far").at_least(o.far_damping, 0, false, "");
+    o.damping_threshold = d.get("threshold").at_least(o.damping_threshold, 0, true, "");
+    o.max_damping = d.get("max").at_least(o.max_damping, 0, false, "");
+  }
+  if (const Node s = v.get("success"); s.present()) {
+    s.require_keys({"tolerance", "final_window"});
+    vs.tolerance = s.get("tolerance").at_least(vs.tolerance, 0, true, " m");
+    vs.final_window = s.get("final_window").at_least(vs.final_window, 0, true, " s");
+  }
+  if (std::string m = o.check(); !m.empty()) v.fail(m);
+  if (std::string m = vs.noise.check(); !m.empty()) v.fail(m);
+  return vs;
+}
+
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& file) {
@@ -254,7 +372,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file) {
   const Node top{root, "", 1, &s.file};
   top.require_keys({"name", "description", "model", "duration", "seed", "rates", "controller",
                     "initial", "references", "noise", "model_error", "events", "limits",
-                    "metrics", "integral"});
+                    "metrics", "integral", "visual_servo"});
   s.name = top.required("name", "a string").string("");
   s.description = top.get("description").string("");
   s.model = top.get("model").string("reference");
@@ -293,14 +411,20 @@ Scenario parse_scenario(const std::string& text, const std::string& file) {
     if (i.get("attitude").present()) s.attitude = i.get("attitude").vector(3);
     if (i.get("q").present()) s.q0 = i.get("q").vector(n);
   }
-  {
+  if (const Node v = top.get("visual_servo"); v.present()) {
+    s.visual_servo = read_visual_servo(v, kernels->num_points, n);
+    if (top.get("references").present())
+      top.get("references").fail("expected no velocity references with visual_servo (the servo "
+                                 "computes them), found some");
+  }
+  s.references.q_dot.assign(n, Sinusoid{});
+  if (!s.visual_servo.enabled) {
     const Node r = top.required("references", "the velocity references");
     r.require_keys({"v_x", "v_y", "v_z", "omega_z", "q_dot"});
     const char* v_keys[3] = {"v_x", "v_y", "v_z"};
     for (int k = 0; k < 3; ++k)
       if (r.get(v_keys[k]).present()) s.references.v_W[k] = read_sinusoid(r.get(v_keys[k]));
     if (r.get("omega_z").present()) s.references.omega_z = read_sinusoid(r.get("omega_z"));
-    s.references.q_dot.assign(n, Sinusoid{});
     if (r.get("q_dot").present()) {
       const std::vector<Node> qs = r.get("q_dot").items();
       if (static_cast<int>(qs.size()) != n)

@@ -4,6 +4,8 @@
 #pragma once
 
 #include "runtime/gains.hpp"
+#include "runtime/visual_servo.hpp"
+#include "sim/camera.hpp"
 #include "sim/sensors.hpp"
 
 #include <Eigen/Core>
@@ -63,6 +65,24 @@ struct MetricsOptions {
   double thrust_lag = 25;        ///< ... and over the same window this much later, s
 };
 
+/// The visual-servo part of a scenario (section IV of the paper): when enabled, the servo
+/// computes the low-level controller's references at the camera rate from the camera's image
+/// of the target, in place of the sinusoidal references.
+struct VisualServoScenario {
+  bool enabled = false;
+  Eigen::Matrix3Xd target;        ///< the target's points in W (3 x m), m
+  CameraIntrinsics camera;
+  ImageNoise noise;
+  runtime::VisualServoOptions options;
+  /// s: before the servo starts, the UAV holds its pose on odometry (v* = -(p_hat - p_hat0) / s
+  /// with p_hat the integral of the measured velocity, the yaw and the joints likewise), so
+  /// that the controller's integral terms settle on the plant's hover before the servo runs
+  /// (a real flight would start from a settled hover). 0: the servo starts at t = 0.
+  double warmup = 0;
+  double tolerance = 1e-3;        ///< m: the 3D error under which the part has reached the target
+  double final_window = 5;        ///< s: RMS 3D error over the run's last final_window seconds
+};
+
 /// One run.
 struct Scenario {
   std::string file;         ///< where it was read from ("" when built in code)
@@ -87,10 +107,12 @@ struct Scenario {
   DivergenceLimits limits;
   MetricsOptions metrics;
   bool integral = true;  ///< false: every integral gain zeroed (the alpha = 0 comparison)
+  VisualServoScenario visual_servo;
 
   /// Seeds of the noise and the model error, derived from `seed`.
   std::uint64_t noise_seed() const;
   std::uint64_t model_error_seed() const;
+  std::uint64_t camera_seed() const;
   /// Empty when the scenario is consistent with a model of `num_joints` joints, else one line.
   std::string check(int num_joints) const;
 };

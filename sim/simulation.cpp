@@ -75,6 +75,14 @@ Simulation::Simulation(const Scenario& scenario)
       measurement_(n_),
       reference_(n_),
       event_done_(scenario.events.size(), false) {
+  if (scenario.visual_servo.enabled) {
+    const VisualServoScenario& v = scenario.visual_servo;
+    // The servo runs on the controller's side: it sees the camera and the sensors only.
+    servo_.emplace(kernels_, v.options);
+    camera_.emplace(kernels_, v.target, v.camera, v.noise, scenario.camera_seed());
+  }
+  point_errors_.setZero(kernels_->num_points);
+  part_S_.setZero(3, kernels_->num_points);
   // Initial state: at rest at the scenario's pose.
   Eigen::VectorXd xi = Eigen::VectorXd::Zero(kernels_->dof), xi_dot = xi;
   xi.head<3>() = scenario.position;
@@ -83,6 +91,8 @@ Simulation::Simulation(const Scenario& scenario)
   plant_.set_state(xi, xi_dot);
   sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
   controller_.reset(measurement_);
+  hold_phi_ = measurement_.phi;
+  hold_q_ = measurement_.q;
   define_columns();
   log_.values.reserve(static_cast<size_t>(total_steps_ + 1) * log_.columns.size());
 }
@@ -118,6 +128,27 @@ void Simulation::define_columns() {
   for (const char* a : axes) c.push_back(fmt::format("sigma_r_omega_{}_S [rad]", a));
   for (int j = 0; j < n_; ++j) c.push_back(fmt::format("sigma_r_q_{} [rad]", j + 1));
   c.push_back("payload_true [kg]");
+  if (servo_) {
+    const int m = kernels_->num_points;
+    for (int i = 0; i < m; ++i)
+      for (const char* a : {"x", "y"}) c.push_back(fmt::format("e_{}_{} [1]", i + 1, a));
+    c.push_back("e_norm [1]");
+    c.push_back("lambda [1/s]");
+    c.push_back("rho_uav [1]");
+    for (int j = 0; j < n_; ++j) c.push_back(fmt::format("W_q{} [1]", j + 1));
+    for (const char* a : axes) c.push_back(fmt::format("W_v_{}_S [1]", a));
+    c.push_back("W_omega_z_S [1]");
+    c.push_back("condition_JW [1]");
+    c.push_back("used_points [1]");
+    c.push_back("saturation [1]");
+    for (int i = 0; i < m; ++i)
+      for (const char* a : {"x", "y"}) c.push_back(fmt::format("s_r_{}_{} [1]", i + 1, a));
+    for (int i = 0; i < m; ++i)
+      for (const char* a : {"x", "y"}) c.push_back(fmt::format("s_o_{}_{} [1]", i + 1, a));
+    for (int i = 0; i < m; ++i) c.push_back(fmt::format("err3d_{} [m]", i + 1));
+    c.push_back("err3d_max [m]");
+    for (const char* a : axes) c.push_back(fmt::format("p_E_{}_W [m]", a));
+  }
 
   const size_t ref0 = 1, true0 = 1 + 4 + n_;
   for (int k = 0; k < 3; ++k)
@@ -171,6 +202,18 @@ bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
   return true;
 }
 
+void Simulation::update_point_errors() {
+  if (!camera_) return;
+  // The part's true points in W, from the camera frame: p_W = p_WS + R_WS p_S.
+  Eigen::Vector3d p_WS;
+  Eigen::Matrix3d R_WS;
+  const Eigen::VectorXd& xi = plant_.xi();
+  kernels_->camera_pose(xi.data(), p_WS.data(), R_WS.data());
+  kernels_->part_points_camera(xi.data(), part_S_.data());
+  for (Eigen::Index i = 0; i < part_S_.cols(); ++i)
+    point_errors_(i) = (p_WS + R_WS * part_S_.col(i) - camera_->target().col(i)).norm();
+}
+
 bool Simulation::step() {
   if (ended_) return false;
   const double t = static_cast<double>(k_) * dt_;
@@ -183,17 +226,34 @@ bool Simulation::step() {
       event_done_[i] = true;
     }
 
+  // Sensors (1 kHz).
+  sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
+
   // Camera clock: the high-level references update at the camera rate and are held.
-  if (k_ % camera_every_ == 0) {
-    const References& r = scenario_.references;
-    for (int a = 0; a < 3; ++a) reference_.v_W(a) = r.v_W[a].at(t);
-    reference_.omega_z_W = r.omega_z.at(t);
-    for (int j = 0; j < n_; ++j) reference_.q_dot(j) = r.q_dot[j].at(t);
+  const bool warming_up = servo_ && t < scenario_.visual_servo.warmup - 0.5 * dt_;
+  if (warming_up) {
+    // Pose hold on odometry before the servo starts (1/s on position, yaw and joints).
+    reference_.v_W = -odometry_;
+    reference_.omega_z_W = -(measurement_.phi(2) - hold_phi_(2));
+    reference_.q_dot = -(measurement_.q - hold_q_);
+  } else if (k_ % camera_every_ == 0 || (servo_ && !servo_started_)) {
+    if (servo_) {
+      servo_started_ = true;
+      const CameraFrame& frame = camera_->capture(plant_.xi());
+      reference_ = servo_->update(frame.measured, measurement_);
+    } else {
+      const References& r = scenario_.references;
+      for (int a = 0; a < 3; ++a) reference_.v_W(a) = r.v_W[a].at(t);
+      reference_.omega_z_W = r.omega_z.at(t);
+      for (int j = 0; j < n_; ++j) reference_.q_dot(j) = r.q_dot[j].at(t);
+    }
+  } else if (servo_ && servo_->options().fast_compensation) {
+    reference_ = servo_->refresh(measurement_);  // the gyro term of (30) at the control rate
   }
 
-  // Sensors, then the controller (1 kHz).
-  sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
+  // The controller (1 kHz).
   const Eigen::VectorXd& u_bar = controller_.step(measurement_, reference_);
+  odometry_ += dt_ * measurement_.v_W;
   const runtime::ControllerState& cs = controller_.state();
 
   // The true angular velocity, omega_W = T phi_dot = R_WB omega_B.
@@ -237,6 +297,26 @@ bool Simulation::step() {
   put_vec(cs.sigma2);
   put_vec(cs.sigma_r);
   put(plant_.theta()(10 * (n_ + 1)));
+  if (servo_) {
+    const runtime::VisualServoState& vs = servo_->state();
+    update_point_errors();
+    put_vec(vs.e);
+    put(vs.error_norm);
+    put(vs.lambda);
+    put(vs.rho);
+    put_vec(vs.W);
+    put(vs.condition);
+    put(vs.used_points);
+    put(vs.saturation);
+    for (int i = 0; i < vs.s_r.cols(); ++i) put_vec(vs.s_r.col(i));
+    for (int i = 0; i < vs.s_o.cols(); ++i) put_vec(vs.s_o.col(i));
+    put_vec(point_errors_);
+    put(point_errors_.maxCoeff());
+    Eigen::Vector3d p_WE;
+    Eigen::Matrix3d R_WE;
+    kernels_->ee_pose(xi.data(), p_WE.data(), R_WE.data());
+    put_vec(p_WE);
+  }
   if (k_ == 0 && v.size() != log_.columns.size())
     throw std::logic_error("Simulation: a log row does not match the columns");
   }

@@ -5,6 +5,8 @@
 #pragma once
 
 #include "runtime/backstepping.hpp"
+#include "runtime/visual_servo.hpp"
+#include "sim/camera.hpp"
 #include "sim/model_error.hpp"
 #include "sim/plant.hpp"
 #include "sim/scenario.hpp"
@@ -13,6 +15,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,7 +58,8 @@ class Simulation {
   /// Runs to the scenario's duration or to divergence. `progress(t, duration)` is called
   /// about every 2% of the simulated time (may be empty).
   Outcome run(const std::function<void(double, double)>& progress = {});
-  /// One control period: events, references (camera clock), sensors, controller, log row,
+  /// One control period: events, sensors, references (camera clock: the sinusoids, or the
+  /// camera's frame and the visual servo's update), controller, log row,
   /// divergence check, plant integration. Returns false when the run has ended (duration
   /// reached or diverged). No heap allocation.
   bool step();
@@ -88,6 +92,11 @@ class Simulation {
   void set_logging(bool on) { logging_ = on; }
   /// The number of control steps taken.
   long steps() const { return k_; }
+  /// The visual servo and the camera (scenarios with visual_servo; nullptr otherwise).
+  const runtime::VisualServo* servo() const { return servo_ ? &*servo_ : nullptr; }
+  const Camera* camera() const { return camera_ ? &*camera_ : nullptr; }
+  /// The true 3D distance between each part point and its target point (m), now.
+  const Eigen::VectorXd& point_errors() const { return point_errors_; }
 
  private:
   static runtime::BacksteppingController make_controller(const Scenario& s,
@@ -96,6 +105,7 @@ class Simulation {
                                                          std::vector<BodyError>& factors);
   void define_columns();
   bool check_divergence(double t, const Eigen::VectorXd& u_bar, const Eigen::Vector3d& omega_B);
+  void update_point_errors();
 
   Scenario scenario_;
   const ars_kernels* kernels_;
@@ -111,6 +121,14 @@ class Simulation {
   runtime::Measurement measurement_;
   runtime::Reference reference_;
   std::vector<bool> event_done_;
+  std::optional<runtime::VisualServo> servo_;
+  std::optional<Camera> camera_;
+  Eigen::VectorXd point_errors_;
+  Eigen::Vector3d odometry_ = Eigen::Vector3d::Zero();  // integral of the measured velocity
+  Eigen::Vector3d hold_phi_ = Eigen::Vector3d::Zero();  // the measured attitude at t = 0
+  Eigen::VectorXd hold_q_;                              // the measured joints at t = 0
+  bool servo_started_ = false;
+  Eigen::Matrix3Xd part_S_;
   Log log_;
   std::vector<Channel> channels_;
   Outcome outcome_;

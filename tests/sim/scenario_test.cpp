@@ -57,6 +57,7 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
   CHECK(error_of(std::string(kMinimal) + "speed: 3\n") ==
         "x.yaml:5: (top level): expected one of name, description, model, duration, seed, rates, "
         "controller, initial, references, noise, model_error, events, limits, metrics, integral, "
+        "visual_servo, "
         "found unknown key 'speed'");
   CHECK(error_of("name: t\nduration: -1\nreferences: {}\n") ==
         "x.yaml:2: duration: expected a value > 0 s, found -1");
