@@ -110,7 +110,7 @@ struct VisualServoOptions {
   /// instant (held for 40 ms like the rest of (30)); true, at every control step with the
   /// latest gyro (refresh()), J+ and Lbar_omega held from the frame. Everything image-based
   /// stays at the camera rate either way.
-  bool fast_compensation = true;
+  bool fast_compensation = false;
   /// With fewer usable pairs of points the servo stops (zero references) and says so.
   int min_points = 3;
 

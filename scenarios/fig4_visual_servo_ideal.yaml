@@ -20,7 +20,7 @@ controller:
 initial:
   position: [-2.6, 1.2, 3.9]      # 4.8 m from the target's centre
   attitude: [0, 0, 0]
-  q: [0, -0.6, 1.2, -0.6, 0]
+  q: [0, -0.8, 0.9, -0.3, 0]
 
 visual_servo:
   target:

@@ -24,7 +24,7 @@ controller:
 initial:
   position: [-2.6, 1.2, 3.9]
   attitude: [0, 0, 0]
-  q: [0, -0.6, 1.2, -0.6, 0]
+  q: [0, -0.8, 0.9, -0.3, 0]
 
 noise:
   attitude: 2*pi/180          # rad

@@ -35,6 +35,97 @@ double mean_over(const Log& log, size_t c, double t0, double t1) {
   return count ? sum / count : std::nan("");
 }
 
+VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
+  const Log& log = sim.log();
+  const Scenario& s = sim.scenario();
+  const VisualServoScenario& v = s.visual_servo;
+  const int n = sim.controller().model().num_joints();
+  const int m = static_cast<int>(v.target.cols());
+  const double end = sim.outcome().end_time;
+  VisualServoMetrics out;
+  out.servo_start = v.warmup;
+  out.tolerance = v.tolerance;
+  out.final_window = v.final_window;
+  const size_t t_col = 0, e_col = log.column("e_norm [1]"), max_col = log.column("err3d_max [m]"),
+               u_col = log.column("u [N]"), sat_col = log.column("saturation [1]"),
+               cond_col = log.column("condition_JW [1]"), roll_col = log.column("roll [rad]"),
+               pitch_col = log.column("pitch [rad]"), p_col = log.column("p_x_W [m]"),
+               vref_col = log.column("v_ref_x_W [m/s]"), wq_col = log.column("W_q1 [1]"),
+               wv_col = log.column("W_v_x_S [1]"), err_col = log.column("err3d_1 [m]"),
+               q_col = log.column("q_1 [rad]"), tau_col = log.column("tau_1 [N m]");
+  const Eigen::Vector3d centroid = v.target.rowwise().mean();
+  out.joints.resize(n);
+  for (int j = 0; j < n; ++j) {
+    out.joints[j].lower = sim.servo()->lower()(j), out.joints[j].upper = sim.servo()->upper()(j);
+    out.joints[j].min = 1e300, out.joints[j].max = -1e300;
+  }
+  out.thrust_min = 1e300, out.thrust_max = -1e300;
+  double last_above = -1, sum3d = 0, wu0 = 0, wa0 = 0, wu1 = 0, wa1 = 0;
+  long n3d = 0, c0 = 0, c1 = 0, saturated = 0, steps = 0;
+  bool started = false;
+  for (size_t r = 0; r < log.rows(); ++r) {
+    const double t = log.at(r, t_col);
+    for (int j = 0; j < n; ++j) {
+      out.joints[j].min = std::min(out.joints[j].min, log.at(r, q_col + j));
+      out.joints[j].max = std::max(out.joints[j].max, log.at(r, q_col + j));
+    }
+    if (t < v.warmup - 1e-9) continue;
+    if (!started) {
+      started = true;
+      const Eigen::Vector3d p(log.at(r, p_col), log.at(r, p_col + 1), log.at(r, p_col + 2));
+      out.initial_distance = (p - centroid).norm();
+      out.error3d_start = log.at(r, max_col);
+      out.error_norm_start = log.at(r, e_col);  // the servo's first update is logged in its row
+    }
+    ++steps;
+    const double u = log.at(r, u_col);
+    out.thrust_min = std::min(out.thrust_min, u), out.thrust_max = std::max(out.thrust_max, u);
+    out.max_tilt_deg = std::max({out.max_tilt_deg, std::abs(log.at(r, roll_col)) * 180 / M_PI,
+                                 std::abs(log.at(r, pitch_col)) * 180 / M_PI});
+    out.max_condition = std::max(out.max_condition, log.at(r, cond_col));
+    if (log.at(r, sat_col) < 1) ++saturated;
+    if (log.at(r, max_col) >= v.tolerance) last_above = t;
+    double wu = 0, wa = 0;
+    for (int k = 0; k < 4; ++k) wu += log.at(r, wv_col + k) / 4;
+    for (int j = 0; j < n; ++j) wa += log.at(r, wq_col + j) / n;
+    if (t < v.warmup + 1) wu0 += wu, wa0 += wa, ++c0;
+    if (t >= end - v.final_window) {
+      wu1 += wu, wa1 += wa, ++c1;
+      for (int i = 0; i < m; ++i) sum3d += log.at(r, err_col + i) * log.at(r, err_col + i), ++n3d;
+    }
+    if (r > 0 && log.at(r - 1, t_col) >= v.warmup - 1e-9) {
+      out.thrust_variation += std::abs(u - log.at(r - 1, u_col));
+      for (int j = 0; j < n; ++j)
+        out.torque_variation += std::abs(log.at(r, tau_col + j) - log.at(r - 1, tau_col + j));
+      Eigen::Vector3d dv;
+      for (int k = 0; k < 3; ++k) dv(k) = log.at(r, vref_col + k) - log.at(r - 1, vref_col + k);
+      out.reference_variation += dv.norm();
+    }
+  }
+  const double T = std::max(1e-9, end - v.warmup);
+  out.thrust_variation /= T, out.torque_variation /= T, out.reference_variation /= T;
+  if (log.rows() > 0) {
+    out.error_norm_end = log.at(log.rows() - 1, e_col);
+    out.error3d_end = log.at(log.rows() - 1, max_col);
+  }
+  out.time_to_tolerance = last_above < 0 ? 0 : (last_above < end - 1e-9 ? last_above - v.warmup : std::nan(""));
+  out.rms3d_final = n3d ? std::sqrt(sum3d / n3d) : std::nan("");
+  out.reached = !sim.outcome().diverged && out.rms3d_final < v.tolerance;
+  if (c0) out.uav_weight_start = wu0 / c0, out.arm_weight_start = wa0 / c0;
+  if (c1) out.uav_weight_end = wu1 / c1, out.arm_weight_end = wa1 / c1;
+  out.joints_within_limits = true;
+  for (JointRange& j : out.joints) {
+    j.within = j.min >= j.lower && j.max <= j.upper;
+    out.joints_within_limits = out.joints_within_limits && j.within;
+  }
+  out.saturated_share = steps ? static_cast<double>(saturated) / steps : 0;
+  if (const Camera* c = sim.camera()) {
+    out.frames = c->frames();
+    out.frames_with_lost_points = c->frames_with_lost_points();
+  }
+  return out;
+}
+
 }  // namespace
 
 Summary compute_summary(const Simulation& sim) {
@@ -93,6 +184,7 @@ Summary compute_summary(const Simulation& sim) {
     }
     out.events.push_back(em);
   }
+  if (sim.servo()) out.visual_servo = visual_servo_metrics(sim);
   return out;
 }
 
@@ -179,6 +271,52 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
     j += "    ]}";
   }
   j += summary.events.empty() ? "],\n" : "\n  ],\n";
+  if (summary.visual_servo) {
+    const VisualServoMetrics& v = *summary.visual_servo;
+    const VisualServoScenario& vs = s.visual_servo;
+    j += "  \"visual_servo\": {\n";
+    j += fmt::format("    \"servo_start_s\": {}, \"initial_distance_m\": {}, \"target_points_W\": [",
+                     num(v.servo_start), num(v.initial_distance));
+    for (Eigen::Index i = 0; i < vs.target.cols(); ++i)
+      j += fmt::format("{}[{}, {}, {}]", i ? ", " : "", num(vs.target(0, i)), num(vs.target(1, i)),
+                       num(vs.target(2, i)));
+    j += "],\n";
+    j += fmt::format("    \"camera\": {{\"fx\": {}, \"fy\": {}, \"cx\": {}, \"cy\": {}, \"width\": {}, "
+                     "\"height\": {}}}, \"noise_sd\": {{\"image_normalised\": {}, \"depth_m\": {}}},\n"
+                     "    \"camera_seeds\": [{}, {}],\n",
+                     num(vs.camera.fx), num(vs.camera.fy), num(vs.camera.cx), num(vs.camera.cy),
+                     num(vs.camera.width), num(vs.camera.height), num(vs.noise.image),
+                     num(vs.noise.depth), sim.camera()->image_seed(), sim.camera()->depth_seed());
+    j += fmt::format("    \"error_norm_start\": {}, \"error_norm_end\": {},\n", num(v.error_norm_start),
+                     num(v.error_norm_end));
+    j += fmt::format("    \"error3d_start_m\": {}, \"error3d_end_m\": {}, \"tolerance_m\": {}, "
+                     "\"time_to_tolerance_s\": {},\n",
+                     num(v.error3d_start), num(v.error3d_end), num(v.tolerance),
+                     num(v.time_to_tolerance));
+    j += fmt::format("    \"final_window_s\": {}, \"rms3d_final_window_m\": {}, \"reached\": {},\n",
+                     num(v.final_window), num(v.rms3d_final), v.reached ? "true" : "false");
+    j += fmt::format("    \"weights\": {{\"uav_start\": {}, \"arm_start\": {}, \"uav_end\": {}, "
+                     "\"arm_end\": {}}},\n",
+                     num(v.uav_weight_start), num(v.arm_weight_start), num(v.uav_weight_end),
+                     num(v.arm_weight_end));
+    j += fmt::format("    \"thrust_range_N\": [{}, {}], \"max_tilt_deg\": {},\n", num(v.thrust_min),
+                     num(v.thrust_max), num(v.max_tilt_deg));
+    j += "    \"joints_rad\": [";
+    for (size_t i = 0; i < v.joints.size(); ++i)
+      j += fmt::format("{}{{\"min\": {}, \"max\": {}, \"lower\": {}, \"upper\": {}, \"within\": {}}}",
+                       i ? ", " : "", num(v.joints[i].min), num(v.joints[i].max),
+                       num(v.joints[i].lower), num(v.joints[i].upper),
+                       v.joints[i].within ? "true" : "false");
+    j += fmt::format("], \"joints_within_limits\": {},\n", v.joints_within_limits ? "true" : "false");
+    j += fmt::format("    \"smoothness\": {{\"thrust_total_variation_N_per_s\": {}, "
+                     "\"torque_total_variation_Nm_per_s\": {}, "
+                     "\"velocity_reference_total_variation_m_per_s2\": {}}},\n",
+                     num(v.thrust_variation), num(v.torque_variation), num(v.reference_variation));
+    j += fmt::format("    \"frames\": {}, \"frames_with_lost_points\": {}, \"max_condition\": {}, "
+                     "\"saturated_share\": {}\n  }},\n",
+                     v.frames, v.frames_with_lost_points, num(v.max_condition),
+                     num(v.saturated_share));
+  }
   j += fmt::format("  \"timing\": {{\"steps\": {}, \"wall_s\": {}, \"real_time_factor\": {}}}\n}}\n",
                    sim.steps(), num(wall_seconds),
                    num(wall_seconds > 0 ? o.end_time / wall_seconds : std::nan("")));

@@ -5,6 +5,7 @@
 
 #include "sim/simulation.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,11 +42,46 @@ struct EventMetrics {
   std::vector<ChannelEventMetrics> channels;
 };
 
+/// A joint's range over the run against its limits.
+struct JointRange {
+  double min = 0, max = 0;      ///< rad, over the whole run
+  double lower = 0, upper = 0;  ///< the description's limits, rad
+  bool within = false;
+};
+
+/// The visual servo's run (section V.B of the paper): positioning, convergence, the weights,
+/// the ranges of Fig. 5 and the smoothness of the commands. Times are from the servo's start.
+struct VisualServoMetrics {
+  double servo_start = 0;          ///< s (after the warm-up)
+  double initial_distance = 0;     ///< |p_WB - the target's centroid| at the start, m
+  double error_norm_start = 0, error_norm_end = 0;  ///< ||e||
+  double error3d_start = 0, error3d_end = 0;        ///< max over the points of |p_ri - p_oi|, m
+  double tolerance = 0;            ///< m, from the scenario
+  double time_to_tolerance = 0;    ///< s from the start until the max 3D error stays below tolerance (NaN: never)
+  double final_window = 0;         ///< s
+  double rms3d_final = 0;          ///< RMS of |p_ri - p_oi| over the points and the final window, m
+  bool reached = false;            ///< rms3d_final < tolerance and the run did not diverge
+  double uav_weight_start = 0, arm_weight_start = 0;  ///< mean W entries over the first second
+  double uav_weight_end = 0, arm_weight_end = 0;      ///< ... and over the final window
+  double thrust_min = 0, thrust_max = 0;              ///< N, over the servo's run
+  double max_tilt_deg = 0;                            ///< max |roll|, |pitch|, deg, servo's run
+  std::vector<JointRange> joints;                     ///< over the whole run
+  bool joints_within_limits = false;
+  /// Smoothness: total variation per second of the commands over the servo's run.
+  double thrust_variation = 0;     ///< sum |du| / T, N/s
+  double torque_variation = 0;     ///< sum over joints of sum |d tau_j| / T, N m/s
+  double reference_variation = 0;  ///< sum |d v*| / T (|.| of the vector), m/s^2
+  long frames = 0, frames_with_lost_points = 0;
+  double max_condition = 0;        ///< of J W^1/2 over the frames
+  double saturated_share = 0;      ///< share of control steps whose command was scaled down
+};
+
 /// Every metric of a run.
 struct Summary {
   std::vector<ChannelMetrics> channels;
   std::vector<EventMetrics> events;
   double worst_rms_fraction = 0;  ///< max over channels with an amplitude > 0
+  std::optional<VisualServoMetrics> visual_servo;  ///< for visual-servo scenarios
 };
 
 /// Computes the metrics from a finished (or diverged) run's log.

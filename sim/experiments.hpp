@@ -1,0 +1,66 @@
+// The paper's experiments as jobs: one run written to a folder (log, summary, plots), a
+// campaign of one scenario over many seeds run in parallel, and the reproduction of all four
+// of the paper's experiments with a report page that sets the paper's claims beside the
+// measured figures.
+#pragma once
+
+#include "sim/metrics.hpp"
+#include "sim/scenario.hpp"
+#include "sim/simulation.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ars::sim {
+
+/// What one written run produced.
+struct RunResult {
+  Scenario scenario;
+  Outcome outcome;
+  Summary summary;
+  double wall_seconds = 0;
+  std::string dir;           ///< where log.csv, summary.json and the plots are
+  std::string plot_message;  ///< which plots were written, or why not
+};
+
+/// Runs `scenario` and writes dir/log.csv, dir/summary.json and (when `plots`) the PNG plots,
+/// each atomically. `progress(t, duration)` as in Simulation::run.
+RunResult run_and_write(const Scenario& scenario, const std::string& dir, bool plots,
+                        const std::function<void(double, double)>& progress = {});
+
+/// One seed of a campaign.
+struct CampaignRun {
+  std::uint64_t seed = 0;
+  bool diverged = false;
+  std::string message;
+  VisualServoMetrics metrics;
+};
+
+/// A scenario over seeds 1..N (noise and model error drawn anew from each), in parallel.
+struct CampaignResult {
+  std::string scenario;
+  std::vector<CampaignRun> runs;  ///< in seed order
+  int reached = 0;                ///< runs whose RMS 3D error over the final window < tolerance
+  double share = 0;               ///< reached / runs
+  int jobs = 1;                   ///< worker threads used
+  double wall_seconds = 0;
+};
+
+/// Runs a visual-servo `scenario` for seeds 1..`seeds` on `jobs` threads (0: one per core),
+/// and writes dir/summary.json, dir/runs.csv and dir/campaign.png. `progress(done, total)`
+/// is called as runs finish (from the calling thread's lock; may be empty). Throws
+/// ScenarioError when the scenario has no visual servo.
+CampaignResult run_campaign(const Scenario& scenario, int seeds, int jobs, const std::string& dir,
+                            const std::function<void(int, int)>& progress = {});
+
+/// Everything `ars reproduce` ran.
+struct Reproduction {
+  std::vector<RunResult> runs;  ///< fig2, fig3, fig3_no_integral, fig4, fig5
+  CampaignResult campaign;      ///< fig5 over seeds
+};
+
+/// The report page (Markdown, with the plots) of a reproduction written under `dir`.
+std::string report_markdown(const Reproduction& r);
+
+}  // namespace ars::sim

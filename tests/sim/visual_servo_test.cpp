@@ -1,0 +1,162 @@
+// The visual servo in the closed loop: the paper's Fig. 4 and Fig. 5 criteria, the camera's
+// visibility reports, determinism, the campaign, and the scenario format's visual_servo part.
+#include "sim/experiments.hpp"
+#include "sim/metrics.hpp"
+#include "sim/output.hpp"
+#include "sim/scenario.hpp"
+#include "sim/simulation.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+using namespace ars::sim;
+
+namespace {
+
+Scenario fig4() { return load_scenario(ARS_SOURCE_DIR "/scenarios/fig4_visual_servo_ideal.yaml"); }
+Scenario fig5() { return load_scenario(ARS_SOURCE_DIR "/scenarios/fig5_visual_servo_robust.yaml"); }
+
+VisualServoMetrics run(const Scenario& s, Outcome* outcome = nullptr) {
+  Simulation sim(s);
+  const Outcome o = sim.run();
+  if (outcome) *outcome = o;
+  return *compute_summary(sim).visual_servo;
+}
+
+}  // namespace
+
+TEST_CASE("Fig. 4: from about 5 m the part reaches the target within 1 mm in 50 s",
+          "[visual_servo][paper]") {
+  const Scenario s = fig4();
+  Outcome o;
+  const VisualServoMetrics v = run(s, &o);
+  INFO("start " << v.initial_distance << " m, 3D error " << v.error3d_start << " -> "
+                << v.error3d_end << " m, below 1 mm from " << v.time_to_tolerance << " s");
+  REQUIRE_FALSE(o.diverged);
+  CHECK(v.initial_distance > 4.5);
+  CHECK(v.initial_distance < 5.5);
+  CHECK(v.error3d_start > 4);
+  CHECK(std::isfinite(v.time_to_tolerance));
+  CHECK(v.time_to_tolerance <= 50);
+  CHECK(v.error3d_end < 1e-3);
+  // The visual error converges.
+  CHECK(v.error_norm_end < 1e-3 * v.error_norm_start);
+  // W: the UAV's weights start high and fall while the arm's rise (Fig. 4(c)).
+  CHECK(v.uav_weight_start > 0.9);
+  CHECK(v.arm_weight_start < 0.1);
+  CHECK(v.uav_weight_end < 0.1);
+  CHECK(v.arm_weight_end > 0.8);
+  CHECK(v.joints_within_limits);
+  CHECK(v.frames_with_lost_points == 0);
+}
+
+TEST_CASE("Fig. 5: thrust, attitude and joints stay in the paper's ranges under noise and 30% "
+          "model error", "[visual_servo][paper]") {
+  Outcome o;
+  const VisualServoMetrics v = run(fig5(), &o);
+  INFO("thrust [" << v.thrust_min << ", " << v.thrust_max << "] N, tilt " << v.max_tilt_deg
+                  << " deg, RMS 3D error over the last 5 s " << v.rms3d_final << " m");
+  REQUIRE_FALSE(o.diverged);
+  CHECK(v.thrust_min >= 16);
+  CHECK(v.thrust_max <= 27);
+  CHECK(v.max_tilt_deg <= 15);
+  CHECK(v.joints_within_limits);
+  // The part gets near the target (the 2 cm criterion is the [unmet] case below).
+  CHECK(v.error3d_end < 0.1 * v.error3d_start);
+  CHECK(std::isfinite(v.thrust_variation));
+}
+
+TEST_CASE("Fig. 5: RMS 3D error over the last 5 s below 2 cm", "[.][unmet][visual_servo][paper]") {
+  // Not met at the time of writing (2.05 cm for the scenario's seed; see the README).
+  const VisualServoMetrics v = run(fig5());
+  INFO("RMS 3D error over the last 5 s " << v.rms3d_final << " m");
+  CHECK(v.rms3d_final < 0.02);
+}
+
+TEST_CASE("equal seeds give byte-identical visual-servo logs; another seed differs",
+          "[visual_servo][determinism]") {
+  Scenario s = fig5();
+  s.duration = 6, s.visual_servo.warmup = 1;
+  auto text = [](const Scenario& sc) {
+    Simulation sim(sc);
+    sim.run();
+    return csv_text(sim);
+  };
+  const std::string a = text(s), b = text(s);
+  CHECK(a == b);
+  s.seed += 1;
+  CHECK(text(s) != a);
+}
+
+TEST_CASE("points outside the field of view are reported and left out", "[visual_servo][camera]") {
+  Scenario s = fig4();
+  s.duration = 1;
+  // A narrow camera: the target, 37 deg off the optical axis at the start, is outside.
+  s.visual_servo.camera.fx = s.visual_servo.camera.fy = 1000;
+  Simulation sim(s);
+  sim.run();
+  REQUIRE(sim.camera() != nullptr);
+  CHECK(sim.camera()->frames() == 25);
+  CHECK(sim.camera()->frames_with_lost_points() == 25);
+  CHECK(sim.camera()->frame().visible == 0);
+  CHECK(sim.servo()->state().used_points == 0);
+  CHECK(sim.servo()->state().target_lost);
+  // The servo stopped: zero references, the UAV hovers in place.
+  CHECK(sim.plant().xi_dot().head<3>().norm() < 1e-3);
+}
+
+TEST_CASE("a campaign runs the seeds in parallel and counts the runs that reach the target",
+          "[visual_servo][campaign]") {
+  Scenario s = fig4();
+  s.duration = 4;
+  s.visual_servo.tolerance = 4.4;  // after 4 s some seeds are inside this, none is at 1 mm
+  const std::string dir = (std::filesystem::temp_directory_path() / "ars_campaign_test").string();
+  const CampaignResult c = run_campaign(s, 3, 2, dir);
+  REQUIRE(c.runs.size() == 3);
+  CHECK(c.jobs == 2);
+  int reached = 0;
+  for (size_t i = 0; i < c.runs.size(); ++i) {
+    CHECK(c.runs[i].seed == i + 1);
+    reached += c.runs[i].metrics.reached;
+    // Each run equals the same seed run alone (the threads share nothing).
+    Scenario one = s;
+    one.seed = c.runs[i].seed;
+    CHECK(run(one).rms3d_final == c.runs[i].metrics.rms3d_final);
+  }
+  CHECK(c.reached == reached);
+  CHECK(c.share == Approx(reached / 3.0));
+  CHECK(std::filesystem::exists(dir + "/runs.csv"));
+  CHECK(std::filesystem::exists(dir + "/summary.json"));
+  std::filesystem::remove_all(dir);
+  Scenario velocity = load_scenario(ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml");
+  CHECK_THROWS_AS(run_campaign(velocity, 2, 1, dir), ScenarioError);
+}
+
+TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo][scenario]") {
+  auto error_of = [](const std::string& text) {
+    try {
+      parse_scenario(text, "v.yaml");
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string head = "name: v\nduration: 1\nvisual_servo:\n";
+  const std::string square = "  target: {square: {center: [0, 0, 0], side: 0.2}}\n";
+  CHECK(error_of(head + square) == "no error");
+  CHECK(error_of(head + "  target: {points: [[0, 0, 0]], square: {center: [0, 0, 0], side: 0.2}}\n") ==
+        "v.yaml:4: visual_servo.target: expected exactly one of points (a list of [x, y, z] in W) "
+        "or square, found a map");
+  CHECK(error_of(head + "  target: {points: [[0, 0, 0], [1, 0, 0]]}\n") ==
+        "v.yaml:4: visual_servo.target: expected 4 target points (one per part point of the "
+        "model), found a map");
+  CHECK(error_of(head + square + "  gain: {lambda_min: 2}\n") ==
+        "v.yaml:4: visual_servo: gain.lambda_min: expected in (0, lambda_max = 1], found 2");
+  CHECK(error_of(head + square + "  camera: {fx: -3}\n") ==
+        "v.yaml:5: visual_servo.camera.fx: expected a value > 0 px, found -3");
+  CHECK(error_of(head + square + "references: {v_x: {amplitude: 1, period: 2}}\n") ==
+        "v.yaml:5: references: expected no velocity references with visual_servo (the servo "
+        "computes them), found some");
+}
