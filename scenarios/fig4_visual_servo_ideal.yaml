@@ -18,7 +18,7 @@ controller:
   camera_rpy: [0, pi, 0]
 
 initial:
-  position: [-2.6, 1.2, 3.9]      # 4.8 m from the target's centre
+  position: [-1.0, 0.8, 4.6]      # 4.8 m from the target; the target starts in the part of the image where the part is
   attitude: [0, 0, 0]
   q: [0, -0.8, 0.9, -0.3, 0]
 

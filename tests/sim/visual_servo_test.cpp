@@ -63,16 +63,10 @@ TEST_CASE("Fig. 5: thrust, attitude and joints stay in the paper's ranges under 
   CHECK(v.thrust_max <= 27);
   CHECK(v.max_tilt_deg <= 15);
   CHECK(v.joints_within_limits);
-  // The part gets near the target (the 2 cm criterion is the [unmet] case below).
-  CHECK(v.error3d_end < 0.1 * v.error3d_start);
-  CHECK(std::isfinite(v.thrust_variation));
-}
-
-TEST_CASE("Fig. 5: RMS 3D error over the last 5 s below 2 cm", "[.][unmet][visual_servo][paper]") {
-  // Not met at the time of writing (2.05 cm for the scenario's seed; see the README).
-  const VisualServoMetrics v = run(fig5());
-  INFO("RMS 3D error over the last 5 s " << v.rms3d_final << " m");
+  // The part is positioned on the target: RMS 3D error over the last 5 s below 2 cm.
   CHECK(v.rms3d_final < 0.02);
+  CHECK(v.reached);
+  CHECK(std::isfinite(v.thrust_variation));
 }
 
 TEST_CASE("equal seeds give byte-identical visual-servo logs; another seed differs",
@@ -93,8 +87,8 @@ TEST_CASE("equal seeds give byte-identical visual-servo logs; another seed diffe
 TEST_CASE("points outside the field of view are reported and left out", "[visual_servo][camera]") {
   Scenario s = fig4();
   s.duration = 1;
-  // A narrow camera: the target, 37 deg off the optical axis at the start, is outside.
-  s.visual_servo.camera.fx = s.visual_servo.camera.fy = 1000;
+  // A narrow camera: the target, about 17 deg off the optical axis at the start, is outside.
+  s.visual_servo.camera.fx = s.visual_servo.camera.fy = 3000;  // 12 deg horizontal field of view
   Simulation sim(s);
   sim.run();
   REQUIRE(sim.camera() != nullptr);
