@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -75,6 +77,262 @@ std::string plot_lines(const std::vector<std::pair<size_t, std::string>>& cols,
   return s + extra + "\n";
 }
 
+std::string out_file(const std::string& f) { return fmt::format("set output '.{}.tmp'\n", f); }
+
+// What one plot may have changed and the next must not inherit: back to the time-axis setup.
+const char* const kResetAxes =
+    "unset title\nunset arrow\nunset label\nunset object\nunset logscale\nunset y2tics\n"
+    "unset y2label\nset ytics mirror\nset format y\nset size noratio\nset autoscale\n"
+    "set lmargin -1\nset rmargin -1\nset key inside top right vertical maxrows auto\n"
+    "set xlabel 't [s]'\n";
+
+// Line colour k (1-based) of the visual-servo plots: gnuplot's default colours without its
+// pale yellow (hard to see on white), cycling.
+std::string colour(int k) {
+  static const char* const c[] = {"#9400d3", "#009e73", "#56b4e9", "#e69f00",
+                                  "#0072b2", "#e51e10", "#000000", "#a0522d"};
+  return fmt::format("lc rgb '{}'", c[(k - 1) % 8]);
+}
+
+// Fixed side margins (character widths) for the stacked panels of one figure, so that their
+// time axes line up whatever their tick labels and second axes.
+const char* const kStackMargins = "set lmargin 12\nset rmargin 12\n";
+
+// The visual servo's plots in the paper's terms (Figs. 4, 5): the image error and the gain,
+// the 3D error, the weights W, the image-plane trajectories, the 3D paths and the joints
+// against their limits. `events` marks the payload events on the time axes. Appends the PNG
+// names to `files`. The servo's columns are 0 until its first update (used_points = 0, and
+// the warm-up of a scenario with one): those rows plot as undefined (1/0), not as zeros.
+std::string visual_servo_plots(const Simulation& sim, const std::string& title,
+                               const std::string& events, std::vector<std::string>& files) {
+  const Log& log = sim.log();
+  const VisualServoScenario& vs = sim.scenario().visual_servo;
+  const CameraIntrinsics& K = sim.camera()->intrinsics();
+  const Eigen::Matrix3Xd& target_W = sim.camera()->target();
+  const int n = sim.controller().model().num_joints();
+  const int m = static_cast<int>(target_W.cols());
+  const char* xy[2] = {"x", "y"};
+  // gnuplot's 1-based column of a log column.
+  auto col = [&](const std::string& name) { return log.column(name) + 1; };
+  const size_t used = col("used_points [1]");
+  auto servo_only = [&](size_t c) { return fmt::format("(${}>0?${}:1/0)", used, c); };
+  auto servo_positive = [&](size_t c) { return fmt::format("(${0}>0&&${1}>0?${1}:1/0)", used, c); };
+
+  // The rows the servo ran in, and the image-plane extent of its points there (px).
+  size_t first = log.rows(), last = 0, servo_rows = 0;
+  double u_min = K.bounded() ? 0 : INFINITY, u_max = K.bounded() ? K.width : -INFINITY;
+  double v_min = K.bounded() ? 0 : INFINITY, v_max = K.bounded() ? K.height : -INFINITY;
+  std::vector<size_t> s_cols;  // s_o_i_x, s_o_i_y, s_r_i_x, s_r_i_y for i = 1..m
+  for (int i = 1; i <= m; ++i)
+    for (const char* who : {"o", "r"})
+      for (const char* a : xy) s_cols.push_back(col(fmt::format("s_{}_{}_{} [1]", who, i, a)));
+  for (size_t r = 0; r < log.rows(); ++r) {
+    if (!(log.at(r, used - 1) > 0)) continue;
+    first = std::min(first, r), last = r, ++servo_rows;
+    for (size_t k = 0; k < s_cols.size(); k += 2) {
+      const double u = K.fx * log.at(r, s_cols[k] - 1) + K.cx;
+      const double v = K.fy * log.at(r, s_cols[k + 1] - 1) + K.cy;
+      u_min = std::min(u_min, u), u_max = std::max(u_max, u);
+      v_min = std::min(v_min, v), v_max = std::max(v_max, v);
+    }
+  }
+  // The time axes: the run's span, the events and the servo's start (labelled above the axes).
+  const double t_end = log.rows() ? log.at(log.rows() - 1, 0) : 0;
+  std::string time_marks = std::string(kResetAxes) + events;
+  if (t_end > 0) time_marks += fmt::format("set xrange [0:{:.6g}]\n", t_end);
+  if (vs.warmup > 0)
+    time_marks += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb "
+                              "'dark-green'\nset label 'servo starts' at {0},graph 1 center "
+                              "offset 0,0.6 tc rgb 'dark-green'\n",
+                              vs.warmup);
+  std::string gp;
+  // Plots of the servo's own signals need at least two decimated rows of them (EVERY = 10);
+  // gnuplot stops the script at a plot with no defined point.
+  const bool servo_ran = servo_rows >= 20;
+  double lambda_max = 0;
+  for (size_t r = 0, c = col("lambda [1/s]") - 1; r < log.rows(); ++r)
+    lambda_max = std::max(lambda_max, log.at(r, c));
+
+  if (servo_ran) {
+    // The image error (28), each component, and its norm with the adaptive gain lambda.
+    files.push_back("visual_error.png");
+    gp += out_file("visual_error.png") + time_marks;
+    gp += fmt::format("set multiplot layout 2,1 title '{}: image error e = s_r - s_o (28) and the "
+                      "gain lambda'\n", title);
+    gp += std::string(kStackMargins) + "set ylabel 'e_i [1] (normalised image)'\nset key top right maxrows 4\n";
+    std::string s = "plot ";
+    for (int i = 1; i <= m; ++i)
+      for (int a = 0; a < 2; ++a)
+        s += fmt::format("{}'log.csv' every EVERY using 1:{} with lines lw 2 {} dt {} title "
+                         "'e_{}_{}'",
+                         s.size() > 5 ? ", " : "", servo_only(col(fmt::format("e_{}_{} [1]", i, xy[a]))),
+                         colour(i), a + 1, i, xy[a]);
+    gp += s + "\n";
+    gp += "set key top right maxrows 2\nset logscale y\nset format y '%g'\nset ylabel '||e|| [1] (log)'\n"
+          "set ytics nomirror\nset y2tics\nset y2label 'lambda [1/s]'\n";
+    gp += fmt::format("set y2range [0:{:.6g}]\n", 1.08 * lambda_max);
+    gp += fmt::format("plot 'log.csv' every EVERY using 1:{} axes x1y1 with lines lw 2 lc 1 "
+                      "title '||e|| (left, log)', 'log.csv' every EVERY using 1:{} axes x1y2 with "
+                      "lines lw 2 lc 2 title 'lambda (right)'\n",
+                      servo_positive(col("e_norm [1]")), servo_only(col("lambda [1/s]")));
+    gp += "unset multiplot\n";
+  }
+
+  // The 3D distance between each part point and its target point.
+  files.push_back("error_3d.png");
+  gp += out_file("error_3d.png") + time_marks;
+  gp += fmt::format("set title '{}: 3D error between the part points and the target points'\n", title);
+  gp += "set logscale y\nset format y '%g'\nset ylabel '|p_ri - p_oi| [m] (log)'\n";
+  {
+    std::string s = "plot ";
+    for (int i = 1; i <= m; ++i)
+      s += fmt::format("{}'log.csv' every EVERY using 1:(${}>0?${}:1/0) with lines lw 2 {} "
+                       "title 'point {}'",
+                       i > 1 ? ", " : "", col(fmt::format("err3d_{} [m]", i)),
+                       col(fmt::format("err3d_{} [m]", i)), colour(i), i);
+    s += fmt::format(", {} with lines dt 2 lw 2 lc rgb 'red' title 'tolerance {} m'", vs.tolerance,
+                     vs.tolerance);
+    gp += s + "\n";
+  }
+
+  if (servo_ran) {
+    // The weights W of (30): the UAV's entries fall, the arm's rise as the part nears the
+    // target (the paper's Fig. 4(c)); the UAV's share rho_uav on a log axis.
+    files.push_back("weights.png");
+    gp += out_file("weights.png") + time_marks;
+    gp += fmt::format("set multiplot layout 2,1 title '{}: the weights W of (30), UAV (solid) "
+                      "and arm (dashed)'\n", title);
+    gp += std::string(kStackMargins) +
+          "set rmargin 24\nset ylabel 'W_ii [1]'\nset yrange [0:1.05]\nset key outside right top\n";
+    std::string s = "plot ";
+    const char* uav[4] = {"v_x_S", "v_y_S", "v_z_S", "omega_z_S"};
+    size_t uav_cols[4];
+    for (int k = 0; k < 4; ++k) uav_cols[k] = col(fmt::format("W_{} [1]", uav[k]));
+    // A weighting with one UAV weight draws it once (four coincident lines would show one).
+    bool uav_equal = true;
+    for (size_t r = first; r <= last && uav_equal; ++r)
+      for (int k = 1; k < 4; ++k)
+        uav_equal = uav_equal && log.at(r, uav_cols[k] - 1) == log.at(r, uav_cols[0] - 1);
+    // The UAV's entries in black and greys, joint j in its colour of joints.png.
+    const char* uav_colour[4] = {"#000000", "#808080", "#a0522d", "#c0c0c0"};
+    if (uav_equal)
+      s += fmt::format("'log.csv' every EVERY using 1:{} with lines lw 3 lc rgb '{}' title 'UAV "
+                       "(4 equal)'",
+                       servo_only(uav_cols[0]), uav_colour[0]);
+    for (int k = 0; k < 4 && !uav_equal; ++k)
+      s += fmt::format("{}'log.csv' every EVERY using 1:{} with lines lw 3 lc rgb '{}' title 'W_{}'",
+                       k ? ", " : "", servo_only(uav_cols[k]), uav_colour[k], uav[k]);
+    for (int j = 1; j <= n; ++j)
+      s += fmt::format(", 'log.csv' every EVERY using 1:{} with lines lw 2 dt 2 {} title 'W_q{}'",
+                       servo_only(col(fmt::format("W_q{} [1]", j))), colour(j), j);
+    gp += s + "\n";
+    gp += "set autoscale y\nset logscale y\nset format y '%g'\nset ylabel 'rho_uav [1] (log)'\n";
+    gp += fmt::format("plot 'log.csv' every EVERY using 1:{} with lines lw 2 lc rgb '#000000' "
+                      "title 'rho_uav'\n",
+                      servo_positive(col("rho_uav [1]")));
+    gp += "unset multiplot\n";
+
+    // The image plane: the target's measured points s_o and the part's pseudo-image points
+    // s_r, in pixels, the v axis pointing down as in the image.
+    files.push_back("image.png");
+    gp += out_file("image.png") + kResetAxes;
+    gp += fmt::format("set title '{}: image-plane trajectories (target s_o solid, part s_r "
+                      "dashed)'\n", title);
+    gp += "set xlabel 'u [px]'\nset ylabel 'v [px] (down)'\nset size ratio -1\n";
+    const double pad = 0.04 * std::max(u_max - u_min, v_max - v_min);
+    gp += fmt::format("set xrange [{:.6g}:{:.6g}]\nset yrange [{:.6g}:{:.6g}]\n", u_min - pad,
+                      u_max + pad, v_max + pad, v_min - pad);
+    if (K.bounded())
+      gp += fmt::format("set object 1 rectangle from 0,0 to {},{} fillstyle empty border lc rgb "
+                        "'black' lw 2 back\n",
+                        K.width, K.height);
+    auto marks = [&](const char* name, size_t r) {
+      std::string b = fmt::format("${} << EOD\nu,v\n", name);
+      for (size_t k = 0; k < s_cols.size(); k += 2)
+        b += fmt::format("{:.9g},{:.9g}\n", K.fx * log.at(r, s_cols[k] - 1) + K.cx,
+                         K.fy * log.at(r, s_cols[k + 1] - 1) + K.cy);
+      return b + "EOD\n";
+    };
+    gp += marks("image_start", first) + marks("image_end", last);
+    gp += "set key outside right top\n";
+    std::string s2 = "plot ";
+    for (int i = 1; i <= m; ++i)
+      for (const char* who : {"o", "r"}) {
+        const size_t cx = col(fmt::format("s_{}_{}_x [1]", who, i));
+        const size_t cy = col(fmt::format("s_{}_{}_y [1]", who, i));
+        s2 += fmt::format("{}'log.csv' every EVERY using (${}>0?{}*${}+{}:1/0):(${}>0?{}*${}+{}:1/0) "
+                          "with lines lw 2 {} dt {} title '{} {}'",
+                          s2.size() > 5 ? ", " : "", used, K.fx, cx, K.cx, used, K.fy, cy, K.cy, colour(i),
+                          who[0] == 'o' ? 1 : 2, who[0] == 'o' ? "target s_o" : "part s_r", i);
+      }
+    s2 += ", $image_start using 1:2 with points pt 6 ps 2.5 lw 2 lc rgb 'black' title 'start', "
+          "$image_end using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'end'";
+    gp += s2 + "\n";
+  }
+
+  // The paths in W: the UAV and the end effector, the target's points, equal axes.
+  files.push_back("paths_3d.png");
+  gp += out_file("paths_3d.png") + kResetAxes;
+  gp += fmt::format("set title '{}: paths in W (z up)'\n", title);
+  gp += "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset zlabel 'z_W [m]' rotate parallel\n"
+        "set view 60,30,1.3\nset view equal xyz\nset xyplane relative 0\nset key top right\n";
+  {
+    const size_t px = col("p_x_W [m]"), ex = col("p_E_x_W [m]");
+    std::string b = "$target << EOD\nx,y,z,i\n";
+    for (int i = 0; i < m; ++i)
+      b += fmt::format("{:.9g},{:.9g},{:.9g},{}\n", target_W(0, i), target_W(1, i), target_W(2, i),
+                       i + 1);
+    b += "EOD\n$path_start << EOD\nx,y,z\n";
+    for (size_t c : {px, ex})
+      b += fmt::format("{:.9g},{:.9g},{:.9g}\n", log.at(0, c - 1), log.at(0, c), log.at(0, c + 1));
+    gp += b + "EOD\n";
+    // One span on every axis (the box of the paths and the target, padded): a cube, which
+    // `view equal xyz` draws whole (unequal ranges can run off the canvas).
+    Eigen::Vector3d lo = target_W.rowwise().minCoeff(), hi = target_W.rowwise().maxCoeff();
+    for (size_t r = 0; r < log.rows(); ++r)
+      for (size_t c : {px, ex})
+        for (int a = 0; a < 3; ++a)
+          lo(a) = std::min(lo(a), log.at(r, c - 1 + a)), hi(a) = std::max(hi(a), log.at(r, c - 1 + a));
+    const double half = 0.55 * (hi - lo).maxCoeff();
+    const Eigen::Vector3d mid = (lo + hi) / 2;
+    gp += fmt::format("set xrange [{:.6g}:{:.6g}]\nset yrange [{:.6g}:{:.6g}]\nset zrange "
+                      "[{:.6g}:{:.6g}]\n",
+                      mid(0) - half, mid(0) + half, mid(1) - half, mid(1) + half, mid(2) - half,
+                      mid(2) + half);
+    gp += fmt::format("splot 'log.csv' every EVERY using {}:{}:{} with lines lw 2 lc 1 title 'UAV "
+                      "p_W', 'log.csv' every EVERY using {}:{}:{} with lines lw 2 lc 2 title 'end "
+                      "effector p_E', $target using 1:2:3 with points pt 7 ps 1.2 lc rgb 'red' "
+                      "title 'target points', $path_start using 1:2:3 with points pt 6 ps 2.5 lw 2 "
+                      "lc rgb 'black' title 'start'\n",
+                      px, px + 1, px + 2, ex, ex + 1, ex + 2);
+    gp += "set view noequal\nset view 60,30,1\nunset zlabel\n";
+  }
+
+  // The joint angles against their limits (the paper's Fig. 5 joint range).
+  files.push_back("joints.png");
+  gp += out_file("joints.png") + time_marks;
+  gp += fmt::format("set multiplot layout {},1 title '{}: joint angles and their limits (dashed)'\n",
+                    n, title);
+  gp += "set key outside right top\nset lmargin 12\nset rmargin 30\n";
+  const Eigen::VectorXd& lower = sim.servo()->lower();
+  const Eigen::VectorXd& upper = sim.servo()->upper();
+  for (int j = 1; j <= n; ++j) {
+    const size_t c = col(fmt::format("q_{} [rad]", j));
+    double lo = lower(j - 1), hi = upper(j - 1);
+    for (size_t r = 0; r < log.rows(); ++r)
+      lo = std::min(lo, log.at(r, c - 1)), hi = std::max(hi, log.at(r, c - 1));
+    const double deg = 180 / 3.141592653589793, margin = 0.08 * (hi - lo);
+    gp += fmt::format("set ylabel 'q_{} [deg]'\nset yrange [{:.6g}:{:.6g}]\n", j,
+                      (lo - margin) * deg, (hi + margin) * deg);
+    gp += fmt::format("plot 'log.csv' every EVERY using 1:(${1}*180/pi) with lines lw 2 {0} title "
+                      "'q_{2}', {3:.9g} with lines dt 2 lw 2 {0} title 'limits [{3:.0f}, {4:.0f}] "
+                      "deg', {4:.9g} with lines dt 2 lw 2 {0} notitle\n",
+                      colour(j), c, j, lower(j - 1) * deg, upper(j - 1) * deg);
+  }
+  gp += "unset multiplot\n";
+  return gp;
+}
+
 }  // namespace
 
 PlotResult write_plots(const Simulation& sim, const std::string& dir) {
@@ -102,9 +360,6 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   // Whole-run plots draw every 10th control step (100 Hz: finer than the camera clock);
   // the grasp zoom draws every step.
   gp += "EVERY = 10\n";
-  auto out_file = [&](const std::string& f) {
-    return fmt::format("set output '.{}.tmp'\n", f);
-  };
   const std::string title = fmt::format("{}{}", sc.name, sc.integral ? "" : " (integral terms off)");
   // Velocities against their references: the paper's Fig. 2(a), (b).
   gp += out_file("velocity.png");
@@ -167,9 +422,11 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   }
   gp += "unset multiplot\n";
   // The grasp: v_z error, thrust and joint-rate errors around the first event (Fig. 3).
+  // The visual servo's own plots (Figs. 4, 5).
+  if (sim.servo() && sim.camera()) gp += visual_servo_plots(sim, title, events, files);
   if (grasp) {
     const PayloadEvent& e = sc.events.front();
-    gp += out_file("grasp.png");
+    gp += out_file("grasp.png") + kResetAxes + events;
     gp += fmt::format("set xrange [{}:{}]\nEVERY = 1\n", std::max(0.0, e.time - 2), e.time + 8);
     gp += fmt::format("set multiplot layout 3,1 title '{}: the grasp of {} kg at t = {} s'\n", title,
                       e.mass, e.time);
@@ -196,6 +453,11 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   const std::string cmd =
       fmt::format("cd '{}' && gnuplot plots.gp > .gnuplot.log 2>&1", dir);
   if (std::system(cmd.c_str()) != 0) {
+    // No half-written temporaries left behind.
+    for (const std::string& f : files) {
+      std::error_code ec;
+      std::filesystem::remove(dir + "/." + f + ".tmp", ec);
+    }
     result.message = fmt::format("plots skipped: gnuplot failed (see {}/.gnuplot.log)", dir);
     return result;
   }
