@@ -194,7 +194,7 @@ std::string report_markdown(const Reproduction& r) {
                       "{:.2f} m: 3D error {:.3g} m -> {:.3g} m, below 1 mm from t = {:.1f} s | {} |\n",
                       v.initial_distance, v.error3d_start, v.error3d_end, v.time_to_tolerance,
                       mark(within));
-    md += fmt::format("| | the visual error e converges to zero | ||e|| {:.3g} -> {:.3g} | {} |\n",
+    md += fmt::format("| | the visual error e converges to zero | norm(e) {:.3g} -> {:.3g} | {} |\n",
                       v.error_norm_start, v.error_norm_end, mark(v.error_norm_end < 1e-2 * v.error_norm_start));
     md += fmt::format("| | W's UAV entries start high and fall while the arm's rise (Fig. 4(c)) | UAV "
                       "{:.3f} -> {:.3f}, arm {:.3f} -> {:.3f} | {} |\n",
