@@ -136,14 +136,15 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
       v_min = std::min(v_min, v), v_max = std::max(v_max, v);
     }
   }
-  // The time axes: the run's span, the events and the servo's start (labelled above the axes).
+  // The time axes: the run's span, the events and the servo's start (labelled along its line,
+  // on the warm-up's side, where the servo's signals are not drawn).
   const double t_end = log.rows() ? log.at(log.rows() - 1, 0) : 0;
   std::string time_marks = std::string(kResetAxes) + events;
   if (t_end > 0) time_marks += fmt::format("set xrange [0:{:.6g}]\n", t_end);
   if (vs.warmup > 0)
     time_marks += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb "
-                              "'dark-green'\nset label 'servo starts' at {0},graph 1 center "
-                              "offset 0,0.6 tc rgb 'dark-green'\n",
+                              "'dark-green'\nset label 'servo starts' at {0},graph 0.5 center "
+                              "rotate by 90 offset -1.5,0 tc rgb 'dark-green'\n",
                               vs.warmup);
   std::string gp;
   // Plots of the servo's own signals need at least two decimated rows of them (EVERY = 10);
@@ -170,7 +171,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     gp += s + "\n";
     gp += "set key top right maxrows 2\nset logscale y\nset format y '%g'\nset ylabel '||e|| [1] (log)'\n"
           "set ytics nomirror\nset y2tics\nset y2label 'lambda [1/s]'\n";
-    gp += fmt::format("set y2range [0:{:.6g}]\n", 1.08 * lambda_max);
+    gp += fmt::format("set y2range [0:{:.6g}]\n", 1.3 * lambda_max);  // headroom for the key
     gp += fmt::format("plot 'log.csv' every EVERY using 1:{} axes x1y1 with lines lw 2 lc 1 "
                       "title '||e|| (left, log)', 'log.csv' every EVERY using 1:{} axes x1y2 with "
                       "lines lw 2 lc 2 title 'lambda (right)'\n",
@@ -182,7 +183,8 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   files.push_back("error_3d.png");
   gp += out_file("error_3d.png") + time_marks;
   gp += fmt::format("set title '{}: 3D error between the part points and the target points'\n", title);
-  gp += "set logscale y\nset format y '%g'\nset ylabel '|p_ri - p_oi| [m] (log)'\n";
+  gp += "set logscale y\nset format y '%g'\nset ylabel '|p_ri - p_oi| [m] (log)'\n"
+        "set key bottom center\n";
   {
     std::string s = "plot ";
     for (int i = 1; i <= m; ++i)
@@ -275,7 +277,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   gp += out_file("paths_3d.png") + kResetAxes;
   gp += fmt::format("set title '{}: paths in W (z up)'\n", title);
   gp += "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset zlabel 'z_W [m]' rotate parallel\n"
-        "set view 60,30,1.3\nset view equal xyz\nset xyplane relative 0\nset key top right\n";
+        "set view 60,30,1.1\nset view equal xyz\nset xyplane relative 0\nset key top right\n";
   {
     const size_t px = col("p_x_W [m]"), ex = col("p_E_x_W [m]");
     std::string b = "$target << EOD\nx,y,z,i\n";
