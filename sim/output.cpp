@@ -116,7 +116,9 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   auto col = [&](const std::string& name) { return log.column(name) + 1; };
   const size_t used = col("used_points [1]");
   auto servo_only = [&](size_t c) { return fmt::format("(${}>0?${}:1/0)", used, c); };
-  auto servo_positive = [&](size_t c) { return fmt::format("(${0}>0&&${1}>0?${1}:1/0)", used, c); };
+  auto servo_positive = [&](size_t c) {
+    return fmt::format("(${0}>0&&${1}>0?${1}:1/0)", used, c);
+  };
 
   // The rows the servo ran in, and the image-plane extent of its points there (px).
   size_t first = log.rows(), last = 0, servo_rows = 0;
@@ -138,7 +140,8 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   }
   // The time axes: the run's span, the events and the servo's start (labelled along its line,
   // on the warm-up's side, where the servo's signals are not drawn).
-  const double t_end = log.rows() ? log.at(log.rows() - 1, 0) : 0;
+  const double t_end = sim.outcome().diverged && log.rows() ? log.at(log.rows() - 1, 0)
+                                                             : sim.scenario().duration;
   std::string time_marks = std::string(kResetAxes) + events;
   if (t_end > 0) time_marks += fmt::format("set xrange [0:{:.6g}]\n", t_end);
   if (vs.warmup > 0)
@@ -160,38 +163,42 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     gp += out_file("visual_error.png") + time_marks;
     gp += fmt::format("set multiplot layout 2,1 title '{}: image error e = s_r - s_o (28) and the "
                       "gain lambda'\n", title);
-    gp += std::string(kStackMargins) + "set ylabel 'e_i [1] (normalised image)'\nset key top right maxrows 4\n";
+    gp += std::string(kStackMargins) +
+          "set ylabel 'e_i [1] (normalised image)'\nset key top right maxrows 4\n";
     std::string s = "plot ";
     for (int i = 1; i <= m; ++i)
       for (int a = 0; a < 2; ++a)
         s += fmt::format("{}'log.csv' every EVERY using 1:{} with lines lw 2 {} dt {} title "
                          "'e_{}_{}'",
-                         s.size() > 5 ? ", " : "", servo_only(col(fmt::format("e_{}_{} [1]", i, xy[a]))),
-                         colour(i), a + 1, i, xy[a]);
+                         s.size() > 5 ? ", " : "",
+                         servo_only(col(fmt::format("e_{}_{} [1]", i, xy[a]))), colour(i), a + 1,
+                         i, xy[a]);
     gp += s + "\n";
-    gp += "set key top right maxrows 2\nset logscale y\nset format y '%g'\nset ylabel '||e|| [1] (log)'\n"
-          "set ytics nomirror\nset y2tics\nset y2label 'lambda [1/s]'\n";
+    gp += "set key top right maxrows 2\nset logscale y\nset format y '%g'\n"
+          "set ylabel '||e|| [1] (log)'\nset ytics nomirror\nset y2tics\n"
+          "set y2label 'lambda [1/s]'\n";
     gp += fmt::format("set y2range [0:{:.6g}]\n", 1.3 * lambda_max);  // headroom for the key
-    gp += fmt::format("plot 'log.csv' every EVERY using 1:{} axes x1y1 with lines lw 2 lc 1 "
+    gp += fmt::format("plot 'log.csv' every EVERY using 1:{} axes x1y1 with lines lw 2 {} "
                       "title '||e|| (left, log)', 'log.csv' every EVERY using 1:{} axes x1y2 with "
-                      "lines lw 2 lc 2 title 'lambda (right)'\n",
-                      servo_positive(col("e_norm [1]")), servo_only(col("lambda [1/s]")));
+                      "lines lw 2 {} title 'lambda (right)'\n",
+                      servo_positive(col("e_norm [1]")), colour(1), servo_only(col("lambda [1/s]")),
+                      colour(2));
     gp += "unset multiplot\n";
   }
 
   // The 3D distance between each part point and its target point.
   files.push_back("error_3d.png");
   gp += out_file("error_3d.png") + time_marks;
-  gp += fmt::format("set title '{}: 3D error between the part points and the target points'\n", title);
+  gp += fmt::format("set title '{}: 3D error between the part points and the target points'\n",
+                    title);
   gp += "set logscale y\nset format y '%g'\nset ylabel '|p_ri - p_oi| [m] (log)'\n"
         "set key bottom center\n";
   {
     std::string s = "plot ";
     for (int i = 1; i <= m; ++i)
-      s += fmt::format("{}'log.csv' every EVERY using 1:(${}>0?${}:1/0) with lines lw 2 {} "
-                       "title 'point {}'",
-                       i > 1 ? ", " : "", col(fmt::format("err3d_{} [m]", i)),
-                       col(fmt::format("err3d_{} [m]", i)), colour(i), i);
+      s += fmt::format("{0}'log.csv' every EVERY using 1:(${1}>0?${1}:1/0) with lines lw 2 {2} "
+                       "title 'point {3}'",
+                       i > 1 ? ", " : "", col(fmt::format("err3d_{} [m]", i)), colour(i), i);
     s += fmt::format(", {} with lines dt 2 lw 2 lc rgb 'red' title 'tolerance {} m'", vs.tolerance,
                      vs.tolerance);
     gp += s + "\n";
@@ -222,7 +229,8 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
                        "(4 equal)'",
                        servo_only(uav_cols[0]), uav_colour[0]);
     for (int k = 0; k < 4 && !uav_equal; ++k)
-      s += fmt::format("{}'log.csv' every EVERY using 1:{} with lines lw 3 lc rgb '{}' title 'W_{}'",
+      s += fmt::format("{}'log.csv' every EVERY using 1:{} with lines lw 3 lc rgb '{}' "
+                       "title 'W_{}'",
                        k ? ", " : "", servo_only(uav_cols[k]), uav_colour[k], uav[k]);
     for (int j = 1; j <= n; ++j)
       s += fmt::format(", 'log.csv' every EVERY using 1:{} with lines lw 2 dt 2 {} title 'W_q{}'",
@@ -262,10 +270,11 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
       for (const char* who : {"o", "r"}) {
         const size_t cx = col(fmt::format("s_{}_{}_x [1]", who, i));
         const size_t cy = col(fmt::format("s_{}_{}_y [1]", who, i));
-        s2 += fmt::format("{}'log.csv' every EVERY using (${}>0?{}*${}+{}:1/0):(${}>0?{}*${}+{}:1/0) "
-                          "with lines lw 2 {} dt {} title '{} {}'",
-                          s2.size() > 5 ? ", " : "", used, K.fx, cx, K.cx, used, K.fy, cy, K.cy, colour(i),
-                          who[0] == 'o' ? 1 : 2, who[0] == 'o' ? "target s_o" : "part s_r", i);
+        s2 += fmt::format("{}'log.csv' every EVERY using (${}>0?{}*${}+{}:1/0):"
+                          "(${}>0?{}*${}+{}:1/0) with lines lw 2 {} dt {} title '{} {}'",
+                          s2.size() > 5 ? ", " : "", used, K.fx, cx, K.cx, used, K.fy, cy, K.cy,
+                          colour(i), who[0] == 'o' ? 1 : 2,
+                          who[0] == 'o' ? "target s_o" : "part s_r", i);
       }
     s2 += ", $image_start using 1:2 with points pt 6 ps 2.5 lw 2 lc rgb 'black' title 'start', "
           "$image_end using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'end'";
@@ -294,42 +303,53 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     for (size_t r = 0; r < log.rows(); ++r)
       for (size_t c : {px, ex})
         for (int a = 0; a < 3; ++a)
-          lo(a) = std::min(lo(a), log.at(r, c - 1 + a)), hi(a) = std::max(hi(a), log.at(r, c - 1 + a));
+          lo(a) = std::min(lo(a), log.at(r, c - 1 + a)),
+          hi(a) = std::max(hi(a), log.at(r, c - 1 + a));
     const double half = 0.55 * (hi - lo).maxCoeff();
     const Eigen::Vector3d mid = (lo + hi) / 2;
     gp += fmt::format("set xrange [{:.6g}:{:.6g}]\nset yrange [{:.6g}:{:.6g}]\nset zrange "
                       "[{:.6g}:{:.6g}]\n",
                       mid(0) - half, mid(0) + half, mid(1) - half, mid(1) + half, mid(2) - half,
                       mid(2) + half);
-    gp += fmt::format("splot 'log.csv' every EVERY using {}:{}:{} with lines lw 2 lc 1 title 'UAV "
-                      "p_W', 'log.csv' every EVERY using {}:{}:{} with lines lw 2 lc 2 title 'end "
+    gp += fmt::format("splot 'log.csv' every EVERY using {}:{}:{} with lines lw 2 {} title 'UAV "
+                      "p_W', 'log.csv' every EVERY using {}:{}:{} with lines lw 2 {} title 'end "
                       "effector p_E', $target using 1:2:3 with points pt 7 ps 1.2 lc rgb 'red' "
                       "title 'target points', $path_start using 1:2:3 with points pt 6 ps 2.5 lw 2 "
                       "lc rgb 'black' title 'start'\n",
-                      px, px + 1, px + 2, ex, ex + 1, ex + 2);
+                      px, px + 1, px + 2, colour(1), ex, ex + 1, ex + 2, colour(2));
     gp += "set view noequal\nset view 60,30,1\nunset zlabel\n";
   }
 
   // The joint angles against their limits (the paper's Fig. 5 joint range).
   files.push_back("joints.png");
   gp += out_file("joints.png") + time_marks;
-  gp += fmt::format("set multiplot layout {},1 title '{}: joint angles and their limits (dashed)'\n",
+  gp += fmt::format("set multiplot layout {},1 title '{}: joint angles and their limits "
+                    "(dashed)'\n",
                     n, title);
   gp += "set key outside right top\nset lmargin 12\nset rmargin 30\n";
   const Eigen::VectorXd& lower = sim.servo()->lower();
   const Eigen::VectorXd& upper = sim.servo()->upper();
+  const double deg = 180 / 3.141592653589793;
   for (int j = 1; j <= n; ++j) {
+    // The range holds the path and the finite limits (continuous joints have none), with a
+    // margin so that a limit never sits on the frame.
     const size_t c = col(fmt::format("q_{} [rad]", j));
-    double lo = lower(j - 1), hi = upper(j - 1);
+    const double lower_j = lower(j - 1), upper_j = upper(j - 1);
+    const bool limited = std::isfinite(lower_j) && std::isfinite(upper_j);
+    double lo = limited ? lower_j : INFINITY, hi = limited ? upper_j : -INFINITY;
     for (size_t r = 0; r < log.rows(); ++r)
       lo = std::min(lo, log.at(r, c - 1)), hi = std::max(hi, log.at(r, c - 1));
-    const double deg = 180 / 3.141592653589793, margin = 0.08 * (hi - lo);
+    const double margin = std::max(0.08 * (hi - lo), 1e-3);
     gp += fmt::format("set ylabel 'q_{} [deg]'\nset yrange [{:.6g}:{:.6g}]\n", j,
                       (lo - margin) * deg, (hi + margin) * deg);
-    gp += fmt::format("plot 'log.csv' every EVERY using 1:(${1}*180/pi) with lines lw 2 {0} title "
-                      "'q_{2}', {3:.9g} with lines dt 2 lw 2 {0} title 'limits [{3:.0f}, {4:.0f}] "
-                      "deg', {4:.9g} with lines dt 2 lw 2 {0} notitle\n",
-                      colour(j), c, j, lower(j - 1) * deg, upper(j - 1) * deg);
+    gp += fmt::format("plot 'log.csv' every EVERY using 1:(${}*180/pi) with lines lw 2 {} title "
+                      "'q_{}'",
+                      c, colour(j), j);
+    if (limited)
+      gp += fmt::format(", {1:.9g} with lines dt 2 lw 2 {0} title 'limits [{1:.0f}, {2:.0f}] deg', "
+                        "{2:.9g} with lines dt 2 lw 2 {0} notitle",
+                        colour(j), lower_j * deg, upper_j * deg);
+    gp += "\n";
   }
   gp += "unset multiplot\n";
   return gp;

@@ -26,6 +26,11 @@ struct PlotResult {
 
 /// Renders the PNG plots of `dir`/log.csv into `dir` with gnuplot (velocity.png,
 /// joint_rates.png, thrust.png, attitude.png, and grasp.png when a payload event exists).
+/// A visual-servo run adds the paper's Figs. 4 and 5 in its terms: visual_error.png (each
+/// e_i and ||e|| with lambda), error_3d.png (the part-to-target 3D errors and the tolerance),
+/// weights.png (W's UAV and arm entries, rho_uav), image.png (s_o and s_r in pixels),
+/// paths_3d.png (UAV and end effector in W, the target's points) and joints.png (the joints
+/// against their limits); the first, third and fourth only once the servo has run.
 /// When gnuplot is missing or fails, returns written = false and says so; never throws.
 PlotResult write_plots(const Simulation& sim, const std::string& dir);
 
