@@ -223,6 +223,12 @@ std::string report_markdown(const Reproduction& r) {
                       "wall | (reported) |\n",
                       r.campaign.runs.size(), r.campaign.reached, r.campaign.runs.size(),
                       100 * r.campaign.share, r.campaign.jobs, r.campaign.wall_seconds);
+  if (!r.campaign_stiff_joints.runs.empty())
+    md += fmt::format("| Diagnosis: the same campaign with the joints' integral gain alpha_r 100 "
+                      "instead of 10 (`campaign_stiff_joints/`) | (not in the paper) | {} of {} "
+                      "reach the target ({:.0f}%) | (reported) |\n",
+                      r.campaign_stiff_joints.reached, r.campaign_stiff_joints.runs.size(),
+                      100 * r.campaign_stiff_joints.share);
   md += "\nThe criteria in parentheses are the project's reading of the paper's figures "
         "(docs/closed-loop.md, docs/visual-servo.md); the paper gives curves, not numbers.\n\n";
 
@@ -244,7 +250,14 @@ std::string report_markdown(const Reproduction& r) {
     md += fig(fmt::format("{}/attitude.png", d), "attitude and joint angles");
     md += fig(fmt::format("{}/joints.png", d), "joint angles against their limits");
   }
-  if (!r.campaign.runs.empty()) md += "## Robustness campaign\n\n" + fig("campaign/campaign.png", "per-seed RMS 3D error");
+  if (!r.campaign.runs.empty()) {
+    md += "## Robustness campaign\n\n";
+    md += "Fig. 5 over seeds 1..N of noise and model error, with the paper's gains, then with the "
+          "joints' integral gain alpha_r raised from 10 to 100 (docs/visual-servo.md explains why).\n\n";
+    md += fig("campaign/campaign.png", "per-seed RMS 3D error, the paper's gains");
+    if (!r.campaign_stiff_joints.runs.empty())
+      md += fig("campaign_stiff_joints/campaign.png", "per-seed RMS 3D error, alpha_r 100 on the joints");
+  }
   return md;
 }
 

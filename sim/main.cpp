@@ -37,8 +37,8 @@ constexpr const char* kUsage =
     "  runs a visual-servo scenario for seeds 1..N in parallel (J threads, default one per core)\n"
     "  and reports the share of runs that reach the target.\n"
     "usage: ars reproduce --out DIR [--seeds N] [--quiet]\n"
-    "  runs the paper's four experiments (Figs. 2-5) and the Fig. 5 campaign (N seeds, default\n"
-    "  20) and writes DIR/REPORT.md beside their outputs.\n"
+    "  runs the paper's four experiments (Figs. 2-5), the Fig. 5 campaign (N seeds, default 20)\n"
+    "  and its diagnosis (scenarios/fig5_stiff_joints.yaml), and writes DIR/REPORT.md.\n"
     "usage: ars tune JOB.yaml --out DIR [--quiet]\n"
     "  tunes the gains with Ipopt under the stability bound (38) (jobs/*.yaml).\n";
 
@@ -232,10 +232,15 @@ int reproduce_command(int argc, char** argv) {
     }
     const ars::sim::Scenario fig5 = ars::sim::load_scenario(root + "fig5_visual_servo_robust.yaml");
     auto progress = [&](int done, int total) {
-      if (!quiet) fmt::print(stderr, "ars reproduce [6/6] campaign: {} / {} runs done\n", done, total);
+      if (!quiet) fmt::print(stderr, "ars reproduce [6/6] campaigns: {} / {} runs done\n", done, total);
     };
     r.campaign = ars::sim::run_campaign(fig5, seeds, 0, out_dir + "/campaign", progress);
     print_campaign(r.campaign, out_dir + "/campaign");
+    // The diagnosis of the campaign: the same with the joints' integral gain 10x.
+    const ars::sim::Scenario stiff = ars::sim::load_scenario(root + "fig5_stiff_joints.yaml");
+    r.campaign_stiff_joints =
+        ars::sim::run_campaign(stiff, seeds, 0, out_dir + "/campaign_stiff_joints", progress);
+    print_campaign(r.campaign_stiff_joints, out_dir + "/campaign_stiff_joints");
     ars::sim::write_file_atomically(out_dir + "/REPORT.md", ars::sim::report_markdown(r));
     fmt::print("ars reproduce: the report is {}/REPORT.md\n", out_dir);
     return diverged ? 3 : 0;

@@ -154,3 +154,28 @@ TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo
         "v.yaml:5: references: expected no velocity references with visual_servo (the servo "
         "computes them), found some");
 }
+
+TEST_CASE("the campaign's diagnosis scenario differs from Fig. 5 only in the joints' alpha_r",
+          "[visual_servo][scenario]") {
+  const Scenario a = fig5();
+  const Scenario b = load_scenario(ARS_SOURCE_DIR "/scenarios/fig5_stiff_joints.yaml");
+  CHECK(a.gains.outer.k1 == b.gains.outer.k1);
+  CHECK(a.gains.outer.alpha1 == b.gains.outer.alpha1);
+  CHECK(a.gains.outer.k2 == b.gains.outer.k2);
+  CHECK(a.gains.outer.alpha2 == b.gains.outer.alpha2);
+  CHECK(a.gains.inner.K_r == b.gains.inner.K_r);
+  CHECK(a.gains.inner.alpha_r.head<3>() == b.gains.inner.alpha_r.head<3>());
+  CHECK(a.gains.inner.alpha_r.tail<5>() == Eigen::VectorXd::Constant(5, 10.0));
+  CHECK(b.gains.inner.alpha_r.tail<5>() == Eigen::VectorXd::Constant(5, 100.0));
+  CHECK(a.noise.attitude == b.noise.attitude);
+  CHECK(a.noise.angular_velocity == b.noise.angular_velocity);
+  CHECK(a.noise.velocity == b.noise.velocity);
+  CHECK(a.model_error == b.model_error);
+  CHECK(a.visual_servo.noise.image == b.visual_servo.noise.image);
+  CHECK(a.visual_servo.noise.depth == b.visual_servo.noise.depth);
+  CHECK(a.visual_servo.target == b.visual_servo.target);
+  CHECK(a.position == b.position);
+  CHECK(a.q0 == b.q0);
+  CHECK(a.duration == b.duration);
+  CHECK(a.visual_servo.warmup == b.visual_servo.warmup);
+}
