@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace ars::runtime {
@@ -114,7 +115,10 @@ VisualServo::VisualServo(const ars_kernels* kernels, VisualServoOptions options)
   if (scale.size() != 0 && (scale.size() != N_ || !scale.allFinite() || (scale.array() < 0).any()))
     throw std::invalid_argument(fmt::format(
         "weights.input_scale: expected {} factors >= 0 (n + 4), found {}", N_, scale.size()));
+  // The rest posture: given, or the middle of the limits (0 for a joint without limits).
   rest_ = options_.rest_posture.size() == n_ ? options_.rest_posture : 0.5 * (lower_ + upper_);
+  for (int j = 0; j < n_; ++j)
+    if (!std::isfinite(rest_(j))) rest_(j) = 0;
   if (options_.rest_posture.size() != 0 && options_.rest_posture.size() != n_)
     throw std::invalid_argument(fmt::format("rest_posture: expected {} joint angles, found {}", n_,
                                             options_.rest_posture.size()));
@@ -136,7 +140,6 @@ VisualServo::VisualServo(const ars_kernels* kernels, VisualServoOptions options)
   Wsqrt_.setOnes(N_);
   rhs_.setZero(2 * m_);
   xi_N_.setZero(N_);
-  tmp_N_.setZero(N_);
   base_.setZero(N_);
   G_.setZero(N_, 2);
   J_r_.setZero(3 * m_, n_);
@@ -222,7 +225,8 @@ void VisualServo::limit_factors(const Eigen::VectorXd& q, const Eigen::VectorXd&
   const double margin = options_.weights.limit_margin;
   for (int j = 0; j < n_; ++j) {
     const double a = lower_(j) + margin, b = upper_(j) - margin;
-    if (!(b > a)) continue;  // a range narrower than two margins: no limit weighting
+    // No weighting for a joint without limits or with a range narrower than two margins.
+    if (!std::isfinite(a) || !std::isfinite(b) || !(b > a)) continue;
     const double qj = q(j), d = direction(j);
     // Moving towards the nearer limit: dH/dq and the motion have the same sign.
     const double grad_sign = 2 * qj - a - b;

@@ -208,7 +208,7 @@ class VisualServo {
   Reference reference_;
 
   // Preallocated work space.
-  Eigen::VectorXd xi_, task_w_, Wsqrt_, rhs_, xi_N_, tmp_N_, base_;
+  Eigen::VectorXd xi_, task_w_, Wsqrt_, rhs_, xi_N_, base_;
   Eigen::MatrixXd J_r_, A_, P_N_, G_;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
 };
