@@ -325,3 +325,55 @@ TEST_CASE("a target with too few visible points stops the servo and says so",
   CHECK(r.v_W.norm() == 0);
   CHECK(r.q_dot.norm() == 0);
 }
+
+TEST_CASE("the secondary task of (30) moves in the null space of J only", "[visual_servo][null_space]") {
+  // Exact weighted inverse (no damping, no bounds): adding the rest-posture task changes the
+  // command by (I - J+ J) xibar_dot_N, which J maps to zero, so the error dynamics are the same.
+  auto make = [](double k) {
+    VisualServoOptions o;
+    o.far_damping = 0, o.max_damping = 0;
+    o.max_speed = 0, o.max_yaw_rate = 0, o.joint_rate_limits = false;
+    o.secondary_gain = k;
+    o.rest_posture = Eigen::VectorXd::Zero(5);
+    return VisualServo(K(), o);
+  };
+  VisualServo plain = make(0), with_task = make(2.0);
+  Measurement m(5);
+  m.q << 0.3, -0.4, 0.6, -0.8, 0.5;  // far from the rest posture
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(11);
+  xi(2) = 0.5;
+  xi.tail(5) = m.q;
+  const TargetObservation o = observe(target_points({0.3, 0.2, -1.0}), xi);
+  plain.update(o, m);
+  with_task.update(o, m);
+  const Eigen::VectorXd delta = with_task.state().xibar_dot_star - plain.state().xibar_dot_star;
+  INFO("|delta| = " << delta.norm() << ", |J delta| = " << (plain.state().J * delta).norm());
+  CHECK(delta.norm() > 1e-3);
+  CHECK((plain.state().J * delta).norm() < 1e-9 * (1 + delta.norm()));
+}
+
+TEST_CASE("refresh() re-evaluates only the gyro term between frames", "[visual_servo][frames]") {
+  VisualServo vs(K());
+  Measurement m(5);
+  m.q << 0, -0.4, 0.6, -0.8, 0;
+  m.omega_B << 0.02, -0.03, 0.01;
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(11);
+  xi(2) = 0.5;
+  xi.tail(5) = m.q;
+  const Reference first = vs.update(observe(target_points({0.3, 0.2, -1.0}), xi), m);
+  // The same gyro: the same references.
+  const Reference same = vs.refresh(m);
+  CHECK((same.v_W - first.v_W).norm() < 1e-15);
+  CHECK((same.q_dot - first.q_dot).norm() < 1e-15);
+  // Another gyro: the command moves by c J+ Lbar_omega (omega_bar' - omega_bar).
+  const Eigen::VectorXd before = vs.state().xibar_dot_star;
+  const Eigen::Vector2d w0 = vs.state().omega_bar;
+  m.omega_B << -0.05, 0.04, 0.01;
+  vs.refresh(m);
+  const Eigen::Vector2d w1 = vs.state().omega_bar;
+  const Eigen::VectorXd expected =
+      before + vs.state().compensation * vs.state().J_pinv * vs.state().Lbar_omega * (w1 - w0);
+  REQUIRE(vs.state().saturation == 1);
+  CHECK((vs.state().xibar_dot_star - expected).norm() < 1e-12);
+  CHECK((w1 - w0).norm() > 0.05);
+}
