@@ -1,6 +1,7 @@
 // The `ars sim` command line: outputs, exit codes and its one-line errors.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -73,4 +74,40 @@ TEST_CASE("a diverging run exits 3 and keeps its log", "[cli]") {
   CHECK_THAT(r.err, Catch::Contains("diverged at t = ") && Catch::Contains("|pitch| beyond the limit"));
   CHECK_THAT(slurp(d / "out" / "log.csv"), Catch::Contains("# diverged at t = "));
   CHECK_THAT(slurp(d / "out" / "summary.json"), Catch::Contains("\"diverged\": true"));
+}
+
+TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and exit 2", "[cli]") {
+  const fs::path d = fresh("campaign");
+  // A short Fig. 4 run over 2 seeds.
+  std::ifstream in(ARS_SOURCE_DIR "/scenarios/fig4_visual_servo_ideal.yaml");
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  s.replace(s.find("duration: 50"), 12, "duration: 2");
+  write(d / "short.yaml", s);
+  const Result ok = run("campaign " + (d / "short.yaml").string() + " --seeds 2 --jobs 2 --out " +
+                            (d / "out").string() + " --quiet",
+                        d);
+  INFO(ok.err);
+  CHECK(ok.status == 0);
+  CHECK(ok.out.find("of 2 seeds reach the target") != std::string::npos);
+  CHECK(fs::exists(d / "out" / "summary.json"));
+  CHECK(fs::exists(d / "out" / "runs.csv"));
+  CHECK(slurp(d / "out" / "summary.json").find("\"share_reached\"") != std::string::npos);
+
+  const Result velocity = run("campaign " ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml --out " +
+                                  (d / "v").string(),
+                              d);
+  CHECK(velocity.status == 2);
+  CHECK(velocity.err.find("visual_servo: expected a visual-servo scenario for a campaign") !=
+        std::string::npos);
+  CHECK(std::count(velocity.err.begin(), velocity.err.end(), '\n') == 1);
+
+  const Result seeds = run("campaign " + (d / "short.yaml").string() + " --seeds zero --out x", d);
+  CHECK(seeds.status == 2);
+  CHECK(seeds.err.rfind("ars: --seeds: expected a positive integer, found 'zero'", 0) == 0);
+
+  const Result reproduce = run("reproduce", d);
+  CHECK(reproduce.status == 2);
+  CHECK(reproduce.err.rfind("ars reproduce: expected --out DIR", 0) == 0);
 }
