@@ -100,8 +100,9 @@ VisualServo::VisualServo(const ars_kernels* kernels, VisualServoOptions options)
       svd_(2 * kernels->num_points, kernels->num_joints + 4,
            Eigen::ComputeThinU | Eigen::ComputeThinV) {
   if (std::string msg = options_.check(); !msg.empty()) throw std::invalid_argument(msg);
-  if (m_ < 1) throw std::invalid_argument(fmt::format(
-      "model {}: expected part points for the visual servo, found none", kernels->name));
+  if (m_ < 1)
+    throw std::invalid_argument(fmt::format(
+        "model {}: expected part points for the visual servo, found none", kernels->name));
   if (options_.min_points > m_)
     throw std::invalid_argument(fmt::format("min_points: expected <= the {} part points, found {}",
                                             m_, options_.min_points));
@@ -189,7 +190,8 @@ void VisualServo::weighted_pseudo_inverse(const Eigen::VectorXd& W_diag, double 
   svd_.compute(A_);
   const Eigen::VectorXd& sv = svd_.singularValues();
   s.singular_values = sv;
-  const double eps = options_.damping_threshold, mu_max2 = options_.max_damping * options_.max_damping;
+  const double eps = options_.damping_threshold,
+               mu_max2 = options_.max_damping * options_.max_damping;
   s.damping = 0;
   s.J_pinv.setZero();
   const int rank_expected = std::min<int>(2 * s.used_points, static_cast<int>(sv.size()));
@@ -201,8 +203,8 @@ void VisualServo::weighted_pseudo_inverse(const Eigen::VectorXd& W_diag, double 
     if (sigma < eps) mu2 += (1 - (sigma / eps) * (sigma / eps)) * mu_max2;
     s.damping = std::max(s.damping, mu2);
     const double inv = sigma / (sigma * sigma + mu2);
-    s.J_pinv.noalias() += (inv * Wsqrt_.asDiagonal() * svd_.matrixV().col(k)) *
-                          svd_.matrixU().col(k).transpose();
+    s.J_pinv.noalias() +=
+        (inv * Wsqrt_.asDiagonal() * svd_.matrixV().col(k)) * svd_.matrixU().col(k).transpose();
   }
   s.condition = sigma_min > 0 ? sv(0) / sigma_min : std::numeric_limits<double>::infinity();
 }
@@ -236,7 +238,8 @@ void VisualServo::limit_factors(const Eigen::VectorXd& q, const Eigen::VectorXd&
       s.limit_factor(j) = 0;  // at or beyond the shrunk limit: blocked in that direction
       continue;
     }
-    const double dH = (b - a) * (b - a) * grad_sign / (4 * (b - qj) * (b - qj) * (qj - a) * (qj - a));
+    const double dH =
+        (b - a) * (b - a) * grad_sign / (4 * (b - qj) * (b - qj) * (qj - a) * (qj - a));
     s.limit_factor(j) = 1 / (1 + std::abs(dH));
   }
 }

@@ -58,10 +58,10 @@ struct AdaptiveGain {
 ///   at the shrunk limit (and stays 0 beyond it); a joint moving away weighs 1. The direction is
 ///   that of the unlimited solution (a first pass with limit_i = 1), so it needs no memory.
 struct TaskWeights {
-  double error_half = 0.3;      ///< ||e|| at which the UAV and the arm weigh the same
-  double floor = 0.02;          ///< the smallest task weight of either group, in (0, 1]
-  double limit_margin = 0.0873; ///< rad (5 deg): W_ii = 0 this far inside each joint limit
-  bool joint_limits = true;     ///< false: no limit factor (tests show what it prevents)
+  double error_half = 0.3;       ///< ||e|| at which the UAV and the arm weigh the same
+  double floor = 0.02;           ///< the smallest task weight of either group, in (0, 1]
+  double limit_margin = 0.0873;  ///< rad (5 deg): W_ii = 0 this far inside each joint limit
+  bool joint_limits = true;      ///< false: no limit factor (tests show what it prevents)
   /// A fixed factor per input (n + 4: joints, v_S x y z, omega_z; empty: all 1). 0 takes an
   /// input out of the servo, e.g. a UAV in position hold with only the arm servoed.
   Eigen::VectorXd input_scale;
@@ -119,9 +119,9 @@ struct VisualServoOptions {
 
 /// The target as the camera delivers it at one frame.
 struct TargetObservation {
-  Eigen::Matrix2Xd s;        ///< normalised image coordinates of each target point (2 x m)
-  Eigen::VectorXd Z;         ///< measured depth of each (m), m
-  Eigen::VectorXi visible;   ///< 1 when the point is in the image, 0 otherwise (m)
+  Eigen::Matrix2Xd s;       ///< normalised image coordinates of each target point (2 x m)
+  Eigen::VectorXd Z;        ///< measured depth of each (m), m
+  Eigen::VectorXi visible;  ///< 1 when the point is in the image, 0 otherwise (m)
 
   explicit TargetObservation(int num_points = 0)
       : s(Eigen::Matrix2Xd::Zero(2, num_points)),
@@ -131,28 +131,28 @@ struct TargetObservation {
 
 /// The servo's signals after an update, for logs and tests.
 struct VisualServoState {
-  Eigen::Matrix3Xd P_r;     ///< part points in S (3 x m), m
-  Eigen::Matrix2Xd s_r;     ///< their pseudo-image points (2 x m)
-  Eigen::Matrix2Xd s_o;     ///< the target's image points used (2 x m)
-  Eigen::VectorXi used;     ///< 1 when pair i entered e and J (target visible, part in front)
+  Eigen::Matrix3Xd P_r;  ///< part points in S (3 x m), m
+  Eigen::Matrix2Xd s_r;  ///< their pseudo-image points (2 x m)
+  Eigen::Matrix2Xd s_o;  ///< the target's image points used (2 x m)
+  Eigen::VectorXi used;  ///< 1 when pair i entered e and J (target visible, part in front)
   int used_points = 0;
-  bool target_lost = false; ///< fewer than min_points pairs: references are zero
-  Eigen::VectorXd e;        ///< eq. (28), 2m (zero rows for unused pairs)
-  double error_norm = 0;    ///< ||e||
-  double lambda = 0;        ///< the adaptive gain, 1/s
-  Eigen::MatrixXd J;        ///< eq. (29), 2m x (n + 4), columns (q, v_S, omega_z_S)
+  bool target_lost = false;    ///< fewer than min_points pairs: references are zero
+  Eigen::VectorXd e;           ///< eq. (28), 2m (zero rows for unused pairs)
+  double error_norm = 0;       ///< ||e||
+  double lambda = 0;           ///< the adaptive gain, 1/s
+  Eigen::MatrixXd J;           ///< eq. (29), 2m x (n + 4), columns (q, v_S, omega_z_S)
   Eigen::MatrixXd Lbar_omega;  ///< eq. (29), 2m x 2
   Eigen::Vector2d omega_bar = Eigen::Vector2d::Zero();  ///< measured (omega_x, omega_y) in S
-  double rho = 1;           ///< the UAV's share of the task weights
-  double compensation = 1;  ///< the share of Lbar_omega omega_bar compensated this frame
-  Eigen::VectorXd W;        ///< diagonal of W, n + 4 (joints, then v_S x y z, omega_z)
-  Eigen::VectorXd limit_factor;  ///< the joint-limit factors of W, n
+  double rho = 1;                                       ///< the UAV's share of the task weights
+  double compensation = 1;          ///< the share of Lbar_omega omega_bar compensated this frame
+  Eigen::VectorXd W;                ///< diagonal of W, n + 4 (joints, then v_S x y z, omega_z)
+  Eigen::VectorXd limit_factor;     ///< the joint-limit factors of W, n
   Eigen::VectorXd singular_values;  ///< of J W^1/2, descending, 2m
-  double condition = 0;     ///< sigma_max / sigma_min of J W^1/2 over its rank 2 used_points
-  double damping = 0;       ///< the largest mu^2 applied
-  Eigen::MatrixXd J_pinv;   ///< the weighted pseudo-inverse, (n + 4) x 2m
+  double condition = 0;            ///< sigma_max / sigma_min of J W^1/2 over its rank 2 used_points
+  double damping = 0;              ///< the largest mu^2 applied
+  Eigen::MatrixXd J_pinv;          ///< the weighted pseudo-inverse, (n + 4) x 2m
   Eigen::VectorXd xibar_dot_star;  ///< eq. (30) after saturation: (q_dot*, v_S*, omega_z_S*)
-  double saturation = 1;    ///< the common scale applied to respect the bounds (1: none)
+  double saturation = 1;           ///< the common scale applied to respect the bounds (1: none)
 };
 
 /// The visual servo of section IV.

@@ -9,26 +9,24 @@ namespace ars::sim {
 std::string CameraIntrinsics::check() const {
   auto positive = [](double x) { return std::isfinite(x) && x > 0; };
   if (!positive(fx) || !positive(fy))
-    return fmt::format("fx, fy: expected focal lengths > 0 px, found {}, {}",
-                       fx, fy);
+    return fmt::format("fx, fy: expected focal lengths > 0 px, found {}, {}", fx, fy);
   if (!std::isfinite(width) || !std::isfinite(height) || width < 0 || height < 0 ||
       (width > 0) != (height > 0))
-    return fmt::format("width, height: expected both > 0 px (or both 0: "
-                       "unbounded), found {} x {}", width, height);
+    return fmt::format(
+        "width, height: expected both > 0 px (or both 0: "
+        "unbounded), found {} x {}",
+        width, height);
   if (!std::isfinite(cx) || !std::isfinite(cy))
     return fmt::format("cx, cy: expected finite px, found {}, {}", cx, cy);
-  if (!positive(min_depth))
-    return fmt::format("min_depth: expected > 0 m, found {}", min_depth);
+  if (!positive(min_depth)) return fmt::format("min_depth: expected > 0 m, found {}", min_depth);
   return {};
 }
 
 std::string ImageNoise::check() const {
   if (!std::isfinite(image) || image < 0)
-    return fmt::format("image: expected a standard deviation >= 0, found {}",
-                       image);
+    return fmt::format("image: expected a standard deviation >= 0, found {}", image);
   if (!std::isfinite(depth) || depth < 0)
-    return fmt::format("depth: expected a standard deviation >= 0 m, found {}",
-                       depth);
+    return fmt::format("depth: expected a standard deviation >= 0 m, found {}", depth);
   return {};
 }
 

@@ -22,7 +22,7 @@ struct CameraIntrinsics {
   double fx = 320, fy = 320;  ///< focal lengths, px (640 x 480 at 90 deg horizontal field of view)
   double cx = 320, cy = 240;  ///< principal point, px
   double width = 640, height = 480;  ///< image size, px; 0 x 0: unbounded (no field of view)
-  double min_depth = 0.05;    ///< points nearer than this (or behind) are not visible, m
+  double min_depth = 0.05;           ///< points nearer than this (or behind) are not visible, m
 
   std::string check() const;
   bool bounded() const { return width > 0 && height > 0; }

@@ -56,8 +56,8 @@ CampaignResult run_campaign(const Scenario& scenario, int seeds, int jobs, const
 
 /// Everything `ars reproduce` ran.
 struct Reproduction {
-  std::vector<RunResult> runs;  ///< fig2, fig3, fig3_no_integral, fig4, fig5
-  CampaignResult campaign;      ///< fig5 over seeds
+  std::vector<RunResult> runs;           ///< fig2, fig3, fig3_no_integral, fig4, fig5
+  CampaignResult campaign;               ///< fig5 over seeds
   CampaignResult campaign_stiff_joints;  ///< fig5_stiff_joints over the same seeds (diagnosis)
 };
 

@@ -252,7 +252,8 @@ Eigen::Matrix3d rotation_zyx(double roll, double pitch, double yaw) {
 }
 
 VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels_joints) {
-  v.require_keys({"target", "camera", "noise", "gain", "weights", "secondary", "bounds", "omega_compensation", "fast_compensation", "compensation_depth", "warmup",
+  v.require_keys({"target", "camera", "noise", "gain", "weights", "secondary", "bounds",
+                  "omega_compensation", "fast_compensation", "compensation_depth", "warmup",
                   "damping", "success"});
   VisualServoScenario vs;
   vs.enabled = true;
@@ -264,7 +265,8 @@ VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels
     if (t.get("points").present()) {
       const std::vector<Node> ps = t.get("points").items();
       vs.target.resize(3, static_cast<Eigen::Index>(ps.size()));
-      for (size_t i = 0; i < ps.size(); ++i) vs.target.col(static_cast<Eigen::Index>(i)) = ps[i].vector(3);
+      for (size_t i = 0; i < ps.size(); ++i)
+        vs.target.col(static_cast<Eigen::Index>(i)) = ps[i].vector(3);
     } else {
       // The square of the paper: its corners in the order of the reference model's part points,
       // (+,+), (-,+), (-,-), (+,-) in a frame R_t = Rz(yaw) Ry(tilt) Rx(pi) at `center`: the
@@ -278,7 +280,8 @@ VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels
       const double h = side / 2;
       const double corners[4][2] = {{h, h}, {-h, h}, {-h, -h}, {h, -h}};
       vs.target.resize(3, 4);
-      for (int i = 0; i < 4; ++i) vs.target.col(i) = c + R * Eigen::Vector3d(corners[i][0], corners[i][1], 0);
+      for (int i = 0; i < 4; ++i)
+        vs.target.col(i) = c + R * Eigen::Vector3d(corners[i][0], corners[i][1], 0);
     }
     if (vs.target.cols() != num_points)
       t.expected(fmt::format("{} target points (one per part point of the model)", num_points));
