@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <unistd.h>
 
 using namespace ars::sim;
 
@@ -106,7 +108,10 @@ TEST_CASE("a campaign runs the seeds in parallel and counts the runs that reach 
   Scenario s = fig4();
   s.duration = 4;
   s.visual_servo.tolerance = 4.4;  // after 4 s some seeds are inside this, none is at 1 mm
-  const std::string dir = (std::filesystem::temp_directory_path() / "ars_campaign_test").string();
+  // A folder of this process's own (test binaries of two builds may run at the same time).
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("ars_campaign_test_" + std::to_string(::getpid())))
+                              .string();
   const CampaignResult c = run_campaign(s, 3, 2, dir);
   REQUIRE(c.runs.size() == 3);
   CHECK(c.jobs == 2);
