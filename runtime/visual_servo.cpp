@@ -1,5 +1,6 @@
 #include "runtime/visual_servo.hpp"
 
+#include "runtime/geometry.hpp"
 #include "runtime/image_features.hpp"
 
 #include <fmt/format.h>
@@ -14,12 +15,6 @@ namespace ars::runtime {
 namespace {
 
 bool positive(double x) { return std::isfinite(x) && x > 0; }
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& r) {
-  Eigen::Matrix3d S;
-  S << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-  return S;
-}
 
 }  // namespace
 

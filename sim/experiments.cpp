@@ -21,7 +21,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-std::string num(double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x) : "null"; }
+std::string num(double x) { return json_number(x); }
 
 }  // namespace
 

@@ -6,10 +6,12 @@
 #include <cmath>
 
 namespace ars::sim {
+
+std::string json_number(double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x) : "null"; }
+
 namespace {
 
-// A JSON number (null when not finite).
-std::string num(double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x) : "null"; }
+std::string num(double x) { return json_number(x); }
 
 std::string quoted(const std::string& s) {
   std::string out = "\"";

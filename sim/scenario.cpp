@@ -1,6 +1,7 @@
 #include "sim/scenario.hpp"
 
 #include "reference.h"
+#include "runtime/geometry.hpp"
 #include "sim/rng.hpp"
 
 #include <fmt/format.h>
@@ -240,17 +241,6 @@ runtime::Gains read_gains(const Node& n, std::string& preset_name) {
   return g;
 }
 
-// R = Rz(yaw) Ry(pitch) Rx(roll).
-Eigen::Matrix3d rotation_zyx(double roll, double pitch, double yaw) {
-  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch),
-               cy = std::cos(yaw), sy = std::sin(yaw);
-  Eigen::Matrix3d Rx, Ry, Rz;
-  Rx << 1, 0, 0, 0, cr, -sr, 0, sr, cr;
-  Ry << cp, 0, sp, 0, 1, 0, -sp, 0, cp;
-  Rz << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
-  return Rz * Ry * Rx;
-}
-
 VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels_joints) {
   v.require_keys({"target", "camera", "noise", "gain", "weights", "secondary", "bounds",
                   "omega_compensation", "fast_compensation", "compensation_depth", "warmup",
@@ -276,7 +266,7 @@ VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels
       const Eigen::Vector3d c = q.required("center", "[x, y, z] in W").vector(3);
       const double side = q.required("side", "a length in m").at_least(0, 0, true, " m");
       const double tilt = q.get("tilt").number(0), yaw = q.get("yaw").number(0);
-      const Eigen::Matrix3d R = rotation_zyx(std::numbers::pi, tilt, yaw);
+      const Eigen::Matrix3d R = runtime::rotation_zyx(std::numbers::pi, tilt, yaw);
       const double h = side / 2;
       const double corners[4][2] = {{h, h}, {-h, h}, {-h, -h}, {h, -h}};
       vs.target.resize(3, 4);

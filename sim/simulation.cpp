@@ -1,5 +1,7 @@
 #include "sim/simulation.hpp"
 
+#include "runtime/geometry.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
@@ -33,14 +35,6 @@ Eigen::VectorXd default_theta(const ars_kernels* k) {
   return theta;
 }
 
-// R = Rz(yaw) Ry(pitch) Rx(roll).
-Eigen::Matrix3d rotation_zyx(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy(2), Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(rpy(1), Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(rpy(0), Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
 }  // namespace
 
 runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
@@ -53,7 +47,7 @@ runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
   runtime::ControllerOptions options;
   options.dt = 1.0 / s.control_rate;
   options.min_thrust = s.min_thrust;
-  Eigen::Matrix3d R_BS = rotation_zyx(s.camera_rpy);
+  Eigen::Matrix3d R_BS = runtime::rotation_zyx(s.camera_rpy(0), s.camera_rpy(1), s.camera_rpy(2));
   // Clean the round-off of pi in the YAML (sin(pi) = 1.2e-16) so diag(-1, 1, -1) is exact.
   R_BS = R_BS.unaryExpr([](double x) { return std::abs(x) < 1e-12 ? 0.0 : x; });
   options.R_BS = R_BS;

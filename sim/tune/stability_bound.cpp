@@ -1,5 +1,7 @@
 #include "sim/tune/stability_bound.hpp"
 
+#include "runtime/geometry.hpp"
+
 #include "sim/rng.hpp"
 
 #include <fmt/format.h>
@@ -14,13 +16,9 @@
 
 namespace ars::tune {
 
-namespace {
+using runtime::skew;
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
+namespace {
 
 Eigen::Matrix3d pseudo_inverse(const Eigen::Matrix3d& A) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);

@@ -47,6 +47,16 @@ TargetObservation observe(const Eigen::Matrix3Xd& target, const Eigen::VectorXd&
   return o;
 }
 
+// The world points where the part is at state xi (a target the part already covers).
+Eigen::Matrix3Xd part_in_world(const Eigen::VectorXd& xi) {
+  Eigen::Matrix3Xd P_S(3, 4);
+  K()->part_points_camera(xi.data(), P_S.data());
+  Eigen::Vector3d p_WS;
+  Eigen::Matrix3d R_WS;
+  K()->camera_pose(xi.data(), p_WS.data(), R_WS.data());
+  return (R_WS * P_S).colwise() + p_WS;
+}
+
 // The error (28) at a state, from the kernels' part points and an ideal camera.
 Eigen::VectorXd error_at(VisualServo& vs, const Eigen::Matrix3Xd& target, const Eigen::VectorXd& xi) {
   vs.compute_error(observe(target, xi), xi.tail(5));
@@ -174,12 +184,7 @@ TEST_CASE("near the goal J W J^T is singular and the damped inverse stays bounde
   Eigen::VectorXd xi(11);
   xi << 0, 0, 0.45, 0, 0, 0, 0, -0.4, 0.6, -0.8, 0;
   // The target where the part is: take the part's own points into the world.
-  Eigen::Matrix3Xd P_S(3, 4);
-  K()->part_points_camera(xi.data(), P_S.data());
-  Eigen::Vector3d p_WS;
-  Eigen::Matrix3d R_WS;
-  K()->camera_pose(xi.data(), p_WS.data(), R_WS.data());
-  const Eigen::Matrix3Xd target = (R_WS * P_S).colwise() + p_WS;
+  const Eigen::Matrix3Xd target = part_in_world(xi);
   vs.compute_error(observe(target, xi), xi.tail(5));
   CHECK(vs.state().error_norm < 1e-12);
   vs.weighted_pseudo_inverse(Eigen::VectorXd::Ones(9));
@@ -221,12 +226,7 @@ TEST_CASE("W: the UAV's weights fall and the arm's rise as the error shrinks",
   // Targets further and further away along the camera's view: the error grows.
   double previous_uav = 0, previous_arm = 2;
   for (double d : {0.02, 0.1, 0.3, 1.0, 3.0}) {
-    Eigen::Matrix3Xd P_S(3, 4);
-    K()->part_points_camera(xi.data(), P_S.data());
-    Eigen::Vector3d p_WS;
-    Eigen::Matrix3d R_WS;
-    K()->camera_pose(xi.data(), p_WS.data(), R_WS.data());
-    Eigen::Matrix3Xd target = (R_WS * P_S).colwise() + p_WS;
+    Eigen::Matrix3Xd target = part_in_world(xi);
     target.row(0).array() += d;
     vs.update(observe(target, xi), m);
     const double uav = vs.state().W.tail(4).mean(), arm = vs.state().W.head(5).maxCoeff();
@@ -254,12 +254,7 @@ TEST_CASE("W blocks a joint the primary task drives into its limit", "[visual_se
     Eigen::VectorXd xi = Eigen::VectorXd::Zero(11);
     xi(2) = 0.45;
     xi.tail(5) << 0, vs.upper()(1) + 0.3, 0.3, -0.9, 0;
-    Eigen::Matrix3Xd P_S(3, 4);
-    K()->part_points_camera(xi.data(), P_S.data());
-    Eigen::Vector3d p_WS;
-    Eigen::Matrix3d R_WS;
-    K()->camera_pose(xi.data(), p_WS.data(), R_WS.data());
-    const Eigen::Matrix3Xd target = (R_WS * P_S).colwise() + p_WS;
+    const Eigen::Matrix3Xd target = part_in_world(xi);
     Measurement m(5);
     m.q << 0, 0.5, 0.3, -0.9, 0;  // q2 0.55 rad below its upper limit pi/3
     double q2_max = -10;
