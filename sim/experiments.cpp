@@ -221,8 +221,9 @@ std::string report_markdown(const Reproduction& r) {
     md += fmt::format(
         "| Fig. 5, visual servo with the paper's noise and 30% model error (`fig5/`) | the "
         "part is still positioned on the target (issue target: RMS 3D error over the "
-        "last 5 s < 2 cm) | {:.2f} cm | {} |\n",
-        100 * v.rms3d_final, mark(v.reached));
+        "last 5 s < 2 cm) | {:.2f} cm (the scenario's seed {}; the campaign below has the other "
+        "seeds) | {} |\n",
+        100 * v.rms3d_final, f5->scenario.seed, mark(v.reached));
     md += fmt::format("| | thrust within about 16-27 N | [{:.2f}, {:.2f}] N | {} |\n", v.thrust_min,
                       v.thrust_max, mark(v.thrust_min >= 16 && v.thrust_max <= 27));
     md += fmt::format("| | attitude within about +-15 deg | max tilt {:.2f} deg | {} |\n",
