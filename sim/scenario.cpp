@@ -3,6 +3,7 @@
 #include "reference.h"
 #include "runtime/geometry.hpp"
 #include "sim/rng.hpp"
+#include "sim/strict_yaml.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -13,7 +14,6 @@
 #include <fstream>
 #include <numbers>
 #include <optional>
-#include <set>
 #include <sstream>
 
 namespace ars::sim {
@@ -106,72 +106,9 @@ std::optional<double> evaluate_number(std::string_view s) {
   return result;
 }
 
-std::string describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Map: return "a map";
-    case YAML::NodeType::Sequence: return fmt::format("a list of {}", node.size());
-    case YAML::NodeType::Scalar: return fmt::format("'{}'", node.Scalar());
-    case YAML::NodeType::Null: return "nothing";
-    default: return "no value";
-  }
-}
-
-// One node with its key path and line, and the strict accessors of the format.
-struct Node {
-  YAML::Node node;
-  std::string key;
-  int line;
-  const std::string* file;
-
-  [[noreturn]] void fail(const std::string& what) const {
-    throw ScenarioError(fmt::format("{}:{}: {}: {}", *file, line, key.empty() ? "(top level)" : key,
-                                    what));
-  }
-  [[noreturn]] void expected(const std::string& what) const {
-    fail(fmt::format("expected {}, found {}", what, describe(node)));
-  }
-  bool present() const { return node.IsDefined() && !node.IsNull(); }
-
-  // A map whose keys must all be in `keys`.
-  void require_keys(std::initializer_list<const char*> keys) const {
-    if (!node.IsMap()) expected("a map");
-    const std::set<std::string> allowed(keys.begin(), keys.end());
-    std::set<std::string> seen;
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
-      const int key_line = it->first.Mark().is_null() ? line : it->first.Mark().line + 1;
-      if (!allowed.count(name)) {
-        std::string list;
-        for (const char* k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
-        throw ScenarioError(fmt::format("{}:{}: {}: expected one of {}, found unknown key '{}'",
-                                        *file, key_line, key.empty() ? "(top level)" : key, list,
-                                        name));
-      }
-      if (!seen.insert(name).second)
-        throw ScenarioError(fmt::format("{}:{}: {}: expected each key once, found '{}' twice",
-                                        *file, key_line, key.empty() ? "(top level)" : key, name));
-    }
-  }
-  Node get(const std::string& name) const {
-    const YAML::Node child = node[name];
-    const int l = child.IsDefined() && !child.Mark().is_null() ? child.Mark().line + 1 : line;
-    return Node{child, key.empty() ? name : key + "." + name, l, file};
-  }
-  Node required(const std::string& name, const std::string& what) const {
-    Node n = get(name);
-    if (!n.present())
-      throw ScenarioError(fmt::format("{}:{}: {}: expected {} (required), found none", *file, line,
-                                      n.key, what));
-    return n;
-  }
-  std::vector<Node> items() const {
-    if (!node.IsSequence()) expected("a list");
-    std::vector<Node> out;
-    for (size_t i = 0; i < node.size(); ++i)
-      out.push_back(Node{node[i], fmt::format("{}[{}]", key, i),
-                         node[i].Mark().is_null() ? line : node[i].Mark().line + 1, file});
-    return out;
-  }
+// One node of a scenario or gains file: the shared strict reader, with numbers that may be
+// written with pi (evaluate_number), and the scenario's own accessors.
+struct Node : yaml::StrictNode<Node, ScenarioError> {
   double number() const {
     if (!node.IsScalar()) expected("a number");
     const auto v = evaluate_number(node.Scalar());
@@ -184,11 +121,6 @@ struct Node {
     if (strict ? !(v > lower) : !(v >= lower))
       fail(fmt::format("expected a value {} {}{}, found {}", strict ? ">" : ">=", lower, unit, v));
     return v;
-  }
-  std::string string(const std::string& fallback) const {
-    if (!present()) return fallback;
-    if (!node.IsScalar()) expected("a string");
-    return node.Scalar();
   }
   bool boolean(bool fallback) const {
     if (!present()) return fallback;
@@ -362,7 +294,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file) {
   }
   Scenario s;
   s.file = file;
-  const Node top{root, "", 1, &s.file};
+  const Node top{{root, "", 1, &s.file}};
   top.require_keys({"name", "description", "model", "duration", "seed", "rates", "controller",
                     "initial", "references", "noise", "model_error", "events", "limits",
                     "metrics", "integral", "visual_servo"});
@@ -487,7 +419,7 @@ runtime::Gains load_gains(const std::string& path) {
     throw ScenarioError(fmt::format("{}:{}: (top level): expected YAML, found a syntax error: {}",
                                     path, e.mark.line + 1, e.msg));
   }
-  const Node top{root, "", 1, &path};
+  const Node top{{root, "", 1, &path}};
   if (!top.node.IsMap()) top.expected("a map of gains (the schema of a scenario's controller.gains)");
   std::string preset;
   return read_gains(top, preset);

@@ -1,5 +1,7 @@
 #include "sim/tune/job.hpp"
 
+#include "sim/strict_yaml.hpp"
+
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
@@ -80,70 +82,9 @@ std::string default_manifest(const std::string& model) {
 
 namespace {
 
-std::string describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Map: return "a map";
-    case YAML::NodeType::Sequence: return fmt::format("a list of {}", node.size());
-    case YAML::NodeType::Scalar: return fmt::format("'{}'", node.Scalar());
-    case YAML::NodeType::Null: return "nothing";
-    default: return "no value";
-  }
-}
-
-// One node with its key path and line, and the strict accessors of the format.
-struct Node {
-  YAML::Node node;
-  std::string key;
-  int line;
-  const std::string* file;
-
-  [[noreturn]] void fail(const std::string& what) const {
-    throw JobError(fmt::format("{}:{}: {}: {}", *file, line, key.empty() ? "(top level)" : key,
-                               what));
-  }
-  [[noreturn]] void expected(const std::string& what) const {
-    fail(fmt::format("expected {}, found {}", what, describe(node)));
-  }
-  bool present() const { return node.IsDefined() && !node.IsNull(); }
-
-  void require_keys(std::initializer_list<const char*> keys) const {
-    if (!node.IsMap()) expected("a map");
-    const std::set<std::string> allowed(keys.begin(), keys.end());
-    std::set<std::string> seen;
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
-      const int key_line = it->first.Mark().is_null() ? line : it->first.Mark().line + 1;
-      if (!allowed.count(name)) {
-        std::string list;
-        for (const char* k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
-        throw JobError(fmt::format("{}:{}: {}: expected one of {}, found unknown key '{}'", *file,
-                                   key_line, key.empty() ? "(top level)" : key, list, name));
-      }
-      if (!seen.insert(name).second)
-        throw JobError(fmt::format("{}:{}: {}: expected each key once, found '{}' twice", *file,
-                                   key_line, key.empty() ? "(top level)" : key, name));
-    }
-  }
-  Node get(const std::string& name) const {
-    const YAML::Node child = node[name];
-    const int l = child.IsDefined() && !child.Mark().is_null() ? child.Mark().line + 1 : line;
-    return Node{child, key.empty() ? name : key + "." + name, l, file};
-  }
-  Node required(const std::string& name, const std::string& what) const {
-    Node n = get(name);
-    if (!n.present())
-      throw JobError(fmt::format("{}:{}: {}: expected {} (required), found none", *file, line,
-                                 n.key, what));
-    return n;
-  }
-  std::vector<Node> items() const {
-    if (!node.IsSequence()) expected("a list");
-    std::vector<Node> out;
-    for (size_t i = 0; i < node.size(); ++i)
-      out.push_back(Node{node[i], fmt::format("{}[{}]", key, i),
-                         node[i].Mark().is_null() ? line : node[i].Mark().line + 1, file});
-    return out;
-  }
+// One node of a job file: the shared strict reader, with plain decimal numbers, and the job's
+// own accessors.
+struct Node : sim::yaml::StrictNode<Node, JobError> {
   double number() const {
     if (!node.IsScalar()) expected("a number");
     const std::string& s = node.Scalar();
@@ -165,11 +106,6 @@ struct Node {
     if (v != std::floor(v) || v < static_cast<double>(lower) || v > static_cast<double>(upper))
       fail(fmt::format("expected an integer in [{}, {}], found {}", lower, upper, node.Scalar()));
     return static_cast<long>(v);
-  }
-  std::string string(const std::string& fallback) const {
-    if (!present()) return fallback;
-    if (!node.IsScalar()) expected("a string");
-    return node.Scalar();
   }
   std::vector<std::uint64_t> seeds() const {
     std::vector<std::uint64_t> out;
@@ -197,7 +133,7 @@ Job parse_job(const std::string& text, const std::string& file) {
   }
   Job job;
   job.file = file;
-  const Node top{root, "", 1, &job.file};
+  const Node top{{root, "", 1, &job.file}};
   top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "vary",
                     "stability", "ipopt", "gradient"});
   job.name = top.required("name", "a string").string("");
