@@ -239,6 +239,7 @@ class Deriver {
       momentum_seeds_.emplace_back(v[i].id(), lin[i].id());
       momentum_seeds_.emplace_back(w[i].id(), ang[i].id());
     }
+    body_velocities_.push_back({p, v, w});
   }
 
   // ---- L = T - U, link by link --------------------------------------------------------
@@ -279,28 +280,84 @@ class Deriver {
   }
 
   // ---- C xi_dot = d/dt (dT/dxi_dot) - dT/dxi at xi_ddot = 0 -----------------------------
-  void coriolis() {
+  // With T = sum_b T_b(V_b) and each body's twist V_b = (v_b, w_b) = J_b(xi) xi_dot in its own
+  // frame, the system's residual is the sum of the bodies' residuals pulled back by J_b:
+  //   d/dt dT/dxi_dot - dT/dxi = sum_b J_b^T F_b,
+  // where F_b is body b's own Euler-Lagrange residual in its body-frame quasi-velocities
+  // (Kirchhoff's equations, with P = dT_b/dv and L = dT_b/dw its momentum):
+  //   f = P_dot + w x P,   n = L_dot + w x L + v x P;
+  // the cross products are the terms (J_b_dot - d(J_b xi_dot)/dxi)^T (P, L) that the rotating
+  // frame adds (docs/derivation.md). So the residual is one reverse sweep over the velocity
+  // graph seeded with the wrenches F_b, which runs tip to root as Newton-Euler's force pass.
+  //
+  // The bodies' angular accelerations alpha_b = w_b_dot come from forward mode on the velocity
+  // graph. The accelerations of their origins a_b (in the body frame) follow in closed form:
+  // the base's origin moves with p_ddot, a_B = R_WB^T p_ddot (0, or grav * e_z seen from the
+  // body for the bias); a revolute joint's axis passes through its child's origin, a point
+  // fixed on the parent, so a_child = X^T (a + alpha x r + w x (w x r)) with r the joint's
+  // origin in the parent.
+  //
+  // Differentiating p = dT/dxi_dot along xi_dot instead (forward over reverse) gives the same
+  // numbers at about 1.3 times the operations (1195 against 893 for the reference model); it
+  // is kept as `residual`, the self-check this form is tested against.
+  std::vector<Id> kirchhoff_residual(const std::unordered_map<Id, Id>& along_xi_dot, bool lifted) {
+    std::vector<Id> angular;
+    for (const BodyVelocity& b : body_velocities_)
+      for (int i = 0; i < 3; ++i) angular.push_back(b.w[i].id());
+    const std::vector<Id> rates = forward_derivative(*g_, angular, along_xi_dot);
+    const Vec3 up{{-pitch_s_, roll_s_ * pitch_c_, roll_c_ * pitch_c_}};  // R_WB^T e_z
+    Vec3 a = lifted ? gravity_ * up : Vec3{{k(0), k(0), k(0)}};
+    std::vector<std::pair<Id, Id>> seeds;
+    for (size_t bi = 0; bi < body_velocities_.size(); ++bi) {
+      const BodyVelocity& b = body_velocities_[bi];
+      Vec3 alpha;
+      for (int i = 0; i < 3; ++i) alpha[i] = Expr(g_, rates[3 * bi + i]);
+      if (bi > 0) {
+        const BodyVelocity& parent = body_velocities_[bi - 1];
+        const JointTransform& J = joints_[bi - 1];
+        const Vec3 alpha_p{{Expr(g_, rates[3 * (bi - 1)]), Expr(g_, rates[3 * (bi - 1) + 1]),
+                            Expr(g_, rates[3 * (bi - 1) + 2])}};
+        const Vec3& r = J.origin();
+        a = J.to_child(a + cross(alpha_p, r) + cross(parent.w, cross(parent.w, r)));
+      }
+      const BodyParams& p = b.params;
+      // P_dot = m v_dot + alpha x h and L_dot = I alpha + h x v_dot (h is constant in the body
+      // frame); with P = m v + w x h, L = I w + h x v, v_dot = a - w x v and Jacobi's identity
+      // for the triple h, v, w, Kirchhoff's wrench reads in the origin's acceleration:
+      //   f = m a + alpha x h + w x (w x h),   n = I alpha + w x (I w) + h x a.
+      const Vec3 f = p.m * a + cross(alpha, p.h) + cross(b.w, cross(b.w, p.h));
+      const Vec3 n = mul(p.I, alpha) + cross(b.w, mul(p.I, b.w)) + cross(p.h, a);
+      for (int i = 0; i < 3; ++i) {
+        seeds.emplace_back(b.v[i].id(), f[i].id());
+        seeds.emplace_back(b.w[i].id(), n[i].id());
+      }
+    }
     std::vector<Id> wrt;
     for (const Expr& x : xid_) wrt.push_back(x.id());
-    for (const Expr& x : xi_) wrt.push_back(x.id());
-    // T = sum_b T_b(v_b, w_b): one reverse sweep from the bodies' velocities, seeded with
-    // their momenta, gives p = dT/dxi_dot and dT/dxi together.
-    const std::vector<Id> grad = sym::gradient(*g_, momentum_seeds_, wrt);
-    const std::vector<Id> p(grad.begin(), grad.begin() + N_);
+    return sym::gradient(*g_, seeds, wrt);
+  }
+
+  void coriolis() {
     std::unordered_map<Id, Id> along_xi_dot;
     for (int i = 0; i < N_; ++i) along_xi_dot[xi_[i].id()] = xid_[i].id();
-    const std::vector<Id> p_dot = forward_derivative(*g_, p, along_xi_dot);
-    out_.momentum = p;
-    out_.coriolis.resize(N_);
-    for (int i = 0; i < N_; ++i) out_.coriolis[i] = g_->sub(p_dot[i], grad[N_ + i]);
+    out_.coriolis = kirchhoff_residual(along_xi_dot, false);
     // Gravity for free: g(xi) = dU/dxi = grav * B(xi) e_z (the potential is the work of
     // lifting every mass, and B's z column is the momentum of a unit vertical velocity), so
     // C xi_dot + g is the same residual evaluated with xi_ddot = grav e_z instead of 0 (as
     // Newton-Euler adds gravity as an upward acceleration of the base).
-    along_xi_dot[xid_[2].id()] = gravity_.id();
-    const std::vector<Id> p_dot_lifted = forward_derivative(*g_, p, along_xi_dot);
-    out_.bias.resize(N_);
-    for (int i = 0; i < N_; ++i) out_.bias[i] = g_->sub(p_dot_lifted[i], grad[N_ + i]);
+    out_.bias = kirchhoff_residual(along_xi_dot, true);
+
+    // p = dT/dxi_dot and dT/dxi from one reverse sweep over T, seeded with the bodies'
+    // momenta; the Christoffel matrix needs p, and the self-check `residual` both.
+    std::vector<Id> wrt;
+    for (const Expr& x : xid_) wrt.push_back(x.id());
+    for (const Expr& x : xi_) wrt.push_back(x.id());
+    const std::vector<Id> grad = sym::gradient(*g_, momentum_seeds_, wrt);
+    const std::vector<Id> p(grad.begin(), grad.begin() + N_);
+    const std::vector<Id> p_dot = forward_derivative(*g_, p, along_xi_dot);
+    out_.momentum = p;
+    out_.residual.resize(N_);
+    for (int i = 0; i < N_; ++i) out_.residual[i] = g_->sub(p_dot[i], grad[N_ + i]);
   }
 
   // ---- B = d^2T/dxi_dot^2, grouped into composite inertias ------------------------------
@@ -518,6 +575,11 @@ class Deriver {
   std::vector<BodyParams> bodies_;
   Expr gravity_, kinetic_, potential_;
   std::vector<std::pair<Id, Id>> momentum_seeds_;
+  struct BodyVelocity {
+    BodyParams params;
+    Vec3 v, w;  // the body's twist in its own frame
+  };
+  std::vector<BodyVelocity> body_velocities_;
   Vec3 base_v_, base_w_;              // v_B, w_B: the body's velocity in its frame
   Vec3 system_L_, system_P_;          // the system's momentum in the body frame
   BodyParams composite_;              // the whole system as one body, in the body frame

@@ -12,9 +12,12 @@
 //   T_b = 1/2 m |v|^2 + v.(w x m c) + 1/2 w.I_o w is linear in theta.
 // - g = dU/dxi, one reverse (adjoint) sweep over U's graph.
 // - C xi_dot + g: the residual below at xi_ddot = g e_z, since g(xi) = g B(xi) e_z.
-// - C xi_dot = d/dt(dT/dxi_dot) - dT/dxi at zero acceleration, the Euler-Lagrange residual:
-//   p = dT/dxi_dot and dT/dxi from one reverse sweep over T, then the time derivative of p
-//   along xi_dot by forward mode.
+// - C xi_dot = d/dt(dT/dxi_dot) - dT/dxi at zero acceleration, the Euler-Lagrange residual,
+//   as the sum of the bodies' own residuals (Kirchhoff's equations in body-frame
+//   quasi-velocities) pulled back by their twists' Jacobians: one forward sweep for the body
+//   accelerations, one reverse sweep seeded with the bodies' residual wrenches. The direct
+//   form (p = dT/dxi_dot, dT/dxi by one reverse sweep, the time derivative of p by forward
+//   mode) is kept as a self-check, `residual`.
 // - B = d^2 T / dxi_dot^2, with the Hessian's sums over links grouped tip to root into
 //   composite inertias (the regrouping turns n^2 sums into n); a test checks it against the
 //   Hessian of T's graph.
@@ -57,6 +60,7 @@ struct SymbolicModel {
   // Not emitted; kept for the generator's self-checks.
   Id kinetic = -1;                    // T
   std::vector<Id> momentum;           // dof, p = dT/dxi_dot
+  std::vector<Id> residual;           // dof, C xi_dot as d/dt p - dT/dxi (forward over reverse)
 };
 
 // Derives the model. Geometry (joint origins and axes, frames, points) becomes constants of

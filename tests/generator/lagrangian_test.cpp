@@ -86,6 +86,22 @@ TEST_CASE("lagrangian: Christoffel C times xi_dot is the Euler-Lagrange residual
   }
 }
 
+TEST_CASE("lagrangian: the bodies' Kirchhoff wrenches give the Euler-Lagrange residual",
+          "[lagrangian]") {
+  // C xi_dot is emitted as sum_b J_b^T F_b (one reverse sweep seeded with each body's wrench);
+  // the direct form d/dt(dT/dxi_dot) - dT/dxi, forward mode over the reverse sweep of T, is a
+  // different graph for the same quantity. A wrong cross product or acceleration term in the
+  // wrench shows here as an O(1) difference.
+  sym::SymbolicModel sm = sym::derive(reference());
+  std::mt19937_64 rng(15);
+  for (int trial = 0; trial < 10; ++trial) {
+    const State s = random_state(reference(), rng);
+    const std::vector<double> c = sym::evaluate(sm.graph, sm.coriolis, s.inputs());
+    const std::vector<double> r = sym::evaluate(sm.graph, sm.residual, s.inputs());
+    for (size_t i = 0; i < c.size(); ++i) CHECK(c[i] == Approx(r[i]).margin(1e-12 * max_abs(r)));
+  }
+}
+
 TEST_CASE("lagrangian: C(xi, 0) = 0 exactly", "[lagrangian]") {
   sym::SymbolicModel sm = sym::derive(reference());
   std::mt19937_64 rng(13);
@@ -121,8 +137,10 @@ TEST_CASE("lagrangian: the reference kernels stay within their operation budgets
   sym::SymbolicModel sm = sym::derive(reference());
   const emit::OpCount B = emit::emit_body(sm.graph, {{"B", sm.mass_matrix, {}}}).ops;
   const emit::OpCount g = emit::emit_body(sm.graph, {{"g", sm.gravity, {}}}).ops;
-  INFO("B: " << B.total() << " ops, g: " << g.total() << " ops");
+  const emit::OpCount c = emit::emit_body(sm.graph, {{"c", sm.coriolis, {}}}).ops;
+  INFO("B: " << B.total() << " ops, C xi_dot: " << c.total() << " ops, g: " << g.total() << " ops");
   CHECK(B.total() <= 1500);
+  CHECK(c.total() <= 1000);
   CHECK(g.total() <= 250);
 }
 
