@@ -19,8 +19,13 @@ struct Run {
 };
 
 // `tag` keeps the stderr files of test cases apart: CTest runs them in parallel.
+// Scratch files live in this build's tree, not in a shared /tmp: the tests of two builds may
+// run at the same time.
+const fs::path kScratch = fs::path(ARS_BINARY_DIR) / "test-gen-cli";
+
 Run ars_gen(const std::string& args, const std::string& tag) {
-  const fs::path err_file = fs::temp_directory_path() / ("ars_cli_test_" + tag + ".stderr");
+  fs::create_directories(kScratch);
+  const fs::path err_file = kScratch / (tag + ".stderr");
   const std::string cmd = std::string("\"") + ARS_GEN_EXE + "\" " + args + " >/dev/null 2>\"" + err_file.string() + "\"";
   const int rc = std::system(cmd.c_str());
   std::ifstream is(err_file);
@@ -30,7 +35,7 @@ Run ars_gen(const std::string& args, const std::string& tag) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / name;
+  const fs::path d = kScratch / name;
   fs::remove_all(d);
   return d;
 }

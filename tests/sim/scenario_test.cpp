@@ -90,7 +90,7 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
 TEST_CASE("a gains file (what ars tune writes) loads, and its errors name file, line and key",
           "[scenario][gains]") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "ars_gains_test";
+  const fs::path dir = fs::path(ARS_BINARY_DIR) / "test-gains";  // this build's, not a shared /tmp
   fs::create_directories(dir);
   const fs::path good = dir / "gains.yaml";
   std::ofstream(good) << "{k1: 4.5, alpha1: 2, k2: 11, alpha2: 3.5,\n"
