@@ -1,12 +1,14 @@
-# ars_add_model(<name> DESCRIPTION <file.yaml> [OUTPUT_DIR <dir>])
+# ars_add_model(<name> DESCRIPTION <file.yaml> [OUTPUT_DIR <dir>] [FLOAT])
 #
 # Generates the kernels of an aerial manipulator from its description at build time with
 # ars-gen and builds them as the library target ars_model_<name> (alias ars::model_<name>).
+# FLOAT adds the single-precision kernels (<name>_float.h, entry points with the suffix _f)
+# to the same library.
 # <name> must match the description's `name:`. The generated sources are in OUTPUT_DIR
 # (default: ${CMAKE_CURRENT_BINARY_DIR}/models/<name>) and are regenerated whenever the
 # description or the generator changes.
 function(ars_add_model name)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "DESCRIPTION;OUTPUT_DIR" "DEPENDS")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "FLOAT" "DESCRIPTION;OUTPUT_DIR" "DEPENDS")
   if(NOT ARG_DESCRIPTION)
     message(FATAL_ERROR "ars_add_model(${name}): DESCRIPTION <file.yaml> is required")
   endif()
@@ -16,9 +18,14 @@ function(ars_add_model name)
   endif()
   set(outputs "${ARG_OUTPUT_DIR}/${name}.c" "${ARG_OUTPUT_DIR}/${name}.h"
               "${ARG_OUTPUT_DIR}/${name}.hpp" "${ARG_OUTPUT_DIR}/${name}.json")
+  set(flags)
+  if(ARG_FLOAT)
+    list(APPEND outputs "${ARG_OUTPUT_DIR}/${name}_float.c" "${ARG_OUTPUT_DIR}/${name}_float.h")
+    set(flags --float)
+  endif()
   add_custom_command(
     OUTPUT ${outputs}
-    COMMAND $<TARGET_FILE:ars-gen> "${description}" --out "${ARG_OUTPUT_DIR}" --quiet
+    COMMAND $<TARGET_FILE:ars-gen> "${description}" --out "${ARG_OUTPUT_DIR}" ${flags} --quiet
     DEPENDS ars-gen "${description}" ${ARG_DEPENDS}
     COMMENT "ars-gen: generating the kernels of model '${name}'"
     VERBATIM)

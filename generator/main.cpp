@@ -1,10 +1,10 @@
 // ars-gen: generate the dynamic-model kernels of an aerial manipulator.
 //
-//   ars-gen DESCRIPTION.yaml --out DIR [--mjcf FILE.xml] [--quiet]
-//   ars-gen DESCRIPTION.yaml --check DIR
+//   ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--quiet]
+//   ars-gen DESCRIPTION.yaml --check DIR [--float]
 //
 // Loads and validates the description, derives B, C, g and the kinematics by Euler-Lagrange,
-// writes DIR/NAME.{h,c,hpp,json} atomically, and prints each kernel's operation count and
+// writes DIR/NAME.{h,c,hpp,json} (and with --float NAME_float.{h,c}) atomically, and prints each kernel's operation count and
 // generation time. Any error is one line on stderr and a non-zero exit; nothing is written.
 #include "description/error.hpp"
 #include "description/loader.hpp"
@@ -24,16 +24,17 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: ars-gen DESCRIPTION.yaml --out DIR [--mjcf FILE.xml] [--quiet]\n"
-    "       ars-gen DESCRIPTION.yaml --check DIR\n"
+    "usage: ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--quiet]\n"
+    "       ars-gen DESCRIPTION.yaml --check DIR [--float]\n"
     "  Generates DIR/NAME.h, NAME.c, NAME.hpp and NAME.json from the description.\n"
     "  --check DIR  write nothing; exit 1 if DIR's files are not what --out DIR would write\n"
+    "  --float      also NAME_float.h and NAME_float.c: the kernels in single precision (_f)\n"
     "  --mjcf FILE  also export the model as MuJoCo MJCF (default parameters)\n"
     "  --quiet      print nothing but errors\n";
 
 struct Args {
   std::string description, out, mjcf, check;
-  bool quiet = false;
+  bool quiet = false, single_precision = false;
 };
 
 // Returns false (after printing why) when the command line is not usable.
@@ -56,6 +57,8 @@ bool parse(int argc, char** argv, Args& a) {
       if (!value(a.check)) return false;
     } else if (s == "--quiet") {
       a.quiet = true;
+    } else if (s == "--float") {
+      a.single_precision = true;
     } else if (s == "-h" || s == "--help") {
       fmt::print("{}", kUsage);
       std::exit(0);
@@ -100,19 +103,21 @@ int main(int argc, char** argv) {
     const ars::gen::Model model = ars::gen::load_description(args.description);
     if (!args.check.empty()) {
       // The files --out DIR would write, compared byte for byte with DIR's.
-      const ars::gen::Generated gen = ars::gen::generate(model, {args.description, args.check});
+      const ars::gen::Generated gen =
+          ars::gen::generate(model, {args.description, args.check, args.single_precision});
       for (const ars::gen::GeneratedFile& f : gen.files) {
         const std::string path = args.check + "/" + f.name;
         if (read_all(path) != f.contents) {
-          fmt::print(stderr, "ars-gen: {} is stale: run build/bin/ars-gen {} --out {}\n", path,
-                     args.description, args.check);
+          fmt::print(stderr, "ars-gen: {} is stale: run build/bin/ars-gen {} --out {}{}\n", path,
+                     args.description, args.check, args.single_precision ? " --float" : "");
           return 1;
         }
       }
       fmt::print("ars-gen: {} is up to date with {}\n", args.check, args.description);
       return 0;
     }
-    const ars::gen::Generated gen = ars::gen::generate(model, {args.description, args.out});
+    const ars::gen::Generated gen =
+        ars::gen::generate(model, {args.description, args.out, args.single_precision});
     ars::gen::write_atomically(gen, args.out);
     if (!args.mjcf.empty()) write_text_atomically(args.mjcf, ars::gen::to_mjcf(model));
     if (!args.quiet) {

@@ -27,8 +27,8 @@ if(ARS_WITH_MUJOCO)
 endif()
 
 # A model generated at build time from a real URDF, through the same CMake function a user
-# calls for a new arm.
-ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml
+# calls for a new arm, with its single-precision kernels too.
+ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOAT
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)

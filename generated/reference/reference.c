@@ -7987,8 +7987,7 @@ void ars_reference_euler_rate_matrix_dot(const double* xi, const double* xi_dot,
 }
 
 
-int ars_reference_forward_dynamics(const double* theta, const double* xi, const double* xi_dot,
-                                 const double* u_bar, double* xi_ddot) {
+int ars_reference_forward_dynamics(const double* theta, const double* xi, const double* xi_dot, const double* u_bar, double* xi_ddot) {
   double pivot[9];
   int i;
   const double t0 = cos(xi[3]);

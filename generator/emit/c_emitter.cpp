@@ -21,7 +21,15 @@ std::string format_double(double v) {
   return s;
 }
 
-KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs) {
+std::string format_literal(double v, Precision precision) {
+  if (precision == Precision::kDouble) return format_double(v);
+  std::string s = fmt::format("{}", static_cast<float>(v));  // shortest round-trip form
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s + "f";
+}
+
+KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs,
+                     Precision precision) {
   KernelBody body;
   // Nodes the outputs need.
   Id last = 0;
@@ -141,7 +149,8 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     if (!need[static_cast<size_t>(i)]) continue;
     const Node& n = g.node(i);
     if (n.op == Op::kConst) {
-      name[static_cast<size_t>(i)] = n.value < 0 ? fmt::format("({})", format_double(n.value)) : format_double(n.value);
+      const std::string literal = format_literal(n.value, precision);
+      name[static_cast<size_t>(i)] = n.value < 0 ? fmt::format("({})", literal) : literal;
     } else if (n.op == Op::kVar) {
       if (n.input == Input::kAux) throw std::logic_error("emit: a placeholder reached the emitted code");
       static const char* const kArrays[] = {"theta", "xi", "xi_dot", "u_bar"};
@@ -151,6 +160,10 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       name[static_cast<size_t>(i)] = fmt::format("{}[{}]", arr, n.index);
     }
   }
+  const bool single = precision == Precision::kFloat;
+  const char* const sin_name = single ? "sinf" : "sin";
+  const char* const cos_name = single ? "cosf" : "cos";
+  const char* const type = scalar_type(precision);
   int next = 0;
   for (Id i : order) {
     const Node& n = g.node(i);
@@ -174,12 +187,12 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
         }
         ++body.ops.add;
         break;
-      case Op::kSin: rhs = fmt::format("sin({})", text(a)), ++body.ops.trig; break;
-      case Op::kCos: rhs = fmt::format("cos({})", text(a)), ++body.ops.trig; break;
+      case Op::kSin: rhs = fmt::format("{}({})", sin_name, text(a)), ++body.ops.trig; break;
+      case Op::kCos: rhs = fmt::format("{}({})", cos_name, text(a)), ++body.ops.trig; break;
       default: break;
     }
     name[static_cast<size_t>(i)] = fmt::format("t{}", next++);
-    body.code += fmt::format("  const double {} = {};\n", name[static_cast<size_t>(i)], rhs);
+    body.code += fmt::format("  const {} {} = {};\n", type, name[static_cast<size_t>(i)], rhs);
   }
   for (const OutputArray& o : outputs)
     for (size_t i = 0; i < o.ids.size(); ++i)

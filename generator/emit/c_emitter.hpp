@@ -32,11 +32,22 @@ struct KernelBody {
   bool uses_theta = false, uses_xi = false, uses_xi_dot = false, uses_u_bar = false;
 };
 
+// The scalar type of emitted code. Float kernels are the same straight-line code in single
+// precision: `float` temporaries, `sinf`/`cosf`, constants rounded to the nearest float.
+enum class Precision { kDouble, kFloat };
+
+inline const char* scalar_type(Precision p) { return p == Precision::kFloat ? "float" : "double"; }
+
 // Operation counts follow the emitted code: a negation that reaches an output counts as an
 // addition; sin and cos each count as one trigonometric call.
-KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs);
+KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs,
+                     Precision precision = Precision::kDouble);
 
 // A double literal that parses back to exactly v.
 std::string format_double(double v);
+
+// A literal of the given precision: format_double(v), or the shortest float literal (with its
+// `f` suffix) that parses back to the float nearest v.
+std::string format_literal(double v, Precision precision);
 
 }  // namespace ars::gen::emit

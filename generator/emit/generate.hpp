@@ -5,6 +5,7 @@
 //   NAME.c     the kernels: flat straight-line code, no allocation, no globals, thread-safe
 //   NAME.hpp   a thin C++ layer with Eigen fixed-size types and compile-time ABI guards
 //   NAME.json  the manifest: coordinates, convention, parameters with defaults, entry points
+//   NAME_float.h, NAME_float.c   optionally, the same kernels in single precision (suffix _f)
 //
 // Output is a pure function of the Model and the labels: byte-identical run to run.
 #pragma once
@@ -26,6 +27,8 @@ struct GenerateOptions {
   // on every machine.
   std::string source_label;
   std::string out_label;
+  // Also NAME_float.h and NAME_float.c: every kernel in single precision, suffix _f.
+  bool single_precision = false;
 };
 
 struct KernelReport {

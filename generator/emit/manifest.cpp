@@ -65,7 +65,8 @@ std::string manifest_json(const Model& model, const std::vector<EntryPoint>& ent
   j += "  \"entry_points\": [\n";
   for (size_t i = 0; i < entries.size(); ++i) {
     const EntryPoint& e = entries[i];
-    j += fmt::format("    {{\"symbol\": {}, \"returns\": {}, \"inputs\": [", quoted(e.symbol), quoted(e.returns));
+    j += fmt::format("    {{\"symbol\": {}, \"scalar\": {}, \"returns\": {}, \"inputs\": [",
+                     quoted(e.symbol), quoted(scalar_type(e.precision)), quoted(e.returns));
     for (size_t k = 0; k < e.inputs.size(); ++k) j += (k ? ", " : "") + quoted(e.inputs[k]);
     j += "], \"outputs\": [";
     for (size_t k = 0; k < e.outputs.size(); ++k)

@@ -15,6 +15,7 @@ struct EntryPoint {
   std::vector<std::string> inputs;                              // "theta", "xi", "xi_dot", "u_bar"
   std::vector<std::pair<std::string, std::pair<int, int>>> outputs;  // name, (rows, cols)
   std::string returns = "void";
+  Precision precision = Precision::kDouble;  // of every array argument
 };
 
 std::string manifest_json(const Model& model, const std::vector<EntryPoint>& entries,

@@ -151,6 +151,56 @@ TEST_CASE("emit: constants round-trip", "[emit]") {
   CHECK(emit::format_double(2.0) == "2.0");
 }
 
+TEST_CASE("emit: float literals round-trip to the float nearest the value", "[emit][float]") {
+  for (double v : {0.1, 1.0 / 3.0, -2.5e-17, 6.02214076e23, 1.0, 0.0, 0.050000000000000003}) {
+    const std::string s = emit::format_literal(v, emit::Precision::kFloat);
+    INFO(s);
+    REQUIRE(s.back() == 'f');
+    CHECK(std::strtof(s.c_str(), nullptr) == static_cast<float>(v));
+  }
+  CHECK(emit::format_literal(2.0, emit::Precision::kFloat) == "2.0f");
+  CHECK(emit::format_literal(0.1, emit::Precision::kDouble) == emit::format_double(0.1));
+}
+
+TEST_CASE("generate: --float adds the single-precision files and nothing else changes", "[generate][float]") {
+  const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
+  GenerateOptions options = kReferenceLabels;
+  options.single_precision = true;
+  const Generated plain = generate(model, kReferenceLabels);
+  const Generated with_float = generate(model, options);
+  REQUIRE(with_float.files.size() == plain.files.size() + 2);
+  auto file = [](const Generated& g, const std::string& name) -> const std::string& {
+    for (const GeneratedFile& f : g.files)
+      if (f.name == name) return f.contents;
+    FAIL("no file " << name);
+    throw;
+  };
+  const std::string& h = file(with_float, "reference_float.h");
+  const std::string& c = file(with_float, "reference_float.c");
+  // The double kernels are the same code (only the banner's regeneration line names --float).
+  auto after_banner = [](const std::string& f) { return f.substr(f.find(" */\n")); };
+  CHECK(after_banner(file(with_float, "reference.c")) == after_banner(file(plain, "reference.c")));
+  for (const std::string& f : {h, c})
+    CHECK_THAT(f, Catch::Matchers::Contains("--out generated/reference --float"));
+  // Every kernel but the constant joint limits, in float, and no double left in the code.
+  for (const char* k : {"default_parameters", "mass_matrix", "coriolis", "coriolis_matrix", "gravity",
+                        "bias", "forward_dynamics", "energy", "body_rotation", "ee_pose",
+                        "camera_pose", "part_points_camera", "part_jacobian_camera",
+                        "euler_rate_matrix", "euler_rate_matrix_dot"}) {
+    const std::string symbol = std::string("ars_reference_") + k + "_f(";
+    INFO(symbol);
+    CHECK_THAT(h, Catch::Matchers::Contains(symbol));
+    CHECK_THAT(c, Catch::Matchers::Contains(symbol));
+  }
+  CHECK(c.find("double") == std::string::npos);
+  CHECK(c.find("sin(") == std::string::npos);
+  CHECK(c.find("cos(") == std::string::npos);
+  CHECK_THAT(file(with_float, "reference.json"),
+             Catch::Matchers::Contains("\"symbol\": \"ars_reference_mass_matrix_f\", \"scalar\": \"float\""));
+  const Generated again = generate(model, options);
+  for (size_t i = 0; i < again.files.size(); ++i) CHECK(again.files[i].contents == with_float.files[i].contents);
+}
+
 TEST_CASE("emit: a template with a missing or unused substitution is an error", "[emit]") {
   CHECK(emit::render("a {{X}} b", {{"X", "1"}}) == "a 1 b");
   CHECK_THROWS_WITH(emit::render("a {{X}} {{Y}}", {{"X", "1"}}), Catch::Matchers::Contains("{{Y}}"));
