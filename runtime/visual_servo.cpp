@@ -80,6 +80,8 @@ std::string VisualServoOptions::check() const {
   if (!std::isfinite(compensation_depth) || compensation_depth < 0)
     return fmt::format("compensation_depth: expected >= 0 m, found {}", compensation_depth);
   if (min_points < 1) return fmt::format("min_points: expected >= 1, found {}", min_points);
+  if (!std::isfinite(position_anchor) || position_anchor < 0)
+    return fmt::format("position_anchor: expected >= 0 1/s (0: off), found {}", position_anchor);
   return {};
 }
 
@@ -92,6 +94,8 @@ VisualServo::VisualServo(const ars_kernels* kernels, VisualServoOptions options)
       m_(kernels->num_points),
       N_(kernels->num_joints + 4),
       reference_(kernels->num_joints),
+      anchored_(kernels->num_joints),
+      q_ref_(Eigen::VectorXd::Zero(kernels->num_joints)),
       svd_(2 * kernels->num_points, kernels->num_joints + 4,
            Eigen::ComputeThinU | Eigen::ComputeThinV) {
   if (std::string msg = options_.check(); !msg.empty()) throw std::invalid_argument(msg);
@@ -333,6 +337,23 @@ const Reference& VisualServo::update(const TargetObservation& target, const Meas
   }
   finish(m);
   return reference_;
+}
+
+void VisualServo::reset_anchor(const Eigen::VectorXd& q) { q_ref_ = q; }
+
+const Reference& VisualServo::anchor(const Measurement& m, double dt) {
+  anchored_.v_W = reference_.v_W;
+  anchored_.omega_z_W = reference_.omega_z_W;
+  anchored_.q_dot = reference_.q_dot;
+  if (options_.position_anchor <= 0) return anchored_;
+  anchored_.q_dot.noalias() -= options_.position_anchor * (m.q - q_ref_);
+  q_ref_ += dt * reference_.q_dot;
+  // Not beyond a limit (a limit that is not finite does not clamp).
+  for (int j = 0; j < n_; ++j) {
+    if (std::isfinite(lower_(j))) q_ref_(j) = std::max(q_ref_(j), lower_(j));
+    if (std::isfinite(upper_(j))) q_ref_(j) = std::min(q_ref_(j), upper_(j));
+  }
+  return anchored_;
 }
 
 }  // namespace ars::runtime

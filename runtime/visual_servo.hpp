@@ -113,6 +113,16 @@ struct VisualServoOptions {
   bool fast_compensation = false;
   /// With fewer usable pairs of points the servo stops (zero references) and says so.
   int min_points = 3;
+  /// The joint position anchor, 1/s (an addition to the paper; 0: the paper's law, the joints
+  /// get q_dot* only). The commanded joint rates are integrated, at the control rate, into a
+  /// joint position reference q_ref (clamped to the joint limits), and the joints' rate
+  /// reference becomes q_dot* - position_anchor (q - q_ref) with q from the encoders: the
+  /// standard resolved-rate practice of closing the position loop that a rate command leaves
+  /// open. With the paper's soft joint integral (alpha_r / K_r = 0.1/s) a 30% error in the
+  /// arm's gravity load otherwise makes the joints drift by d / alpha_r (d the acceleration
+  /// the model misses) while tracking their rates; with the anchor they sit within about
+  /// d / (K_r position_anchor) of q_ref (docs/visual-servo.md, "The joint position anchor").
+  double position_anchor = 10.0;
 
   std::string check() const;
 };
@@ -172,6 +182,16 @@ class VisualServo {
   /// from the last frame (see VisualServoOptions::fast_compensation). No heap allocation.
   const Reference& refresh(const Measurement& measurement);
 
+  /// The joint position anchor: q_ref = q (at the start, or the posture to hold).
+  void reset_anchor(const Eigen::VectorXd& q);
+  /// At the control rate, after update() or refresh(): the references of the last frame with
+  /// the joints' rates anchored, q_dot* - position_anchor (q - q_ref), q the encoders; then
+  /// q_ref advances by dt q_dot* and is clamped to the joint limits. With position_anchor = 0
+  /// it returns reference() unchanged. No heap allocation.
+  const Reference& anchor(const Measurement& measurement, double dt);
+  /// The joint position reference q_ref of the anchor (n), rad.
+  const Eigen::VectorXd& joint_reference() const { return q_ref_; }
+
   /// The error (28), J and Lbar_omega (29) at a state, without the control law: used by
   /// update() and by tests. `q` the joints; fills state().P_r, s_r, s_o, used, e, J, Lbar_omega.
   void compute_error(const TargetObservation& target, const Eigen::VectorXd& q);
@@ -206,6 +226,8 @@ class VisualServo {
   Eigen::VectorXd lower_, upper_, velocity_, rest_;
   VisualServoState state_;
   Reference reference_;
+  Reference anchored_;     // reference_ with the joints' rates anchored (anchor())
+  Eigen::VectorXd q_ref_;  // the anchor's joint position reference, rad
 
   // Preallocated work space.
   Eigen::VectorXd xi_, task_w_, Wsqrt_, rhs_, xi_N_, base_;

@@ -372,3 +372,63 @@ TEST_CASE("refresh() re-evaluates only the gyro term between frames", "[visual_s
   CHECK((vs.state().xibar_dot_star - expected).norm() < 1e-12);
   CHECK((w1 - w0).norm() > 0.05);
 }
+
+TEST_CASE("the joint position anchor adds k (q_ref - q), q_ref the integral of q_dot*",
+          "[visual_servo][anchor]") {
+  auto make = [](double k) {
+    VisualServoOptions o;
+    o.position_anchor = k;
+    return VisualServo(K(), o);
+  };
+  Measurement m(5);
+  m.q << 0, -0.4, 0.6, -0.8, 0;
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(11);
+  xi(2) = 0.5;
+  xi.tail(5) = m.q;
+  const TargetObservation o = observe(target_points({0.3, 0.2, -1.0}), xi);
+  Eigen::VectorXd q0(5);
+  q0 << 0.1, -0.3, 0.5, -0.7, 0.2;  // the posture to hold, off the measured one
+  const double dt = 1e-3;
+
+  // Off (the paper's law): the references pass through unchanged, q_ref does not move.
+  VisualServo off = make(0);
+  off.reset_anchor(q0);
+  const Reference plain = off.update(o, m);
+  const Reference& same = off.anchor(m, dt);
+  CHECK((same.q_dot - plain.q_dot).norm() == 0);
+  CHECK((same.v_W - plain.v_W).norm() == 0);
+  CHECK(same.omega_z_W == plain.omega_z_W);
+  CHECK(off.joint_reference() == q0);
+
+  // On: the joints' rates get k (q_ref - q); the UAV's references are untouched; q_ref then
+  // advances by dt q_dot* (the servo's rates, not the anchored ones).
+  const double k = 5;
+  VisualServo on = make(k);
+  on.reset_anchor(q0);
+  const Reference r = on.update(o, m);
+  CHECK((r.q_dot - plain.q_dot).norm() < 1e-15);
+  REQUIRE(r.q_dot.norm() > 1e-3);
+  const Reference& a = on.anchor(m, dt);
+  CHECK((a.q_dot - (r.q_dot + k * (q0 - m.q))).norm() < 1e-14);
+  CHECK((a.v_W - r.v_W).norm() == 0);
+  CHECK(a.omega_z_W == r.omega_z_W);
+  CHECK((on.joint_reference() - (q0 + dt * r.q_dot)).norm() < 1e-15);
+  // A second step uses the advanced q_ref.
+  const Eigen::VectorXd q_ref1 = on.joint_reference();
+  CHECK((on.anchor(m, dt).q_dot - (r.q_dot + k * (q_ref1 - m.q))).norm() < 1e-14);
+
+  // q_ref stops at the joints' limits.
+  Eigen::VectorXd at_limit = q0;
+  at_limit(1) = on.upper()(1);
+  on.reset_anchor(at_limit);
+  const double rate = on.reference().q_dot(1);
+  for (int i = 0; i < 100; ++i) on.anchor(m, 10.0);
+  // Unclamped, 1000 s at this rate would leave the joint's range (in either direction).
+  REQUIRE(std::abs(rate) * 1000 > on.upper()(1) - on.lower()(1));
+  CHECK(on.joint_reference()(1) == (rate > 0 ? on.upper()(1) : on.lower()(1)));
+
+  // A negative gain is refused with a one-line message.
+  VisualServoOptions bad;
+  bad.position_anchor = -1;
+  CHECK(bad.check() == "position_anchor: expected >= 0 1/s (0: off), found -1");
+}
