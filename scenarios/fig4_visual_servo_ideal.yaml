@@ -29,5 +29,6 @@ visual_servo:
   gain: {law: paper, lambda_max: 1, lambda_min: 0.01, beta: 0.1}
   weights: {error_half: 0.3, floor: 0.02, limit_margin: 5*pi/180}
   compensation_depth: 0.45        # m: the gyro term of (30) in full below it (docs/visual-servo.md)
+  position_anchor: 10             # 1/s: joint rates + 10 (q_ref - q), q_ref the integral of the servo's (not the paper; 0: off)
   bounds: {max_speed: 1.0, max_yaw_rate: 0.5}
   success: {tolerance: 0.001, final_window: 5}

@@ -2,7 +2,8 @@
 # gain on the joint rates, alpha_r, is 100 instead of the paper's 10 (K_r and every other gain
 # are the paper's visual-servo gains). This is not a paper experiment: it tests the diagnosis
 # of the Fig. 5 campaign (docs/visual-servo.md), that the joints' soft integral action lets the
-# arm sag under the 30% model error faster than the servo corrects it.
+# arm sag under the 30% model error faster than the servo corrects it. It runs the paper's law
+# (no joint position anchor, which Fig. 5 adds).
 name: fig5_stiff_joints
 description: "Fig. 5 with the joints' integral gain alpha_r raised from 10 to 100 (a diagnosis of the campaign, not the paper)"
 model: reference
@@ -37,5 +38,6 @@ visual_servo:
   weights: {error_half: 0.3, floor: 0.02, limit_margin: 5*pi/180}
   compensation_depth: 0.45
   warmup: 5                   # s of pose hold on odometry before the servo starts
+  position_anchor: 0          # off: the diagnosis is of the paper's law, joints on q_dot* only
   bounds: {max_speed: 1.0, max_yaw_rate: 0.5}
   success: {tolerance: 0.02, final_window: 5}

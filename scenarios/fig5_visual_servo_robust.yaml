@@ -42,5 +42,6 @@ visual_servo:
   weights: {error_half: 0.3, floor: 0.02, limit_margin: 5*pi/180}
   compensation_depth: 0.45
   warmup: 5                   # s of pose hold on odometry before the servo starts
+  position_anchor: 10         # 1/s: joint rates + 10 (q_ref - q), q_ref the integral of the servo's (not the paper; 0: off)
   bounds: {max_speed: 1.0, max_yaw_rate: 0.5}
   success: {tolerance: 0.02, final_window: 5}

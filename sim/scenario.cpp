@@ -176,7 +176,7 @@ runtime::Gains read_gains(const Node& n, std::string& preset_name) {
 VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels_joints) {
   v.require_keys({"target", "camera", "noise", "gain", "weights", "secondary", "bounds",
                   "omega_compensation", "fast_compensation", "compensation_depth", "warmup",
-                  "damping", "success"});
+                  "damping", "success", "position_anchor"});
   VisualServoScenario vs;
   vs.enabled = true;
   {
@@ -251,6 +251,7 @@ VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels
   o.omega_compensation = v.get("omega_compensation").number(o.omega_compensation);
   o.fast_compensation = v.get("fast_compensation").boolean(o.fast_compensation);
   o.compensation_depth = v.get("compensation_depth").at_least(o.compensation_depth, 0, false, " m");
+  o.position_anchor = v.get("position_anchor").at_least(o.position_anchor, 0, false, " 1/s");
   if (const Node sec = v.get("secondary"); sec.present()) {
     sec.require_keys({"gain", "rest"});
     o.secondary_gain = sec.get("gain").at_least(o.secondary_gain, 0, false, " 1/s");

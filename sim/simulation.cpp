@@ -87,6 +87,7 @@ Simulation::Simulation(const Scenario& scenario)
   controller_.reset(measurement_);
   hold_phi_ = measurement_.phi;
   hold_q_ = measurement_.q;
+  if (servo_) servo_->reset_anchor(hold_q_);  // the anchor holds the start posture first
   define_columns();
   log_.values.reserve(static_cast<size_t>(total_steps_ + 1) * log_.columns.size());
 }
@@ -225,11 +226,14 @@ bool Simulation::step() {
 
   // Camera clock: the high-level references update at the camera rate and are held.
   const bool warming_up = servo_ && t < scenario_.visual_servo.warmup - 0.5 * dt_;
+  const bool anchored = servo_ && servo_->options().position_anchor > 0;
   if (warming_up) {
-    // Pose hold on odometry before the servo starts (1/s on position, yaw and joints).
+    // Pose hold on odometry before the servo starts (1/s on position, yaw and joints; with the
+    // joint position anchor on, the joints hold the start posture through it instead).
     reference_.v_W = -odometry_;
     reference_.omega_z_W = -(measurement_.phi(2) - hold_phi_(2));
-    reference_.q_dot = -(measurement_.q - hold_q_);
+    if (anchored) reference_.q_dot = servo_->anchor(measurement_, dt_).q_dot;
+    else reference_.q_dot = -(measurement_.q - hold_q_);
   } else if (k_ % camera_every_ == 0 || (servo_ && !servo_started_)) {
     if (servo_) {
       servo_started_ = true;
@@ -244,6 +248,8 @@ bool Simulation::step() {
   } else if (servo_ && servo_->options().fast_compensation) {
     reference_ = servo_->refresh(measurement_);  // the gyro term of (30) at the control rate
   }
+  // The joint position anchor at the control rate: the servo's rates plus k (q_ref - q).
+  if (anchored && !warming_up) reference_ = servo_->anchor(measurement_, dt_);
 
   // The controller (1 kHz).
   const Eigen::VectorXd& u_bar = controller_.step(measurement_, reference_);

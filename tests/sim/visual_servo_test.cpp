@@ -155,15 +155,26 @@ TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo
         "v.yaml:4: visual_servo: gain.lambda_min: expected in (0, lambda_max = 1], found 2");
   CHECK(error_of(head + square + "  camera: {fx: -3}\n") ==
         "v.yaml:5: visual_servo.camera.fx: expected a value > 0 px, found -3");
+  CHECK(error_of(head + square + "  position_anchor: -2\n") ==
+        "v.yaml:5: visual_servo.position_anchor: expected a value >= 0 1/s, found -2");
+  CHECK(error_of(head + square + "  position_anchor: fast\n") ==
+        "v.yaml:5: visual_servo.position_anchor: expected a finite number (a decimal, pi, or a "
+        "product/quotient like 2*pi/180), found 'fast'");
+  CHECK(parse_scenario(head + square + "  position_anchor: 0\n", "v.yaml")
+            .visual_servo.options.position_anchor == 0);
+  CHECK(parse_scenario(head + square, "v.yaml").visual_servo.options.position_anchor == 10);
   CHECK(error_of(head + square + "references: {v_x: {amplitude: 1, period: 2}}\n") ==
         "v.yaml:5: references: expected no velocity references with visual_servo (the servo "
         "computes them), found some");
 }
 
-TEST_CASE("the campaign's diagnosis scenario differs from Fig. 5 only in the joints' alpha_r",
+TEST_CASE("the campaign's diagnosis scenario is Fig. 5 under the paper's law (no joint position "
+          "anchor) with only the joints' alpha_r changed",
           "[visual_servo][scenario]") {
   const Scenario a = fig5();
   const Scenario b = load_scenario(ARS_SOURCE_DIR "/scenarios/fig5_stiff_joints.yaml");
+  CHECK(a.visual_servo.options.position_anchor == 10);
+  CHECK(b.visual_servo.options.position_anchor == 0);
   CHECK(a.gains.outer.k1 == b.gains.outer.k1);
   CHECK(a.gains.outer.alpha1 == b.gains.outer.alpha1);
   CHECK(a.gains.outer.k2 == b.gains.outer.k2);
@@ -183,4 +194,53 @@ TEST_CASE("the campaign's diagnosis scenario differs from Fig. 5 only in the joi
   CHECK(a.q0 == b.q0);
   CHECK(a.duration == b.duration);
   CHECK(a.visual_servo.warmup == b.visual_servo.warmup);
+}
+
+TEST_CASE("the joint position anchor holds the arm's posture under 30% model error",
+          "[visual_servo][anchor]") {
+  // The warm-up of Fig. 5 alone (seed 6): the joints are asked to hold the start posture. With
+  // the paper's law (anchor off) the joints' soft integral (alpha_r / K_r = 0.1/s) lets the
+  // 30% gravity-load error sag q3 by about 0.47 rad in 5 s; the anchor keeps it near 0.06 rad.
+  auto worst_sag = [](double anchor) {
+    Scenario s = fig5();
+    s.seed = 6, s.duration = 5;
+    s.visual_servo.options.position_anchor = anchor;
+    Simulation sim(s);
+    REQUIRE_FALSE(sim.run().diverged);
+    const Log& log = sim.log();
+    double worst = 0;
+    for (int j = 0; j < 5; ++j) {
+      const size_t c = log.column("q_" + std::to_string(j + 1) + " [rad]");
+      for (size_t r = 0; r < log.rows(); ++r)
+        worst = std::max(worst, std::abs(log.at(r, c) - s.q0(j)));
+    }
+    return worst;
+  };
+  const double off = worst_sag(0), on = worst_sag(10);
+  INFO("largest joint deviation from the start posture: off " << off << " rad, on " << on << " rad");
+  CHECK(off > 0.3);
+  CHECK(on < 0.1);
+}
+
+TEST_CASE("the joint position anchor: Fig. 5 seeds the paper's law loses reach the target",
+          "[visual_servo][anchor]") {
+  // Seeds 3, 6 and 11 of the Fig. 5 campaign: with the paper's law (anchor off) the arm sags
+  // and the servo gives up (final RMS 3D error 1.9, 4.1 and 2.3 m); with the anchor each ends
+  // within 2 cm, its joints within their limits.
+  for (std::uint64_t seed : {3, 6, 11}) {
+    Scenario s = fig5();
+    s.seed = seed;
+    s.visual_servo.options.position_anchor = 0;
+    const VisualServoMetrics off = run(s);
+    s.visual_servo.options.position_anchor = 10;
+    Outcome o;
+    const VisualServoMetrics on = run(s, &o);
+    INFO("seed " << seed << ": RMS 3D error over the last 5 s, off " << off.rms3d_final
+                 << " m, on " << on.rms3d_final << " m");
+    CHECK_FALSE(off.reached);
+    CHECK(off.rms3d_final > 0.5);
+    REQUIRE_FALSE(o.diverged);
+    CHECK(on.reached);
+    CHECK(on.joints_within_limits);
+  }
 }
