@@ -243,9 +243,16 @@ std::string report_markdown(const Reproduction& r) {
         "wall | (reported) |\n",
         r.campaign.runs.size(), r.campaign.reached, r.campaign.runs.size(), 100 * r.campaign.share,
         r.campaign.jobs, r.campaign.wall_seconds);
+  if (!r.campaign_paper_law.runs.empty())
+    md += fmt::format(
+        "| The same campaign under the paper's law: the joints on q_dot* alone, without the "
+        "joint position anchor (`campaign_paper_law/`) | (not in the paper) | {} of {} reach "
+        "the target ({:.0f}%) | (reported) |\n",
+        r.campaign_paper_law.reached, r.campaign_paper_law.runs.size(),
+        100 * r.campaign_paper_law.share);
   if (!r.campaign_stiff_joints.runs.empty())
     md += fmt::format(
-        "| Diagnosis: the same campaign with the joints' integral gain alpha_r 100 "
+        "| Diagnosis: the paper's law (no anchor) with the joints' integral gain alpha_r 100 "
         "instead of 10 (`campaign_stiff_joints/`) | (not in the paper) | {} of {} "
         "reach the target ({:.0f}%) | (reported) |\n",
         r.campaign_stiff_joints.reached, r.campaign_stiff_joints.runs.size(),
@@ -276,13 +283,17 @@ std::string report_markdown(const Reproduction& r) {
   if (!r.campaign.runs.empty()) {
     md += "## Robustness campaign\n\n";
     md +=
-        "Fig. 5 over seeds 1..N of noise and model error, with the paper's gains, then with the "
+        "Fig. 5 over seeds 1..N of noise and model error, with the paper's gains and the "
+        "joint position anchor; then under the paper's law (no anchor); then that with the "
         "joints' integral gain alpha_r raised from 10 to 100 (docs/visual-servo.md explains "
         "why).\n\n";
-    md += fig("campaign/campaign.png", "per-seed RMS 3D error, the paper's gains");
+    md += fig("campaign/campaign.png", "per-seed RMS 3D error, the paper's gains with the anchor");
+    if (!r.campaign_paper_law.runs.empty())
+      md += fig("campaign_paper_law/campaign.png",
+                "per-seed RMS 3D error, the paper's law (no anchor)");
     if (!r.campaign_stiff_joints.runs.empty())
       md += fig("campaign_stiff_joints/campaign.png",
-                "per-seed RMS 3D error, alpha_r 100 on the joints");
+                "per-seed RMS 3D error, no anchor, alpha_r 100 on the joints");
   }
   return md;
 }

@@ -58,6 +58,7 @@ CampaignResult run_campaign(const Scenario& scenario, int seeds, int jobs, const
 struct Reproduction {
   std::vector<RunResult> runs;           ///< fig2, fig3, fig3_no_integral, fig4, fig5
   CampaignResult campaign;               ///< fig5 over seeds
+  CampaignResult campaign_paper_law;     ///< fig5 without the joint position anchor, same seeds
   CampaignResult campaign_stiff_joints;  ///< fig5_stiff_joints over the same seeds (diagnosis)
 };
 

@@ -37,8 +37,9 @@ constexpr const char* kUsage =
     "  runs a visual-servo scenario for seeds 1..N in parallel (J threads, default one per core)\n"
     "  and reports the share of runs that reach the target.\n"
     "usage: ars reproduce --out DIR [--seeds N] [--quiet]\n"
-    "  runs the paper's four experiments (Figs. 2-5), the Fig. 5 campaign (N seeds, default 20)\n"
-    "  and its diagnosis (scenarios/fig5_stiff_joints.yaml), and writes DIR/REPORT.md.\n"
+    "  runs the paper's four experiments (Figs. 2-5), the Fig. 5 campaign (N seeds, default 20),\n"
+    "  the same without the joint position anchor, and the diagnosis of that\n"
+    "  (scenarios/fig5_stiff_joints.yaml), and writes DIR/REPORT.md.\n"
     "usage: ars tune JOB.yaml --out DIR [--quiet]\n"
     "  tunes the gains with Ipopt under the stability bound (38) (jobs/*.yaml).\n";
 
@@ -236,7 +237,13 @@ int reproduce_command(int argc, char** argv) {
     };
     r.campaign = ars::sim::run_campaign(fig5, seeds, 0, out_dir + "/campaign", progress);
     print_campaign(r.campaign, out_dir + "/campaign");
-    // The diagnosis of the campaign: the same with the joints' integral gain 10x.
+    // The same under the paper's law: the joints on q_dot* alone, no position anchor.
+    ars::sim::Scenario paper_law = fig5;
+    paper_law.visual_servo.options.position_anchor = 0;
+    r.campaign_paper_law =
+        ars::sim::run_campaign(paper_law, seeds, 0, out_dir + "/campaign_paper_law", progress);
+    print_campaign(r.campaign_paper_law, out_dir + "/campaign_paper_law");
+    // The diagnosis of the paper's law: the same with the joints' integral gain 10x.
     const ars::sim::Scenario stiff = ars::sim::load_scenario(root + "fig5_stiff_joints.yaml");
     r.campaign_stiff_joints =
         ars::sim::run_campaign(stiff, seeds, 0, out_dir + "/campaign_stiff_joints", progress);
