@@ -1,6 +1,7 @@
 // The visual servo's error (28), Jacobian J and Lbar_omega (29) against finite differences of
 // the simulated image motion; the weighted pseudo-inverse against its definition; W's design
-// (joint-limit blocking, UAV-to-arm shift); the adaptive gains; the frame conversion.
+// (joint-limit blocking, UAV-to-arm shift); the adaptive gains; the frame conversion; the
+// joint position anchor.
 #include "runtime/image_features.hpp"
 #include "runtime/visual_servo.hpp"
 

@@ -1,5 +1,6 @@
 // The visual servo in the closed loop: the paper's Fig. 4 and Fig. 5 criteria, the camera's
-// visibility reports, determinism, the campaign, and the scenario format's visual_servo part.
+// visibility reports, determinism, the campaign, the joint position anchor against the paper's
+// law under model error, and the scenario format's visual_servo part.
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
