@@ -23,7 +23,6 @@ rates: {control: 1000, camera: 25, plant_substeps: 1}
 controller:
   gains: {preset: paper_velocity_control}   # k1 3, alpha1 5, k2 10, alpha2 5, K_r, alpha_r of V.A
   min_thrust: 0.1
-  camera_rpy: [0, pi, 0]                    # {Rs} in the body: sRu = diag(-1, 1, -1)
 
 initial:
   position: [0, 0, 2]

@@ -15,7 +15,6 @@ rates: {control: 1000, camera: 25, plant_substeps: 1}
 controller:
   gains: {preset: paper_velocity_control}
   min_thrust: 0.1
-  camera_rpy: [0, pi, 0]
 
 initial:
   position: [0, 0, 2]

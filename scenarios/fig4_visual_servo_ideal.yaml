@@ -15,7 +15,6 @@ rates: {control: 1000, camera: 25, plant_substeps: 1}
 controller:
   gains: {preset: paper_visual_servo}
   min_thrust: 0.1
-  camera_rpy: [0, pi, 0]
 
 initial:
   position: [-1.0, 0.8, 4.6]      # 4.8 m from the target; the target starts in the part of the image where the part is

@@ -328,7 +328,11 @@ Scenario parse_scenario(const std::string& text, const std::string& file) {
     c.require_keys({"gains", "min_thrust", "camera_rpy"});
     if (c.get("gains").present()) s.gains = read_gains(c.get("gains"), s.gains_preset);
     s.min_thrust = c.get("min_thrust").at_least(s.min_thrust, 0, true, " N");
-    if (c.get("camera_rpy").present()) s.camera_rpy = c.get("camera_rpy").vector(3);
+    // The camera's mounting has one source, the model's description (`camera:`), through
+    // the kernels' camera_pose: the controller's (17) and the visual servo read the same R_BS.
+    if (c.get("camera_rpy").present())
+      c.get("camera_rpy").fail("expected no camera mounting here: it is the model's (its "
+                               "description's camera: key); remove this key");
   }
   s.q0 = Eigen::VectorXd::Zero(n);
   if (const Node i = top.get("initial"); i.present()) {

@@ -97,7 +97,6 @@ struct Scenario {
   runtime::Gains gains = runtime::Gains::paper_velocity_control();
   std::string gains_preset = "paper_velocity_control";
   double min_thrust = 0.1;                                  ///< N
-  Eigen::Vector3d camera_rpy{0, 3.141592653589793, 0};      ///< {Rs} in B, roll-pitch-yaw (ZYX)
   Eigen::Vector3d position{0, 0, 0}, attitude{0, 0, 0};     ///< initial p_W (m), phi (rad)
   Eigen::VectorXd q0;                                       ///< initial joints, rad
   References references;

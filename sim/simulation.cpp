@@ -1,6 +1,5 @@
 #include "sim/simulation.hpp"
 
-#include "runtime/geometry.hpp"
 
 #include <fmt/format.h>
 
@@ -47,10 +46,11 @@ runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
   runtime::ControllerOptions options;
   options.dt = 1.0 / s.control_rate;
   options.min_thrust = s.min_thrust;
-  Eigen::Matrix3d R_BS = runtime::rotation_zyx(s.camera_rpy(0), s.camera_rpy(1), s.camera_rpy(2));
-  // Clean the round-off of pi in the YAML (sin(pi) = 1.2e-16) so diag(-1, 1, -1) is exact.
-  R_BS = R_BS.unaryExpr([](double x) { return std::abs(x) < 1e-12 ? 0.0 : x; });
-  options.R_BS = R_BS;
+  // The camera {Rs} in the body, from the model (the same R_BS the visual servo uses): at
+  // xi = 0 the camera's world pose is its pose in the body.
+  const Eigen::VectorXd xi0 = Eigen::VectorXd::Zero(kernels->dof);
+  Eigen::Vector3d p_BS;
+  kernels->camera_pose(xi0.data(), p_BS.data(), options.R_BS.data());
   runtime::Gains gains = s.integral ? s.gains : s.gains.without_integral();
   return runtime::BacksteppingController(runtime::Model(kernels, theta), gains, options);
 }

@@ -4,6 +4,8 @@
 #include "sim/output.hpp"
 #include "sim/simulation.hpp"
 
+#include "reference.h"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -66,6 +68,21 @@ TEST_CASE("the error dynamics (32) hold at the controller's rate on the nominal 
   // Horizontally F - F* = u R (wy - wy*, -(wx - wx*), 0): the inner loop's rate-tracking
   // error, which the paper's time-scale separation assumes small (measured 1.1%; bound 3%).
   CHECK(worst_xy < 0.03 * scale);
+}
+
+TEST_CASE("the controller's camera mounting is the model's, the one the visual servo sees",
+          "[closed_loop][camera]") {
+  // One source for R_BS: the kernels' camera_pose at xi = 0 (the description's camera:).
+  const Simulation sim(testing::hover(0.01));
+  const ars_kernels* k = ars_reference_kernels();
+  const Eigen::VectorXd xi0 = Eigen::VectorXd::Zero(k->dof);
+  Eigen::Vector3d p_BS;
+  Eigen::Matrix3d R_BS;
+  k->camera_pose(xi0.data(), p_BS.data(), R_BS.data());
+  CHECK(sim.controller().options().R_BS == R_BS);
+  // The reference model's camera looks down: sRu = diag(-1, 1, -1), exactly (the generator
+  // snaps the rotation's round-off).
+  CHECK(R_BS == Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix());
 }
 
 TEST_CASE("an equilibrium with zero error stays put", "[closed_loop]") {

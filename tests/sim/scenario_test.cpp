@@ -77,6 +77,9 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
         "paper_visual_servo, found 'fast'");
   CHECK(error_of(std::string(kMinimal) + "controller: {gains: {preset: paper_velocity_control, K_r: [1, 2]}}\n") ==
         "x.yaml: controller.gains.inner.K_r: expected 8 entries (3 + 5 joints), found 2");
+  CHECK(error_of(std::string(kMinimal) + "controller: {camera_rpy: [0, pi, 0]}\n") ==
+        "x.yaml:5: controller.camera_rpy: expected no camera mounting here: it is the model's "
+        "(its description's camera: key); remove this key");
   CHECK(error_of(std::string(kMinimal) + "noise: {velocity: -0.1}\n") ==
         "x.yaml:5: noise.velocity: expected a value >= 0 m/s, found -0.1");
   CHECK(error_of(std::string(kMinimal) + "model_error: {fraction: 1.5}\n") ==
