@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -132,12 +133,20 @@ BENCHMARK(ars_gravity);
 BENCHMARK(ars_forward_dynamics);
 BENCHMARK(mujoco_forward);
 
-// Keeps each run's CPU time per iteration (ns) for the ratio table: CPU time, not wall
-// time, so that preemption on a shared machine does not enter the ratios.
+// Keeps each benchmark's CPU time per iteration (ns) for the ratio table: CPU time, not wall
+// time, so that preemption on a shared machine does not enter the ratios. With
+// --benchmark_repetitions the median of the repetitions is used.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs) ns_[r.benchmark_name()] = r.GetAdjustedCPUTime();
+    for (const Run& r : runs) {
+      const std::string name = r.run_name.str();
+      if (r.run_type == Run::RT_Aggregate) {
+        if (r.aggregate_name == "median") ns_[name] = r.GetAdjustedCPUTime(), median_.insert(name);
+      } else if (!median_.count(name)) {
+        ns_[name] = r.GetAdjustedCPUTime();
+      }
+    }
     ConsoleReporter::ReportRuns(runs);
   }
   void print_ratios() const {
@@ -158,6 +167,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
  private:
   std::map<std::string, double> ns_;
+  std::set<std::string> median_;
 };
 
 }  // namespace
