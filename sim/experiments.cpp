@@ -127,6 +127,7 @@ CampaignResult run_campaign(const Scenario& scenario, int seeds, int jobs, const
       "set ylabel 'RMS 3D error over the final window [m]'\nset key top left\n";
   gp += fmt::format("set title '{}: {} of {} seeds reach the target (RMS 3D error < {} m)'\n",
                     scenario.name, out.reached, seeds, tol);
+  gp += fmt::format("set xrange [0:{}]\n", seeds + 1);  // the first and last seeds off the frame
   gp += fmt::format(
       "plot 'runs.csv' every ::1 using 1:4 with impulses lw 3 title 'RMS 3D error, last {} s', "
       "{} dt 2 lc rgb 'red' lw 2 title 'tolerance'\nunset output\n",
