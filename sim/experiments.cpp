@@ -244,20 +244,18 @@ std::string report_markdown(const Reproduction& r) {
         "wall | (reported) |\n",
         r.campaign.runs.size(), r.campaign.reached, r.campaign.runs.size(), 100 * r.campaign.share,
         r.campaign.jobs, r.campaign.wall_seconds);
-  if (!r.campaign_paper_law.runs.empty())
-    md += fmt::format(
-        "| The same campaign under the paper's law: the joints on q_dot* alone, without the "
-        "joint position anchor (`campaign_paper_law/`) | (not in the paper) | {} of {} reach "
-        "the target ({:.0f}%) | (reported) |\n",
-        r.campaign_paper_law.reached, r.campaign_paper_law.runs.size(),
-        100 * r.campaign_paper_law.share);
-  if (!r.campaign_stiff_joints.runs.empty())
-    md += fmt::format(
-        "| Diagnosis: the paper's law (no anchor) with the joints' integral gain alpha_r 100 "
-        "instead of 10 (`campaign_stiff_joints/`) | (not in the paper) | {} of {} "
-        "reach the target ({:.0f}%) | (reported) |\n",
-        r.campaign_stiff_joints.reached, r.campaign_stiff_joints.runs.size(),
-        100 * r.campaign_stiff_joints.share);
+  // A campaign that is not in the paper: one row, its share of runs reaching the target.
+  auto campaign_row = [&](const CampaignResult& c, const char* what) {
+    if (c.runs.empty()) return;
+    md += fmt::format("| {} | (not in the paper) | {} of {} reach the target ({:.0f}%) | (reported) |\n",
+                      what, c.reached, c.runs.size(), 100 * c.share);
+  };
+  campaign_row(r.campaign_paper_law,
+               "The same campaign under the paper's law: the joints on q_dot* alone, without the "
+               "joint position anchor (`campaign_paper_law/`)");
+  campaign_row(r.campaign_stiff_joints,
+               "Diagnosis: the paper's law (no anchor) with the joints' integral gain alpha_r 100 "
+               "instead of 10 (`campaign_stiff_joints/`)");
   md +=
       "\nThe criteria in parentheses are the project's reading of the paper's figures "
       "(docs/closed-loop.md, docs/visual-servo.md); the paper gives curves, not numbers.\n\n";
