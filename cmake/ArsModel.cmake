@@ -3,12 +3,14 @@
 # Generates the kernels of an aerial manipulator from its description at build time with
 # ars-gen and builds them as the library target ars_model_<name> (alias ars::model_<name>).
 # FLOAT adds the single-precision kernels (<name>_float.h, entry points with the suffix _f)
-# to the same library.
+# to the same library. MODULE also builds the kernels as a shared library for `ars sim`
+# (target ars_model_<name>_module, file libars_model_<name>.so; a scenario names it with
+# `model: <name>` and `model_library: PATH`).
 # <name> must match the description's `name:`. The generated sources are in OUTPUT_DIR
 # (default: ${CMAKE_CURRENT_BINARY_DIR}/models/<name>) and are regenerated whenever the
 # description or the generator changes.
 function(ars_add_model name)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "FLOAT" "DESCRIPTION;OUTPUT_DIR" "DEPENDS")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "FLOAT;MODULE" "DESCRIPTION;OUTPUT_DIR" "DEPENDS")
   if(NOT ARG_DESCRIPTION)
     message(FATAL_ERROR "ars_add_model(${name}): DESCRIPTION <file.yaml> is required")
   endif()
@@ -30,6 +32,13 @@ function(ars_add_model name)
     COMMENT "ars-gen: generating the kernels of model '${name}'"
     VERBATIM)
   ars_model_library(${name} "${ARG_OUTPUT_DIR}" ${outputs})
+  if(ARG_MODULE)
+    add_library(ars_model_${name}_module MODULE "${ARG_OUTPUT_DIR}/${name}.c")
+    target_include_directories(ars_model_${name}_module PRIVATE "${ARG_OUTPUT_DIR}")
+    target_link_libraries(ars_model_${name}_module PRIVATE m)
+    set_target_properties(ars_model_${name}_module PROPERTIES C_STANDARD 99
+                          OUTPUT_NAME ars_model_${name} LIBRARY_OUTPUT_DIRECTORY "${ARG_OUTPUT_DIR}")
+  endif()
 endfunction()
 
 # The library target around one model's generated sources (used for committed and for

@@ -8,10 +8,15 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <dlfcn.h>
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -62,12 +67,58 @@ std::string Scenario::check(int num_joints) const {
   return {};
 }
 
+namespace {
+// Models loaded from shared libraries, by name; never unloaded.
+std::mutex& loaded_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::map<std::string, const ars_kernels*>& loaded_models() {
+  static std::map<std::string, const ars_kernels*> models;
+  return models;
+}
+}  // namespace
+
 const ars_kernels* find_model(const std::string& name) {
   if (name == "reference") return ars_reference_kernels();
-  return nullptr;
+  const std::lock_guard<std::mutex> lock(loaded_mutex());
+  auto it = loaded_models().find(name);
+  return it == loaded_models().end() ? nullptr : it->second;
 }
 
-std::string known_models() { return "reference"; }
+std::string known_models() {
+  std::string names = "reference";
+  const std::lock_guard<std::mutex> lock(loaded_mutex());
+  for (const auto& [name, kernels] : loaded_models()) names += ", " + name;
+  return names;
+}
+
+std::string load_model_library(const std::string& path, const std::string& name) {
+  if (name == "reference") return "expected a model name other than the built-in 'reference'";
+  const std::string symbol = "ars_" + name + "_kernels";
+  void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) {
+    const char* why = ::dlerror();
+    return fmt::format("expected a shared library of generated kernels, found '{}' ({})", path,
+                       why ? why : "dlopen failed");
+  }
+  using TableFn = const ars_kernels* (*)();
+  auto table = reinterpret_cast<TableFn>(::dlsym(handle, symbol.c_str()));
+  if (!table)
+    return fmt::format("expected the symbol {} (the kernels of model '{}') in '{}', found none",
+                       symbol, name, path);
+  const ars_kernels* k = table();
+  if (!k || k->abi_version != ARS_KERNEL_ABI_VERSION)
+    return fmt::format("expected kernels of ABI version {} in '{}', found {} (regenerate them "
+                       "with this ars-gen)",
+                       ARS_KERNEL_ABI_VERSION, path, k ? std::to_string(k->abi_version) : "none");
+  if (k->name == nullptr || name != k->name || k->dof != 6 + k->num_joints)
+    return fmt::format("expected the kernels of model '{}' in '{}', found model '{}'", name,
+                       path, k->name ? k->name : "");
+  const std::lock_guard<std::mutex> lock(loaded_mutex());
+  loaded_models()[name] = k;
+  return {};
+}
 
 namespace {
 
@@ -296,15 +347,24 @@ Scenario parse_scenario(const std::string& text, const std::string& file) {
   Scenario s;
   s.file = file;
   const Node top{{root, "", 1, &s.file}};
-  top.require_keys({"name", "description", "model", "duration", "seed", "rates", "controller",
+  top.require_keys({"name", "description", "model", "model_library", "duration", "seed", "rates", "controller",
                     "initial", "references", "noise", "model_error", "events", "limits",
                     "metrics", "integral", "visual_servo"});
   s.name = top.required("name", "a string").string("");
   s.description = top.get("description").string("");
   s.model = top.get("model").string("reference");
+  if (const Node lib = top.get("model_library"); lib.present()) {
+    // Relative to the scenario file, like every path in it.
+    std::filesystem::path path = lib.string("");
+    if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
+    s.model_library = path.lexically_normal().string();
+    if (std::string why = load_model_library(s.model_library, s.model); !why.empty()) lib.fail(why);
+  }
   const ars_kernels* kernels = find_model(s.model);
   if (!kernels)
-    top.get("model").expected(fmt::format("a model built into ars ({})", known_models()));
+    top.get("model").expected(fmt::format("a model built into ars ({}) or one loaded with "
+                                          "model_library: PATH",
+                                          known_models()));
   const int n = kernels->num_joints;
   s.duration = top.required("duration", "a duration in s").at_least(0, 0, true, " s");
   {

@@ -89,6 +89,7 @@ struct Scenario {
   std::string name;         ///< short name
   std::string description;  ///< what it shows
   std::string model = "reference";
+  std::string model_library;   ///< the shared library the model was loaded from ("" built in)
   double duration = 50;     ///< s
   std::uint64_t seed = 1;   ///< the seed every stream derives from
   double control_rate = 1000;  ///< Hz (controller and sensors)
@@ -124,9 +125,15 @@ runtime::Gains load_gains(const std::string& path);
 /// Parses scenario text; `file` names it in messages.
 Scenario parse_scenario(const std::string& text, const std::string& file);
 
-/// The kernel table of a model built into this binary ("reference"); nullptr if unknown.
+/// The kernel table of a model: built into this binary ("reference"), or loaded before with
+/// load_model_library(); nullptr if unknown. Thread-safe.
 const ars_kernels* find_model(const std::string& name);
 /// The names find_model() knows, comma-separated.
 std::string known_models();
+/// Loads the generated kernels of model `name` from a shared library (ars_add_model(... MODULE),
+/// or `cc -O2 -shared -fPIC NAME.c -o libars_model_NAME.so`): its `ars_NAME_kernels` table,
+/// of this build's kernel ABI, then known to find_model(name). The library stays loaded.
+/// Returns an empty string, or why it cannot (one clause: expected ..., found ...).
+std::string load_model_library(const std::string& path, const std::string& name);
 
 }  // namespace ars::sim

@@ -28,7 +28,7 @@ endif()
 
 # A model generated at build time from a real URDF, through the same CMake function a user
 # calls for a new arm, with its single-precision kernels too.
-ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOAT
+ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOAT MODULE
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
@@ -36,4 +36,6 @@ ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::
 ars_add_test_suite(ars_runtime_tests runtime LIBS ars::runtime ars::model_reference)
 ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::model_reference)
 ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::model_reference)
-add_dependencies(ars_sim_tests ars)  # the command-line tests run build/bin/ars
+add_dependencies(ars_sim_tests ars ars_model_z1_quad_module)  # the CLI tests run build/bin/ars
+target_compile_definitions(ars_sim_tests PRIVATE  # a user's model, loaded by a scenario
+  ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>")

@@ -55,7 +55,8 @@ TEST_CASE("a minimal scenario takes the documented defaults", "[scenario]") {
 
 TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...", "[scenario]") {
   CHECK(error_of(std::string(kMinimal) + "speed: 3\n") ==
-        "x.yaml:5: (top level): expected one of name, description, model, duration, seed, rates, "
+        "x.yaml:5: (top level): expected one of name, description, model, model_library, "
+        "duration, seed, rates, "
         "controller, initial, references, noise, model_error, events, limits, metrics, integral, "
         "visual_servo, "
         "found unknown key 'speed'");
@@ -67,7 +68,8 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
   CHECK(error_of("name: t\nduration: 1\nreferences:\n  q_dot: [{amplitude: 1, period: 2}]\n") ==
         "x.yaml:4: references.q_dot: expected a list of 5 joint-rate references, found a list of 1");
   CHECK(error_of("name: t\nduration: 1\nmodel: z9\nreferences: {}\n") ==
-        "x.yaml:3: model: expected a model built into ars (reference), found 'z9'");
+        "x.yaml:3: model: expected a model built into ars (reference) or one loaded with "
+        "model_library: PATH, found 'z9'");
   CHECK(error_of("duration: 1\nreferences: {}\n") ==
         "x.yaml:1: name: expected a string (required), found none");
   CHECK(error_of(std::string(kMinimal) + "rates: {control: 1000, camera: 30}\n") ==

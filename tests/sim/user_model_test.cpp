@@ -1,0 +1,92 @@
+// A user's own model in the simulator: the kernels of z1_quad (the Unitree Z1 on a quadrotor,
+// generated at build time from its URDF and built as a shared library by
+// ars_add_model(... MODULE)) loaded by a scenario's `model_library:`, flown by the paper's
+// controller; and the one-line errors of a library that is missing or not the model's.
+#include "sim/scenario.hpp"
+#include "sim/simulation.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace ars::sim;
+
+namespace {
+
+// A hover of z1_quad (6 joints): zero references, the velocity-control gains extended to six
+// joints, the arm bent inside every limit.
+std::string z1_hover(const std::string& library, const std::string& model = "z1_quad") {
+  return "name: z1_hover\n"
+         "model: " + model + "\n"
+         "model_library: " + library + "\n"
+         "duration: 3\n"
+         "controller:\n"
+         "  gains: {k1: 3, alpha1: 5, k2: 10, alpha2: 5,\n"
+         "          K_r: [10, 10, 10, 1000, 1000, 1000, 1000, 1000, 1000],\n"
+         "          alpha_r: [5, 5, 5, 2500, 2500, 2500, 2500, 2500, 2500]}\n"
+         "initial: {position: [0, 0, 2], q: [0.2, 1.0, -1.2, 0.3, 0.2, 0.1]}\n"
+         "references:\n"
+         "  v_x: {amplitude: 0.2, period: 20}\n"
+         "  q_dot: [{}, {}, {}, {}, {}, {amplitude: 0.2, period: 10}]\n";
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario(text, "tests/x.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST_CASE("a scenario flies a user's model loaded from its shared library", "[scenario][user_model]") {
+  const Scenario s = parse_scenario(z1_hover(ARS_Z1_QUAD_MODULE), "tests/x.yaml");
+  const ars_kernels* k = find_model("z1_quad");
+  REQUIRE(k != nullptr);
+  CHECK(std::string(k->name) == "z1_quad");
+  CHECK(k->num_joints == 6);
+  CHECK(s.q0.size() == 6);
+  CHECK_THAT(known_models(), Catch::Matchers::Contains("z1_quad"));
+
+  Simulation sim(s);
+  sim.run();
+  REQUIRE_FALSE(sim.outcome().diverged);
+  // The controller holds the 8.2 kg system: thrust m g (the model's own mass, exact here), and
+  // the v_x and wrist references tracked.
+  Eigen::VectorXd theta(k->num_params);
+  k->default_parameters(theta.data());
+  double mass = 0;
+  for (int b = 0; b <= k->num_joints; ++b) mass += theta(10 * b);
+  CHECK(mass > 8);
+  CHECK(sim.controller().state().u == Approx(mass * 9.81).epsilon(0.02));
+  const Log& log = sim.log();
+  const size_t last = log.rows() - 1;
+  CHECK(log.at(last, log.column("v_x_W [m/s]")) ==
+        Approx(log.at(last, log.column("v_ref_x_W [m/s]"))).margin(0.02));
+  CHECK(log.at(last, log.column("qdot_6 [rad/s]")) ==
+        Approx(log.at(last, log.column("qdot_ref_6 [rad/s]"))).margin(0.01));
+}
+
+TEST_CASE("model_library errors are one line naming file, line, key, expectation, finding",
+          "[scenario][user_model]") {
+  CHECK_THAT(error_of(z1_hover("no_such_lib.so")),
+             Catch::Matchers::StartsWith("tests/x.yaml:3: model_library: expected a shared library "
+                                         "of generated kernels, found 'tests/no_such_lib.so' ("));
+  // The library is there but is another model's: its table has another name.
+  CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "my_arm")) ==
+        "tests/x.yaml:3: model_library: expected the symbol ars_my_arm_kernels (the kernels of "
+        "model 'my_arm') in '" + std::string(ARS_Z1_QUAD_MODULE) + "', found none");
+  CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "reference")) ==
+        "tests/x.yaml:3: model_library: expected a model name other than the built-in 'reference'");
+  // A file that is not a shared library at all.
+  const std::filesystem::path dir = std::filesystem::path(ARS_BINARY_DIR) / "test-user-model";
+  std::filesystem::create_directories(dir);
+  const std::string text_file = (dir / "not_a_library.so").string();
+  std::ofstream(text_file) << "not ELF\n";
+  CHECK_THAT(error_of(z1_hover(text_file)),
+             Catch::Matchers::StartsWith("tests/x.yaml:3: model_library: expected a shared library "
+                                         "of generated kernels, found '" + text_file + "' ("));
+}
