@@ -173,7 +173,20 @@ class RatioReporter : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
+  // Defaults, which the command line overrides: on a shared machine whole runs of one
+  // benchmark are sometimes slowed by half (a neighbour on the core), so each benchmark is
+  // repeated, the repetitions interleaved at random with the others', and the ratios taken
+  // between medians.
+  std::vector<char*> args = {argv[0]};
+  std::string d1 = "--benchmark_min_time=0.2", d2 = "--benchmark_repetitions=7",
+              d3 = "--benchmark_enable_random_interleaving=true",
+              d4 = "--benchmark_report_aggregates_only=true";
+  for (std::string* d : {&d1, &d2, &d3, &d4}) args.push_back(d->data());
+  for (int i = 1; i < argc; ++i) args.push_back(argv[i]);
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  argc = n;
+  argv = args.data();
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   fx();  // load and compile both models before timing
   RatioReporter reporter;
