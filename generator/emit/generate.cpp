@@ -365,6 +365,14 @@ Generated generate(const Model& model, const GenerateOptions& options) {
        {{"T_dot", sm.euler_rate_dot, {}}}},
   };
 
+  // Forward dynamics on the graph (B and h, the structured solve), derived once for both
+  // precisions.
+  const auto t_fd = Clock::now();
+  const sym::ForwardDynamics fd = sym::forward_dynamics(sm.graph, sm.mass_matrix, bias, N);
+  std::vector<sym::Id> pivots = {sm.mass_matrix[0]};  // the total mass
+  pivots.insert(pivots.end(), fd.pivots.begin(), fd.pivots.end());
+  const double fd_derive_seconds = since(t_fd);
+
   // Emission, kernel by kernel, in one precision. The double instantiation is the ABI; the
   // float one (options.single_precision) has the same kernels with the suffix _f.
   struct Emitted {
@@ -422,12 +430,8 @@ Generated generate(const Model& model, const GenerateOptions& options) {
                          body.code + "}\n";
       em.reports.push_back({e.symbol, body.ops, since(t0)});
     }
-    // Forward dynamics: B and h, the structured solve, all on the graph.
     {
       const auto t0 = Clock::now();
-      const sym::ForwardDynamics fd = sym::forward_dynamics(sm.graph, sm.mass_matrix, bias, N);
-      std::vector<sym::Id> pivots = {sm.mass_matrix[0]};  // the total mass
-      pivots.insert(pivots.end(), fd.pivots.begin(), fd.pivots.end());
       const emit::KernelBody body = emit::emit_body(
           sm.graph, {{"xi_ddot", fd.xi_ddot, {}}, {"pivot", pivots, {}}}, precision);
       emit::EntryPoint e = entry("forward_dynamics",
@@ -443,14 +447,11 @@ Generated generate(const Model& model, const GenerateOptions& options) {
                                                    {"DOF", std::to_string(N)},
                                                    {"PIVOTS", std::to_string(pivots.size())},
                                                    {"BODY", body.code}});
-      em.reports.push_back({e.symbol, body.ops, since(t0)});
+      em.reports.push_back({e.symbol, body.ops, fd_derive_seconds + since(t0)});
     }
     return em;
   };
   const Emitted dbl = emit_all(emit::Precision::kDouble);
-  const std::string& kernels_code = dbl.kernels_code;
-  const std::string& prototypes = dbl.prototypes;
-  const std::string& fd_code = dbl.fd_code;
   std::vector<emit::EntryPoint> entries = dbl.entries;
   out.kernels = dbl.reports;
   // The derivation builds one graph that every kernel shares: it is reported on its own line.
@@ -475,14 +476,14 @@ Generated generate(const Model& model, const GenerateOptions& options) {
                                                                 {"PARAMS", std::to_string(num_parameters(model))},
                                                                 {"POINTS", std::to_string(m)},
                                                                 {"JOINT_NAMES", joint_names},
-                                                                {"PROTOTYPES", prototypes}}))});
+                                                                {"PROTOTYPES", dbl.prototypes}}))});
   out.files.push_back({name + ".c", emit::render(kSource, with(kSource, {{"BANNER", c_banner},
                                                                 {"DOF", std::to_string(N)},
                                                                 {"JOINTS", std::to_string(n)},
                                                                 {"PARAMS", std::to_string(num_parameters(model))},
                                                                 {"POINTS", std::to_string(m)},
-                                                                {"KERNELS", kernels_code},
-                                                                {"FORWARD_DYNAMICS", fd_code}}))});
+                                                                {"KERNELS", dbl.kernels_code},
+                                                                {"FORWARD_DYNAMICS", dbl.fd_code}}))});
   out.files.push_back({name + ".hpp", emit::render(kCxxHeader, with(kCxxHeader, {{"BANNER", banner(model, options, "//", "//", "//")}}))});
   std::vector<KernelReport> counted(out.kernels.begin() + 1, out.kernels.end());
   if (options.single_precision) {
