@@ -36,4 +36,9 @@ double Model::total_mass() const {
   return m;
 }
 
+void camera_in_body(const ars_kernels* kernels, Eigen::Vector3d& p_BS, Eigen::Matrix3d& R_BS) {
+  const Eigen::VectorXd xi = Eigen::VectorXd::Zero(kernels->dof);
+  kernels->camera_pose(xi.data(), p_BS.data(), R_BS.data());
+}
+
 }  // namespace ars::runtime

@@ -67,4 +67,8 @@ class Model {
   Eigen::VectorXd theta_;
 };
 
+/// The camera frame {Rs} in the body frame, (p_BS, R_BS): the kernels' camera_pose at xi = 0,
+/// where the body frame is the world frame. The description's `camera:` is its one source.
+void camera_in_body(const ars_kernels* kernels, Eigen::Vector3d& p_BS, Eigen::Matrix3d& R_BS);
+
 }  // namespace ars::runtime

@@ -2,6 +2,7 @@
 
 #include "runtime/geometry.hpp"
 #include "runtime/image_features.hpp"
+#include "runtime/model.hpp"
 
 #include <fmt/format.h>
 
@@ -106,8 +107,7 @@ VisualServo::VisualServo(const ars_kernels* kernels, VisualServoOptions options)
     throw std::invalid_argument(fmt::format("min_points: expected <= the {} part points, found {}",
                                             m_, options_.min_points));
   xi_.setZero(kernels->dof);
-  // The camera in B: at p_WB = 0 and zero Euler angles, the camera pose is (p_BS, R_BS).
-  kernels->camera_pose(xi_.data(), p_BS_.data(), R_BS_.data());
+  camera_in_body(kernels, p_BS_, R_BS_);
   r_S_ = R_BS_.transpose() * p_BS_;
   lower_.setZero(n_), upper_.setZero(n_), velocity_.setZero(n_);
   kernels->joint_limits(lower_.data(), upper_.data(), velocity_.data());

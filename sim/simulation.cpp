@@ -1,6 +1,5 @@
 #include "sim/simulation.hpp"
 
-
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
@@ -46,11 +45,9 @@ runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
   runtime::ControllerOptions options;
   options.dt = 1.0 / s.control_rate;
   options.min_thrust = s.min_thrust;
-  // The camera {Rs} in the body, from the model (the same R_BS the visual servo uses): at
-  // xi = 0 the camera's world pose is its pose in the body.
-  const Eigen::VectorXd xi0 = Eigen::VectorXd::Zero(kernels->dof);
+  // The camera {Rs} in the body from the model, the same R_BS the visual servo uses.
   Eigen::Vector3d p_BS;
-  kernels->camera_pose(xi0.data(), p_BS.data(), options.R_BS.data());
+  runtime::camera_in_body(kernels, p_BS, options.R_BS);
   runtime::Gains gains = s.integral ? s.gains : s.gains.without_integral();
   return runtime::BacksteppingController(runtime::Model(kernels, theta), gains, options);
 }
