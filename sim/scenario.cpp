@@ -102,19 +102,28 @@ std::string load_model_library(const std::string& path, const std::string& name)
     return fmt::format("expected a shared library of generated kernels, found '{}' ({})", path,
                        why ? why : "dlopen failed");
   }
-  using TableFn = const ars_kernels* (*)();
-  auto table = reinterpret_cast<TableFn>(::dlsym(handle, symbol.c_str()));
-  if (!table)
-    return fmt::format("expected the symbol {} (the kernels of model '{}') in '{}', found none",
-                       symbol, name, path);
-  const ars_kernels* k = table();
-  if (!k || k->abi_version != ARS_KERNEL_ABI_VERSION)
-    return fmt::format("expected kernels of ABI version {} in '{}', found {} (regenerate them "
-                       "with this ars-gen)",
-                       ARS_KERNEL_ABI_VERSION, path, k ? std::to_string(k->abi_version) : "none");
-  if (k->name == nullptr || name != k->name || k->dof != 6 + k->num_joints)
-    return fmt::format("expected the kernels of model '{}' in '{}', found model '{}'", name,
-                       path, k->name ? k->name : "");
+  // The library's table of this model's kernels in k; or why it has none.
+  const ars_kernels* k = nullptr;
+  auto check = [&]() -> std::string {
+    using TableFn = const ars_kernels* (*)();
+    auto table = reinterpret_cast<TableFn>(::dlsym(handle, symbol.c_str()));
+    if (!table)
+      return fmt::format("expected the symbol {} (the kernels of model '{}') in '{}', found none",
+                         symbol, name, path);
+    k = table();
+    if (!k || k->abi_version != ARS_KERNEL_ABI_VERSION)
+      return fmt::format("expected kernels of ABI version {} in '{}', found {} (regenerate them "
+                         "with this ars-gen)",
+                         ARS_KERNEL_ABI_VERSION, path, k ? std::to_string(k->abi_version) : "none");
+    if (k->name == nullptr || name != k->name || k->dof != 6 + k->num_joints)
+      return fmt::format("expected the kernels of model '{}' in '{}', found model '{}'", name,
+                         path, k->name ? k->name : "");
+    return {};
+  };
+  if (std::string why = check(); !why.empty()) {
+    ::dlclose(handle);  // not kept: nothing of it is used
+    return why;
+  }
   const std::lock_guard<std::mutex> lock(loaded_mutex());
   loaded_models()[name] = k;
   return {};
