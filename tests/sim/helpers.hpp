@@ -30,4 +30,14 @@ inline Scenario moving(double duration) {
   return s;
 }
 
+/// The one-line message parse_scenario(text, file) throws, or "(no error)".
+inline std::string error_of(const std::string& text, const std::string& file = "x.yaml") {
+  try {
+    parse_scenario(text, file);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 }  // namespace ars::sim::testing

@@ -1,5 +1,6 @@
 // Scenario files: the shipped ones load; bad ones fail with one line naming the file, the line,
 // the key, what was expected and what was found.
+#include "helpers.hpp"
 #include "sim/scenario.hpp"
 
 #include <catch2/catch.hpp>
@@ -8,6 +9,7 @@
 #include <fstream>
 
 using namespace ars::sim;
+using ars::sim::testing::error_of;
 
 namespace {
 const char* kMinimal =
@@ -15,15 +17,6 @@ const char* kMinimal =
     "duration: 1\n"
     "references:\n"
     "  v_x: {amplitude: 0.5, period: 25}\n";
-
-std::string error_of(const std::string& text) {
-  try {
-    parse_scenario(text, "x.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 }  // namespace
 
 TEST_CASE("the shipped scenarios load with the paper's settings", "[scenario]") {

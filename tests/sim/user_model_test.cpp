@@ -2,6 +2,7 @@
 // generated at build time from its URDF and built as a shared library by
 // ars_add_model(... MODULE)) loaded by a scenario's `model_library:`, flown by the paper's
 // controller; and the one-line errors of a library that is missing or not the model's.
+#include "helpers.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
 
@@ -11,6 +12,7 @@
 #include <fstream>
 
 using namespace ars::sim;
+using ars::sim::testing::error_of;
 
 namespace {
 
@@ -29,15 +31,6 @@ std::string z1_hover(const std::string& library, const std::string& model = "z1_
          "references:\n"
          "  v_x: {amplitude: 0.2, period: 20}\n"
          "  q_dot: [{}, {}, {}, {}, {}, {amplitude: 0.2, period: 10}]\n";
-}
-
-std::string error_of(const std::string& text) {
-  try {
-    parse_scenario(text, "tests/x.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 }  // namespace
@@ -72,21 +65,21 @@ TEST_CASE("a scenario flies a user's model loaded from its shared library", "[sc
 
 TEST_CASE("model_library errors are one line naming file, line, key, expectation, finding",
           "[scenario][user_model]") {
-  CHECK_THAT(error_of(z1_hover("no_such_lib.so")),
+  CHECK_THAT(error_of(z1_hover("no_such_lib.so"), "tests/x.yaml"),
              Catch::Matchers::StartsWith("tests/x.yaml:3: model_library: expected a shared library "
                                          "of generated kernels, found 'tests/no_such_lib.so' ("));
   // The library is there but is another model's: its table has another name.
-  CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "my_arm")) ==
+  CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "my_arm"), "tests/x.yaml") ==
         "tests/x.yaml:3: model_library: expected the symbol ars_my_arm_kernels (the kernels of "
         "model 'my_arm') in '" + std::string(ARS_Z1_QUAD_MODULE) + "', found none");
-  CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "reference")) ==
+  CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "reference"), "tests/x.yaml") ==
         "tests/x.yaml:3: model_library: expected a model name other than the built-in 'reference'");
   // A file that is not a shared library at all.
   const std::filesystem::path dir = std::filesystem::path(ARS_BINARY_DIR) / "test-user-model";
   std::filesystem::create_directories(dir);
   const std::string text_file = (dir / "not_a_library.so").string();
   std::ofstream(text_file) << "not ELF\n";
-  CHECK_THAT(error_of(z1_hover(text_file)),
+  CHECK_THAT(error_of(z1_hover(text_file), "tests/x.yaml"),
              Catch::Matchers::StartsWith("tests/x.yaml:3: model_library: expected a shared library "
                                          "of generated kernels, found '" + text_file + "' ("));
 }

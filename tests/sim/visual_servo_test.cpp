@@ -1,6 +1,7 @@
 // The visual servo in the closed loop: the paper's Fig. 4 and Fig. 5 criteria, the camera's
 // visibility reports, determinism, the campaign, the joint position anchor against the paper's
 // law under model error, and the scenario format's visual_servo part.
+#include "helpers.hpp"
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
@@ -135,17 +136,10 @@ TEST_CASE("a campaign runs the seeds in parallel and counts the runs that reach 
 }
 
 TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo][scenario]") {
-  auto error_of = [](const std::string& text) {
-    try {
-      parse_scenario(text, "v.yaml");
-    } catch (const ScenarioError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto error_of = [](const std::string& text) { return testing::error_of(text, "v.yaml"); };
   const std::string head = "name: v\nduration: 1\nvisual_servo:\n";
   const std::string square = "  target: {square: {center: [0, 0, 0], side: 0.2}}\n";
-  CHECK(error_of(head + square) == "no error");
+  CHECK(error_of(head + square) == "(no error)");
   CHECK(error_of(head + "  target: {points: [[0, 0, 0]], square: {center: [0, 0, 0], side: 0.2}}\n") ==
         "v.yaml:4: visual_servo.target: expected exactly one of points (a list of [x, y, z] in W) "
         "or square, found a map");
