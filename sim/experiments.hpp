@@ -1,9 +1,10 @@
 // The paper's experiments as jobs: one run written to a folder (log, summary, plots), a
-// campaign of one scenario over many seeds run in parallel, and the reproduction of all four
+// campaign of one scenario over many seeds (sim/campaign/), and the reproduction of all four
 // of the paper's experiments with a report page that sets the paper's claims beside the
 // measured figures.
 #pragma once
 
+#include "sim/campaign/campaign.hpp"
 #include "sim/metrics.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
@@ -29,37 +30,19 @@ struct RunResult {
 RunResult run_and_write(const Scenario& scenario, const std::string& dir, bool plots,
                         const std::function<void(double, double)>& progress = {});
 
-/// One seed of a campaign.
-struct CampaignRun {
-  std::uint64_t seed = 0;
-  bool diverged = false;
-  std::string message;
-  VisualServoMetrics metrics;
-};
-
-/// A scenario over seeds 1..N (noise and model error drawn anew from each), in parallel.
-struct CampaignResult {
-  std::string scenario;
-  std::vector<CampaignRun> runs;  ///< in seed order
-  int reached = 0;                ///< runs whose RMS 3D error over the final window < tolerance
-  double share = 0;               ///< reached / runs
-  int jobs = 1;                   ///< worker threads used
-  double wall_seconds = 0;
-};
-
-/// Runs a visual-servo `scenario` for seeds 1..`seeds` on `jobs` threads (0: one per core),
-/// and writes dir/summary.json, dir/runs.csv and dir/campaign.png. `progress(done, total)`
-/// is called as runs finish (from the calling thread's lock; may be empty). Throws
-/// ScenarioError when the scenario has no visual servo.
-CampaignResult run_campaign(const Scenario& scenario, int seeds, int jobs, const std::string& dir,
-                            const std::function<void(int, int)>& progress = {});
+/// `scenario` over seeds 1..`seeds` (noise and model error drawn anew from each) on `jobs`
+/// threads per rank (0: one per core) into `dir` (runs.csv, summary.json, journal.tsv, plots):
+/// the shorthand `ars campaign SCENARIO --seeds N` and `ars reproduce` use
+/// (campaign::seeds_campaign states its criterion). `progress(done, total)` as runs finish.
+campaign::Result run_campaign(const Scenario& scenario, int seeds, int jobs, const std::string& dir,
+                              const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 /// Everything `ars reproduce` ran.
 struct Reproduction {
   std::vector<RunResult> runs;           ///< fig2, fig3, fig3_no_integral, fig4, fig5
-  CampaignResult campaign;               ///< fig5 over seeds
-  CampaignResult campaign_paper_law;     ///< fig5 without the joint position anchor, same seeds
-  CampaignResult campaign_stiff_joints;  ///< fig5_stiff_joints over the same seeds (diagnosis)
+  campaign::Result campaign;               ///< fig5 over seeds
+  campaign::Result campaign_paper_law;     ///< fig5 without the joint position anchor, same seeds
+  campaign::Result campaign_stiff_joints;  ///< fig5_stiff_joints over the same seeds (diagnosis)
 };
 
 /// The report page (Markdown, with the plots) of a reproduction written under `dir`.

@@ -1,15 +1,18 @@
 // The `ars` command line: closed-loop runs of scenario files, and gain-tuning jobs.
 //
 //   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--no-plots] [--quiet]
-//   ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--quiet]
+//   ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]  (sim/campaign/cli.hpp)
+//   ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume] [--quiet]
 //   ars reproduce --out DIR [--seeds N] [--quiet]
 //   ars tune JOB.yaml --out DIR [--quiet]          (sim/tune/cli.hpp)
 //
-// sim writes DIR/log.csv, DIR/summary.json and DIR/*.png; campaign runs a visual-servo scenario
-// over seeds 1..N in parallel and writes DIR/summary.json, runs.csv, campaign.png; reproduce
+// sim writes DIR/log.csv, DIR/summary.json and DIR/*.png; campaign runs a campaign file or a
+// scenario over seeds 1..N and writes DIR/summary.json, runs.csv, journal.tsv, plots; reproduce
 // runs the paper's four experiments (scenarios/fig2..fig5) and the Fig. 5 campaign into DIR
 // and writes DIR/REPORT.md. Exit status: 0 when the runs completed, 3 when a run diverged
 // (its log up to that point is still written), 2 for bad usage or input (one line on stderr).
+#include "sim/campaign/cli.hpp"
+#include "sim/campaign/engine.hpp"
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
@@ -33,9 +36,10 @@ constexpr const char* kUsage =
     "  runs the closed loop of a scenario file (scenarios/*.yaml) and writes DIR/log.csv,\n"
     "  DIR/summary.json and PNG plots; --gains replaces the scenario's gains with a gains file\n"
     "  (e.g. the gains.yaml of ars tune); --no-integral zeroes alpha1, alpha2 and alpha_r.\n"
-    "usage: ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--quiet]\n"
-    "  runs a visual-servo scenario for seeds 1..N in parallel (J threads, default one per core)\n"
-    "  and reports the share of runs that reach the target.\n"
+    "usage: ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]\n"
+    "       ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume] [--quiet]\n"
+    "  runs a campaign (seeds, sweep, criterion; docs/campaigns.md) or a scenario over seeds\n"
+    "  1..N on J threads per process and every MPI rank (ars campaign --help).\n"
     "usage: ars reproduce --out DIR [--seeds N] [--quiet]\n"
     "  runs the paper's four experiments (Figs. 2-5), the Fig. 5 campaign (N seeds, default 20),\n"
     "  the same without the joint position anchor, and the diagnosis of that\n"
@@ -146,48 +150,10 @@ int positive_int(const std::string& option, const char* text) {
   return static_cast<int>(v);
 }
 
-void print_campaign(const ars::sim::CampaignResult& c, const std::string& dir) {
-  fmt::print("ars campaign {}: {} of {} seeds reach the target ({:.0f}%), {} threads, {:.1f} s wall\n",
-             c.scenario, c.reached, c.runs.size(), 100 * c.share, c.jobs, c.wall_seconds);
-  for (const auto& r : c.runs)
-    fmt::print("    seed {:3d}: RMS 3D error over the final window {:.4f} m {}{}\n", r.seed,
-               r.metrics.rms3d_final, r.metrics.reached ? "reached" : "not reached",
-               r.diverged ? " (diverged)" : "");
-  fmt::print("  outputs in {}\n", dir);
-}
-
-int campaign_command(int argc, char** argv) {
-  std::string scenario_path, out_dir;
-  int seeds = 20, jobs = 0;
-  bool quiet = false;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
-    else if (a == "--seeds" && i + 1 < argc) { if ((seeds = positive_int(a, argv[++i])) < 0) return 2; }
-    else if (a == "--jobs" && i + 1 < argc) { if ((jobs = positive_int(a, argv[++i])) < 0) return 2; }
-    else if (a == "--quiet") quiet = true;
-    else if (!a.empty() && a[0] != '-' && scenario_path.empty()) scenario_path = a;
-    else {
-      fmt::print(stderr, "ars campaign: expected a scenario file, --seeds N and --out DIR, found '{}'\n{}", a, kUsage);
-      return 2;
-    }
-  }
-  if (scenario_path.empty() || out_dir.empty()) {
-    fmt::print(stderr, "ars campaign: expected a scenario file and --out DIR\n{}", kUsage);
-    return 2;
-  }
-  try {
-    const ars::sim::Scenario scenario = ars::sim::load_scenario(scenario_path);
-    auto progress = [&](int done, int total) {
-      if (!quiet) fmt::print(stderr, "ars campaign {}: {} / {} runs done\n", scenario.name, done, total);
-    };
-    const auto c = ars::sim::run_campaign(scenario, seeds, jobs, out_dir, progress);
-    print_campaign(c, out_dir);
-    return 0;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "ars campaign: {}\n", e.what());
-    return 2;
-  }
+void print_campaign(const ars::campaign::Result& c, const std::string& dir) {
+  fmt::print("ars campaign {}: {} of {} seeds pass ({:.0f}%), {} threads, {:.1f} s wall; outputs "
+             "in {}\n",
+             c.name, c.passed, c.runs.size(), 100 * c.share, c.threads, c.wall_seconds, dir);
 }
 
 int reproduce_command(int argc, char** argv) {
@@ -232,7 +198,7 @@ int reproduce_command(int argc, char** argv) {
       diverged = diverged || r.runs.back().outcome.diverged;
     }
     const ars::sim::Scenario fig5 = ars::sim::load_scenario(root + "fig5_visual_servo_robust.yaml");
-    auto progress = [&](int done, int total) {
+    auto progress = [&](std::size_t done, std::size_t total) {
       if (!quiet) fmt::print(stderr, "ars reproduce [6/6] campaigns: {} / {} runs done\n", done, total);
     };
     r.campaign = ars::sim::run_campaign(fig5, seeds, 0, out_dir + "/campaign", progress);
@@ -261,9 +227,15 @@ int reproduce_command(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "sim") return sim_command(argc, argv);
-  if (argc >= 2 && std::string(argv[1]) == "campaign") return campaign_command(argc, argv);
+  if (argc >= 2 && std::string(argv[1]) == "campaign") {
+    const ars::campaign::MpiSession mpi(argc, argv);  // under mpirun or srun: every rank
+    return ars::campaign::campaign_command(argc - 1, argv + 1);
+  }
   if (argc >= 2 && std::string(argv[1]) == "reproduce") return reproduce_command(argc, argv);
-  if (argc >= 2 && std::string(argv[1]) == "tune") return ars::tune::tune_command(argc - 1, argv + 1);
+  if (argc >= 2 && std::string(argv[1]) == "tune") {
+    const ars::campaign::MpiSession mpi(argc, argv);
+    return ars::tune::tune_command(argc - 1, argv + 1);
+  }
   fmt::print(stderr, "{}", kUsage);
   return 2;
 }

@@ -34,8 +34,11 @@ ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOA
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
 ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad)
 ars_add_test_suite(ars_runtime_tests runtime LIBS ars::runtime ars::model_reference)
-ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::model_reference)
-ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::model_reference)
+ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::campaign ars::model_reference)
+ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::campaign ars::model_reference)
 add_dependencies(ars_sim_tests ars ars_model_z1_quad_module)  # the CLI tests run build/bin/ars
 target_compile_definitions(ars_sim_tests PRIVATE  # a user's model, loaded by a scenario
   ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>")
+ars_add_test_suite(ars_campaign_tests campaign LIBS ars::campaign ars::model_reference)
+add_dependencies(ars_campaign_tests ars)  # the command-line tests run build/bin/ars
+target_compile_definitions(ars_campaign_tests PRIVATE ARS_MPIEXEC="${ARS_MPIEXEC}")

@@ -8,6 +8,8 @@
 // (its bounds contradict (38): the message names the form), 3 when the tuned gains do not hold
 // (38) with the margin, 2 for bad usage or input (one line on stderr).
 #include "sim/tune/cli.hpp"
+
+#include "sim/campaign/engine.hpp"
 #include "sim/tune/job.hpp"
 #include "sim/tune/report.hpp"
 #include "sim/tune/tuner.hpp"
@@ -50,9 +52,13 @@ int tune_command(int argc, char** argv) {
     return 2;
   }
   try {
+    // Under MPI every rank runs the same optimiser on the same costs (the evaluations spread over
+    // the ranks, sim/campaign/engine.hpp); rank 0 alone prints and writes.
+    const bool root = campaign::rank() == 0;
     ars::tune::Job job = ars::tune::load_job(job_path);
-    if (quiet) job.ipopt.print_level = 0;
-    const ars::tune::JobResult r = ars::tune::run_job(job, quiet ? nullptr : stderr);
+    if (quiet || !root) job.ipopt.print_level = 0;
+    const ars::tune::JobResult r = ars::tune::run_job(job, quiet || !root ? nullptr : stderr);
+    if (!root) return r.bound_holds ? 0 : 3;
     const std::string files = ars::tune::write_outputs(r, out_dir);
     fmt::print("ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "
                "diverged with the tuned gains); (38) with "
@@ -64,9 +70,11 @@ int tune_command(int argc, char** argv) {
                out_dir, files);
     return r.bound_holds ? 0 : 3;
   } catch (const ars::tune::InfeasibleError& e) {
+    if (campaign::rank() != 0) return 4;
     fmt::print(stderr, "ars tune: {}: infeasible job: {}\n", job_path, e.what());
     return 4;
   } catch (const std::exception& e) {
+    if (campaign::rank() != 0) return 2;
     fmt::print(stderr, "ars tune: {}\n", e.what());
     return 2;
   }

@@ -1,12 +1,15 @@
 #include "sim/tune/objective.hpp"
 
-#include <atomic>
+#include "sim/campaign/engine.hpp"
+
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
-#include <exception>
+#include <cstdlib>
 #include <memory>
-#include <mutex>
-#include <thread>
+#include <sstream>
+#include <stdexcept>
 
 namespace ars::tune {
 
@@ -46,29 +49,53 @@ RunCost simulate_cost(const sim::Scenario& scenario, double t0) {
   return c;
 }
 
+namespace {
+
+// A RunCost as one line of text, numbers with 17 significant digits (read back bit for bit),
+// so that the campaign engine can carry it between MPI ranks.
+std::string cost_text(const RunCost& c) {
+  std::string t = fmt::format("{:.17g} {} {:.17g} {:.17g} {}", c.cost, c.diverged ? 1 : 0,
+                              c.end_time, c.wall, c.channels.size());
+  for (size_t i = 0; i < c.channels.size(); ++i)
+    t += fmt::format(" {} {:.17g}", c.channels[i], c.channel_costs[i]);
+  return t + "\n" + c.message;
+}
+
+RunCost cost_from_text(const std::string& text) {
+  const size_t nl = text.find('\n');
+  std::istringstream in(text.substr(0, nl));
+  RunCost c;
+  std::string cost, end, wall;
+  int diverged = 0;
+  size_t n = 0;
+  in >> cost >> diverged >> end >> wall >> n;
+  c.cost = std::strtod(cost.c_str(), nullptr);  // strtod reads nan, which >> does not
+  c.diverged = diverged != 0;
+  c.end_time = std::strtod(end.c_str(), nullptr);
+  c.wall = std::strtod(wall.c_str(), nullptr);
+  for (size_t i = 0; i < n; ++i) {
+    std::string name, value;
+    in >> name >> value;
+    c.channels.push_back(name);
+    c.channel_costs.push_back(std::strtod(value.c_str(), nullptr));
+  }
+  if (!in) throw std::runtime_error("simulate_costs: a malformed cost record");
+  c.message = nl == std::string::npos ? "" : text.substr(nl + 1);
+  return c;
+}
+
+}  // namespace
+
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
                                     int threads) {
-  std::vector<RunCost> out(scenarios.size());
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  // A shared work queue: each thread takes the next run until none is left.
-  auto worker = [&] {
-    for (size_t i = next++; i < scenarios.size(); i = next++) {
-      try {
-        out[i] = simulate_cost(scenarios[i], t0);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  const int count = std::max(1, std::min<int>(threads, static_cast<int>(scenarios.size())));
-  std::vector<std::thread> pool;
-  for (int i = 1; i < count; ++i) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  // The campaign engine: the runs over this process's threads and, under MPI, every rank;
+  // each rank gets every cost, in input order, whatever ran where.
+  const std::vector<std::string> records = campaign::distribute_all(
+      scenarios.size(), threads,
+      [&](std::size_t i) { return cost_text(simulate_cost(scenarios[i], t0)); });
+  std::vector<RunCost> out;
+  out.reserve(records.size());
+  for (const std::string& r : records) out.push_back(cost_from_text(r));
   return out;
 }
 

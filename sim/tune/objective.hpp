@@ -40,8 +40,10 @@ RunCost tracking_cost(const sim::Simulation& sim, double t0);
 /// Simulates `scenario` and measures it; t0 < 0 takes the scenario's metrics.transient.
 RunCost simulate_cost(const sim::Scenario& scenario, double t0 = -1);
 
-/// Simulates every scenario on `threads` threads (std::thread); results in input order.
-/// An exception of any run (a bad scenario) is rethrown after every thread has stopped.
+/// Simulates every scenario on `threads` threads per rank over every MPI rank (the campaign
+/// engine, sim/campaign/engine.hpp); every rank gets all results, in input order, identical
+/// for any number of ranks and threads. An exception of any run (a bad scenario) is rethrown
+/// (on every rank) after every run has stopped.
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
                                     int threads);
 

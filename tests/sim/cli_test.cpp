@@ -90,22 +90,30 @@ TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and ex
                         d);
   INFO(ok.err);
   CHECK(ok.status == 0);
-  CHECK(ok.out.find("of 2 seeds reach the target") != std::string::npos);
+  CHECK(ok.out.find("of 2 runs pass") != std::string::npos);
   CHECK(fs::exists(d / "out" / "summary.json"));
   CHECK(fs::exists(d / "out" / "runs.csv"));
-  CHECK(slurp(d / "out" / "summary.json").find("\"share_reached\"") != std::string::npos);
+  CHECK(slurp(d / "out" / "summary.json").find("\"success_rate\"") != std::string::npos);
 
-  const Result velocity = run("campaign " ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml --out " +
-                                  (d / "v").string(),
+  // A velocity scenario runs too, judged by its worst channel's RMS error.
+  std::ifstream vin(ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml");
+  std::ostringstream vtext;
+  vtext << vin.rdbuf();
+  std::string v = vtext.str();
+  v.replace(v.find("duration: "), v.find('\n', v.find("duration: ")) - v.find("duration: "),
+            "duration: 3");
+  write(d / "velocity.yaml", v);
+  const Result velocity = run("campaign " + (d / "velocity.yaml").string() + " --seeds 2 --out " +
+                                  (d / "v").string() + " --quiet",
                               d);
-  CHECK(velocity.status == 2);
-  CHECK(velocity.err.find("visual_servo: expected a visual-servo scenario for a campaign") !=
-        std::string::npos);
-  CHECK(std::count(velocity.err.begin(), velocity.err.end(), '\n') == 1);
+  INFO(velocity.err);
+  CHECK(velocity.status == 0);
+  CHECK_THAT(velocity.out, Catch::Contains("criterion: not diverged and worst_rms_fraction < 0.02"));
+  CHECK_THAT(slurp(d / "v" / "runs.csv"), Catch::Contains(",worst_rms_fraction,rms_v_x,"));
 
   const Result seeds = run("campaign " + (d / "short.yaml").string() + " --seeds zero --out x", d);
   CHECK(seeds.status == 2);
-  CHECK(seeds.err.rfind("ars: --seeds: expected a positive integer, found 'zero'", 0) == 0);
+  CHECK(seeds.err == "ars campaign: --seeds: expected a positive integer, found 'zero'\n");
 
   const Result reproduce = run("reproduce", d);
   CHECK(reproduce.status == 2);

@@ -114,25 +114,26 @@ TEST_CASE("a campaign runs the seeds in parallel and counts the runs that reach 
   const std::string dir = (std::filesystem::temp_directory_path() /
                            ("ars_campaign_test_" + std::to_string(::getpid())))
                               .string();
-  const CampaignResult c = run_campaign(s, 3, 2, dir);
+  const ars::campaign::Result c = run_campaign(s, 3, 2, dir);
   REQUIRE(c.runs.size() == 3);
-  CHECK(c.jobs == 2);
-  int reached = 0;
+  CHECK(c.threads == 2);
+  size_t reached = 0;
   for (size_t i = 0; i < c.runs.size(); ++i) {
     CHECK(c.runs[i].seed == i + 1);
-    reached += c.runs[i].metrics.reached;
-    // Each run equals the same seed run alone (the threads share nothing).
+    // Each run equals the same seed run alone (the threads share nothing), and passes exactly
+    // when it reaches the target.
     Scenario one = s;
     one.seed = c.runs[i].seed;
-    CHECK(run(one).rms3d_final == c.runs[i].metrics.rms3d_final);
+    const VisualServoMetrics alone = run(one);
+    CHECK(alone.rms3d_final == c.value(i, "rms3d_final_m"));
+    CHECK(c.runs[i].passed == alone.reached);
+    reached += alone.reached;
   }
-  CHECK(c.reached == reached);
+  CHECK(c.passed == reached);
   CHECK(c.share == Approx(reached / 3.0));
   CHECK(std::filesystem::exists(dir + "/runs.csv"));
   CHECK(std::filesystem::exists(dir + "/summary.json"));
   std::filesystem::remove_all(dir);
-  Scenario velocity = load_scenario(ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml");
-  CHECK_THROWS_AS(run_campaign(velocity, 2, 1, dir), ScenarioError);
 }
 
 TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo][scenario]") {

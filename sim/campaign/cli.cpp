@@ -1,0 +1,169 @@
+// ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]
+// ars campaign SCENARIO.yaml --seeds N --out DIR [--jobs J] [--resume] [--quiet]
+//
+// Exit status: 0 when every run is in and the outputs are written, 2 for bad usage or input
+// (one line on stderr, before any run and before any output folder), 5 when runs are missing
+// (named on stderr; resume with --resume).
+#include "sim/campaign/cli.hpp"
+
+#include "sim/campaign/engine.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <unistd.h>
+
+namespace ars::campaign {
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]\n"
+    "       ars campaign SCENARIO.yaml --seeds N --out DIR [--jobs J] [--resume] [--quiet]\n"
+    "  runs a campaign: the campaign file's scenario over its seeds and sweep points, judged by\n"
+    "  its criterion (docs/campaigns.md), or a scenario over seeds 1..N; J threads per process\n"
+    "  (default one per core); under mpirun or srun, over every rank. Writes DIR/runs.csv,\n"
+    "  DIR/summary.json (success rate with its 95% Wilson interval and metric quantiles per\n"
+    "  sweep point), the plots, and DIR/journal.tsv (one line per finished run); --resume keeps\n"
+    "  the journal's runs and runs only the missing ones.\n";
+
+int positive_int(const std::string& option, const char* text, int& value) {
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (!end || *end != '\0' || v < 1 || v > 100000) {
+    if (rank() == 0)
+      fmt::print(stderr, "ars campaign: {}: expected a positive integer, found '{}'\n", option,
+                 text);
+    return 2;
+  }
+  value = static_cast<int>(v);
+  return 0;
+}
+
+}  // namespace
+
+void print_result(const Campaign& c, const Result& r, const std::string& dir) {
+  const auto [lo, hi] = wilson_interval(r.passed, r.runs.size());
+  fmt::print(
+      "ars campaign {}: {} of {} runs pass ({:.0f}%, 95% Wilson interval [{:.0f}%, "
+      "{:.0f}%]); criterion: {}\n",
+      r.name, r.passed, r.runs.size(), 100 * r.share, 100 * lo, 100 * hi, c.criterion.text());
+  const size_t ran = r.runs.size() - r.resumed;
+  fmt::print("  {} runs ({} from the journal) on {} rank(s) x {} thread(s) in {:.1f} s wall{}\n",
+             ran, r.resumed, r.ranks, r.threads, r.wall_seconds,
+             r.wall_seconds > 0 && ran > 0
+                 ? fmt::format(", {:.3f} runs per core-second",
+                               ran / (r.wall_seconds * r.ranks * r.threads))
+                 : "");
+  if (r.local_runs > 0 && ran > 0) {
+    // Per run: the simulation against everything else rank 0 spent on it.
+    const double per_run = r.simulation_seconds / r.local_runs;
+    const double other = (r.setup_seconds + r.journal_seconds + r.output_seconds) / ran;
+    fmt::print(
+        "  per run: simulation {:.3f} s (rank 0's threads); setup, journal and outputs "
+        "{:.4f} s ({:.2f}% of a run: setup {:.3f} s, journal {:.3f} s, outputs and plots "
+        "{:.3f} s in all)\n",
+        per_run, other, 100 * other / per_run, r.setup_seconds, r.journal_seconds,
+        r.output_seconds);
+  }
+  if (c.axes.empty() && r.runs.size() <= 50 && !c.criterion.conditions.empty()) {
+    const std::string& m = c.criterion.conditions.front().metric;
+    for (size_t i = 0; i < r.runs.size(); ++i)
+      fmt::print("    seed {:3d}: {} {:.4g} {}{}\n", r.runs[i].seed, m, r.value(i, m),
+                 r.runs[i].passed ? "pass" : "FAIL", r.runs[i].diverged ? " (diverged)" : "");
+  }
+  fmt::print("  {}\n  outputs in {}\n", r.plot_message, dir);
+}
+
+int campaign_command(int argc, char** argv) {
+  const bool root = rank() == 0;
+  std::string file, out_dir;
+  int seeds = 0, jobs = 0;
+  bool quiet = false, resume = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      if (root) fmt::print("{}", kUsage);
+      return 0;
+    }
+    if (a == "--out" && i + 1 < argc)
+      out_dir = argv[++i];
+    else if (a == "--seeds" && i + 1 < argc) {
+      if (positive_int(a, argv[++i], seeds)) return 2;
+    } else if (a == "--jobs" && i + 1 < argc) {
+      if (positive_int(a, argv[++i], jobs)) return 2;
+    } else if (a == "--quiet")
+      quiet = true;
+    else if (a == "--resume")
+      resume = true;
+    else if (!a.empty() && a[0] != '-' && file.empty())
+      file = a;
+    else {
+      if (root)
+        fmt::print(stderr,
+                   "ars campaign: expected a campaign or scenario file and --out DIR, "
+                   "found '{}' (ars campaign --help)\n",
+                   a);
+      return 2;
+    }
+  }
+  if (file.empty() || out_dir.empty()) {
+    if (root)
+      fmt::print(stderr,
+                 "ars campaign: expected a campaign or scenario file and --out DIR "
+                 "(ars campaign --help)\n");
+    return 2;
+  }
+  try {
+    const auto parse_start = std::chrono::steady_clock::now();
+    Campaign c;
+    if (is_campaign_file(file)) {
+      if (seeds)
+        throw CampaignError(
+            fmt::format("--seeds: expected none with a campaign file ({} "
+                        "states its seeds), found {}",
+                        file, seeds));
+      c = load_campaign(file);
+    } else {
+      c = seeds_campaign(sim::load_scenario(file), seeds ? seeds : 20);
+    }
+    const double parse_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - parse_start).count();
+    const bool tty = isatty(fileno(stderr));
+    Options options;
+    options.out = out_dir;
+    options.threads = jobs;
+    options.resume = resume;
+    options.progress = [&](size_t done, size_t total) {
+      if (!quiet)
+        fmt::print(stderr, "{}ars campaign {}: {} / {} runs done{}", tty ? "\r" : "", c.name, done,
+                   total, tty && done < total ? "" : "\n");
+    };
+    Result r = run(c, options);
+    r.setup_seconds += parse_seconds;  // reading the campaign file and every sweep point
+    if (!root) return 0;
+    if (resume && !quiet)
+      fmt::print(stderr, "ars campaign {}: resumed with {} of {} runs from {}/journal.tsv\n",
+                 c.name, r.resumed, c.runs(), out_dir);
+    if (!r.complete) {
+      std::string list;
+      for (size_t i = 0; i < r.missing.size() && i < 50; ++i)
+        list += fmt::format("{}{}", i ? ", " : "", r.missing[i]);
+      fmt::print(stderr,
+                 "ars campaign {}: {} of {} runs missing (runs {}{}); no statistics "
+                 "written; run again with --resume\n",
+                 c.name, r.missing.size(), c.runs(), list, r.missing.size() > 50 ? ", ..." : "");
+      return 5;
+    }
+    print_result(c, r, out_dir);
+    return 0;
+  } catch (const std::exception& e) {
+    if (root) fmt::print(stderr, "ars campaign: {}\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace ars::campaign

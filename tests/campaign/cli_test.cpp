@@ -1,0 +1,235 @@
+// `ars campaign` as a user runs it: --help, bad input (one line, exit 2, no output folder),
+// a campaign killed with SIGKILL and resumed, and the same campaign over 3 MPI ranks, each
+// against an uninterrupted one-process run byte for byte.
+#include <catch2/catch.hpp>
+#include <fmt/format.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kArs = ARS_BINARY_DIR "/bin/ars";
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Result run(const std::string& cmd, const fs::path& dir) {
+  const std::string full =
+      cmd + " >" + (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
+  const int raw = std::system(full.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::path(ARS_BINARY_DIR) / "test-campaign" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Fig. 3 cut to 10 s over 6 seeds and two payloads: 12 runs.
+void write_campaign(const fs::path& file) {
+  std::ofstream(file) << "name: cli_fig3\n"
+                         "scenario: " ARS_SOURCE_DIR
+                         "/scenarios/fig3_velocity_robust.yaml\n"
+                         "seeds: {first: 1, last: 6}\n"
+                         "sweep:\n  axes:\n"
+                         "    - {key: duration, values: [10]}\n"
+                         "    - {key: \"events[0].payload_mass\", values: [0.1, 0.3]}\n"
+                         "criterion:\n  - {metric: event0_v_z_recovery_s, below: 0.5}\n";
+}
+
+const char* kOutputs[] = {"runs.csv", "summary.json", "journal.tsv", "campaign.png"};
+
+long journal_runs(const fs::path& journal) {
+  const std::string j = slurp(journal);
+  return std::max(0L, static_cast<long>(std::count(j.begin(), j.end(), '\n')) - 1);
+}
+
+}  // namespace
+
+TEST_CASE("ars campaign --help prints the usage and exits 0", "[campaign][cli]") {
+  const fs::path d = fresh("help");
+  const Result r = run(kArs + " campaign --help", d);
+  CHECK(r.status == 0);
+  CHECK_THAT(r.out, Catch::StartsWith("usage: ars campaign CAMPAIGN.yaml --out DIR"));
+  CHECK(r.err.empty());
+}
+
+TEST_CASE("bad campaign input: one line, exit 2, before any run, no output folder",
+          "[campaign][cli]") {
+  const fs::path d = fresh("bad");
+  const std::string head = "scenario: " ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml\n";
+  const std::string crit = "criterion: [{metric: worst_rms_fraction, below: 0.02}]\n";
+  const struct {
+    const char* what;
+    std::string text, expect;
+  } cases[] = {
+      {"unknown sweep key",
+       head + "seeds: [1]\n" + crit + "sweep: {axes: [{key: noise.scale, values: [1, 2]}]}\n",
+       "found unknown key 'scale'"},
+      {"empty seed list", head + "seeds: []\n" + crit, "seeds: expected at least one seed"},
+      {"rejected value",
+       head + "seeds: [1]\n" + crit + "sweep: {axes: [{key: model_error.fraction, values: [2]}]}\n",
+       "expected a fraction in [0, 1), found '2'"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.what);
+    std::ofstream(d / "c.yaml") << c.text;
+    const Result r =
+        run(kArs + " campaign " + (d / "c.yaml").string() + " --out " + (d / "out").string(), d);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::StartsWith("ars campaign: " + (d / "c.yaml").string() + ":") &&
+                          Catch::Contains(c.expect));
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(!fs::exists(d / "out"));
+  }
+}
+
+TEST_CASE("a campaign killed with SIGKILL and resumed gives the uninterrupted outputs",
+          "[campaign][cli]") {
+  const fs::path d = fresh("kill");
+  write_campaign(d / "c.yaml");
+  const Result whole = run(kArs + " campaign " + (d / "c.yaml").string() + " --out " +
+                               (d / "whole").string() + " --jobs 2 --quiet",
+                           d);
+  INFO(whole.err);
+  REQUIRE(whole.status == 0);
+
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string c = (d / "c.yaml").string(), out = (d / "killed").string();
+    execl(kArs.c_str(), kArs.c_str(), "campaign", c.c_str(), "--out", out.c_str(), "--jobs", "1",
+          "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it once some runs, not all, are in the journal.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  while (journal_runs(d / "killed" / "journal.tsv") < 3 &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  const long kept = journal_runs(d / "killed" / "journal.tsv");
+  CHECK(kept >= 3);
+  CHECK(kept < 12);
+  CHECK(!fs::exists(d / "killed" / "summary.json"));  // no statistics from part of the runs
+
+  const Result resumed = run(kArs + " campaign " + (d / "c.yaml").string() + " --out " +
+                                 (d / "killed").string() + " --jobs 2 --resume",
+                             d);
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  CHECK_THAT(resumed.err, Catch::Contains(fmt::format("resumed with {} of 12 runs", kept)) ||
+                              Catch::Contains(fmt::format("resumed with {} of 12 runs", kept + 1)));
+  for (const char* f : kOutputs) {
+    INFO(f);
+    CHECK(slurp(d / "whole" / f) == slurp(d / "killed" / f));
+  }
+}
+
+TEST_CASE("over 3 MPI ranks the outputs are those of one process, byte for byte",
+          "[campaign][cli][mpi]") {
+  const std::string mpiexec = ARS_MPIEXEC;
+  if (mpiexec.empty()) {
+    WARN("built without MPI: the MPI campaign is not tested");
+    return;
+  }
+  const fs::path d = fresh("mpi");
+  write_campaign(d / "c.yaml");
+  const Result one = run(kArs + " campaign " + (d / "c.yaml").string() + " --out " +
+                             (d / "one").string() + " --jobs 1 --quiet",
+                         d);
+  INFO(one.err);
+  REQUIRE(one.status == 0);
+  CHECK_THAT(one.out, Catch::Contains("on 1 rank(s) x 1 thread(s)"));
+  const Result three =
+      run(mpiexec + " --oversubscribe --allow-run-as-root -np 3 " + kArs + " campaign " +
+              (d / "c.yaml").string() + " --out " + (d / "three").string() + " --jobs 1 --quiet",
+          d);
+  INFO(three.err);
+  REQUIRE(three.status == 0);
+  CHECK_THAT(three.out, Catch::Contains("on 3 rank(s) x 1 thread(s)"));
+  for (const char* f : kOutputs) {
+    INFO(f);
+    CHECK(slurp(d / "one" / f) == slurp(d / "three" / f));
+  }
+}
+
+TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tuning bit for bit",
+          "[campaign][cli][mpi][tune]") {
+  const std::string mpiexec = ARS_MPIEXEC;
+  if (mpiexec.empty()) {
+    WARN("built without MPI: the MPI tuning is not tested");
+    return;
+  }
+  const fs::path d = fresh("tune_mpi");
+  // A 1.5 s copy of Fig. 3, two training seeds, two Ipopt iterations of a forward stencil.
+  std::string text = slurp(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
+  text.replace(text.find("duration: 50"), 12, "duration: 1.5");
+  std::ofstream(d / "short.yaml") << text;
+  std::ofstream(d / "job.yaml") << "name: short\n"
+                                   "scenarios: [short.yaml]\n"
+                                   "training: {seeds: [11, 13]}\n"
+                                   "held_out: {seeds: [101]}\n"
+                                   "cost: {transient: 0.5}\n"
+                                   "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
+                                   "stability: {margin: 0.1, samples: 16}\n"
+                                   "ipopt: {max_iter: 2, print_level: 0}\n"
+                                   "gradient: {scheme: forward, threads: 1}\n";
+  const std::string job = (d / "job.yaml").string();
+  const Result one = run(kArs + " tune " + job + " --out " + (d / "one").string() + " --quiet", d);
+  INFO(one.err);
+  REQUIRE(one.status == 0);
+  const Result three = run(mpiexec + " --oversubscribe --allow-run-as-root -np 3 " + kArs +
+                               " tune " + job + " --out " + (d / "three").string() + " --quiet",
+                           d);
+  INFO(three.err);
+  REQUIRE(three.status == 0);
+  CHECK(slurp(d / "one" / "gains.yaml") == slurp(d / "three" / "gains.yaml"));
+  // history.csv: every column but the wall time is the same.
+  auto without_wall = [](const std::string& csv) {
+    std::istringstream in(csv);
+    std::string line, out;
+    int wall = -1;
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+      if (wall < 0) wall = static_cast<int>(std::find(f.begin(), f.end(), "wall_s") - f.begin());
+      for (size_t i = 0; i < f.size(); ++i)
+        if (static_cast<int>(i) != wall) out += f[i] + ",";
+      out += "\n";
+    }
+    return out;
+  };
+  const std::string h1 = without_wall(slurp(d / "one" / "history.csv"));
+  CHECK(h1.find("\n") != std::string::npos);
+  CHECK(h1 == without_wall(slurp(d / "three" / "history.csv")));
+}
