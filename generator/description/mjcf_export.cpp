@@ -100,6 +100,7 @@ struct JointSpec {
   std::string name;
   bool slide = false;
   Eigen::Vector3d axis;  // in the frame of the chain body the joint moves
+  bool free = false;     // MuJoCo's free joint (the quaternion base)
 };
 
 std::string number(double x) { return fmt::format("{:.17g}", x); }
@@ -147,9 +148,11 @@ std::string inertial_element(const MassProperties& props, const std::string& bod
 }  // namespace
 
 std::vector<int> mjcf_coordinate_map(const Model& model) {
+  std::vector<int> map(model.nq());
+  for (int i = 0; i < model.nq(); ++i) map[i] = i;
+  // The quaternion base is MuJoCo's free joint: qpos = xi and qvel = nu, entry for entry.
+  if (model.base_kind == BaseKind::kQuaternion) return map;
   // xi = (x, y, z, roll, pitch, yaw, q...), qpos = (x, y, z, yaw, pitch, roll, q...).
-  std::vector<int> map(model.dof());
-  for (int i = 0; i < model.dof(); ++i) map[i] = i;
   map[3] = 5;
   map[5] = 3;
   return map;
@@ -178,7 +181,10 @@ std::string to_mjcf(const Model& model, const std::vector<double>& theta_in) {
     joints[i].push_back({model.joints[i - 1].name, false, model.joints[i - 1].axis.normalized()});
   }
   const std::string& b = model.base.name;
-  joints[0] = {{b + "_x", true, Eigen::Vector3d::UnitX()},
+  if (model.base_kind == BaseKind::kQuaternion)
+    joints[0] = {{b + "_free", false, Eigen::Vector3d::Zero(), true}};
+  else
+    joints[0] = {{b + "_x", true, Eigen::Vector3d::UnitX()},
                {b + "_y", true, Eigen::Vector3d::UnitY()},
                {b + "_z", true, Eigen::Vector3d::UnitZ()},
                {b + "_yaw", false, Eigen::Vector3d::UnitZ()},
@@ -246,7 +252,11 @@ std::string to_mjcf(const Model& model, const std::vector<double>& theta_in) {
     for (int i = first; i <= last; ++i) {
       const Pose L = K_last_inv * K[i];  // chain body i's joint frame in the MJCF frame
       for (const JointSpec& joint : joints[i])
-        xml += fmt::format("{}  <joint name=\"{}\" type=\"{}\" pos=\"{}\" axis=\"{}\"/>\n",
+        if (joint.free)  // at the body frame's origin, position in the world, rotation local
+          xml += fmt::format("{}  <joint name=\"{}\" type=\"free\"/>\n", indent,
+                             xml_escape(joint.name));
+        else
+          xml += fmt::format("{}  <joint name=\"{}\" type=\"{}\" pos=\"{}\" axis=\"{}\"/>\n",
                            indent, xml_escape(joint.name), joint.slide ? "slide" : "hinge",
                            vec3(L.p), vec3(L.R * joint.axis));
     }

@@ -38,6 +38,15 @@ struct Body {
 
 enum class JointType { kRevolute, kContinuous };
 
+// How the kernels parameterise the multirotor's pose and velocity (the description's `base:`).
+//   kEulerZyx (euler_zyx, the default and the paper's): xi = (p_W, roll, pitch, yaw, q),
+//     xi_dot its time derivative; singular where cos(pitch) = 0.
+//   kQuaternion (quaternion): xi = (p_W, q_WB = (w, x, y, z) of unit norm, q), and the
+//     velocity nu = (v_W, omega_B, q_dot): the body origin's velocity in the world frame (the
+//     time derivative of p_W) and the body's angular velocity in the body frame, as MuJoCo's
+//     free joint; no singularity (docs/derivation.md, "The quaternion base").
+enum class BaseKind { kEulerZyx, kQuaternion };
+
 // Joint i connects body i-1 (body 0 is the multirotor) to body i. At q_i = 0 the frame of
 // body i coincides with the joint frame X_parent_joint; for q_i != 0 it is rotated about
 // `axis` (a unit vector in the joint frame) by q_i:  X_parent_child(q) = X_parent_joint *
@@ -56,6 +65,7 @@ struct Model {
   std::string source;       // path of the description file, as given to the loader
   std::string source_hash;  // SHA-256 (hex) over the description and every file it includes
   double gravity = 9.81;    // m/s^2, along -z of the world frame
+  BaseKind base_kind = BaseKind::kEulerZyx;
 
   Body base;                  // the multirotor body, with everything rigidly fixed to it lumped in
   std::vector<Joint> joints;  // n >= 1, in chain order from the body to the tip
@@ -74,7 +84,10 @@ struct Model {
   // branches were dropped. ars-gen prints them.
   std::vector<std::string> notes;
 
+  // Degrees of freedom: the size of the velocity (xi_dot or nu) and of every force vector.
   int dof() const { return 6 + static_cast<int>(joints.size()); }
+  // The size of the configuration xi: dof() for Euler angles, dof() + 1 for the quaternion.
+  int nq() const { return dof() + (base_kind == BaseKind::kQuaternion ? 1 : 0); }
 };
 
 }  // namespace ars::gen

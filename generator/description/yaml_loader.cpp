@@ -363,9 +363,40 @@ UrdfChain urdf_chain(const Reader& reader, const Value& value, const std::string
   return chain;
 }
 
-}  // namespace
+Model load_file(const std::string& path, int depth);
 
-Model load_description(const std::string& path) {
+// `extends: other.yaml` (relative to this file): that description's model under this file's
+// name and base, so that one arm flies with both parameterisations from one source.
+Model load_extension(const Reader& reader, const Map& top, const std::string& path,
+                     const std::string& text, int depth) {
+  for (const char* key : {"gravity", "body", "camera", "arm", "end_effector", "part_points",
+                          "payload", "urdf", "base_link", "tip_link"})
+    if (top.has(key))
+      reader.fail(top.get(key), fmt::format("expected only name: and base: beside extends:, "
+                                            "found {}:",
+                                            key));
+  const Value extends = top.get("extends");
+  if (depth > 0)
+    reader.fail(extends, "expected a description without extends: (one level only), found "
+                         "extends: in an extended description");
+  Model model = load_file(resolve(path, reader.string(extends)), depth + 1);
+  model.notes.push_back(fmt::format("extends '{}' (model '{}')", reader.string(extends),
+                                    model.name));
+  model.source = path;
+  model.source_hash = sha256_hex(text + model.source_hash);
+  return model;
+}
+
+BaseKind base_kind(const Reader& reader, const Value& value) {
+  if (!value.present()) return BaseKind::kEulerZyx;
+  const std::string kind = reader.string(value);
+  if (kind == "euler_zyx") return BaseKind::kEulerZyx;
+  if (kind == "quaternion") return BaseKind::kQuaternion;
+  reader.fail(value, fmt::format("expected euler_zyx or quaternion, found '{}'", kind));
+  return BaseKind::kEulerZyx;
+}
+
+Model load_file(const std::string& path, int depth) {
   const Reader reader(path);
   const auto text = read_bytes(path);
   if (!text)
@@ -383,11 +414,13 @@ Model load_description(const std::string& path) {
   }
   const Map top(reader, Value{root, "", 1},
                 {"name", "gravity", "body", "camera", "arm", "end_effector", "part_points",
-                 "payload", "urdf", "base_link", "tip_link"});
+                 "payload", "urdf", "base_link", "tip_link", "base", "extends"});
 
   Model model;
+  if (top.has("extends")) model = load_extension(reader, top, path, *text, depth);
   model.source = path;
   model.base.name = "base";
+  model.base_kind = base_kind(reader, top.get("base"));
 
   // Name and gravity.
   const Value name = top.required("name", "a model name (a C identifier)");
@@ -399,6 +432,10 @@ Model load_description(const std::string& path) {
       !std::all_of(model.name.begin(), model.name.end(), is_ident_char))
     reader.fail(name, fmt::format("expected a C identifier ([A-Za-z_][A-Za-z0-9_]*), found '{}'",
                                   model.name));
+  if (top.has("extends")) {
+    validate(model);
+    return model;
+  }
   const Value gravity = top.get("gravity");
   model.gravity = reader.number(gravity, 9.81);
   if (model.gravity < 0) reader.fail(gravity, fmt::format("expected a number >= 0 (m/s^2 along "
@@ -508,5 +545,9 @@ Model load_description(const std::string& path) {
   validate(model);
   return model;
 }
+
+}  // namespace
+
+Model load_description(const std::string& path) { return load_file(path, 0); }
 
 }  // namespace ars::gen

@@ -142,26 +142,40 @@ class Deriver {
   Deriver(const Model& model, SymbolicModel& out) : model_(model), out_(out), g_(&out.graph) {
     n_ = static_cast<int>(model.joints.size());
     N_ = 6 + n_;
+    quat_ = model.base_kind == BaseKind::kQuaternion;
+    J0_ = quat_ ? 7 : 6;
+    const int nq = N_ + (quat_ ? 1 : 0);
     out_.n = n_;
     out_.dof = N_;
+    out_.nq = nq;
+    out_.base = model.base_kind;
     out_.points = static_cast<int>(model.part_points_ee.size());
-    for (int i = 0; i < N_; ++i) {
+    for (int i = 0; i < nq; ++i) {
       xi_.push_back(var(Input::kXi, i));
-      xid_.push_back(var(Input::kXiDot, i));
+      if (i < N_) xid_.push_back(var(Input::kXiDot, i));
     }
-    for (int i = 0; i < n_; ++i) joints_.emplace_back(g_, model.joints[i], xi_[6 + i]);
+    for (int i = 0; i < n_; ++i) joints_.emplace_back(g_, model.joints[i], xi_[J0_ + i]);
     load_parameters();
-    roll_s_ = sin(xi_[3]), roll_c_ = cos(xi_[3]);
-    pitch_s_ = sin(xi_[4]), pitch_c_ = cos(xi_[4]);
-    yaw_s_ = sin(xi_[5]), yaw_c_ = cos(xi_[5]);
+    if (quat_) {
+      quaternion_rotation();
+    } else {
+      roll_s_ = sin(xi_[3]), roll_c_ = cos(xi_[3]);
+      pitch_s_ = sin(xi_[4]), pitch_c_ = cos(xi_[4]);
+      yaw_s_ = sin(xi_[5]), yaw_c_ = cos(xi_[5]);
+    }
   }
 
   void run() {
     lagrangian();
-    gravity();
+    if (!quat_) gravity();
     coriolis();
     mass_matrix();
-    coriolis_matrix();
+    if (quat_) gravity_from_mass_matrix();
+    if (quat_) {
+      coriolis_matrix_quaternion();
+    } else {
+      coriolis_matrix();
+    }
     kinematics();
   }
 
@@ -201,20 +215,78 @@ class Deriver {
     gravity_ = var(Input::kTheta, gravity_parameter_index(model_));
   }
 
-  // R_WB x = Rz(yaw) Ry(pitch) Rx(roll) x, as three elementary rotations.
+  // The quaternion base: R_WB(q) for q = (w, x, y, z) = xi[3..6], in the form that is a
+  // rotation for |q| = 1 (1 - 2(y^2 + z^2), ...): no division by |q|, so a non-unit q gives a
+  // matrix that is not a rotation and a zero q the identity; keeping |q| = 1 is the caller's
+  // part (docs/derivation.md).
+  void quaternion_rotation() {
+    const Expr w = xi_[3], x = xi_[4], y = xi_[5], z = xi_[6];
+    const Expr x2 = 2.0 * x, y2 = 2.0 * y, z2 = 2.0 * z;
+    const Expr xx = x * x2, yy = y * y2, zz = z * z2, xy = x * y2, xz = x * z2, yz = y * z2;
+    const Expr wx = w * x2, wy = w * y2, wz = w * z2;
+    const Expr one = k(1.0);
+    R_.e[0][0] = one - (yy + zz), R_.e[0][1] = xy - wz, R_.e[0][2] = xz + wy;
+    R_.e[1][0] = xy + wz, R_.e[1][1] = one - (xx + zz), R_.e[1][2] = yz - wx;
+    R_.e[2][0] = xz - wy, R_.e[2][1] = yz + wx, R_.e[2][2] = one - (xx + yy);
+  }
+
+  // The rate of the quaternion when the body turns with omega_B = u (body frame):
+  // q_dot = 1/2 q (x) (0, u) = 1/2 (-v.u, w u + v x u), v = (x, y, z). As forward-mode seeds
+  // of q's four inputs, it differentiates any function of R_WB(q) along the motion
+  // R_WB_dot = R_WB [u]x (exact on |q| = 1, where the tangent keeps the norm).
+  std::unordered_map<Id, Id> quaternion_rate(const Vec3& u) const {
+    const Expr w = xi_[3];
+    const Vec3 v{{xi_[4], xi_[5], xi_[6]}};
+    const Expr half = k(0.5);
+    const Vec3 vec = w * u + cross(v, u);
+    return {{xi_[3].id(), (half * -dot(v, u)).id()},
+            {xi_[4].id(), (half * vec[0]).id()},
+            {xi_[5].id(), (half * vec[1]).id()},
+            {xi_[6].id(), (half * vec[2]).id()}};
+  }
+
+  // The derivative along the motion: p_W with v_W, R_WB with omega_B (quaternion base) or the
+  // Euler angles with their rates, the joints with their rates.
+  std::unordered_map<Id, Id> along_motion() const {
+    std::unordered_map<Id, Id> along;
+    if (!quat_) {
+      for (int i = 0; i < N_; ++i) along[xi_[i].id()] = xid_[i].id();
+      return along;
+    }
+    for (int i = 0; i < 3; ++i) along[xi_[i].id()] = xid_[i].id();
+    along.merge(quaternion_rate({{xid_[3], xid_[4], xid_[5]}}));
+    for (int j = 0; j < n_; ++j) along[xi_[J0_ + j].id()] = xid_[6 + j].id();
+    return along;
+  }
+
+  // R_WB^T e_z, the world's up direction seen in the body.
+  Vec3 up_in_body() const {
+    if (quat_) return {{R_.e[2][0], R_.e[2][1], R_.e[2][2]}};
+    return {{-pitch_s_, roll_s_ * pitch_c_, roll_c_ * pitch_c_}};
+  }
+
+  // R_WB x = Rz(yaw) Ry(pitch) Rx(roll) x, as three elementary rotations (Euler base).
   Vec3 body_to_world(const Vec3& x) const {
+    if (quat_) return mul(R_, x);
     const Vec3 a{{x[0], roll_c_ * x[1] - roll_s_ * x[2], roll_s_ * x[1] + roll_c_ * x[2]}};
     const Vec3 b{{pitch_c_ * a[0] + pitch_s_ * a[2], a[1], pitch_c_ * a[2] - pitch_s_ * a[0]}};
     return {{yaw_c_ * b[0] - yaw_s_ * b[1], yaw_s_ * b[0] + yaw_c_ * b[1], b[2]}};
   }
   Vec3 world_to_body(const Vec3& x) const {
+    if (quat_) return mul_transpose(R_, x);
     const Vec3 a{{yaw_c_ * x[0] + yaw_s_ * x[1], yaw_c_ * x[1] - yaw_s_ * x[0], x[2]}};
     const Vec3 b{{pitch_c_ * a[0] - pitch_s_ * a[2], a[1], pitch_s_ * a[0] + pitch_c_ * a[2]}};
     return {{b[0], roll_c_ * b[1] + roll_s_ * b[2], roll_c_ * b[2] - roll_s_ * b[1]}};
   }
-  // E(phi): omega_B = E phi_dot (body-frame angular velocity from the Euler rates).
+  // E(phi): omega_B = E phi_dot (body-frame angular velocity from the Euler rates). The
+  // quaternion base's velocity is omega_B itself: E = I, which folds away.
   Mat3 euler_to_body_rate() const {
     Mat3 E;
+    if (quat_) {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) E.e[r][c] = k(r == c ? 1.0 : 0.0);
+      return E;
+    }
     E.e[0][0] = k(1), E.e[0][1] = k(0), E.e[0][2] = -pitch_s_;
     E.e[1][0] = k(0), E.e[1][1] = roll_c_, E.e[1][2] = roll_s_ * pitch_c_;
     E.e[2][0] = k(0), E.e[2][1] = -roll_s_, E.e[2][2] = roll_c_ * pitch_c_;
@@ -250,7 +322,7 @@ class Deriver {
     Vec3 v = world_to_body(pdot);
     Vec3 w = mul(euler_to_body_rate(), phid);
     base_v_ = v, base_w_ = w;
-    Vec3 up{{-pitch_s_, roll_s_ * pitch_c_, roll_c_ * pitch_c_}};
+    Vec3 up = up_in_body();
     Expr height = xi_[2];
     Expr T = body_kinetic(bodies_[0], v, w);
     record_momentum(bodies_[0], v, w);
@@ -305,7 +377,7 @@ class Deriver {
     for (const BodyVelocity& b : body_velocities_)
       for (int i = 0; i < 3; ++i) angular.push_back(b.w[i].id());
     const std::vector<Id> rates = forward_derivative(*g_, angular, along_xi_dot);
-    const Vec3 up{{-pitch_s_, roll_s_ * pitch_c_, roll_c_ * pitch_c_}};  // R_WB^T e_z
+    const Vec3 up = up_in_body();  // R_WB^T e_z
     Vec3 a = lifted ? gravity_ * up : Vec3{{k(0), k(0), k(0)}};
     std::vector<std::pair<Id, Id>> seeds;
     for (size_t bi = 0; bi < body_velocities_.size(); ++bi) {
@@ -338,8 +410,7 @@ class Deriver {
   }
 
   void coriolis() {
-    std::unordered_map<Id, Id> along_xi_dot;
-    for (int i = 0; i < N_; ++i) along_xi_dot[xi_[i].id()] = xid_[i].id();
+    const std::unordered_map<Id, Id> along_xi_dot = along_motion();
     out_.coriolis = kirchhoff_residual(along_xi_dot, false);
     // Gravity for free: g(xi) = dU/dxi = grav * B(xi) e_z (the potential is the work of
     // lifting every mass, and B's z column is the momentum of a unit vertical velocity), so
@@ -357,7 +428,39 @@ class Deriver {
     const std::vector<Id> p_dot = forward_derivative(*g_, p, along_xi_dot);
     out_.momentum = p;
     out_.residual.resize(N_);
-    for (int i = 0; i < N_; ++i) out_.residual[i] = g_->sub(p_dot[i], grad[N_ + i]);
+    if (!quat_) {
+      for (int i = 0; i < N_; ++i) out_.residual[i] = g_->sub(p_dot[i], grad[N_ + i]);
+      return;
+    }
+    // The quaternion base: Hamel's equations in the quasi-velocities nu = (v_W, omega_B, q_dot)
+    // (docs/derivation.md). p_W and the joints are coordinates: p_dot - dT/dx. omega_B is not
+    // the rate of any coordinate: its row is L_dot - X T + omega x L, with X_k T the
+    // derivative of T as the body turns about its own axis k (R_WB -> R_WB exp([e_k]x eps)),
+    // and omega x L from the commutators [X_i, X_j] = eps_ijk X_k of those rotations.
+    for (int i = 0; i < 3; ++i) out_.residual[i] = g_->sub(p_dot[i], grad[N_ + i]);
+    const std::vector<Id> kin = {out_.kinetic};
+    Vec3 XT, L;
+    for (int a = 0; a < 3; ++a) {
+      const Vec3 e{{k(a == 0), k(a == 1), k(a == 2)}};
+      XT[a] = Expr(g_, forward_derivative(*g_, kin, quaternion_rate(e))[0]);
+      L[a] = Expr(g_, p[3 + a]);
+    }
+    const Vec3 w{{xid_[3], xid_[4], xid_[5]}};
+    const Vec3 wL = cross(w, L);
+    for (int a = 0; a < 3; ++a)
+      out_.residual[3 + a] = (Expr(g_, p_dot[3 + a]) - XT[a] + wL[a]).id();
+    for (int j = 0; j < n_; ++j)
+      out_.residual[6 + j] = g_->sub(p_dot[6 + j], grad[N_ + J0_ + j]);
+  }
+
+  // ---- g for the quaternion base: g = grav * B e_z -----------------------------------------
+  // The generalised gravity force in the quasi-velocities is the momentum of a unit upward
+  // velocity of the whole system times grav (each body's weight is its inertia acting on a
+  // uniform acceleration grav e_z), so it is B's column of v_z scaled.
+  void gravity_from_mass_matrix() {
+    out_.gravity.resize(N_);
+    for (int i = 0; i < N_; ++i)
+      out_.gravity[i] = g_->mul(gravity_.id(), out_.mass_matrix[static_cast<size_t>(i + 2 * N_)]);
   }
 
   // ---- B = d^2T/dxi_dot^2, grouped into composite inertias ------------------------------
@@ -508,6 +611,43 @@ class Deriver {
       }
   }
 
+  // ---- C for the quaternion base ----------------------------------------------------------
+  // With p = B nu the quasi-momentum and D_ij = X_j p_i its derivative along configuration
+  // direction j (held nu fixed; X_j = d/dp_W, the body's turn about its axis j - 3, or
+  // d/dq), Hamel's equations give C nu = D nu - 1/2 D^T nu + (omega x L in the omega rows), and
+  //   C = 1/2 (B_dot + D - D^T) - [L]x (omega block)
+  // has B_dot - 2C = D^T - D + 2 [L]x (omega block), skew-symmetric (docs/derivation.md).
+  void coriolis_matrix_quaternion() {
+    const std::vector<Id> B_dot = forward_derivative(*g_, out_.mass_matrix, along_motion());
+    std::vector<Id> D(static_cast<size_t>(N_ * N_), g_->zero());
+    for (int j = 3; j < N_; ++j) {
+      std::unordered_map<Id, Id> direction;
+      if (j < 6) {
+        direction = quaternion_rate({{k(j == 3), k(j == 4), k(j == 5)}});
+      } else {
+        direction = {{xi_[J0_ + j - 6].id(), g_->one()}};
+      }
+      const std::vector<Id> col = forward_derivative(*g_, out_.momentum, direction);
+      for (int i = 0; i < N_; ++i) D[static_cast<size_t>(i + N_ * j)] = col[i];
+    }
+    const Id half = g_->constant(0.5);
+    out_.coriolis_matrix.resize(static_cast<size_t>(N_ * N_));
+    for (int j = 0; j < N_; ++j)
+      for (int i = 0; i < N_; ++i) {
+        const size_t ij = static_cast<size_t>(i + N_ * j), ji = static_cast<size_t>(j + N_ * i);
+        out_.coriolis_matrix[ij] = g_->mul(half, g_->add(B_dot[ij], g_->sub(D[ij], D[ji])));
+      }
+    // - [L]x, L = p's omega rows: [L]x = [[0, -L2, L1], [L2, 0, -L0], [-L1, L0, 0]].
+    const std::vector<Id>& p = out_.momentum;
+    auto sub_at = [&](int r, int c, Id e) {
+      Id& x = out_.coriolis_matrix[static_cast<size_t>(3 + r + N_ * (3 + c))];
+      x = g_->sub(x, e);
+    };
+    sub_at(0, 1, g_->neg(p[5])), sub_at(0, 2, p[4]);
+    sub_at(1, 0, p[5]), sub_at(1, 2, g_->neg(p[3]));
+    sub_at(2, 0, g_->neg(p[4])), sub_at(2, 1, p[3]);
+  }
+
   // ---- Kinematics for the controllers and the visual servo ------------------------------
   void kinematics() {
     // R_WB, column by column.
@@ -546,10 +686,11 @@ class Deriver {
     }
     for (int j = 0; j < n_; ++j) {
       const std::vector<Id> col =
-          forward_derivative(*g_, out_.part_points, {{xi_[6 + j].id(), g_->one()}});
+          forward_derivative(*g_, out_.part_points, {{xi_[J0_ + j].id(), g_->one()}});
       out_.part_jacobian.insert(out_.part_jacobian.end(), col.begin(), col.end());
     }
 
+    if (quat_) return;  // no Euler angles, no Euler rate matrix
     // T(phi): omega_W = Rz Ry e_x roll_dot + Rz e_y pitch_dot + e_z yaw_dot.
     Mat3 T;
     T.e[0][0] = yaw_c_ * pitch_c_, T.e[0][1] = -yaw_s_, T.e[0][2] = k(0);
@@ -570,6 +711,9 @@ class Deriver {
   SymbolicModel& out_;
   Graph* g_;
   int n_ = 0, N_ = 0;
+  bool quat_ = false;  // the quaternion base (else ZYX Euler angles)
+  int J0_ = 6;         // xi's index of the first joint
+  Mat3 R_;             // R_WB(q), quaternion base only
   std::vector<Expr> xi_, xid_;
   std::vector<JointTransform> joints_;
   std::vector<BodyParams> bodies_;

@@ -6,6 +6,13 @@
 // joints. Inputs of every expression: theta (parameters, layout in
 // description/parameters.hpp), xi and xi_dot.
 //
+// The quaternion base (Model::base_kind, `base: quaternion`): xi = (p_W, q_WB = (w, x, y, z),
+// q1..qn) and in place of xi_dot the quasi-velocities nu = (v_W, omega_B, q_dot), v_W = p_W_dot
+// in the world frame and omega_B in the body frame (MuJoCo's free joint). The same
+// derivation with omega_B = E phi_dot replaced by omega_B itself (E = I) and R_WB(q); what
+// differs: g = grav * B e_z, the Christoffel C of Hamel's equations (a -[L]x term in the
+// omega block), the self-check `residual` in Hamel's form, no Euler rate matrix.
+//
 // How each quantity is obtained (docs/derivation.md has the derivation):
 // - The Lagrangian L = T - U is built link by link: each body's angular and linear velocity
 //   in its own frame propagates outward from its parent's, and its kinetic energy
@@ -37,7 +44,9 @@ namespace ars::gen::sym {
 struct SymbolicModel {
   Graph graph;
   int n = 0;        // arm joints
-  int dof = 0;      // 6 + n
+  int dof = 0;      // 6 + n: the velocity's size (xi_dot, or nu for the quaternion base)
+  int nq = 0;       // the configuration's size: dof, or dof + 1 for the quaternion base
+  BaseKind base = BaseKind::kEulerZyx;
   int points = 0;   // part points m
 
   // Every matrix column-major.

@@ -13,7 +13,9 @@
 namespace ars::test {
 
 MujocoOracle::MujocoOracle(const gen::Model& model, const std::vector<double>& theta)
-    : xml_(gen::to_mjcf(model, theta)), map_(gen::mjcf_coordinate_map(model)) {
+    : xml_(gen::to_mjcf(model, theta)), map_(gen::mjcf_coordinate_map(model)), nv_(model.dof()) {
+  vmap_ = map_;
+  vmap_.resize(static_cast<size_t>(nv_));  // the quaternion base: qvel = nu, the identity
   // mj_loadXML reads a file name; the VFS lets it find the XML in memory. mjVFS holds
   // 2000 file names of 1000 bytes: keep it off the stack.
   static constexpr const char* kFileName = "ars_model.xml";
@@ -28,10 +30,10 @@ MujocoOracle::MujocoOracle(const gen::Model& model, const std::vector<double>& t
   if (!m_)
     throw std::runtime_error("MujocoOracle: MuJoCo rejects the MJCF of model '" + model.name +
                              "': " + error + "\n" + xml_);
-  if (m_->nq != dof() || m_->nv != dof()) {
+  if (m_->nq != nq() || m_->nv != dof()) {
     mj_deleteModel(m_);
-    throw std::runtime_error("MujocoOracle: expected " + std::to_string(dof()) +
-                             " MuJoCo coordinates, found nq = " + std::to_string(m_->nq) +
+    throw std::runtime_error("MujocoOracle: expected nq = " + std::to_string(nq()) + ", nv = " +
+                             std::to_string(dof()) + ", found nq = " + std::to_string(m_->nq) +
                              ", nv = " + std::to_string(m_->nv));
   }
   d_ = mj_makeData(m_);
@@ -44,10 +46,8 @@ MujocoOracle::~MujocoOracle() {
 
 void MujocoOracle::set_state(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot) {
   // qpos0 is zero for every joint (no `ref`), so qpos is xi reordered.
-  for (int i = 0; i < dof(); ++i) {
-    d_->qpos[map_[i]] = xi[i];
-    d_->qvel[map_[i]] = xi_dot[i];
-  }
+  for (int i = 0; i < nq(); ++i) d_->qpos[map_[i]] = xi[i];
+  for (int i = 0; i < dof(); ++i) d_->qvel[vmap_[i]] = xi_dot[i];
   // Global poses, then the com-based frames (cinert, cdof) the recursions run in.
   mj_kinematics(m_, d_);
   mj_comPos(m_, d_);
@@ -60,7 +60,7 @@ Eigen::MatrixXd MujocoOracle::mass_matrix(const Eigen::VectorXd& xi) {
   mj_fullM(m_, M_mj.data(), d_->qM);
   Eigen::MatrixXd B(dof(), dof());
   for (int i = 0; i < dof(); ++i)
-    for (int j = 0; j < dof(); ++j) B(i, j) = M_mj(map_[i], map_[j]);
+    for (int j = 0; j < dof(); ++j) B(i, j) = M_mj(vmap_[i], vmap_[j]);
   return B;
 }
 
@@ -70,7 +70,7 @@ Eigen::VectorXd MujocoOracle::bias(const Eigen::VectorXd& xi, const Eigen::Vecto
   Eigen::VectorXd h_mj(dof());
   mj_rne(m_, d_, 0, h_mj.data());
   Eigen::VectorXd h(dof());
-  for (int i = 0; i < dof(); ++i) h[i] = h_mj[map_[i]];
+  for (int i = 0; i < dof(); ++i) h[i] = h_mj[vmap_[i]];
   return h;
 }
 

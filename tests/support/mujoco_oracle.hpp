@@ -26,7 +26,10 @@ class MujocoOracle {
   MujocoOracle(const MujocoOracle&) = delete;
   MujocoOracle& operator=(const MujocoOracle&) = delete;
 
-  int dof() const { return static_cast<int>(map_.size()); }
+  // Velocities and forces: 6 + n. The quaternion base (MuJoCo's free joint) has
+  // nq() = dof() + 1 coordinates, xi = qpos, and its velocity nu = qvel.
+  int dof() const { return nv_; }
+  int nq() const { return static_cast<int>(map_.size()); }
   const std::string& xml() const { return xml_; }
   const mjModel_* model() const { return m_; }
 
@@ -44,7 +47,9 @@ class MujocoOracle {
   void set_state(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot);
 
   std::string xml_;
-  std::vector<int> map_;  // map_[i]: MuJoCo's qpos/qvel index of xi[i]
+  std::vector<int> map_;  // map_[i]: MuJoCo's qpos index of xi[i] (and qvel's, Euler base)
+  std::vector<int> vmap_;  // vmap_[i]: MuJoCo's qvel index of xi_dot[i] (or nu[i])
+  int nv_ = 0;
   mjModel_* m_ = nullptr;
   mjData_* d_ = nullptr;
 };
