@@ -309,6 +309,8 @@ Generated generate(const Model& model, const GenerateOptions& options) {
 
   // Symbolic stage: one graph for every kernel.
   const auto t_derive = Clock::now();
+  if (model.base_kind == BaseKind::kQuaternion)
+    throw std::runtime_error("base: quaternion: the symbolic model exists, its emission does not yet");
   sym::SymbolicModel sm = sym::derive(model);
   const double derive_seconds = since(t_derive);
 
