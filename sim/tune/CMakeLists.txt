@@ -1,4 +1,4 @@
-# The gain tuning (issue 5): Ipopt tunes the controller's gains on simulated runs under the
+# The gain tuning: Ipopt tunes the controller's gains on simulated runs under the
 # paper's stability bound (38). Library ars::tune and the `ars-tune` command.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
