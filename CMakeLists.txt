@@ -32,6 +32,7 @@ target_compile_options(ars_warnings INTERFACE
   $<$<AND:$<BOOL:${ARS_WERROR}>,$<CXX_COMPILER_ID:GNU>>:-Wno-error=restrict>)
 add_library(ars::warnings ALIAS ars_warnings)
 
+add_subdirectory(io)
 add_subdirectory(generator)
 include(cmake/ArsModel.cmake)
 add_subdirectory(generated)

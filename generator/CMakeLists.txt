@@ -20,4 +20,4 @@ target_compile_definitions(ars_generator PUBLIC ARS_VERSION="${PROJECT_VERSION}"
 target_link_libraries(ars_generator PUBLIC Eigen3::Eigen fmt::fmt PRIVATE yaml-cpp tinyxml2::tinyxml2 ars::warnings)
 
 add_executable(ars-gen main.cpp)
-target_link_libraries(ars-gen PRIVATE ars::generator ars::warnings)
+target_link_libraries(ars-gen PRIVATE ars::generator ars::io ars::warnings)

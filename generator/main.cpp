@@ -10,11 +10,11 @@
 #include "description/loader.hpp"
 #include "description/mjcf_export.hpp"
 #include "emit/generate.hpp"
+#include "io/cli.hpp"
 
 #include <fmt/format.h>
 
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -23,60 +23,38 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--quiet]\n"
-    "       ars-gen DESCRIPTION.yaml --check DIR [--float]\n"
-    "  Generates DIR/NAME.h, NAME.c, NAME.hpp and NAME.json from the description.\n"
-    "  --check DIR  write nothing; exit 1 if DIR's files are not what --out DIR would write\n"
-    "  --float      also NAME_float.h and NAME_float.c: the kernels in single precision (_f)\n"
-    "  --mjcf FILE  also export the model as MuJoCo MJCF (default parameters)\n"
-    "  --quiet      print nothing but errors\n";
-
 struct Args {
   std::string description, out, mjcf, check;
   bool quiet = false, single_precision = false;
 };
 
-// Returns false (after printing why) when the command line is not usable.
-bool parse(int argc, char** argv, Args& a) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto value = [&](std::string& dst) {
-      if (i + 1 >= argc) {
-        fmt::print(stderr, "ars-gen: error: {} expects a value\n", s);
-        return false;
-      }
-      dst = argv[++i];
-      return true;
-    };
-    if (s == "--out") {
-      if (!value(a.out)) return false;
-    } else if (s == "--mjcf") {
-      if (!value(a.mjcf)) return false;
-    } else if (s == "--check") {
-      if (!value(a.check)) return false;
-    } else if (s == "--quiet") {
-      a.quiet = true;
-    } else if (s == "--float") {
-      a.single_precision = true;
-    } else if (s == "-h" || s == "--help") {
-      fmt::print("{}", kUsage);
-      std::exit(0);
-    } else if (!s.empty() && s[0] == '-') {
-      fmt::print(stderr, "ars-gen: error: unknown option '{}'\n{}", s, kUsage);
-      return false;
-    } else if (a.description.empty()) {
-      a.description = s;
-    } else {
-      fmt::print(stderr, "ars-gen: error: more than one description given ('{}', '{}')\n", a.description, s);
-      return false;
-    }
+// The command line into `a`; returns -1 to go on, else the exit status (0 after --help).
+int parse(int argc, char** argv, Args& a) {
+  CLI::App app(
+      "Generates the dynamic-model kernels of an aerial manipulator: DIR/NAME.h, NAME.c,\n"
+      "NAME.hpp and NAME.json from the description (YAML, docs/description.md).",
+      "ars-gen");
+  app.add_option("DESCRIPTION", a.description, "the description file")
+      ->required()
+      ->type_name("FILE.yaml");
+  app.add_option("--out", a.out, "write the model's files into DIR")->type_name("DIR");
+  app.add_option("--check", a.check,
+                 "write nothing; exit 1 if DIR's files are not what --out DIR would write")
+      ->type_name("DIR");
+  app.add_flag("--float", a.single_precision,
+               "also NAME_float.h and NAME_float.c: the kernels in single precision (_f)");
+  app.add_option("--mjcf", a.mjcf, "also export the model as MuJoCo MJCF (default parameters)")
+      ->type_name("FILE.xml");
+  app.add_flag("--quiet", a.quiet, "print nothing but errors");
+  if (const int status = ars::io::parse(app, argc, argv); status >= 0) return status;
+  if (a.out.empty() == a.check.empty()) {
+    fmt::print(stderr, "{}\n",
+               ars::io::usage_error(app, "", fmt::format("expected one of --out DIR, --check DIR, "
+                                                         "found {}",
+                                                         a.out.empty() ? "none" : "both")));
+    return 2;
   }
-  if (a.description.empty() || (a.out.empty() == a.check.empty())) {
-    fmt::print(stderr, "ars-gen: error: a description and one of --out DIR, --check DIR are required\n{}", kUsage);
-    return false;
-  }
-  return true;
+  return -1;
 }
 
 std::string read_all(const std::string& path) {
@@ -98,7 +76,7 @@ void write_text_atomically(const std::string& path, const std::string& text) {
 
 int main(int argc, char** argv) {
   Args args;
-  if (!parse(argc, argv, args)) return 2;
+  if (const int status = parse(argc, argv, args); status >= 0) return status;
   try {
     const ars::gen::Model model = ars::gen::load_description(args.description);
     if (!args.check.empty()) {

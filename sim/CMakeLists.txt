@@ -11,4 +11,4 @@ target_compile_features(ars_sim PUBLIC cxx_std_20)
 
 add_executable(ars main.cpp)
 target_compile_definitions(ars PRIVATE ARS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # ars reproduce's scenarios
-target_link_libraries(ars PRIVATE ars::sim ars::tune fmt::fmt ars::warnings)  # ars tune: sim/tune
+target_link_libraries(ars PRIVATE ars::sim ars::tune ars::io fmt::fmt ars::warnings)  # ars tune: sim/tune

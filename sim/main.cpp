@@ -4,12 +4,15 @@
 //   ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--quiet]
 //   ars reproduce --out DIR [--seeds N] [--quiet]
 //   ars tune JOB.yaml --out DIR [--quiet]          (sim/tune/cli.hpp)
+//   ars [COMMAND] --help                           (usage on stdout, exit 0)
 //
 // sim writes DIR/log.csv, DIR/summary.json and DIR/*.png; campaign runs a visual-servo scenario
 // over seeds 1..N in parallel and writes DIR/summary.json, runs.csv, campaign.png; reproduce
 // runs the paper's four experiments (scenarios/fig2..fig5) and the Fig. 5 campaign into DIR
 // and writes DIR/REPORT.md. Exit status: 0 when the runs completed, 3 when a run diverged
-// (its log up to that point is still written), 2 for bad usage or input (one line on stderr).
+// (its log up to that point is still written), 2 for bad usage or input (one line on stderr,
+// io/cli.hpp).
+#include "io/cli.hpp"
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
@@ -27,21 +30,6 @@
 #include <unistd.h>
 
 namespace {
-
-constexpr const char* kUsage =
-    "usage: ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--no-plots] [--quiet]\n"
-    "  runs the closed loop of a scenario file (scenarios/*.yaml) and writes DIR/log.csv,\n"
-    "  DIR/summary.json and PNG plots; --gains replaces the scenario's gains with a gains file\n"
-    "  (e.g. the gains.yaml of ars tune); --no-integral zeroes alpha1, alpha2 and alpha_r.\n"
-    "usage: ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--quiet]\n"
-    "  runs a visual-servo scenario for seeds 1..N in parallel (J threads, default one per core)\n"
-    "  and reports the share of runs that reach the target.\n"
-    "usage: ars reproduce --out DIR [--seeds N] [--quiet]\n"
-    "  runs the paper's four experiments (Figs. 2-5), the Fig. 5 campaign (N seeds, default 20),\n"
-    "  the same without the joint position anchor, and the diagnosis of that\n"
-    "  (scenarios/fig5_stiff_joints.yaml), and writes DIR/REPORT.md.\n"
-    "usage: ars tune JOB.yaml --out DIR [--quiet]\n"
-    "  tunes the gains with Ipopt under the stability bound (38) (jobs/*.yaml).\n";
 
 void print_run(const ars::sim::RunResult& run) {
     fmt::print("ars sim {}: {:.1f} s simulated in {:.2f} s wall ({:.0f}x real time){}\n",
@@ -84,26 +72,31 @@ void print_run(const ars::sim::RunResult& run) {
     fmt::print("  {}\n  outputs in {}\n", run.plot_message, run.dir);
 }
 
-int sim_command(int argc, char** argv) {
+struct SimArgs {
   std::string scenario_path, out_dir, gains_path;
-  bool integral = true, plots = true, quiet = false;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
-    else if (a == "--gains" && i + 1 < argc) gains_path = argv[++i];
-    else if (a == "--no-integral") integral = false;
-    else if (a == "--no-plots") plots = false;
-    else if (a == "--quiet") quiet = true;
-    else if (!a.empty() && a[0] != '-' && scenario_path.empty()) scenario_path = a;
-    else {
-      fmt::print(stderr, "ars sim: expected a scenario file and --out DIR, found '{}'\n{}", a, kUsage);
-      return 2;
-    }
-  }
-  if (scenario_path.empty() || out_dir.empty()) {
-    fmt::print(stderr, "ars sim: expected a scenario file and --out DIR\n{}", kUsage);
-    return 2;
-  }
+  bool no_integral = false, no_plots = false, quiet = false;
+};
+
+CLI::App* add_sim(CLI::App& app, SimArgs& a) {
+  CLI::App* sim = app.add_subcommand(
+      "sim",
+      "Runs the closed loop of a scenario file (scenarios/*.yaml) and writes DIR/log.csv,\n"
+      "DIR/summary.json and PNG plots. Exit status 3: the run diverged (its log is kept).");
+  sim->add_option("SCENARIO", a.scenario_path, "the scenario file")->required()->type_name("FILE");
+  sim->add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
+  sim->add_option("--gains", a.gains_path,
+                  "replace the scenario's gains with a gains file (e.g. ars tune's gains.yaml)")
+      ->type_name("FILE");
+  sim->add_flag("--no-integral", a.no_integral, "zero alpha1, alpha2 and alpha_r");
+  sim->add_flag("--no-plots", a.no_plots, "write no PNG plots");
+  sim->add_flag("--quiet", a.quiet, "no progress on stderr");
+  return sim;
+}
+
+int sim_command(const SimArgs& args) {
+  const std::string &scenario_path = args.scenario_path, &out_dir = args.out_dir,
+                    &gains_path = args.gains_path;
+  const bool integral = !args.no_integral, plots = !args.no_plots, quiet = args.quiet;
   try {
     ars::sim::Scenario scenario = ars::sim::load_scenario(scenario_path);
     if (!gains_path.empty()) {
@@ -135,17 +128,6 @@ int sim_command(int argc, char** argv) {
 }
 
 
-// The value of a numeric option, or -1 with a message when it is not a positive integer.
-int positive_int(const std::string& option, const char* text) {
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  if (!end || *end != '\0' || v < 1 || v > 100000) {
-    fmt::print(stderr, "ars: {}: expected a positive integer, found '{}'\n{}", option, text, kUsage);
-    return -1;
-  }
-  return static_cast<int>(v);
-}
-
 void print_campaign(const ars::sim::CampaignResult& c, const std::string& dir) {
   fmt::print("ars campaign {}: {} of {} seeds reach the target ({:.0f}%), {} threads, {:.1f} s wall\n",
              c.scenario, c.reached, c.runs.size(), 100 * c.share, c.jobs, c.wall_seconds);
@@ -156,26 +138,36 @@ void print_campaign(const ars::sim::CampaignResult& c, const std::string& dir) {
   fmt::print("  outputs in {}\n", dir);
 }
 
-int campaign_command(int argc, char** argv) {
+struct CampaignArgs {
   std::string scenario_path, out_dir;
   int seeds = 20, jobs = 0;
   bool quiet = false;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
-    else if (a == "--seeds" && i + 1 < argc) { if ((seeds = positive_int(a, argv[++i])) < 0) return 2; }
-    else if (a == "--jobs" && i + 1 < argc) { if ((jobs = positive_int(a, argv[++i])) < 0) return 2; }
-    else if (a == "--quiet") quiet = true;
-    else if (!a.empty() && a[0] != '-' && scenario_path.empty()) scenario_path = a;
-    else {
-      fmt::print(stderr, "ars campaign: expected a scenario file, --seeds N and --out DIR, found '{}'\n{}", a, kUsage);
-      return 2;
-    }
-  }
-  if (scenario_path.empty() || out_dir.empty()) {
-    fmt::print(stderr, "ars campaign: expected a scenario file and --out DIR\n{}", kUsage);
-    return 2;
-  }
+};
+
+CLI::App* add_campaign(CLI::App& app, CampaignArgs& a) {
+  CLI::App* campaign = app.add_subcommand(
+      "campaign",
+      "Runs a visual-servo scenario for seeds 1..N in parallel and reports the share of runs\n"
+      "that reach the target: DIR/summary.json, DIR/runs.csv, DIR/campaign.png.");
+  campaign->add_option("SCENARIO", a.scenario_path, "the visual-servo scenario file")
+      ->required()
+      ->type_name("FILE");
+  campaign->add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
+  campaign->add_option("--seeds", a.seeds, "run seeds 1..N")
+      ->check(ars::io::positive_integer())
+      ->type_name("N")
+      ->capture_default_str();
+  campaign->add_option("--jobs", a.jobs, "threads (default: one per core)")
+      ->check(ars::io::positive_integer())
+      ->type_name("J");
+  campaign->add_flag("--quiet", a.quiet, "no progress on stderr");
+  return campaign;
+}
+
+int campaign_command(const CampaignArgs& args) {
+  const std::string &scenario_path = args.scenario_path, &out_dir = args.out_dir;
+  const int seeds = args.seeds, jobs = args.jobs;
+  const bool quiet = args.quiet;
   try {
     const ars::sim::Scenario scenario = ars::sim::load_scenario(scenario_path);
     auto progress = [&](int done, int total) {
@@ -190,24 +182,31 @@ int campaign_command(int argc, char** argv) {
   }
 }
 
-int reproduce_command(int argc, char** argv) {
+struct ReproduceArgs {
   std::string out_dir;
   int seeds = 20;
   bool quiet = false;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
-    else if (a == "--seeds" && i + 1 < argc) { if ((seeds = positive_int(a, argv[++i])) < 0) return 2; }
-    else if (a == "--quiet") quiet = true;
-    else {
-      fmt::print(stderr, "ars reproduce: expected --out DIR, found '{}'\n{}", a, kUsage);
-      return 2;
-    }
-  }
-  if (out_dir.empty()) {
-    fmt::print(stderr, "ars reproduce: expected --out DIR\n{}", kUsage);
-    return 2;
-  }
+};
+
+CLI::App* add_reproduce(CLI::App& app, ReproduceArgs& a) {
+  CLI::App* reproduce = app.add_subcommand(
+      "reproduce",
+      "Runs the paper's four experiments (Figs. 2-5), the Fig. 5 campaign, the same without the\n"
+      "joint position anchor and its diagnosis (scenarios/fig5_stiff_joints.yaml), and writes\n"
+      "DIR/REPORT.md.");
+  reproduce->add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
+  reproduce->add_option("--seeds", a.seeds, "the campaigns' seeds 1..N")
+      ->check(ars::io::positive_integer())
+      ->type_name("N")
+      ->capture_default_str();
+  reproduce->add_flag("--quiet", a.quiet, "no progress on stderr");
+  return reproduce;
+}
+
+int reproduce_command(const ReproduceArgs& args) {
+  const std::string& out_dir = args.out_dir;
+  const int seeds = args.seeds;
+  const bool quiet = args.quiet;
   try {
     const std::string root = ARS_SOURCE_DIR "/scenarios/";
     struct Job { const char* file; const char* dir; bool integral; };
@@ -260,10 +259,22 @@ int reproduce_command(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc >= 2 && std::string(argv[1]) == "sim") return sim_command(argc, argv);
-  if (argc >= 2 && std::string(argv[1]) == "campaign") return campaign_command(argc, argv);
-  if (argc >= 2 && std::string(argv[1]) == "reproduce") return reproduce_command(argc, argv);
-  if (argc >= 2 && std::string(argv[1]) == "tune") return ars::tune::tune_command(argc - 1, argv + 1);
-  fmt::print(stderr, "{}", kUsage);
+  CLI::App app("Closed-loop runs of scenario files, campaigns over seeds, the paper's experiments "
+               "and gain tuning.",
+               "ars");
+  app.require_subcommand(1);
+  SimArgs sim_args;
+  CampaignArgs campaign_args;
+  ReproduceArgs reproduce_args;
+  ars::tune::TuneArgs tune_args;
+  const CLI::App* sim = add_sim(app, sim_args);
+  const CLI::App* campaign = add_campaign(app, campaign_args);
+  const CLI::App* reproduce = add_reproduce(app, reproduce_args);
+  const CLI::App* tune = ars::tune::add_tune(app, tune_args);
+  if (const int status = ars::io::parse(app, argc, argv); status >= 0) return status;
+  if (*sim) return sim_command(sim_args);
+  if (*campaign) return campaign_command(campaign_args);
+  if (*reproduce) return reproduce_command(reproduce_args);
+  if (*tune) return ars::tune::tune_command(tune_args);
   return 2;
 }

@@ -6,7 +6,8 @@
 // DIR/gains.yaml, DIR/<scenario>_tuned.yaml, DIR/report.md, DIR/history.csv and DIR/*.png.
 // Exit status: 0 when the tuned gains hold (38) with the margin, 4 when the job is infeasible
 // (its bounds contradict (38): the message names the form), 3 when the tuned gains do not hold
-// (38) with the margin, 2 for bad usage or input (one line on stderr).
+// (38) with the margin, 2 for bad usage or input (one line on stderr, io/cli.hpp).
+#include "io/cli.hpp"
 #include "sim/tune/cli.hpp"
 #include "sim/tune/job.hpp"
 #include "sim/tune/report.hpp"
@@ -17,38 +18,42 @@
 #include <cstdio>
 #include <string>
 
+namespace ars::tune {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: ars tune JOB.yaml --out DIR [--quiet]   (or ars-tune JOB.yaml --out DIR)\n"
-    "  tunes the controller's gains with Ipopt on the job's training runs under the stability\n"
-    "  bound (38), evaluates them on the held-out seeds, and writes DIR/gains.yaml,\n"
-    "  DIR/<scenario>_tuned.yaml, DIR/report.md, DIR/history.csv and DIR/*.png (jobs/*.yaml).\n";
+// The options of a tuning job, on `ars tune` and on `ars-tune`.
+void add_options(CLI::App& app, TuneArgs& a) {
+  app.add_option("JOB", a.job_path, "the tuning job (jobs/*.yaml)")->required()->type_name("FILE");
+  app.add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
+  app.add_flag("--quiet", a.quiet, "no Ipopt log, no progress");
+}
+
+constexpr const char* kDescription =
+    "Tunes the controller's gains with Ipopt on the job's training runs under the stability\n"
+    "bound (38), evaluates them on the held-out seeds, and writes DIR/gains.yaml,\n"
+    "DIR/<scenario>_tuned.yaml, DIR/report.md, DIR/history.csv and DIR/*.png. Exit status 4:\n"
+    "the job's bounds contradict (38); 3: the tuned gains do not hold (38) with the margin.";
 
 }  // namespace
 
-namespace ars::tune {
+CLI::App* add_tune(CLI::App& app, TuneArgs& args) {
+  CLI::App* tune = app.add_subcommand("tune", kDescription);
+  add_options(*tune, args);
+  return tune;
+}
 
-int tune_command(int argc, char** argv) {
-  std::string job_path, out_dir;
-  bool quiet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
-    else if (a == "--quiet") quiet = true;
-    else if (a == "--help" || a == "-h") {
-      fmt::print("{}", kUsage);
-      return 0;
-    } else if (!a.empty() && a[0] != '-' && job_path.empty()) job_path = a;
-    else {
-      fmt::print(stderr, "ars tune: expected a job file and --out DIR, found '{}'\n{}", a, kUsage);
-      return 2;
-    }
-  }
-  if (job_path.empty() || out_dir.empty()) {
-    fmt::print(stderr, "ars tune: expected a job file and --out DIR\n{}", kUsage);
-    return 2;
-  }
+int tune_main(int argc, char** argv) {
+  CLI::App app(kDescription, "ars-tune");
+  TuneArgs args;
+  add_options(app, args);
+  if (const int status = ars::io::parse(app, argc, argv); status >= 0) return status;
+  return tune_command(args);
+}
+
+int tune_command(const TuneArgs& args) {
+  const std::string& job_path = args.job_path;
+  const std::string& out_dir = args.out_dir;
+  const bool quiet = args.quiet;
   try {
     ars::tune::Job job = ars::tune::load_job(job_path);
     if (quiet) job.ipopt.print_level = 0;

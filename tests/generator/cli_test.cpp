@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 
@@ -31,7 +32,7 @@ Run ars_gen(const std::string& args, const std::string& tag) {
   std::ifstream is(err_file);
   std::stringstream ss;
   ss << is.rdbuf();
-  return {rc, ss.str()};
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
 }
 
 fs::path fresh_dir(const std::string& name) {
@@ -87,8 +88,38 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK_THAT(r.err, Catch::Matchers::Contains("/nonexistent/arm.yaml"));
   CHECK_FALSE(fs::exists(out));
   r = ars_gen("--bogus", "bogus");
-  CHECK(r.status != 0);
-  CHECK_THAT(r.err, Catch::Matchers::Contains("--bogus"));
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, found unknown "
+                 "option '--bogus'; see ars-gen --help\n");
+  const std::string yaml = std::string(ARS_SOURCE_DIR) + "/models/reference.yaml";
+  r = ars_gen(yaml, "neither");
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: expected one of --out DIR, --check DIR, found none; see ars-gen --help\n");
+  r = ars_gen(yaml + " --out " + out.string() + " --check " + out.string(), "both");
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: expected one of --out DIR, --check DIR, found both; see ars-gen --help\n");
+  r = ars_gen(yaml + " --mjcf", "no_value");
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: --mjcf: expected FILE.xml, found none; see ars-gen --help\n");
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("cli: ars-gen --help prints its usage on stdout and exits 0", "[cli]") {
+  fs::create_directories(kScratch);
+  const fs::path out_file = kScratch / "help.stdout";
+  for (const char* flag : {"--help", "-h"}) {
+    INFO(flag);
+    const std::string cmd = std::string("\"") + ARS_GEN_EXE + "\" " + flag + " >\"" +
+                            out_file.string() + "\" 2>&1";
+    CHECK(std::system(cmd.c_str()) == 0);
+    std::ifstream is(out_file);
+    std::stringstream usage;
+    usage << is.rdbuf();
+    CHECK_THAT(usage.str(), Catch::Matchers::StartsWith("Generates the dynamic-model kernels"));
+    for (const char* o : {"Usage: ars-gen [OPTIONS] DESCRIPTION", "--out DIR", "--check DIR",
+                          "--float", "--mjcf FILE.xml", "--quiet"})
+      CHECK_THAT(usage.str(), Catch::Matchers::Contains(o));
+  }
 }
 
 TEST_CASE("cli: --check tells a current folder from a stale one, writing nothing", "[cli]") {

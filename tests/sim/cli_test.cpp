@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
@@ -105,9 +108,100 @@ TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and ex
 
   const Result seeds = run("campaign " + (d / "short.yaml").string() + " --seeds zero --out x", d);
   CHECK(seeds.status == 2);
-  CHECK(seeds.err.rfind("ars: --seeds: expected a positive integer, found 'zero'", 0) == 0);
+  CHECK(seeds.err == "ars campaign: --seeds: expected a positive integer (at most 100000), found "
+                     "'zero'; see ars campaign --help\n");
 
   const Result reproduce = run("reproduce", d);
   CHECK(reproduce.status == 2);
-  CHECK(reproduce.err.rfind("ars reproduce: expected --out DIR", 0) == 0);
+  CHECK(reproduce.err ==
+        "ars reproduce: --out: expected DIR (required), found none; see ars reproduce --help\n");
+}
+
+TEST_CASE("ars and every subcommand answer --help with their usage on stdout, exit 0", "[cli]") {
+  const fs::path d = fresh("help");
+  const Result top = run("--help", d);
+  CHECK(top.status == 0);
+  CHECK(top.err.empty());
+  CHECK_THAT(top.out, Catch::Contains("Usage: ars"));
+  for (const char* sub : {"sim", "campaign", "reproduce", "tune"})
+    CHECK_THAT(top.out, Catch::Contains(std::string("\n  ") + sub + " "));
+  // Each subcommand's own usage, with its options (the spellings the README documents).
+  const std::vector<std::pair<std::string, std::vector<std::string>>> usage = {
+      {"sim", {"SCENARIO", "--out", "--gains", "--no-integral", "--no-plots", "--quiet"}},
+      {"campaign", {"SCENARIO", "--out", "--seeds", "--jobs", "--quiet"}},
+      {"reproduce", {"--out", "--seeds", "--quiet"}},
+      {"tune", {"JOB", "--out", "--quiet"}}};
+  for (const auto& [sub, options] : usage) {
+    for (const char* help : {" --help", " -h"}) {
+      INFO(sub << help);
+      const Result r = run(sub + help, d);
+      CHECK(r.status == 0);
+      CHECK(r.err.empty());
+      CHECK_THAT(r.out, Catch::Contains("Usage: ars " + sub + " [OPTIONS]"));
+      for (const std::string& o : options) CHECK_THAT(r.out, Catch::Contains(o));
+    }
+  }
+}
+
+TEST_CASE("a bad command line is one line naming the command and the option, exit 2", "[cli]") {
+  const fs::path d = fresh("bad-options");
+  struct Case {
+    std::string args, err;
+  };
+  const Case cases[] = {
+      {"", "ars: expected a command (one of sim, campaign, reproduce, tune), found none; see ars "
+           "--help"},
+      {"simulate", "ars: expected one of sim, campaign, reproduce, tune, found unknown command "
+                   "'simulate'; see ars --help"},
+      {"sim s.yaml --out o --bogus",
+       "ars sim: expected one of --out, --gains, --no-integral, --no-plots, --quiet, found "
+       "unknown option '--bogus'; see ars sim --help"},
+      {"sim --out o", "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
+      {"sim s.yaml", "ars sim: --out: expected DIR (required), found none; see ars sim --help"},
+      {"sim s.yaml --out", "ars sim: --out: expected DIR, found none; see ars sim --help"},
+      {"sim a.yaml b.yaml --out o",
+       "ars sim: expected no more arguments, found 'b.yaml'; see ars sim --help"},
+      {"campaign s.yaml --out o --jobs 0",
+       "ars campaign: --jobs: expected a positive integer (at most 100000), found '0'; see ars "
+       "campaign --help"},
+      {"reproduce --out o --seeds 2.5",
+       "ars reproduce: --seeds: expected a positive integer (at most 100000), found '2.5'; see "
+       "ars reproduce --help"},
+      {"tune --out o", "ars tune: JOB: expected FILE (required), found none; see ars tune --help"},
+  };
+  for (const Case& c : cases) {
+    INFO("ars " << c.args);
+    const Result r = run(c.args, d);
+    CHECK(r.status == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err == c.err + "\n");
+  }
+  // Nothing was run: no output folder appeared.
+  CHECK_FALSE(fs::exists(d / "o"));
+}
+
+TEST_CASE("ars-tune is ars tune: the same usage and errors", "[cli]") {
+  const fs::path d = fresh("ars-tune");
+  const std::string tune = ARS_BINARY_DIR "/bin/ars-tune";
+  const int help = std::system((tune + " --help >" + (d / "stdout").string() + " 2>" +
+                                (d / "stderr").string()).c_str());
+  CHECK(WIFEXITED(help));
+  CHECK(WEXITSTATUS(help) == 0);
+  CHECK_THAT(slurp(d / "stdout"), Catch::Contains("Usage: ars-tune [OPTIONS] JOB") &&
+                                      Catch::Contains("--out DIR") && Catch::Contains("--quiet"));
+  const int bad = std::system((tune + " j.yaml --out o --bogus >" + (d / "stdout").string() +
+                               " 2>" + (d / "stderr").string()).c_str());
+  CHECK(WIFEXITED(bad));
+  CHECK(WEXITSTATUS(bad) == 2);
+  CHECK(slurp(d / "stderr") == "ars-tune: expected one of --out, --quiet, found unknown option "
+                               "'--bogus'; see ars-tune --help\n");
+}
+
+TEST_CASE("options keep their spellings: --out=DIR and --out DIR alike", "[cli]") {
+  const fs::path d = fresh("equals");
+  write(d / "s.yaml", "name: eq\nduration: 0.1\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n");
+  const Result r = run("sim " + (d / "s.yaml").string() + " --out=" + (d / "out").string() +
+                           " --no-plots --quiet", d);
+  CHECK(r.status == 0);
+  CHECK(fs::exists(d / "out" / "summary.json"));
 }
