@@ -13,4 +13,4 @@ add_subdirectory(campaign)
 
 add_executable(ars main.cpp)
 target_compile_definitions(ars PRIVATE ARS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # ars reproduce's scenarios
-target_link_libraries(ars PRIVATE ars::sim ars::campaign ars::tune fmt::fmt ars::warnings)  # ars tune: sim/tune
+target_link_libraries(ars PRIVATE ars::sim ars::campaign ars::tune ars::io fmt::fmt ars::warnings)  # ars tune: sim/tune

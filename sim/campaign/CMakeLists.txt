@@ -7,7 +7,7 @@ option(ARS_WITH_MPI "Spread campaigns over MPI ranks (needs an MPI, e.g. libopen
 add_library(ars_campaign STATIC engine.cpp spec.cpp run.cpp campaign.cpp cli.cpp ../experiments.cpp)
 add_library(ars::campaign ALIAS ars_campaign)
 target_include_directories(ars_campaign PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ars_campaign PUBLIC ars::sim PRIVATE yaml-cpp fmt::fmt Threads::Threads ars::warnings)
+target_link_libraries(ars_campaign PUBLIC ars::sim ars::io PRIVATE yaml-cpp fmt::fmt Threads::Threads ars::warnings)
 target_compile_features(ars_campaign PUBLIC cxx_std_20)
 if(ARS_WITH_MPI)
   if(NOT MPI_C_FOUND)

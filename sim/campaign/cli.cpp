@@ -6,6 +6,7 @@
 // (named on stderr; resume with --resume).
 #include "sim/campaign/cli.hpp"
 
+#include "io/cli.hpp"
 #include "sim/campaign/engine.hpp"
 
 #include <fmt/format.h>
@@ -20,28 +21,13 @@ namespace ars::campaign {
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]\n"
-    "       ars campaign SCENARIO.yaml --seeds N --out DIR [--jobs J] [--resume] [--quiet]\n"
-    "  runs a campaign: the campaign file's scenario over its seeds and sweep points, judged by\n"
-    "  its criterion (docs/campaigns.md), or a scenario over seeds 1..N; J threads per process\n"
-    "  (default one per core); under mpirun or srun, over every rank. Writes DIR/runs.csv,\n"
-    "  DIR/summary.json (success rate with its 95% Wilson interval and metric quantiles per\n"
-    "  sweep point), the plots, and DIR/journal.tsv (one line per finished run); --resume keeps\n"
-    "  the journal's runs and runs only the missing ones.\n";
-
-int positive_int(const std::string& option, const char* text, int& value) {
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  if (!end || *end != '\0' || v < 1 || v > 100000) {
-    if (rank() == 0)
-      fmt::print(stderr, "ars campaign: {}: expected a positive integer, found '{}'\n", option,
-                 text);
-    return 2;
-  }
-  value = static_cast<int>(v);
-  return 0;
-}
+constexpr const char* kDescription =
+    "Runs a campaign: a campaign file's scenario over its seeds and sweep points, judged by its\n"
+    "criterion (docs/campaigns.md), or a scenario over seeds 1..N (--seeds), on J threads per\n"
+    "process and, under mpirun or srun, over every rank. Writes DIR/runs.csv, DIR/summary.json\n"
+    "(success rate with its 95% Wilson interval and metric quantiles per sweep point), the\n"
+    "plots, and DIR/journal.tsv (one line per finished run); --resume keeps the journal's runs\n"
+    "and runs only the missing ones. Exit status 5: runs are missing (named on stderr).";
 
 }  // namespace
 
@@ -78,45 +64,28 @@ void print_result(const Campaign& c, const Result& r, const std::string& dir) {
   fmt::print("  {}\n  outputs in {}\n", r.plot_message, dir);
 }
 
-int campaign_command(int argc, char** argv) {
+CLI::App* add_campaign(CLI::App& app, CampaignArgs& a) {
+  CLI::App* c = app.add_subcommand("campaign", kDescription);
+  c->add_option("FILE", a.file, "a campaign file (campaigns/*.yaml) or a scenario file")
+      ->required()
+      ->type_name("FILE");
+  c->add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
+  c->add_option("--seeds", a.seeds, "with a scenario file: seeds 1..N (default 20)")
+      ->check(ars::io::positive_integer())
+      ->type_name("N");
+  c->add_option("--jobs", a.jobs, "threads per process (default: one per core)")
+      ->check(ars::io::positive_integer())
+      ->type_name("J");
+  c->add_flag("--resume", a.resume, "keep the runs of DIR/journal.tsv, run the missing ones");
+  c->add_flag("--quiet", a.quiet, "no progress on stderr");
+  return c;
+}
+
+int campaign_command(const CampaignArgs& args) {
   const bool root = rank() == 0;
-  std::string file, out_dir;
-  int seeds = 0, jobs = 0;
-  bool quiet = false, resume = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      if (root) fmt::print("{}", kUsage);
-      return 0;
-    }
-    if (a == "--out" && i + 1 < argc)
-      out_dir = argv[++i];
-    else if (a == "--seeds" && i + 1 < argc) {
-      if (positive_int(a, argv[++i], seeds)) return 2;
-    } else if (a == "--jobs" && i + 1 < argc) {
-      if (positive_int(a, argv[++i], jobs)) return 2;
-    } else if (a == "--quiet")
-      quiet = true;
-    else if (a == "--resume")
-      resume = true;
-    else if (!a.empty() && a[0] != '-' && file.empty())
-      file = a;
-    else {
-      if (root)
-        fmt::print(stderr,
-                   "ars campaign: expected a campaign or scenario file and --out DIR, "
-                   "found '{}' (ars campaign --help)\n",
-                   a);
-      return 2;
-    }
-  }
-  if (file.empty() || out_dir.empty()) {
-    if (root)
-      fmt::print(stderr,
-                 "ars campaign: expected a campaign or scenario file and --out DIR "
-                 "(ars campaign --help)\n");
-    return 2;
-  }
+  const std::string &file = args.file, &out_dir = args.out_dir;
+  const int seeds = args.seeds, jobs = args.jobs;
+  const bool quiet = args.quiet, resume = args.resume;
   try {
     const auto parse_start = std::chrono::steady_clock::now();
     Campaign c;

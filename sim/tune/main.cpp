@@ -4,5 +4,5 @@
 
 int main(int argc, char** argv) {
   const ars::campaign::MpiSession mpi(argc, argv);  // under mpirun or srun: every rank
-  return ars::tune::tune_command(argc, argv);
+  return ars::tune::tune_main(argc, argv);
 }

@@ -75,7 +75,9 @@ TEST_CASE("ars campaign --help prints the usage and exits 0", "[campaign][cli]")
   const fs::path d = fresh("help");
   const Result r = run(kArs + " campaign --help", d);
   CHECK(r.status == 0);
-  CHECK_THAT(r.out, Catch::StartsWith("usage: ars campaign CAMPAIGN.yaml --out DIR"));
+  CHECK_THAT(r.out, Catch::Contains("Usage: ars campaign [OPTIONS] FILE"));
+  for (const char* o : {"--out", "--seeds", "--jobs", "--resume", "--quiet", "docs/campaigns.md"})
+    CHECK_THAT(r.out, Catch::Contains(o));
   CHECK(r.err.empty());
 }
 
