@@ -392,6 +392,7 @@ Result run(const Campaign& c, const Options& options) {
   out.setup_seconds = since(start);
   std::mutex timing;
   size_t done = out.resumed;
+  if (rank() == 0 && options.resume && options.missing) options.missing(todo);
   if (rank() == 0 && options.progress && done > 0) options.progress(done, total);
   try {
     distribute(

@@ -20,6 +20,8 @@ struct Options {
   bool resume = false;  ///< keep the runs of DIR/journal.tsv, run only the missing ones
   /// Called on rank 0 as runs finish: (runs done, runs in the campaign).
   std::function<void(std::size_t, std::size_t)> progress;
+  /// With `resume`, called on rank 0 before any run with the runs the journal does not have.
+  std::function<void(const std::vector<std::size_t>&)> missing;
 };
 
 /// What a campaign produced (on rank 0; the other ranks get an empty result).

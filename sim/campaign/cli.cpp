@@ -106,6 +106,15 @@ int campaign_command(const CampaignArgs& args) {
     options.out = out_dir;
     options.threads = jobs;
     options.resume = resume;
+    options.missing = [&](const std::vector<size_t>& runs) {
+      std::string list;
+      for (size_t k = 0; k < runs.size() && k < 50; ++k)
+        list += fmt::format("{}{}", k ? ", " : "", runs[k]);
+      fmt::print(stderr,
+                 "ars campaign {}: resuming: {} of {} runs in {}/journal.tsv; missing {}{}{}\n",
+                 c.name, c.runs() - runs.size(), c.runs(), out_dir, runs.size() ? "runs " : "none",
+                 list, runs.size() > 50 ? ", ..." : "");
+    };
     options.progress = [&](size_t done, size_t total) {
       if (!quiet)
         fmt::print(stderr, "{}ars campaign {}: {} / {} runs done{}", tty ? "\r" : "", c.name, done,

@@ -51,15 +51,16 @@ fs::path fresh(const std::string& name) {
 }
 
 // Fig. 3 cut to 10 s over 6 seeds and two payloads: 12 runs.
-void write_campaign(const fs::path& file) {
+void write_campaign(const fs::path& file, int last_seed = 6) {
   std::ofstream(file) << "name: cli_fig3\n"
                          "scenario: " ARS_SOURCE_DIR
                          "/scenarios/fig3_velocity_robust.yaml\n"
-                         "seeds: {first: 1, last: 6}\n"
-                         "sweep:\n  axes:\n"
-                         "    - {key: duration, values: [10]}\n"
-                         "    - {key: \"events[0].payload_mass\", values: [0.1, 0.3]}\n"
-                         "criterion:\n  - {metric: event0_v_z_recovery_s, below: 0.5}\n";
+                         "seeds: {first: 1, last: " +
+                             std::to_string(last_seed) + "}\n" +
+                             "sweep:\n  axes:\n"
+                             "    - {key: duration, values: [10]}\n"
+                             "    - {key: \"events[0].payload_mass\", values: [0.1, 0.3]}\n"
+                             "criterion:\n  - {metric: event0_v_z_recovery_s, below: 0.5}\n";
 }
 
 const char* kOutputs[] = {"runs.csv", "summary.json", "journal.tsv", "campaign.png"};
@@ -234,4 +235,74 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   const std::string h1 = without_wall(slurp(d / "one" / "history.csv"));
   CHECK(h1.find("\n") != std::string::npos);
   CHECK(h1 == without_wall(slurp(d / "three" / "history.csv")));
+}
+
+// The pid of rank `rank` of the ars processes writing into `out` (from /proc), or -1.
+pid_t rank_pid(int rank, const std::string& out) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmdline = slurp(e.path() / "cmdline"), environ = slurp(e.path() / "environ");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    std::replace(environ.begin(), environ.end(), '\0', '\n');
+    if (cmdline.rfind(kArs + " campaign", 0) == 0 && cmdline.find(out) != std::string::npos &&
+        ("\n" + environ).find("\nOMPI_COMM_WORLD_RANK=" + std::to_string(rank) + "\n") !=
+            std::string::npos)
+      return static_cast<pid_t>(std::stol(name));
+  }
+  return -1;
+}
+
+TEST_CASE("a rank killed under MPI loses only runs in flight; the resume names the missing runs",
+          "[campaign][cli][mpi]") {
+  const std::string mpiexec = ARS_MPIEXEC;
+  if (mpiexec.empty()) {
+    WARN("built without MPI: a dying rank is not tested");
+    return;
+  }
+  const fs::path d = fresh("mpi_kill");
+  write_campaign(d / "c.yaml", 12);  // 24 runs
+  const Result whole = run(kArs + " campaign " + (d / "c.yaml").string() + " --out " +
+                               (d / "whole").string() + " --jobs 2 --quiet",
+                           d);
+  INFO(whole.err);
+  REQUIRE(whole.status == 0);
+
+  const std::string out = (d / "killed").string();
+  const pid_t launcher = fork();
+  REQUIRE(launcher >= 0);
+  if (launcher == 0) {
+    const std::string cmd = mpiexec + " --oversubscribe --allow-run-as-root -np 3 " + kArs +
+                            " campaign " + (d / "c.yaml").string() + " --out " + out +
+                            " --jobs 1 --quiet > " + (d / "mpi.out").string() + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  while (journal_runs(d / "killed" / "journal.tsv") < 3 &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const pid_t victim = rank_pid(1, out);
+  REQUIRE(victim > 0);
+  const long at_kill = journal_runs(d / "killed" / "journal.tsv");
+  kill(victim, SIGKILL);
+  int status = 0;
+  waitpid(launcher, &status, 0);
+  INFO(slurp(d / "mpi.out"));
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) != 0);  // the job failed
+  const long kept = journal_runs(d / "killed" / "journal.tsv");
+  CHECK(kept >= at_kill);                             // nothing that was in the journal is lost
+  CHECK(!fs::exists(d / "killed" / "summary.json"));  // no statistics from part of the runs
+
+  const Result resumed = run(
+      kArs + " campaign " + (d / "c.yaml").string() + " --out " + out + " --jobs 2 --resume", d);
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  CHECK_THAT(resumed.err, Catch::Contains(fmt::format("resuming: {} of 24 runs in", kept)));
+  if (kept < 24) CHECK_THAT(resumed.err, Catch::Contains("; missing runs "));
+  for (const char* f : kOutputs) {
+    INFO(f);
+    CHECK(slurp(d / "whole" / f) == slurp(d / "killed" / f));
+  }
 }
