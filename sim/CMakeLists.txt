@@ -1,6 +1,6 @@
 # The closed-loop simulator (plant, sensors, schedule, scenarios, outputs) and the `ars`
 # command line. sim uses runtime, never the reverse.
-add_library(ars_sim STATIC plant.cpp sensors.cpp camera.cpp model_error.cpp scenario.cpp simulation.cpp experiments.cpp
+add_library(ars_sim STATIC plant.cpp sensors.cpp camera.cpp model_error.cpp scenario.cpp log_schema.cpp simulation.cpp experiments.cpp
             metrics.cpp output.cpp)
 add_library(ars::sim ALIAS ars_sim)
 target_include_directories(ars_sim PUBLIC ${PROJECT_SOURCE_DIR})

@@ -26,12 +26,12 @@ std::string quoted(const std::string& s) {
   return out + "\"";
 }
 
-// Mean of column c over rows with t in [t0, t1).
-double mean_over(const Log& log, size_t c, double t0, double t1) {
+// Mean of column c over rows with t (column t_col) in [t0, t1).
+double mean_over(const Log& log, size_t t_col, size_t c, double t0, double t1) {
   double sum = 0;
   long count = 0;
   for (size_t r = 0; r < log.rows(); ++r) {
-    const double t = log.at(r, 0);
+    const double t = log.at(r, t_col);
     if (t >= t0 && t < t1) sum += log.at(r, c), ++count;
   }
   return count ? sum / count : std::nan("");
@@ -48,13 +48,16 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
   out.servo_start = v.warmup;
   out.tolerance = v.tolerance;
   out.final_window = v.final_window;
-  const size_t t_col = 0, e_col = log.column("e_norm [1]"), max_col = log.column("err3d_max [m]"),
-               u_col = log.column("u [N]"), sat_col = log.column("saturation [1]"),
-               cond_col = log.column("condition_JW [1]"), roll_col = log.column("roll [rad]"),
-               pitch_col = log.column("pitch [rad]"), p_col = log.column("p_x_W [m]"),
-               vref_col = log.column("v_ref_x_W [m/s]"), wq_col = log.column("W_q1 [1]"),
-               wv_col = log.column("W_v_x_S [1]"), err_col = log.column("err3d_1 [m]"),
-               q_col = log.column("q_1 [rad]"), tau_col = log.column("tau_1 [N m]");
+  // The columns, by name, once.
+  const size_t t_col = log.column("t"), e_col = log.column("e_norm"),
+               max_col = log.column("err3d_max"), u_col = log.column("u"),
+               sat_col = log.column("saturation"), cond_col = log.column("condition_JW"),
+               w_omega_col = log.column("W_omega_z_S");
+  const LogGroup &attitude = log.group("attitude"), &p_col = log.group("p"),
+                 &vref_col = log.group("v_ref"), &wq_col = log.group("W_q"),
+                 &wv_col = log.group("W_v"), &err_col = log.group("err3d"), &q_col = log.group("q"),
+                 &tau_col = log.group("tau");
+  const size_t roll_col = attitude[0], pitch_col = attitude[1];
   const Eigen::Vector3d centroid = v.target.rowwise().mean();
   out.joints.resize(n);
   for (int j = 0; j < n; ++j) {
@@ -68,13 +71,13 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
   for (size_t r = 0; r < log.rows(); ++r) {
     const double t = log.at(r, t_col);
     for (int j = 0; j < n; ++j) {
-      out.joints[j].min = std::min(out.joints[j].min, log.at(r, q_col + j));
-      out.joints[j].max = std::max(out.joints[j].max, log.at(r, q_col + j));
+      out.joints[j].min = std::min(out.joints[j].min, log.at(r, q_col[j]));
+      out.joints[j].max = std::max(out.joints[j].max, log.at(r, q_col[j]));
     }
     if (t < v.warmup - 1e-9) continue;
     if (!started) {
       started = true;
-      const Eigen::Vector3d p(log.at(r, p_col), log.at(r, p_col + 1), log.at(r, p_col + 2));
+      const Eigen::Vector3d p(log.at(r, p_col[0]), log.at(r, p_col[1]), log.at(r, p_col[2]));
       out.initial_distance = (p - centroid).norm();
       out.error3d_start = log.at(r, max_col);
       out.error_norm_start = log.at(r, e_col);  // the servo's first update is logged in its row
@@ -88,19 +91,20 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
     if (log.at(r, sat_col) < 1) ++saturated;
     if (log.at(r, max_col) >= v.tolerance) last_above = t;
     double wu = 0, wa = 0;
-    for (int k = 0; k < 4; ++k) wu += log.at(r, wv_col + k) / 4;
-    for (int j = 0; j < n; ++j) wa += log.at(r, wq_col + j) / n;
+    for (int k = 0; k < 3; ++k) wu += log.at(r, wv_col[k]) / 4;
+    wu += log.at(r, w_omega_col) / 4;
+    for (int j = 0; j < n; ++j) wa += log.at(r, wq_col[j]) / n;
     if (t < v.warmup + 1) wu0 += wu, wa0 += wa, ++c0;
     if (t >= end - v.final_window) {
       wu1 += wu, wa1 += wa, ++c1;
-      for (int i = 0; i < m; ++i) sum3d += log.at(r, err_col + i) * log.at(r, err_col + i), ++n3d;
+      for (int i = 0; i < m; ++i) sum3d += log.at(r, err_col[i]) * log.at(r, err_col[i]), ++n3d;
     }
     if (r > 0 && log.at(r - 1, t_col) >= v.warmup - 1e-9) {
       out.thrust_variation += std::abs(u - log.at(r - 1, u_col));
       for (int j = 0; j < n; ++j)
-        out.torque_variation += std::abs(log.at(r, tau_col + j) - log.at(r - 1, tau_col + j));
+        out.torque_variation += std::abs(log.at(r, tau_col[j]) - log.at(r - 1, tau_col[j]));
       Eigen::Vector3d dv;
-      for (int k = 0; k < 3; ++k) dv(k) = log.at(r, vref_col + k) - log.at(r - 1, vref_col + k);
+      for (int k = 0; k < 3; ++k) dv(k) = log.at(r, vref_col[k]) - log.at(r - 1, vref_col[k]);
       out.reference_variation += dv.norm();
     }
   }
@@ -135,6 +139,7 @@ Summary compute_summary(const Simulation& sim) {
   const Scenario& s = sim.scenario();
   const MetricsOptions& m = s.metrics;
   const double end = sim.outcome().end_time;
+  const size_t t_col = log.column("t"), u_col = log.column("u");
   Summary out;
 
   for (const Channel& ch : sim.channels()) {
@@ -142,7 +147,7 @@ Summary compute_summary(const Simulation& sim) {
     double sum = 0;
     long count = 0;
     for (size_t r = 0; r < log.rows(); ++r) {
-      if (log.at(r, 0) < m.transient) continue;
+      if (log.at(r, t_col) < m.transient) continue;
       const double e = log.at(r, ch.true_column) - log.at(r, ch.reference_column);
       sum += e * e, ++count;
       cm.max_abs = std::max(cm.max_abs, std::abs(e));
@@ -153,13 +158,12 @@ Summary compute_summary(const Simulation& sim) {
     out.channels.push_back(cm);
   }
 
-  const size_t u_col = log.column("u [N]");
   const double gravity = sim.true_theta_initial()(sim.true_theta_initial().size() - 1);
   for (const PayloadEvent& ev : s.events) {
     EventMetrics em;
     em.time = ev.time, em.mass = ev.mass, em.expected_delta = ev.mass * gravity;
-    em.thrust_before = mean_over(log, u_col, ev.time - m.thrust_window, ev.time);
-    em.thrust_after = mean_over(log, u_col, ev.time - m.thrust_window + m.thrust_lag,
+    em.thrust_before = mean_over(log, t_col, u_col, ev.time - m.thrust_window, ev.time);
+    em.thrust_after = mean_over(log, t_col, u_col, ev.time - m.thrust_window + m.thrust_lag,
                                 ev.time + m.thrust_lag);
     em.thrust_delta = em.thrust_after - em.thrust_before;
     for (const Channel& ch : sim.channels()) {
@@ -169,7 +173,7 @@ Summary compute_summary(const Simulation& sim) {
       double last_out = -1, sum = 0, sum2 = 0;
       long count = 0;
       for (size_t r = 0; r < log.rows(); ++r) {
-        const double t = log.at(r, 0);
+        const double t = log.at(r, t_col);
         if (t < ev.time) continue;
         const double e = log.at(r, ch.true_column) - log.at(r, ch.reference_column);
         if (t <= ev.time + m.recovery_limit && std::abs(e) > std::abs(ce.worst))

@@ -37,7 +37,7 @@ std::string csv_text(const Simulation& sim) {
   const Scenario& s = sim.scenario();
   const std::uint64_t* seeds = sim.sensors().stream_seeds();
   std::string out;
-  out.reserve(log.values.size() * 12 + 4096);
+  out.reserve(log.values().size() * 12 + 4096);
   out += fmt::format("# ars sim: scenario '{}' ({}), model '{}', duration {} s, control {} Hz, "
                      "camera {} Hz, RK4 x {} per control period\n",
                      s.name, s.file, s.model, s.duration, s.control_rate, s.camera_rate,
@@ -50,11 +50,15 @@ std::string csv_text(const Simulation& sim) {
                      "S camera; references held at the camera rate\n",
                      s.model_error, s.integral ? "on" : "off");
   if (sim.outcome().diverged) out += "# " + sim.outcome().message + "\n";
-  for (size_t c = 0; c < log.columns.size(); ++c) out += (c ? "," : "") + log.columns[c];
+  const std::vector<LogColumn>& columns = log.columns();
+  for (size_t c = 0; c < columns.size(); ++c) {
+    if (c) out += ',';
+    out += columns[c].header();
+  }
   out += '\n';
   char buf[64];
   for (size_t r = 0; r < log.rows(); ++r) {
-    for (size_t c = 0; c < log.columns.size(); ++c) {
+    for (size_t c = 0; c < columns.size(); ++c) {
       const auto res = fmt::format_to_n(buf, sizeof buf, "{:.9g}", log.at(r, c));
       if (c) out += ',';
       out.append(buf, res.size);
@@ -112,9 +116,15 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   const int n = sim.controller().model().num_joints();
   const int m = static_cast<int>(target_W.cols());
   const char* xy[2] = {"x", "y"};
-  // gnuplot's 1-based column of a log column.
+  // gnuplot's 1-based column of a log column, and of column i of a log group.
   auto col = [&](const std::string& name) { return log.column(name) + 1; };
-  const size_t used = col("used_points [1]");
+  auto gcol = [&](const LogGroup& g, size_t i) { return g[i] + 1; };
+  const LogGroup &e_cols = log.group("e"), &err3d = log.group("err3d"), &w_q = log.group("W_q"),
+                 &w_v = log.group("W_v"), &s_o = log.group("s_o"), &s_r = log.group("s_r"),
+                 &p_W = log.group("p"), &p_E = log.group("p_E"), &q_cols = log.group("q");
+  // Point i's (1-based) x (a = 0) or y (a = 1) in a point_xy group.
+  auto xy_col = [&](const LogGroup& g, int i, int a) { return gcol(g, 2 * (i - 1) + a); };
+  const size_t used = col("used_points");
   auto servo_only = [&](size_t c) { return fmt::format("(${}>0?${}:1/0)", used, c); };
   auto servo_positive = [&](size_t c) {
     return fmt::format("(${0}>0&&${1}>0?${1}:1/0)", used, c);
@@ -126,8 +136,8 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   double v_min = K.bounded() ? 0 : INFINITY, v_max = K.bounded() ? K.height : -INFINITY;
   std::vector<size_t> s_cols;  // s_o_i_x, s_o_i_y, s_r_i_x, s_r_i_y for i = 1..m
   for (int i = 1; i <= m; ++i)
-    for (const char* who : {"o", "r"})
-      for (const char* a : xy) s_cols.push_back(col(fmt::format("s_{}_{}_{} [1]", who, i, a)));
+    for (const LogGroup* who : {&s_o, &s_r})
+      for (int a = 0; a < 2; ++a) s_cols.push_back(xy_col(*who, i, a));
   for (size_t r = 0; r < log.rows(); ++r) {
     if (!(log.at(r, used - 1) > 0)) continue;
     first = std::min(first, r), last = r, ++servo_rows;
@@ -140,8 +150,9 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   }
   // The time axes: the run's span, the events and the servo's start (labelled along its line,
   // on the warm-up's side, where the servo's signals are not drawn).
-  const double t_end = sim.outcome().diverged && log.rows() ? log.at(log.rows() - 1, 0)
-                                                             : sim.scenario().duration;
+  const double t_end = sim.outcome().diverged && log.rows()
+                           ? log.at(log.rows() - 1, log.column("t"))
+                           : sim.scenario().duration;
   std::string time_marks = std::string(kResetAxes) + events;
   if (t_end > 0) time_marks += fmt::format("set xrange [0:{:.6g}]\n", t_end);
   if (vs.warmup > 0)
@@ -154,7 +165,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   // gnuplot stops the script at a plot with no defined point.
   const bool servo_ran = servo_rows >= 20;
   double lambda_max = 0;
-  for (size_t r = 0, c = col("lambda [1/s]") - 1; r < log.rows(); ++r)
+  for (size_t r = 0, c = col("lambda") - 1; r < log.rows(); ++r)
     lambda_max = std::max(lambda_max, log.at(r, c));
 
   if (servo_ran) {
@@ -171,7 +182,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
         s += fmt::format("{}'log.csv' every EVERY using 1:{} with lines lw 2 {} dt {} title "
                          "'e_{}_{}'",
                          s.size() > 5 ? ", " : "",
-                         servo_only(col(fmt::format("e_{}_{} [1]", i, xy[a]))), colour(i), a + 1,
+                         servo_only(xy_col(e_cols, i, a)), colour(i), a + 1,
                          i, xy[a]);
     gp += s + "\n";
     gp += "set key top right maxrows 2\nset logscale y\nset format y '%g'\n"
@@ -181,7 +192,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     gp += fmt::format("plot 'log.csv' every EVERY using 1:{} axes x1y1 with lines lw 2 {} "
                       "title '||e|| (left, log)', 'log.csv' every EVERY using 1:{} axes x1y2 with "
                       "lines lw 2 {} title 'lambda (right)'\n",
-                      servo_positive(col("e_norm [1]")), colour(1), servo_only(col("lambda [1/s]")),
+                      servo_positive(col("e_norm")), colour(1), servo_only(col("lambda")),
                       colour(2));
     gp += "unset multiplot\n";
   }
@@ -198,7 +209,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     for (int i = 1; i <= m; ++i)
       s += fmt::format("{0}'log.csv' every EVERY using 1:(${1}>0?${1}:1/0) with lines lw 2 {2} "
                        "title 'point {3}'",
-                       i > 1 ? ", " : "", col(fmt::format("err3d_{} [m]", i)), colour(i), i);
+                       i > 1 ? ", " : "", gcol(err3d, i - 1), colour(i), i);
     s += fmt::format(", {} with lines dt 2 lw 2 lc rgb 'red' title 'tolerance {} m'", vs.tolerance,
                      vs.tolerance);
     gp += s + "\n";
@@ -216,7 +227,8 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     std::string s = "plot ";
     const char* uav[4] = {"v_x_S", "v_y_S", "v_z_S", "omega_z_S"};
     size_t uav_cols[4];
-    for (int k = 0; k < 4; ++k) uav_cols[k] = col(fmt::format("W_{} [1]", uav[k]));
+    for (int k = 0; k < 3; ++k) uav_cols[k] = gcol(w_v, k);
+    uav_cols[3] = col("W_omega_z_S");
     // A weighting with one UAV weight draws it once (four coincident lines would show one).
     bool uav_equal = true;
     for (size_t r = first; r <= last && uav_equal; ++r)
@@ -234,12 +246,12 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
                        k ? ", " : "", servo_only(uav_cols[k]), uav_colour[k], uav[k]);
     for (int j = 1; j <= n; ++j)
       s += fmt::format(", 'log.csv' every EVERY using 1:{} with lines lw 2 dt 2 {} title 'W_q{}'",
-                       servo_only(col(fmt::format("W_q{} [1]", j))), colour(j), j);
+                       servo_only(gcol(w_q, j - 1)), colour(j), j);
     gp += s + "\n";
     gp += "set autoscale y\nset logscale y\nset format y '%g'\nset ylabel 'rho_uav [1] (log)'\n";
     gp += fmt::format("plot 'log.csv' every EVERY using 1:{} with lines lw 2 lc rgb '#000000' "
                       "title 'rho_uav'\n",
-                      servo_positive(col("rho_uav [1]")));
+                      servo_positive(col("rho_uav")));
     gp += "unset multiplot\n";
 
     // The image plane: the target's measured points s_o and the part's pseudo-image points
@@ -268,8 +280,8 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     std::string s2 = "plot ";
     for (int i = 1; i <= m; ++i)
       for (const char* who : {"o", "r"}) {
-        const size_t cx = col(fmt::format("s_{}_{}_x [1]", who, i));
-        const size_t cy = col(fmt::format("s_{}_{}_y [1]", who, i));
+        const LogGroup& g = who[0] == 'o' ? s_o : s_r;
+        const size_t cx = xy_col(g, i, 0), cy = xy_col(g, i, 1);
         s2 += fmt::format("{}'log.csv' every EVERY using (${}>0?{}*${}+{}:1/0):"
                           "(${}>0?{}*${}+{}:1/0) with lines lw 2 {} dt {} title '{} {}'",
                           s2.size() > 5 ? ", " : "", used, K.fx, cx, K.cx, used, K.fy, cy, K.cy,
@@ -288,23 +300,23 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   gp += "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset zlabel 'z_W [m]' rotate parallel\n"
         "set view 60,30,1.1\nset view equal xyz\nset xyplane relative 0\nset key top right\n";
   {
-    const size_t px = col("p_x_W [m]"), ex = col("p_E_x_W [m]");
+    const LogGroup* paths[2] = {&p_W, &p_E};
     std::string b = "$target << EOD\nx,y,z,i\n";
     for (int i = 0; i < m; ++i)
       b += fmt::format("{:.9g},{:.9g},{:.9g},{}\n", target_W(0, i), target_W(1, i), target_W(2, i),
                        i + 1);
     b += "EOD\n$path_start << EOD\nx,y,z\n";
-    for (size_t c : {px, ex})
-      b += fmt::format("{:.9g},{:.9g},{:.9g}\n", log.at(0, c - 1), log.at(0, c), log.at(0, c + 1));
+    for (const LogGroup* g : paths)
+      b += fmt::format("{:.9g},{:.9g},{:.9g}\n", log.at(0, (*g)[0]), log.at(0, (*g)[1]),
+                       log.at(0, (*g)[2]));
     gp += b + "EOD\n";
     // One span on every axis (the box of the paths and the target, padded): a cube, which
     // `view equal xyz` draws whole (unequal ranges can run off the canvas).
     Eigen::Vector3d lo = target_W.rowwise().minCoeff(), hi = target_W.rowwise().maxCoeff();
     for (size_t r = 0; r < log.rows(); ++r)
-      for (size_t c : {px, ex})
+      for (const LogGroup* g : paths)
         for (int a = 0; a < 3; ++a)
-          lo(a) = std::min(lo(a), log.at(r, c - 1 + a)),
-          hi(a) = std::max(hi(a), log.at(r, c - 1 + a));
+          lo(a) = std::min(lo(a), log.at(r, (*g)[a])), hi(a) = std::max(hi(a), log.at(r, (*g)[a]));
     const double half = 0.55 * (hi - lo).maxCoeff();
     const Eigen::Vector3d mid = (lo + hi) / 2;
     gp += fmt::format("set xrange [{:.6g}:{:.6g}]\nset yrange [{:.6g}:{:.6g}]\nset zrange "
@@ -316,7 +328,8 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
                       "effector p_E', $target using 1:2:3 with points pt 7 ps 1.2 lc rgb 'red' "
                       "title 'target points', $path_start using 1:2:3 with points pt 6 ps 2.5 lw 2 "
                       "lc rgb 'black' title 'start'\n",
-                      px, px + 1, px + 2, colour(1), ex, ex + 1, ex + 2, colour(2));
+                      gcol(p_W, 0), gcol(p_W, 1), gcol(p_W, 2), colour(1), gcol(p_E, 0),
+                      gcol(p_E, 1), gcol(p_E, 2), colour(2));
     gp += "set view noequal\nset view 60,30,1\nunset zlabel\n";
   }
 
@@ -333,7 +346,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   for (int j = 1; j <= n; ++j) {
     // The range holds the path and the finite limits (continuous joints have none), with a
     // margin so that a limit never sits on the frame.
-    const size_t c = col(fmt::format("q_{} [rad]", j));
+    const size_t c = gcol(q_cols, j - 1);
     const double lower_j = lower(j - 1), upper_j = upper(j - 1);
     const bool limited = std::isfinite(lower_j) && std::isfinite(upper_j);
     double lo = limited ? lower_j : INFINITY, hi = limited ? upper_j : -INFINITY;
@@ -364,6 +377,8 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
     return result;
   }
   const Log& log = sim.log();
+  // The scripts plot against gnuplot's column 1: the schema's first entry is the time.
+  if (log.column("t") != 0) throw std::logic_error("log schema: 't' is not the first column");
   const Scenario& sc = sim.scenario();
   const int n = sim.controller().model().num_joints();
   std::vector<std::string> files = {"velocity.png", "joint_rates.png", "thrust.png",
@@ -387,38 +402,39 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   gp += out_file("velocity.png");
   gp += fmt::format("set multiplot layout 4,1 title '{}: velocities (true) and references'\n", title);
   gp += events;
-  const char* axes[3] = {"x", "y", "z"};
+  // The columns, by name, once.
+  const LogGroup &v = log.group("v"), &v_meas = log.group("v_meas"), &v_ref = log.group("v_ref");
+  const LogGroup &qdot = log.group("qdot"), &qdot_ref = log.group("qdot_ref");
+  const LogGroup &gamma = log.group("Gamma"), &tau = log.group("tau");
+  const LogGroup &attitude = log.group("attitude"), &q = log.group("q");
+  const size_t u = log.column("u");
   for (int a = 0; a < 3; ++a) {
     gp += fmt::format("set ylabel 'v_{} [m/s]'\n", a == 0 ? "x" : a == 1 ? "y" : "z");
-    gp += plot_lines({{log.column(fmt::format("v_{}_W [m/s]", axes[a])), "true"},
-                      {log.column(fmt::format("v_meas_{}_W [m/s]", axes[a])), "measured"},
-                      {log.column(fmt::format("v_ref_{}_W [m/s]", axes[a])), "reference"}});
+    gp += plot_lines({{v[a], "true"}, {v_meas[a], "measured"}, {v_ref[a], "reference"}});
   }
   gp += "set ylabel 'omega_z [rad/s]'\n";
-  gp += plot_lines({{log.column("omega_z_W [rad/s]"), "true (W z)"},
-                    {log.column("omega_ref_z_W [rad/s]"), "reference"}});
+  gp += plot_lines(
+      {{log.column("omega_z_W"), "true (W z)"}, {log.column("omega_ref_z_W"), "reference"}});
   gp += "unset multiplot\n";
   // Joint rates: Fig. 2(c).
   gp += out_file("joint_rates.png");
   gp += fmt::format("set multiplot layout {},1 title '{}: joint rates and references'\n", n, title);
   for (int j = 1; j <= n; ++j) {
     gp += fmt::format("set ylabel 'qdot_{} [rad/s]'\n", j);
-    gp += plot_lines({{log.column(fmt::format("qdot_{} [rad/s]", j)), "true"},
-                      {log.column(fmt::format("qdot_ref_{} [rad/s]", j)), "reference"}});
+    gp += plot_lines({{qdot[j - 1], "true"}, {qdot_ref[j - 1], "reference"}});
   }
   gp += "unset multiplot\n";
   // Thrust.
   gp += out_file("thrust.png");
   gp += "set size 1,1\nset multiplot layout 2,1 title '" + title + ": thrust and torques'\n";
   gp += "set ylabel 'u [N]'\n";
-  gp += plot_lines({{log.column("u [N]"), "thrust u"}});
+  gp += plot_lines({{u, "thrust u"}});
   gp += "set ylabel 'torque [N m]'\n";
   {
     std::vector<std::pair<size_t, std::string>> cols;
-    for (const char* e : {"roll", "pitch", "yaw"})
-      cols.push_back({log.column(fmt::format("Gamma_{} [N m]", e)), fmt::format("Gamma_{}", e)});
-    for (int j = 1; j <= n; ++j)
-      cols.push_back({log.column(fmt::format("tau_{} [N m]", j)), fmt::format("tau_{}", j)});
+    for (size_t k = 0; k < 3; ++k)
+      cols.push_back({gamma[k], log.columns()[gamma[k]].name});
+    for (int j = 1; j <= n; ++j) cols.push_back({tau[j - 1], log.columns()[tau[j - 1]].name});
     gp += plot_lines(cols);
   }
   gp += "unset multiplot\n";
@@ -428,10 +444,9 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   gp += "set ylabel 'attitude [deg]'\n";
   {
     std::string s = "plot ";
-    int i = 0;
-    for (const char* e : {"roll", "pitch", "yaw"})
-      s += fmt::format("{}'log.csv' every EVERY using 1:(${}*180/pi) with lines lw 2 title '{}'", i++ ? ", " : "",
-                       log.column(fmt::format("{} [rad]", e)) + 1, e);
+    for (size_t k = 0; k < 3; ++k)
+      s += fmt::format("{}'log.csv' every EVERY using 1:(${}*180/pi) with lines lw 2 title '{}'",
+                       k ? ", " : "", attitude[k] + 1, log.columns()[attitude[k]].name);
     gp += s + "\n";
   }
   gp += "set ylabel 'joint angle [deg]'\n";
@@ -439,7 +454,7 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
     std::string s = "plot ";
     for (int j = 1; j <= n; ++j)
       s += fmt::format("{}'log.csv' every EVERY using 1:(${}*180/pi) with lines lw 2 title 'q_{}'",
-                       j > 1 ? ", " : "", log.column(fmt::format("q_{} [rad]", j)) + 1, j);
+                       j > 1 ? ", " : "", q[j - 1] + 1, j);
     gp += s + "\n";
   }
   gp += "unset multiplot\n";
@@ -454,18 +469,17 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
                       e.mass, e.time);
     const double tol_vz = sc.metrics.tolerance * sc.references.v_W[2].amplitude;
     gp += "set ylabel 'v_z - v_z* [m/s]'\n";
-    const size_t vz = log.column("v_z_W [m/s]") + 1, vzr = log.column("v_ref_z_W [m/s]") + 1;
+    const size_t vz = v[2] + 1, vzr = v_ref[2] + 1;
     gp += fmt::format("plot 'log.csv' every EVERY using 1:(${}-${}) with lines lw 2 title 'v_z error', {} "
                       "dt 2 lc rgb 'red' title 'tolerance', {} dt 2 lc rgb 'red' notitle\n",
                       vz, vzr, tol_vz, -tol_vz);
     gp += "set ylabel 'u [N]'\n";
-    gp += plot_lines({{log.column("u [N]"), "thrust u"}});
+    gp += plot_lines({{u, "thrust u"}});
     gp += "set ylabel 'qdot - qdot* [rad/s]'\n";
     std::string s = "plot ";
     for (int j = 1; j <= n; ++j)
       s += fmt::format("{}'log.csv' every EVERY using 1:(${}-${}) with lines lw 2 title 'joint {}'",
-                       j > 1 ? ", " : "", log.column(fmt::format("qdot_{} [rad/s]", j)) + 1,
-                       log.column(fmt::format("qdot_ref_{} [rad/s]", j)) + 1, j);
+                       j > 1 ? ", " : "", qdot[j - 1] + 1, qdot_ref[j - 1] + 1, j);
     gp += s + "\n";
     gp += "unset multiplot\n";
   }

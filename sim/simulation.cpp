@@ -10,12 +10,6 @@
 
 namespace ars::sim {
 
-size_t Log::column(const std::string& name) const {
-  for (size_t i = 0; i < columns.size(); ++i)
-    if (columns[i] == name) return i;
-  throw std::out_of_range("log has no column '" + name + "'");
-}
-
 namespace {
 
 const ars_kernels* kernels_of(const Scenario& s) {
@@ -86,70 +80,24 @@ Simulation::Simulation(const Scenario& scenario)
   hold_q_ = measurement_.q;
   if (servo_) servo_->reset_anchor(hold_q_);  // the anchor holds the start posture first
   define_columns();
-  log_.values.reserve(static_cast<size_t>(total_steps_ + 1) * log_.columns.size());
+  log_.reserve(static_cast<size_t>(total_steps_ + 1));
 }
 
 void Simulation::define_columns() {
-  auto& c = log_.columns;
+  log_ = Log(LogDims{n_, kernels_->num_points, servo_.has_value()});
+  // The tracked channels: each reference column and its true value, found by name.
+  const LogGroup &v_ref = log_.group("v_ref"), &v = log_.group("v");
+  const LogGroup &qdot_ref = log_.group("qdot_ref"), &qdot = log_.group("qdot");
   const char* axes[3] = {"x", "y", "z"};
-  const char* euler[3] = {"roll", "pitch", "yaw"};
-  c.push_back("t [s]");
-  for (const char* a : axes) c.push_back(fmt::format("v_ref_{}_W [m/s]", a));
-  c.push_back("omega_ref_z_W [rad/s]");
-  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("qdot_ref_{} [rad/s]", j + 1));
-  for (const char* a : axes) c.push_back(fmt::format("v_{}_W [m/s]", a));
-  c.push_back("omega_z_W [rad/s]");
-  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("qdot_{} [rad/s]", j + 1));
-  for (const char* a : axes) c.push_back(fmt::format("v_meas_{}_W [m/s]", a));
-  for (const char* a : axes) c.push_back(fmt::format("omega_meas_{}_B [rad/s]", a));
-  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("qdot_meas_{} [rad/s]", j + 1));
-  for (const char* a : axes) c.push_back(fmt::format("p_{}_W [m]", a));
-  for (const char* e : euler) c.push_back(fmt::format("{} [rad]", e));
-  for (const char* e : euler) c.push_back(fmt::format("{}_meas [rad]", e));
-  for (const char* a : axes) c.push_back(fmt::format("omega_{}_B [rad/s]", a));
-  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("q_{} [rad]", j + 1));
-  c.push_back("u [N]");
-  c.push_back("u_dot_star [N/s]");
-  for (const char* a : axes) c.push_back(fmt::format("omega_star_{}_B [rad/s]", a));
-  for (const char* e : euler) c.push_back(fmt::format("Gamma_{} [N m]", e));
-  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("tau_{} [N m]", j + 1));
-  for (const char* a : axes) c.push_back(fmt::format("delta1_{}_W [m/s]", a));
-  for (const char* a : axes) c.push_back(fmt::format("sigma1_{}_W [m]", a));
-  for (const char* a : axes) c.push_back(fmt::format("delta2_{}_W [m/s]", a));
-  for (const char* a : axes) c.push_back(fmt::format("sigma2_{}_W [m]", a));
-  for (const char* a : axes) c.push_back(fmt::format("sigma_r_omega_{}_S [rad]", a));
-  for (int j = 0; j < n_; ++j) c.push_back(fmt::format("sigma_r_q_{} [rad]", j + 1));
-  c.push_back("payload_true [kg]");
-  if (servo_) {
-    const int m = kernels_->num_points;
-    for (int i = 0; i < m; ++i)
-      for (const char* a : {"x", "y"}) c.push_back(fmt::format("e_{}_{} [1]", i + 1, a));
-    c.push_back("e_norm [1]");
-    c.push_back("lambda [1/s]");
-    c.push_back("rho_uav [1]");
-    for (int j = 0; j < n_; ++j) c.push_back(fmt::format("W_q{} [1]", j + 1));
-    for (const char* a : axes) c.push_back(fmt::format("W_v_{}_S [1]", a));
-    c.push_back("W_omega_z_S [1]");
-    c.push_back("condition_JW [1]");
-    c.push_back("used_points [1]");
-    c.push_back("saturation [1]");
-    for (int i = 0; i < m; ++i)
-      for (const char* a : {"x", "y"}) c.push_back(fmt::format("s_r_{}_{} [1]", i + 1, a));
-    for (int i = 0; i < m; ++i)
-      for (const char* a : {"x", "y"}) c.push_back(fmt::format("s_o_{}_{} [1]", i + 1, a));
-    for (int i = 0; i < m; ++i) c.push_back(fmt::format("err3d_{} [m]", i + 1));
-    c.push_back("err3d_max [m]");
-    for (const char* a : axes) c.push_back(fmt::format("p_E_{}_W [m]", a));
-  }
-
-  const size_t ref0 = 1, true0 = 1 + 4 + n_;
+  const References& r = scenario_.references;
   for (int k = 0; k < 3; ++k)
-    channels_.push_back({fmt::format("v_{}", axes[k]), "m/s", ref0 + k, true0 + k,
-                         scenario_.references.v_W[k].amplitude});
-  channels_.push_back({"omega_z", "rad/s", ref0 + 3, true0 + 3, scenario_.references.omega_z.amplitude});
+    channels_.push_back(
+        {fmt::format("v_{}", axes[k]), "m/s", v_ref[k], v[k], r.v_W[k].amplitude});
+  channels_.push_back({"omega_z", "rad/s", log_.column("omega_ref_z_W"), log_.column("omega_z_W"),
+                       r.omega_z.amplitude});
   for (int j = 0; j < n_; ++j)
-    channels_.push_back({fmt::format("qdot_{}", j + 1), "rad/s", ref0 + 4 + j, true0 + 4 + j,
-                         scenario_.references.q_dot[j].amplitude});
+    channels_.push_back({fmt::format("qdot_{}", j + 1), "rad/s", qdot_ref[j], qdot[j],
+                         r.q_dot[j].amplitude});
 }
 
 bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
@@ -262,60 +210,19 @@ bool Simulation::step() {
   const Eigen::Vector3d omega_W = T * xi_dot.segment<3>(3);
   const Eigen::Vector3d omega_B = R_WB.transpose() * omega_W;
 
-  // The log row at t.
+  // The log row at t, filled by the schema's entries (sim/log_schema.cpp).
   if (logging_ || k_ == 0) {
-  auto& v = log_.values;
-  auto put = [&v](double x) { v.push_back(x); };
-  auto put_vec = [&v](const auto& x) {
-    for (Eigen::Index i = 0; i < x.size(); ++i) v.push_back(x(i));
-  };
-  put(t);
-  put_vec(reference_.v_W);
-  put(reference_.omega_z_W);
-  put_vec(reference_.q_dot);
-  put_vec(xi_dot.head<3>());
-  put(omega_W.z());
-  put_vec(xi_dot.tail(n_));
-  put_vec(measurement_.v_W);
-  put_vec(measurement_.omega_B);
-  put_vec(measurement_.q_dot);
-  put_vec(xi.head<3>());
-  put_vec(xi.segment<3>(3));
-  put_vec(measurement_.phi);
-  put_vec(omega_B);
-  put_vec(xi.tail(n_));
-  put(cs.u);
-  put(cs.u_dot_star);
-  put_vec(cs.omega_B_star);
-  put_vec(cs.tau);
-  put_vec(cs.delta1);
-  put_vec(cs.sigma1);
-  put_vec(cs.delta2);
-  put_vec(cs.sigma2);
-  put_vec(cs.sigma_r);
-  put(plant_.theta()(10 * (n_ + 1)));
-  if (servo_) {
-    const runtime::VisualServoState& vs = servo_->state();
-    update_point_errors();
-    put_vec(vs.e);
-    put(vs.error_norm);
-    put(vs.lambda);
-    put(vs.rho);
-    put_vec(vs.W);
-    put(vs.condition);
-    put(vs.used_points);
-    put(vs.saturation);
-    for (int i = 0; i < vs.s_r.cols(); ++i) put_vec(vs.s_r.col(i));
-    for (int i = 0; i < vs.s_o.cols(); ++i) put_vec(vs.s_o.col(i));
-    put_vec(point_errors_);
-    put(point_errors_.maxCoeff());
-    Eigen::Vector3d p_WE;
-    Eigen::Matrix3d R_WE;
-    kernels_->ee_pose(xi.data(), p_WE.data(), R_WE.data());
-    put_vec(p_WE);
-  }
-  if (k_ == 0 && v.size() != log_.columns.size())
-    throw std::logic_error("Simulation: a log row does not match the columns");
+    if (servo_) update_point_errors();
+    LogSample row;
+    row.t = t;
+    row.xi = &xi, row.xi_dot = &xi_dot;
+    row.omega_W = omega_W, row.omega_B = omega_B;
+    row.measurement = &measurement_, row.reference = &reference_, row.controller = &cs;
+    row.payload = plant_.theta()(10 * (n_ + 1));
+    row.servo = servo_ ? &servo_->state() : nullptr;
+    row.point_errors = &point_errors_;
+    row.kernels = kernels_;
+    log_.append(row);
   }
 
   if (check_divergence(t, u_bar, omega_B)) {

@@ -7,6 +7,7 @@
 #include "runtime/backstepping.hpp"
 #include "runtime/visual_servo.hpp"
 #include "sim/camera.hpp"
+#include "sim/log_schema.hpp"
 #include "sim/model_error.hpp"
 #include "sim/plant.hpp"
 #include "sim/scenario.hpp"
@@ -21,23 +22,11 @@
 
 namespace ars::sim {
 
-/// The rows of a run: column names (with unit and frame) and row-major values.
-struct Log {
-  std::vector<std::string> columns;
-  std::vector<double> values;  ///< rows() x columns.size(), row-major
-  /// Number of complete rows.
-  size_t rows() const { return columns.empty() ? 0 : values.size() / columns.size(); }
-  /// Value of row r, column c.
-  double at(size_t r, size_t c) const { return values[r * columns.size() + c]; }
-  /// Index of a column by its name; throws std::out_of_range when absent.
-  size_t column(const std::string& name) const;
-};
-
 /// A tracked channel: its reference and true-value columns and its amplitude.
 struct Channel {
   std::string name;  ///< e.g. "v_z"
   std::string unit;  ///< e.g. "m/s"
-  size_t reference_column = 0, true_column = 0;
+  size_t reference_column = 0, true_column = 0;  ///< the log's columns
   double amplitude = 0;  ///< the reference's amplitude (the scale of the 2% criteria)
 };
 

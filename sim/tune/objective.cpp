@@ -17,13 +17,14 @@ RunCost tracking_cost(const sim::Simulation& sim, double t0) {
   out.message = sim.outcome().message;
   out.end_time = sim.outcome().end_time;
   double total = 0;
+  const size_t t_col = log.column("t");
   for (const sim::Channel& ch : sim.channels()) {
     if (!(ch.amplitude > 0)) continue;
     // Mean of the squared normalised error over the rows after the transient.
     double sum = 0;
     long count = 0;
     for (size_t r = 0; r < log.rows(); ++r) {
-      if (log.at(r, 0) < t0) continue;
+      if (log.at(r, t_col) < t0) continue;
       const double e = (log.at(r, ch.true_column) - log.at(r, ch.reference_column)) / ch.amplitude;
       sum += e * e, ++count;
     }
