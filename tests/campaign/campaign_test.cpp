@@ -187,8 +187,9 @@ TEST_CASE("random draws are fixed by the sweep seed and stay inside their ranges
 TEST_CASE("the outputs are byte-identical for 1 and 2 threads and after a resume", "[campaign]") {
   const Campaign c = parse_campaign(fig3_campaign(), "c.yaml");
   const fs::path d = fresh("threads");
-  Options one{(d / "one").string(), 1, false, {}};
-  Options two{(d / "two").string(), 2, false, {}};
+  Options one, two;
+  one.out = (d / "one").string(), one.threads = 1;
+  two.out = (d / "two").string(), two.threads = 2;
   const Result r1 = run(c, one);
   const Result r2 = run(c, two);
   REQUIRE(r1.complete);
@@ -211,7 +212,8 @@ TEST_CASE("the outputs are byte-identical for 1 and 2 threads and after a resume
   fs::create_directories(d / "resumed");
   std::ofstream(d / "resumed" / "journal.tsv", std::ios::binary)
       << journal.substr(0, cut) + journal.substr(cut, 9);
-  Options resume{(d / "resumed").string(), 2, true, {}};
+  Options resume;
+  resume.out = (d / "resumed").string(), resume.threads = 2, resume.resume = true;
   const Result r3 = run(c, resume);
   CHECK(r3.resumed == 2);
   REQUIRE(r3.complete);

@@ -242,11 +242,11 @@ pid_t rank_pid(int rank, const std::string& out) {
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string name = e.path().filename().string();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmdline = slurp(e.path() / "cmdline"), environ = slurp(e.path() / "environ");
+    std::string cmdline = slurp(e.path() / "cmdline"), env = slurp(e.path() / "environ");
     std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-    std::replace(environ.begin(), environ.end(), '\0', '\n');
+    std::replace(env.begin(), env.end(), '\0', '\n');
     if (cmdline.rfind(kArs + " campaign", 0) == 0 && cmdline.find(out) != std::string::npos &&
-        ("\n" + environ).find("\nOMPI_COMM_WORLD_RANK=" + std::to_string(rank) + "\n") !=
+        ("\n" + env).find("\nOMPI_COMM_WORLD_RANK=" + std::to_string(rank) + "\n") !=
             std::string::npos)
       return static_cast<pid_t>(std::stol(name));
   }
