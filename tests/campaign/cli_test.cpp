@@ -253,8 +253,9 @@ pid_t rank_pid(int rank, const std::string& out) {
   return -1;
 }
 
-TEST_CASE("a rank killed under MPI loses only runs in flight; the resume names the missing runs",
-          "[campaign][cli][mpi]") {
+TEST_CASE(
+    "a rank killed under MPI loses only runs in flight, and the resume names the missing runs",
+    "[campaign][cli][mpi]") {
   const std::string mpiexec = ARS_MPIEXEC;
   if (mpiexec.empty()) {
     WARN("built without MPI: a dying rank is not tested");
