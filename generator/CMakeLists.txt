@@ -10,6 +10,8 @@ add_library(ars_generator STATIC
   symbolic/derivatives.cpp
   symbolic/lagrangian.cpp
   symbolic/forward_dynamics.cpp
+  symbolic/dynamics_derivatives.cpp
+  symbolic/base_parameters.cpp
   emit/c_emitter.cpp
   emit/manifest.cpp
   emit/generate.cpp)

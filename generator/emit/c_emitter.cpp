@@ -153,8 +153,9 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       name[static_cast<size_t>(i)] = n.value < 0 ? fmt::format("({})", literal) : literal;
     } else if (n.op == Op::kVar) {
       if (n.input == Input::kAux) throw std::logic_error("emit: a placeholder reached the emitted code");
-      static const char* const kArrays[] = {"theta", "xi", "xi_dot", "u_bar"};
-      bool* const used[] = {&body.uses_theta, &body.uses_xi, &body.uses_xi_dot, &body.uses_u_bar};
+      static const char* const kArrays[] = {"theta", "xi", "xi_dot", "u_bar", "xi_ddot"};
+      bool* const used[] = {&body.uses_theta, &body.uses_xi, &body.uses_xi_dot, &body.uses_u_bar,
+                            &body.uses_xi_ddot};
       const char* arr = kArrays[static_cast<int>(n.input)];
       *used[static_cast<int>(n.input)] = true;
       name[static_cast<size_t>(i)] = fmt::format("{}[{}]", arr, n.index);

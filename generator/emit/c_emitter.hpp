@@ -29,7 +29,8 @@ struct OutputArray {
 struct KernelBody {
   std::string code;     // statements, each line indented by two spaces
   OpCount ops;
-  bool uses_theta = false, uses_xi = false, uses_xi_dot = false, uses_u_bar = false;
+  bool uses_theta = false, uses_xi = false, uses_xi_dot = false, uses_u_bar = false,
+       uses_xi_ddot = false;
 };
 
 // The scalar type of emitted code. Float kernels are the same straight-line code in single

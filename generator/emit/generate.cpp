@@ -65,6 +65,7 @@ std::string unused_inputs(const emit::EntryPoint& e, const emit::KernelBody& bod
     const bool used = in == "theta"    ? body.uses_theta
                       : in == "xi"     ? body.uses_xi
                       : in == "xi_dot" ? body.uses_xi_dot
+                      : in == "xi_ddot" ? body.uses_xi_ddot
                                        : body.uses_u_bar;
     if (!used) out += "  (void)" + in + ";\n";
   }

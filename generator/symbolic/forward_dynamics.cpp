@@ -4,7 +4,7 @@
 
 namespace ars::gen::sym {
 
-ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h, int N) {
+StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N) {
   const int K = N - 3;
   auto b = [&](int i, int j) { return B[static_cast<size_t>(i + N * j)]; };
   // The structure this relies on: B11 = m I3 exactly.
@@ -12,67 +12,79 @@ ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::
     for (int j = 0; j < 3; ++j)
       if ((i == j && b(i, j) != b(0, 0)) || (i != j && !g.is_constant(b(i, j), 0.0)))
         throw std::logic_error("forward_dynamics: B11 is not m*I3");
+  StructuredFactor f;
+  f.dof = N;
+  f.B = B;
+  f.inv_m = g.div(g.one(), b(0, 0));
 
-  std::vector<Id> r(static_cast<size_t>(N));
-  for (int i = 0; i < N; ++i) r[i] = g.sub(g.variable(Input::kUBar, i), h[i]);
-  const Id inv_m = g.div(g.one(), b(0, 0));
-
-  // Schur complement S = B22 - B21 (B12 / m) and reduced right-hand side r2 - B21 r1 / m.
-  std::vector<Id> B12m(static_cast<size_t>(3 * K));  // B12 / m, 3 x K
+  // Schur complement S = B22 - B21 (B12 / m).
+  f.B12m.resize(static_cast<size_t>(3 * K));
   for (int j = 0; j < K; ++j)
-    for (int k = 0; k < 3; ++k) B12m[k + 3 * j] = g.mul(inv_m, b(k, 3 + j));
+    for (int k = 0; k < 3; ++k) f.B12m[k + 3 * j] = g.mul(f.inv_m, b(k, 3 + j));
   std::vector<Id> S(static_cast<size_t>(K * K), g.zero());  // lower triangle used
-  std::vector<Id> r2(static_cast<size_t>(K));
-  for (int i = 0; i < K; ++i) {
+  for (int i = 0; i < K; ++i)
     for (int j = 0; j <= i; ++j) {
       Id s = b(3 + i, 3 + j);
-      for (int k = 0; k < 3; ++k) s = g.sub(s, g.mul(b(3 + i, k), B12m[k + 3 * j]));
+      for (int k = 0; k < 3; ++k) s = g.sub(s, g.mul(b(3 + i, k), f.B12m[k + 3 * j]));
       S[i + K * j] = s;
     }
-    Id s = r[3 + i];
-    for (int k = 0; k < 3; ++k) s = g.sub(s, g.mul(B12m[k + 3 * i], r[k]));
-    r2[i] = s;
-  }
 
   // S = L D L^T, column by column; Ld(i, j) = L_ij d_j.
-  ForwardDynamics fd;
-  std::vector<Id> L(static_cast<size_t>(K * K), g.zero()), Ld(static_cast<size_t>(K * K), g.zero());
-  std::vector<Id> d(static_cast<size_t>(K)), inv_d(static_cast<size_t>(K));
+  f.L.assign(static_cast<size_t>(K * K), g.zero());
+  std::vector<Id> Ld(static_cast<size_t>(K * K), g.zero());
+  f.inv_d.resize(static_cast<size_t>(K));
   for (int j = 0; j < K; ++j) {
     Id dj = S[j + K * j];
-    for (int k = 0; k < j; ++k) dj = g.sub(dj, g.mul(L[j + K * k], Ld[j + K * k]));
-    d[j] = dj;
-    inv_d[j] = g.div(g.one(), dj);
-    fd.pivots.push_back(dj);
+    for (int k = 0; k < j; ++k) dj = g.sub(dj, g.mul(f.L[j + K * k], Ld[j + K * k]));
+    f.inv_d[j] = g.div(g.one(), dj);
+    f.pivots.push_back(dj);
     for (int i = j + 1; i < K; ++i) {
       Id s = S[i + K * j];
-      for (int k = 0; k < j; ++k) s = g.sub(s, g.mul(L[i + K * k], Ld[j + K * k]));
+      for (int k = 0; k < j; ++k) s = g.sub(s, g.mul(f.L[i + K * k], Ld[j + K * k]));
       Ld[i + K * j] = s;
-      L[i + K * j] = g.mul(s, inv_d[j]);
+      f.L[i + K * j] = g.mul(s, f.inv_d[j]);
     }
   }
-  // L y = r2, D z = y, L^T x2 = z.
+  return f;
+}
+
+std::vector<Id> solve(Graph& g, const StructuredFactor& f, const std::vector<Id>& r) {
+  const int N = f.dof, K = N - 3;
+  auto b = [&](int i, int j) { return f.B[static_cast<size_t>(i + N * j)]; };
+  // Reduced right-hand side r2 - B21 r1 / m, then L y = r2, D z = y, L^T x2 = z.
   std::vector<Id> x2(static_cast<size_t>(K));
   for (int i = 0; i < K; ++i) {
-    Id s = r2[i];
-    for (int k = 0; k < i; ++k) s = g.sub(s, g.mul(L[i + K * k], x2[k]));
+    Id s = r[3 + i];
+    for (int k = 0; k < 3; ++k) s = g.sub(s, g.mul(f.B12m[k + 3 * i], r[k]));
     x2[i] = s;
   }
-  for (int i = 0; i < K; ++i) x2[i] = g.mul(x2[i], inv_d[i]);
+  for (int i = 0; i < K; ++i) {
+    Id s = x2[i];
+    for (int k = 0; k < i; ++k) s = g.sub(s, g.mul(f.L[i + K * k], x2[k]));
+    x2[i] = s;
+  }
+  for (int i = 0; i < K; ++i) x2[i] = g.mul(x2[i], f.inv_d[i]);
   for (int i = K - 1; i >= 0; --i) {
     Id s = x2[i];
-    for (int k = i + 1; k < K; ++k) s = g.sub(s, g.mul(L[k + K * i], x2[k]));
+    for (int k = i + 1; k < K; ++k) s = g.sub(s, g.mul(f.L[k + K * i], x2[k]));
     x2[i] = s;
   }
   // m x1 = r1 - B12 x2.
-  fd.xi_ddot.resize(static_cast<size_t>(N));
+  std::vector<Id> x(static_cast<size_t>(N));
   for (int k = 0; k < 3; ++k) {
     Id s = r[k];
     for (int i = 0; i < K; ++i) s = g.sub(s, g.mul(b(k, 3 + i), x2[i]));
-    fd.xi_ddot[k] = g.mul(s, inv_m);
+    x[k] = g.mul(s, f.inv_m);
   }
-  for (int i = 0; i < K; ++i) fd.xi_ddot[3 + i] = x2[i];
-  return fd;
+  for (int i = 0; i < K; ++i) x[3 + i] = x2[i];
+  return x;
+}
+
+ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h, int N) {
+  const StructuredFactor f = factorise(g, B, N);
+  std::vector<Id> r(static_cast<size_t>(N));
+  for (int i = 0; i < N; ++i) r[i] = g.sub(g.variable(Input::kUBar, i), h[i]);
+  return {solve(g, f, r), f.pivots};
 }
 
 }  // namespace ars::gen::sym

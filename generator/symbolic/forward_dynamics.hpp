@@ -8,15 +8,29 @@
 
 namespace ars::gen::sym {
 
+// B (dof x dof, column-major) with B11 = m I3 factorised through its Schur complement:
+// with B = [m I3, B12; B21, B22], S = B22 - B21 B12 / m = L D L^T (unit L, no square roots).
+struct StructuredFactor {
+  int dof = 0;
+  std::vector<Id> B;       // dof x dof, the factorised matrix
+  Id inv_m = -1;           // 1 / m
+  std::vector<Id> B12m;    // 3 x (dof - 3), B12 / m
+  std::vector<Id> L;       // (dof - 3)^2, unit lower triangle, column-major
+  std::vector<Id> inv_d;   // dof - 3, 1 / D
+  std::vector<Id> pivots;  // dof - 3, D (> 0 iff B > 0, given m > 0)
+};
+StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int dof);
+
+// x = B^-1 r: the rotational and joint rows solve S x2 = r2 - B21 r1 / m, then m x1 = r1 - B12 x2.
+// Zero entries of r fold, so B^-1's columns (r a unit vector) cost only what they need.
+std::vector<Id> solve(Graph& g, const StructuredFactor& f, const std::vector<Id>& r);
+
 struct ForwardDynamics {
   std::vector<Id> xi_ddot;  // dof
   std::vector<Id> pivots;   // dof - 3: the LDL^T pivots of the Schur complement (> 0 iff B > 0, given m > 0)
 };
 
-// B (dof x dof, column-major, B11 = m I3) and h (dof) are nodes of g; u_bar becomes the graph
-// input Input::kUBar. With B = [m I3, B12; B21, B22]: S = B22 - B21 B12 / m is factorised as
-// L D L^T (unit L, no square roots), the rotational and joint accelerations solve
-// S x2 = r2 - B21 r1 / m, and m x1 = r1 - B12 x2, where r = u_bar - h.
+// B and h (dof) are nodes of g; u_bar becomes the graph input Input::kUBar.
 ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h, int dof);
 
 }  // namespace ars::gen::sym

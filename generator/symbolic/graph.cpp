@@ -224,6 +224,7 @@ std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, con
                             : n.input == Input::kXi   ? in.xi
                             : n.input == Input::kXiDot ? in.xi_dot
                             : n.input == Input::kUBar  ? in.u_bar
+                            : n.input == Input::kXiDdot ? in.xi_ddot
                                                        : nullptr;
         if (!src) throw std::logic_error("sym::evaluate: an input array is missing");
         r = src[n.index];

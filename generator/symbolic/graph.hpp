@@ -19,8 +19,9 @@ using Id = std::int32_t;
 enum class Op : std::uint8_t { kConst, kVar, kAdd, kSub, kMul, kDiv, kNeg, kSin, kCos };
 
 // A leaf names one entry of one of the kernels' input arrays.
+// kXiDdot: the accelerations of inverse dynamics and the regressor.
 // kAux: placeholders the derivation substitutes away before anything is emitted.
-enum class Input : std::uint8_t { kTheta, kXi, kXiDot, kUBar, kAux };
+enum class Input : std::uint8_t { kTheta, kXi, kXiDot, kUBar, kXiDdot, kAux };
 
 struct Node {
   Op op;
@@ -113,6 +114,7 @@ struct Inputs {
   const double* xi = nullptr;
   const double* xi_dot = nullptr;
   const double* u_bar = nullptr;
+  const double* xi_ddot = nullptr;
 };
 std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, const Inputs& in);
 

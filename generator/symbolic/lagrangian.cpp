@@ -300,13 +300,20 @@ class Deriver {
   // Differentiating p = dT/dxi_dot along xi_dot instead (forward over reverse) gives the same
   // numbers at about 1.3 times the operations (1195 against 893 for the reference model); it
   // is kept as `residual`, the self-check this form is tested against.
-  std::vector<Id> kirchhoff_residual(const std::unordered_map<Id, Id>& along_xi_dot, bool lifted) {
+  //
+  // With `accelerating`, `along` moves xi_dot with xi_ddot too (an input) and the base's origin
+  // accelerates with p_ddot as well: the residual is then inverse dynamics.
+  std::vector<Id> kirchhoff_residual(const std::unordered_map<Id, Id>& along, bool lifted,
+                                     bool accelerating = false) {
     std::vector<Id> angular;
     for (const BodyVelocity& b : body_velocities_)
       for (int i = 0; i < 3; ++i) angular.push_back(b.w[i].id());
-    const std::vector<Id> rates = forward_derivative(*g_, angular, along_xi_dot);
+    const std::vector<Id> rates = forward_derivative(*g_, angular, along);
     const Vec3 up{{-pitch_s_, roll_s_ * pitch_c_, roll_c_ * pitch_c_}};  // R_WB^T e_z
     Vec3 a = lifted ? gravity_ * up : Vec3{{k(0), k(0), k(0)}};
+    if (accelerating)
+      a = a + world_to_body({{var(Input::kXiDdot, 0), var(Input::kXiDdot, 1),
+                              var(Input::kXiDdot, 2)}});
     std::vector<std::pair<Id, Id>> seeds;
     for (size_t bi = 0; bi < body_velocities_.size(); ++bi) {
       const BodyVelocity& b = body_velocities_[bi];
@@ -346,6 +353,11 @@ class Deriver {
     // C xi_dot + g is the same residual evaluated with xi_ddot = grav e_z instead of 0 (as
     // Newton-Euler adds gravity as an upward acceleration of the base).
     out_.bias = kirchhoff_residual(along_xi_dot, true);
+    // Inverse dynamics B xi_ddot + C xi_dot + g: the same sweep, the bodies' accelerations
+    // including xi_ddot (alpha along xi -> xi_dot -> xi_ddot, a_B = R_WB^T (p_ddot + grav e_z)).
+    std::unordered_map<Id, Id> along_motion = along_xi_dot;
+    for (int i = 0; i < N_; ++i) along_motion[xid_[i].id()] = var(Input::kXiDdot, i).id();
+    out_.inverse_dynamics = kirchhoff_residual(along_motion, true, true);
 
     // p = dT/dxi_dot and dT/dxi from one reverse sweep over T, seeded with the bodies'
     // momenta; the Christoffel matrix needs p, and the self-check `residual` both.

@@ -12,6 +12,7 @@
 //   T_b = 1/2 m |v|^2 + v.(w x m c) + 1/2 w.I_o w is linear in theta.
 // - g = dU/dxi, one reverse (adjoint) sweep over U's graph.
 // - C xi_dot + g: the residual below at xi_ddot = g e_z, since g(xi) = g B(xi) e_z.
+// - Inverse dynamics B xi_ddot + C xi_dot + g: the same residual at xi_ddot + g e_z.
 // - C xi_dot = d/dt(dT/dxi_dot) - dT/dxi at zero acceleration, the Euler-Lagrange residual,
 //   as the sum of the bodies' own residuals (Kirchhoff's equations in body-frame
 //   quasi-velocities) pulled back by their twists' Jacobians: one forward sweep for the body
@@ -46,6 +47,7 @@ struct SymbolicModel {
   std::vector<Id> coriolis_matrix;    // dof x dof, Christoffel C(xi, xi_dot)
   std::vector<Id> gravity;            // dof, g(xi)
   std::vector<Id> bias;               // dof, C xi_dot + g
+  std::vector<Id> inverse_dynamics;   // dof, B xi_ddot + C xi_dot + g (reads Input::kXiDdot)
   std::vector<Id> energy;             // 2: kinetic T, potential U
   std::vector<Id> body_rotation;      // 3 x 3, R_WB
   std::vector<Id> ee_position;        // 3, p_WE in the world frame
