@@ -9,8 +9,8 @@ namespace ars::gen::sym {
 DynamicsGraph dynamics_graph(SymbolicModel& sm, int num_params, int gravity_index) {
   Graph& g = sm.graph;
   DynamicsGraph m;
+  for (int i = 0; i < sm.nq; ++i) m.q.push_back(g.variable(Input::kXi, i));
   for (int i = 0; i < sm.dof; ++i) {
-    m.q.push_back(g.variable(Input::kXi, i));
     m.v.push_back(g.variable(Input::kXiDot, i));
     m.a.push_back(g.variable(Input::kXiDdot, i));
   }

@@ -34,7 +34,9 @@ struct DynamicsGraph {
   std::vector<Id> mass_matrix;  // nv x nv, column-major
 };
 
-// The DynamicsGraph of the Euler-angle model derive() builds: q = xi, v = xi_dot.
+// The DynamicsGraph of the model derive() builds: q = xi (nq), v = xi_dot (nv). With the
+// quaternion base v is nu = (v_W, omega_B, q_dot), and d tau/dq holds the partial derivatives
+// in the quaternion's four components (not on its tangent space).
 DynamicsGraph dynamics_graph(SymbolicModel& sm, int num_params, int gravity_index);
 
 struct InverseDynamicsDerivatives {

@@ -240,3 +240,39 @@ TEST_CASE("base parameters: the numeric rank, and Y_b theta_b = Y theta at fresh
     REQUIRE(names.size() == static_cast<size_t>(r));
   }
 }
+
+TEST_CASE("quaternion base: inverse dynamics is B nu_dot + h, Y theta = tau, d tau/d nu",
+          "[dynamics_derivatives]") {
+  for (const std::string& file : model_files()) {
+    Model model = load_description(file);
+    model.base_kind = BaseKind::kQuaternion;
+    INFO(model.name);
+    sym::SymbolicModel sm = sym::derive(model);
+    const int N = sm.dof, P = num_parameters(model);
+    const sym::DynamicsGraph dg = sym::dynamics_graph(sm, P, gravity_parameter_index(model));
+    const sym::InverseDynamicsDerivatives id = sym::inverse_dynamics_derivatives(sm.graph, dg);
+    const std::vector<sym::Id> Y = sym::regressor(sm.graph, dg);
+    Rng rng(600);
+    for (int trial = 0; trial < 4; ++trial) {
+      VectorXd theta = random_theta(model, rng), xi = rng.uniform(sm.nq, -1.5, 1.5);
+      xi.segment<4>(3).normalize();  // a unit quaternion
+      const VectorXd nu = rng.uniform(N, -2.0, 2.0), nu_dot = rng.uniform(N, -3.0, 3.0);
+      const sym::Inputs in{theta.data(), xi.data(), nu.data(), nullptr, nu_dot.data()};
+      auto ev = [&](const std::vector<sym::Id>& ids, const sym::Inputs& at) {
+        const std::vector<double> v = sym::evaluate(sm.graph, ids, at);
+        return MatrixXd(
+            Eigen::Map<const MatrixXd>(v.data(), N, static_cast<Eigen::Index>(v.size()) / N));
+      };
+      const VectorXd tau = ev(dg.tau, in);
+      CHECK(rel_error(tau, ev(sm.mass_matrix, in) * nu_dot + ev(sm.bias, in)) < 1e-13);
+      CHECK(rel_error(ev(Y, in) * theta, tau) < 1e-13);
+      const MatrixXd dv = ars::test::jacobian(
+          [&](const VectorXd& v) {
+            return VectorXd(
+                ev(dg.tau, {theta.data(), xi.data(), v.data(), nullptr, nu_dot.data()}));
+          },
+          nu);
+      CHECK(rel_error(ev(id.dtau_dv, in), dv) < 1e-9);
+    }
+  }
+}
