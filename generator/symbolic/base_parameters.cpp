@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <random>
 #include <stdexcept>
 
 namespace ars::gen::sym {
@@ -65,6 +66,22 @@ BaseParameters find_base_parameters(const Graph& g, const std::vector<Id>& Y, in
       bp.K[static_cast<size_t>(i + r * c)] = k;
     }
   return bp;
+}
+
+BaseParameters find_base_parameters(const Graph& g, const std::vector<Id>& Y, int nq, int nv,
+                                    const std::vector<double>& theta, int samples,
+                                    std::uint64_t seed, double tolerance) {
+  std::mt19937_64 rng(seed);
+  auto uniform = [&] { return -1.5 + 3.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53); };
+  std::vector<std::vector<double>> xi(samples), xi_dot(samples), xi_ddot(samples);
+  std::vector<Inputs> states;
+  for (int s = 0; s < samples; ++s) {
+    for (int i = 0; i < nq; ++i) xi[s].push_back(uniform());
+    for (int i = 0; i < nv; ++i) xi_dot[s].push_back(uniform());
+    for (int i = 0; i < nv; ++i) xi_ddot[s].push_back(uniform());
+    states.push_back({theta.data(), xi[s].data(), xi_dot[s].data(), nullptr, xi_ddot[s].data()});
+  }
+  return find_base_parameters(g, Y, nv, states, tolerance);
 }
 
 std::vector<std::string> BaseParameters::names(const std::vector<std::string>& theta_names) const {

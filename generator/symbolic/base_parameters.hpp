@@ -14,6 +14,7 @@
 
 #include "symbolic/graph.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,15 @@ struct BaseParameters {
 // Y: nv x np nodes of g (column-major); states: S inputs at which to evaluate it.
 BaseParameters find_base_parameters(const Graph& g, const std::vector<Id>& Y, int nv,
                                     const std::vector<Inputs>& states, double tolerance = 1e-8);
+
+// The same at `samples` states drawn from a seeded std::mt19937_64 (53-bit uniform doubles,
+// the same on every standard library): xi, xi_dot, xi_ddot each uniform in [-1.5, 1.5] (rad,
+// m and their rates; away from the Euler angles' singularity at pitch = pi/2), theta as given
+// (Y reads only its gravity). For a configuration space that is not a box (a quaternion),
+// draw the states and call the overload above.
+BaseParameters find_base_parameters(const Graph& g, const std::vector<Id>& Y, int nq, int nv,
+                                    const std::vector<double>& theta, int samples,
+                                    std::uint64_t seed = 1, double tolerance = 1e-8);
 
 // theta_b as graph nodes over the parameter leaves theta.
 std::vector<Id> base_parameter_map(Graph& g, const BaseParameters& bp,

@@ -238,6 +238,11 @@ TEST_CASE("base parameters: the numeric rank, and Y_b theta_b = Y theta at fresh
     }
     const std::vector<std::string> names = bp.names(parameter_names(d.model));
     REQUIRE(names.size() == static_cast<size_t>(r));
+    // The generator's seeded draw finds the same parameters.
+    const sym::BaseParameters seeded = sym::find_base_parameters(
+        d.sm.graph, d.Y, d.sm.nq, d.N, default_parameters(d.model), 2 * d.P);
+    CHECK(seeded.independent == bp.independent);
+    CHECK(seeded.largest_dropped < 1e-12);
   }
 }
 
