@@ -7,6 +7,9 @@
 #include "description/loader.hpp"
 #include "description/parameters.hpp"
 #include "support/finite_difference.hpp"
+#ifdef ARS_WITH_MUJOCO
+#include "support/mujoco_oracle.hpp"
+#endif
 #include "support/random_states.hpp"
 #include "symbolic/base_parameters.hpp"
 #include "symbolic/dynamics_derivatives.hpp"
@@ -114,6 +117,26 @@ TEST_CASE("inverse dynamics equals B xi_ddot + C xi_dot + g", "[dynamics_derivat
     }
   }
 }
+
+#ifdef ARS_WITH_MUJOCO
+TEST_CASE("inverse dynamics equals MuJoCo's mj_inverse", "[dynamics_derivatives][mujoco]") {
+  for (size_t m = 0; m < model_files().size(); ++m) {
+    const Derived& d = derived(m);
+    INFO(d.model.name);
+    Rng rng(700 + m);
+    for (int trial = 0; trial < 4; ++trial) {
+      // Physical parameters (MuJoCo's compiler checks them), not random_theta's.
+      Point p = random_point(d, rng);
+      const std::vector<double> theta =
+          default_parameters(ars::test::perturbed_model(d.model, rng));
+      p.theta = Eigen::Map<const VectorXd>(theta.data(), d.P);
+      ars::test::MujocoOracle mj(d.model, theta);
+      const VectorXd tau = eval(d, d.dg.tau, p, d.N);
+      CHECK(rel_error(tau, mj.inverse_dynamics(p.xi, p.xi_dot, p.xi_ddot)) < 1e-10);
+    }
+  }
+}
+#endif
 
 TEST_CASE("inverse dynamics derivatives equal central differences of tau",
           "[dynamics_derivatives]") {

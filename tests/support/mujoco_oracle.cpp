@@ -78,6 +78,20 @@ Eigen::VectorXd MujocoOracle::gravity(const Eigen::VectorXd& xi) {
   return bias(xi, Eigen::VectorXd::Zero(dof()));
 }
 
+Eigen::VectorXd MujocoOracle::inverse_dynamics(const Eigen::VectorXd& xi,
+                                               const Eigen::VectorXd& xi_dot,
+                                               const Eigen::VectorXd& xi_ddot) {
+  for (int i = 0; i < dof(); ++i) {
+    d_->qpos[map_[i]] = xi[i];
+    d_->qvel[map_[i]] = xi_dot[i];
+    d_->qacc[map_[i]] = xi_ddot[i];
+  }
+  mj_inverse(m_, d_);
+  Eigen::VectorXd tau(dof());
+  for (int i = 0; i < dof(); ++i) tau[i] = d_->qfrc_inverse[map_[i]];
+  return tau;
+}
+
 Eigen::Matrix4d MujocoOracle::body_transform(const Eigen::VectorXd& xi, const std::string& body) {
   const int id = mj_name2id(m_, mjOBJ_BODY, body.c_str());
   if (id < 0) throw std::out_of_range("MujocoOracle: no MJCF body named '" + body + "'");

@@ -39,6 +39,10 @@ class MujocoOracle {
   Eigen::VectorXd bias(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot);
   // g(xi): the bias at zero velocity, 6+n.
   Eigen::VectorXd gravity(const Eigen::VectorXd& xi);
+  // B xi_ddot + C xi_dot + g = qfrc_inverse from mj_inverse (no constraints, no passive
+  // forces in the exported model), 6+n.
+  Eigen::VectorXd inverse_dynamics(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot,
+                                   const Eigen::VectorXd& xi_ddot);
   // The world pose X_W,body (4x4) of the MJCF body named `body` (mj_kinematics). Throws
   // std::out_of_range for an unknown name.
   Eigen::Matrix4d body_transform(const Eigen::VectorXd& xi, const std::string& body);
