@@ -20,6 +20,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(tinyxml2 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # Warnings for every target of the project (not for generated code's users).
 add_library(ars_warnings INTERFACE)

@@ -8,6 +8,8 @@
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
 
+#include "reference.h"
+
 #include <benchmark/benchmark.h>
 
 namespace {

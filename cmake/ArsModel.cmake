@@ -35,19 +35,19 @@ function(ars_add_model name)
   if(ARG_MODULE)
     add_library(ars_model_${name}_module MODULE "${ARG_OUTPUT_DIR}/${name}.c")
     target_include_directories(ars_model_${name}_module PRIVATE "${ARG_OUTPUT_DIR}")
-    target_link_libraries(ars_model_${name}_module PRIVATE m)
+    target_link_libraries(ars_model_${name}_module PRIVATE ars::kernels_abi m)
     set_target_properties(ars_model_${name}_module PROPERTIES C_STANDARD 99
                           OUTPUT_NAME ars_model_${name} LIBRARY_OUTPUT_DIRECTORY "${ARG_OUTPUT_DIR}")
   endif()
 endfunction()
 
 # The library target around one model's generated sources (used for committed and for
-# build-time generated models alike).
+# build-time generated models alike). Its table conforms to ars_kernels.h (ars::kernels_abi).
 function(ars_model_library name dir)
   add_library(ars_model_${name} STATIC ${ARGN})
   add_library(ars::model_${name} ALIAS ars_model_${name})
   target_include_directories(ars_model_${name} PUBLIC "${dir}")
-  target_link_libraries(ars_model_${name} PUBLIC Eigen3::Eigen)
+  target_link_libraries(ars_model_${name} PUBLIC ars::kernels_abi Eigen3::Eigen)
   target_compile_features(ars_model_${name} PUBLIC cxx_std_20)
   set_target_properties(ars_model_${name} PROPERTIES C_STANDARD 99 POSITION_INDEPENDENT_CODE ON)
 endfunction()

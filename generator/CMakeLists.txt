@@ -11,13 +11,14 @@ add_library(ars_generator STATIC
   symbolic/lagrangian.cpp
   symbolic/forward_dynamics.cpp
   emit/c_emitter.cpp
+  emit/kernels.cpp
   emit/manifest.cpp
   emit/generate.cpp)
 add_library(ars::generator ALIAS ars_generator)
 target_include_directories(ars_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(ars_generator PUBLIC cxx_std_20)
 target_compile_definitions(ars_generator PUBLIC ARS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(ars_generator PUBLIC Eigen3::Eigen fmt::fmt PRIVATE yaml-cpp tinyxml2::tinyxml2 ars::warnings)
+target_link_libraries(ars_generator PUBLIC Eigen3::Eigen fmt::fmt PRIVATE yaml-cpp tinyxml2::tinyxml2 nlohmann_json::nlohmann_json ars::warnings)
 
 add_executable(ars-gen main.cpp)
 target_link_libraries(ars-gen PRIVATE ars::generator ars::warnings)

@@ -2,10 +2,12 @@
 //
 //   ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--quiet]
 //   ars-gen DESCRIPTION.yaml --check DIR [--float]
+//   ars-gen --abi DIR
 //
 // Loads and validates the description, derives B, C, g and the kinematics by Euler-Lagrange,
 // writes DIR/NAME.{h,c,hpp,json} (and with --float NAME_float.{h,c}) atomically, and prints each kernel's operation count and
-// generation time. Any error is one line on stderr and a non-zero exit; nothing is written.
+// generation time. --abi DIR writes the model-independent ABI header DIR/ars_kernels.h.
+// Any error is one line on stderr and a non-zero exit; nothing is written.
 #include "description/error.hpp"
 #include "description/loader.hpp"
 #include "description/mjcf_export.hpp"
@@ -26,14 +28,16 @@ namespace {
 constexpr const char* kUsage =
     "usage: ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--quiet]\n"
     "       ars-gen DESCRIPTION.yaml --check DIR [--float]\n"
+    "       ars-gen --abi DIR\n"
     "  Generates DIR/NAME.h, NAME.c, NAME.hpp and NAME.json from the description.\n"
     "  --check DIR  write nothing; exit 1 if DIR's files are not what --out DIR would write\n"
     "  --float      also NAME_float.h and NAME_float.c: the kernels in single precision (_f)\n"
     "  --mjcf FILE  also export the model as MuJoCo MJCF (default parameters)\n"
-    "  --quiet      print nothing but errors\n";
+    "  --quiet      print nothing but errors\n"
+    "  --abi DIR    write DIR/ars_kernels.h, the kernel table's type (no description)\n";
 
 struct Args {
-  std::string description, out, mjcf, check;
+  std::string description, out, mjcf, check, abi;
   bool quiet = false, single_precision = false;
 };
 
@@ -53,6 +57,8 @@ bool parse(int argc, char** argv, Args& a) {
       if (!value(a.out)) return false;
     } else if (s == "--mjcf") {
       if (!value(a.mjcf)) return false;
+    } else if (s == "--abi") {
+      if (!value(a.abi)) return false;
     } else if (s == "--check") {
       if (!value(a.check)) return false;
     } else if (s == "--quiet") {
@@ -72,6 +78,7 @@ bool parse(int argc, char** argv, Args& a) {
       return false;
     }
   }
+  if (!a.abi.empty() && a.description.empty() && a.out.empty() && a.check.empty()) return true;
   if (a.description.empty() || (a.out.empty() == a.check.empty())) {
     fmt::print(stderr, "ars-gen: error: a description and one of --out DIR, --check DIR are required\n{}", kUsage);
     return false;
@@ -100,6 +107,11 @@ int main(int argc, char** argv) {
   Args args;
   if (!parse(argc, argv, args)) return 2;
   try {
+    if (!args.abi.empty()) {
+      ars::gen::write_atomically({{ars::gen::generate_abi_header(args.abi)}, {}, 0.0}, args.abi);
+      if (!args.quiet) fmt::print("ars-gen {}: wrote {}/ars_kernels.h\n", ARS_VERSION, args.abi);
+      return 0;
+    }
     const ars::gen::Model model = ars::gen::load_description(args.description);
     if (!args.check.empty()) {
       // The files --out DIR would write, compared byte for byte with DIR's.

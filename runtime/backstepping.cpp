@@ -54,8 +54,9 @@ void BacksteppingController::load_measurement(const Measurement& m) {
   xi_.tail(n_) = m.q;
   // phi_dot = T^-1 R_WB omega_B (omega_W = T phi_dot = R_WB omega_B)
   Eigen::Matrix3d R_WB, T;
-  model_.body_rotation(xi_, R_WB);
-  model_.euler_rate_matrix(xi_, T);
+  const ars_kernels* k = model_.kernels();
+  k->body_rotation(xi_.data(), R_WB.data());
+  k->euler_rate_matrix(xi_.data(), T.data());
   xi_dot_.segment<3>(0) = m.v_W;
   xi_dot_.segment<3>(3) = T.lu().solve(R_WB * m.omega_B);
   xi_dot_.tail(n_) = m.q_dot;
@@ -74,9 +75,10 @@ void BacksteppingController::reset(const Measurement& measurement) {
   // The hover thrust of the controller's model at the measured attitude.
   load_measurement(measurement);
   xi_dot_.setZero();
-  model_.bias(xi_, xi_dot_, bias_);
+  const ars_kernels* k = model_.kernels();
+  k->bias(model_.theta().data(), xi_.data(), xi_dot_.data(), bias_.data());
   Eigen::Matrix3d R_WB;
-  model_.body_rotation(xi_, R_WB);
+  k->body_rotation(xi_.data(), R_WB.data());
   state_.u = std::max(options_.min_thrust, bias_(2) / R_WB(2, 2));
 }
 
@@ -88,12 +90,14 @@ const Eigen::VectorXd& BacksteppingController::step(const Measurement& m, const 
 
   // The model at the measured state: B, h = C xi_dot + g, R_WB, T, T_dot.
   load_measurement(m);
-  model_.mass_matrix(xi_, B_);
-  model_.bias(xi_, xi_dot_, bias_);
+  const ars_kernels* k = model_.kernels();
+  const double* theta = model_.theta().data();
+  k->mass_matrix(theta, xi_.data(), B_.data());
+  k->bias(theta, xi_.data(), xi_dot_.data(), bias_.data());
   Eigen::Matrix3d R_WB, T, T_dot;
-  model_.body_rotation(xi_, R_WB);
-  model_.euler_rate_matrix(xi_, T);
-  model_.euler_rate_matrix_dot(xi_, xi_dot_, T_dot);
+  k->body_rotation(xi_.data(), R_WB.data());
+  k->euler_rate_matrix(xi_.data(), T.data());
+  k->euler_rate_matrix_dot(xi_.data(), xi_dot_.data(), T_dot.data());
   const Eigen::Matrix3d T_inv = T.inverse();
   const Eigen::Matrix3d R_WS = R_WB * options_.R_BS;
 

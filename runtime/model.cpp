@@ -30,10 +30,19 @@ void Model::set_theta(const Eigen::VectorXd& theta) {
   theta_ = theta;
 }
 
-double Model::total_mass() const {
-  double m = theta_(payload_index());
-  for (int body = 0; body <= num_joints(); ++body) m += theta_(10 * body);
+namespace {
+double add_bodies(double m, const ars_parameter_layout& p, const Eigen::VectorXd& theta) {
+  for (int body = 0; body < p.num_bodies; ++body) m += theta(ars_body_parameter(&p, body, ARS_BODY_M));
   return m;
+}
+}  // namespace
+
+double total_mass(const ars_kernels* kernels, const Eigen::VectorXd& theta) {
+  return add_bodies(theta(kernels->params.payload_mass), kernels->params, theta);
+}
+
+double bodies_mass(const ars_kernels* kernels, const Eigen::VectorXd& theta) {
+  return add_bodies(0.0, kernels->params, theta);
 }
 
 void camera_in_body(const ars_kernels* kernels, Eigen::Vector3d& p_BS, Eigen::Matrix3d& R_BS) {

@@ -3,7 +3,7 @@
 // may differ from the plant's. Storage is allocated once, at construction.
 #pragma once
 
-#include "reference.h"  // the ars_kernels table type (identical in every generated header)
+#include "ars_kernels.h"  // the kernel table, the same for every generated model
 
 #include <Eigen/Core>
 
@@ -11,7 +11,14 @@
 
 namespace ars::runtime {
 
-/// A generated model and the parameters the controller believes in.
+/// The payload's mass plus the sum of the bodies' masses in theta, laid out as the kernels'
+/// table says.
+double total_mass(const ars_kernels* kernels, const Eigen::VectorXd& theta);
+/// The sum of the bodies' masses in theta (no payload).
+double bodies_mass(const ars_kernels* kernels, const Eigen::VectorXd& theta);
+
+/// A generated model and the parameters the controller believes in. The kernels are called
+/// through kernels() with theta().data().
 class Model {
  public:
   /// Wraps `kernels` (static storage, not owned) with the description's default parameters.
@@ -24,7 +31,7 @@ class Model {
   int dof() const { return kernels_->dof; }
   /// Number of arm joints n.
   int num_joints() const { return kernels_->num_joints; }
-  /// Number of parameters (10 per body, payload mass, gravity).
+  /// Number of parameters (a block per body, payload mass, gravity: layout()).
   int num_params() const { return kernels_->num_params; }
   /// The kernel table.
   const ars_kernels* kernels() const { return kernels_; }
@@ -33,34 +40,19 @@ class Model {
   /// Replaces theta (same size; throws std::invalid_argument otherwise).
   void set_theta(const Eigen::VectorXd& theta);
 
-  /// Index of the payload mass in theta: 10 (n + 1).
-  int payload_index() const { return 10 * (num_joints() + 1); }
-  /// Index of gravity in theta: 10 (n + 1) + 1.
-  int gravity_index() const { return payload_index() + 1; }
+  /// Where the parameters are in theta (the model's table: one source).
+  const ars_parameter_layout& layout() const { return kernels_->params; }
+  /// Index in theta of body `body`'s `field` (ARS_BODY_M, ARS_BODY_MCX, ..., ARS_BODY_IZZ;
+  /// body 0 is the multirotor, 1..n the links).
+  int body_parameter(int body, int field) const {
+    return ars_body_parameter(&kernels_->params, body, field);
+  }
+  /// Index of the payload mass in theta.
+  int payload_index() const { return kernels_->params.payload_mass; }
+  /// Index of gravity in theta.
+  int gravity_index() const { return kernels_->params.gravity; }
   /// Total mass: sum of the bodies' masses plus the payload.
-  double total_mass() const;
-
-  /// B(xi), eq. (2). xi: dof x 1; B: dof x dof, column-major, preallocated by the caller.
-  void mass_matrix(const Eigen::VectorXd& xi, Eigen::MatrixXd& B) const {
-    kernels_->mass_matrix(theta_.data(), xi.data(), B.data());
-  }
-  /// C(xi, xi_dot) xi_dot + g(xi), eq. (2). h: dof x 1, preallocated.
-  void bias(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot, Eigen::VectorXd& h) const {
-    kernels_->bias(theta_.data(), xi.data(), xi_dot.data(), h.data());
-  }
-  /// R_WB = Rz(yaw) Ry(pitch) Rx(roll) from xi(3..5).
-  void body_rotation(const Eigen::VectorXd& xi, Eigen::Matrix3d& R_WB) const {
-    kernels_->body_rotation(xi.data(), R_WB.data());
-  }
-  /// T(phi) with omega_W = T phi_dot (world-frame angular velocity from ZYX Euler rates).
-  void euler_rate_matrix(const Eigen::VectorXd& xi, Eigen::Matrix3d& T) const {
-    kernels_->euler_rate_matrix(xi.data(), T.data());
-  }
-  /// d/dt T(phi) along xi_dot.
-  void euler_rate_matrix_dot(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot,
-                             Eigen::Matrix3d& T_dot) const {
-    kernels_->euler_rate_matrix_dot(xi.data(), xi_dot.data(), T_dot.data());
-  }
+  double total_mass() const { return runtime::total_mass(kernels_, theta_); }
 
  private:
   const ars_kernels* kernels_;

@@ -21,7 +21,7 @@
 
 #include "runtime/backstepping.hpp"
 
-#include "reference.h"  // the ars_kernels table type
+#include "ars_kernels.h"  // the kernel table, the same for every generated model
 
 #include <Eigen/Core>
 #include <Eigen/SVD>

@@ -8,7 +8,7 @@
 #include "runtime/visual_servo.hpp"
 #include "sim/rng.hpp"
 
-#include "reference.h"
+#include "ars_kernels.h"
 
 #include <Eigen/Core>
 

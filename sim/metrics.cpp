@@ -225,12 +225,9 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   for (size_t b = 0; b < f.size(); ++b)
     j += fmt::format("{}{{\"body\": {}, \"mass\": {}, \"com\": {}, \"inertia\": {}}}",
                      b ? ", " : "", b, num(f[b].mass), num(f[b].com), num(f[b].inertia));
-  const double m_true = [&] {
-    double m = 0;
-    for (int b = 0; b <= sim.controller().model().num_joints(); ++b)
-      m += sim.true_theta_initial()(10 * b);
-    return m;
-  }();
+  // The bodies' masses (the initial plant carries no payload yet).
+  const runtime::Model& model = sim.controller().model();
+  const double m_true = runtime::bodies_mass(model.kernels(), sim.true_theta_initial());
   j += fmt::format("], \"total_mass_true_kg\": {}, \"total_mass_controller_kg\": {}}},\n",
                    num(m_true), num(sim.controller().model().total_mass()));
   j += fmt::format("  \"outcome\": {{\"diverged\": {}, \"message\": {}, \"end_time_s\": {}, "

@@ -4,24 +4,28 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace ars::sim {
 
-std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta, int num_joints, double fraction,
-                                          std::uint64_t seed) {
+std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta, const ars_parameter_layout& layout,
+                                          double fraction, std::uint64_t seed) {
   if (!(fraction >= 0 && fraction < 1))
     throw std::invalid_argument("model_error.fraction: expected a fraction in [0, 1)");
-  if (theta.size() < 10 * (num_joints + 1) + 2)
-    throw std::invalid_argument("perturb_parameters: theta is too short for the joints");
+  if (theta.size() < std::max(layout.payload_mass, layout.gravity) + 1 ||
+      theta.size() < ars_body_parameter(&layout, layout.num_bodies - 1, ARS_BODY_NUM_FIELDS))
+    throw std::invalid_argument("perturb_parameters: theta is too short for the layout");
   Rng rng(seed);
   std::vector<BodyError> factors;
-  for (int body = 0; body <= num_joints; ++body) {
-    auto p = theta.segment<10>(10 * body);
-    const double m = p(0);
-    const Eigen::Vector3d c = m > 0 ? Eigen::Vector3d(p.segment<3>(1) / m) : Eigen::Vector3d::Zero();
+  for (int body = 0; body < layout.num_bodies; ++body) {
+    auto p = theta.segment<ARS_BODY_NUM_FIELDS>(ars_body_parameter(&layout, body, 0));
+    const double m = p(ARS_BODY_M);
+    const Eigen::Vector3d c =
+        m > 0 ? Eigen::Vector3d(p.segment<3>(ARS_BODY_MCX) / m) : Eigen::Vector3d::Zero();
     Eigen::Matrix3d I_o;
-    I_o << p(4), p(5), p(6), p(5), p(7), p(8), p(6), p(8), p(9);
+    I_o << p(ARS_BODY_IXX), p(ARS_BODY_IXY), p(ARS_BODY_IXZ), p(ARS_BODY_IXY), p(ARS_BODY_IYY),
+        p(ARS_BODY_IYZ), p(ARS_BODY_IXZ), p(ARS_BODY_IYZ), p(ARS_BODY_IZZ);
     auto parallel_axis = [](double mass, const Eigen::Vector3d& r) -> Eigen::Matrix3d {
       return mass * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
     };
@@ -36,10 +40,10 @@ std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta, int num_joints
     const double m2 = e.mass * m;
     const Eigen::Vector3d c2 = e.com * c;
     const Eigen::Matrix3d I2 = e.inertia * I_c + parallel_axis(m2, c2);
-    p(0) = m2;
-    p.segment<3>(1) = m2 * c2;
-    p(4) = I2(0, 0), p(5) = I2(0, 1), p(6) = I2(0, 2), p(7) = I2(1, 1), p(8) = I2(1, 2),
-    p(9) = I2(2, 2);
+    p(ARS_BODY_M) = m2;
+    p.segment<3>(ARS_BODY_MCX) = m2 * c2;
+    p(ARS_BODY_IXX) = I2(0, 0), p(ARS_BODY_IXY) = I2(0, 1), p(ARS_BODY_IXZ) = I2(0, 2),
+    p(ARS_BODY_IYY) = I2(1, 1), p(ARS_BODY_IYZ) = I2(1, 2), p(ARS_BODY_IZZ) = I2(2, 2);
   }
   return factors;
 }

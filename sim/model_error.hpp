@@ -3,6 +3,8 @@
 // rotational inertia that satisfies the triangle inequalities).
 #pragma once
 
+#include "ars_kernels.h"
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -17,7 +19,8 @@ struct BodyError {
   double inertia = 1;  ///< I_c' = inertia I_c (rotational inertia about the CoM)
 };
 
-/// Perturbs `theta` (10 per body for bodies 0..num_joints, then payload mass, gravity):
+/// Perturbs `theta` (laid out as `layout`, the model's table says: a block per body, payload
+/// mass, gravity):
 /// for each body three independent factors 1 + fraction * s, s = +1 or -1 drawn from `seed`,
 /// scale its mass, its centre of mass and its inertia about the centre of mass; the inertia
 /// about the body origin is rebuilt by the parallel-axis theorem,
@@ -26,7 +29,7 @@ struct BodyError {
 /// about `fraction`; a scaled PD inertia stays PD and keeps its triangle inequalities.
 /// The payload mass and gravity are left alone (the controller does not know the payload;
 /// gravity is a constant of nature). `fraction` in [0, 1). Returns the factors per body.
-std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta, int num_joints, double fraction,
-                                          std::uint64_t seed);
+std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta, const ars_parameter_layout& layout,
+                                          double fraction, std::uint64_t seed);
 
 }  // namespace ars::sim

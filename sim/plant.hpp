@@ -3,7 +3,7 @@
 // over each step (zero-order hold).
 #pragma once
 
-#include "reference.h"
+#include "ars_kernels.h"
 
 #include <Eigen/Core>
 

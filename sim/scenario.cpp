@@ -111,10 +111,13 @@ std::string load_model_library(const std::string& path, const std::string& name)
       return fmt::format("expected the symbol {} (the kernels of model '{}') in '{}', found none",
                          symbol, name, path);
     k = table();
-    if (!k || k->abi_version != ARS_KERNEL_ABI_VERSION)
-      return fmt::format("expected kernels of ABI version {} in '{}', found {} (regenerate them "
-                         "with this ars-gen)",
-                         ARS_KERNEL_ABI_VERSION, path, k ? std::to_string(k->abi_version) : "none");
+    if (!k || k->abi_version != ARS_KERNELS_ABI_VERSION ||
+        k->table_size != static_cast<int>(sizeof(ars_kernels)))
+      return fmt::format("expected kernels of ABI version {} ({}-byte table) in '{}', found {} "
+                         "(regenerate them with this ars-gen)",
+                         ARS_KERNELS_ABI_VERSION, sizeof(ars_kernels), path,
+                         k ? fmt::format("version {} ({}-byte table)", k->abi_version, k->table_size)
+                           : std::string("none"));
     if (k->name == nullptr || name != k->name || k->dof != 6 + k->num_joints)
       return fmt::format("expected the kernels of model '{}' in '{}', found model '{}'", name,
                          path, k->name ? k->name : "");

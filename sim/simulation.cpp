@@ -40,8 +40,8 @@ runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
                                                             const Eigen::VectorXd& theta_true,
                                                             std::vector<BodyError>& factors) {
   Eigen::VectorXd theta = theta_true;
-  theta(10 * (kernels->num_joints + 1)) = 0;  // the controller never knows the payload
-  factors = perturb_parameters(theta, kernels->num_joints, s.model_error, s.model_error_seed());
+  theta(kernels->params.payload_mass) = 0;  // the controller never knows the payload
+  factors = perturb_parameters(theta, kernels->params, s.model_error, s.model_error_seed());
   runtime::ControllerOptions options;
   options.dt = 1.0 / s.control_rate;
   options.min_thrust = s.min_thrust;
@@ -214,7 +214,7 @@ bool Simulation::step() {
   // Events: the payload attaches to the plant only; the controller is not told.
   for (size_t i = 0; i < scenario_.events.size(); ++i)
     if (!event_done_[i] && t >= scenario_.events[i].time - 0.5 * dt_) {
-      plant_.theta()(10 * (n_ + 1)) += scenario_.events[i].mass;
+      plant_.theta()(kernels_->params.payload_mass) += scenario_.events[i].mass;
       event_done_[i] = true;
     }
 
@@ -293,7 +293,7 @@ bool Simulation::step() {
   put_vec(cs.delta2);
   put_vec(cs.sigma2);
   put_vec(cs.sigma_r);
-  put(plant_.theta()(10 * (n_ + 1)));
+  put(plant_.theta()(kernels_->params.payload_mass));
   if (servo_) {
     const runtime::VisualServoState& vs = servo_->state();
     update_point_errors();

@@ -32,7 +32,10 @@ ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOA
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
-ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad)
+ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad
+                   nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# The ABI test finds each kernel's symbol by name (dlsym) to check the table against it.
+set_target_properties(ars_generated_tests PROPERTIES ENABLE_EXPORTS ON)
 ars_add_test_suite(ars_runtime_tests runtime LIBS ars::runtime ars::model_reference)
 ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::model_reference)
 ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::model_reference)

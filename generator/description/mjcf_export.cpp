@@ -184,7 +184,7 @@ std::string to_mjcf(const Model& model, const std::vector<double>& theta_in) {
                {b + "_yaw", false, Eigen::Vector3d::UnitZ()},
                {b + "_pitch", false, Eigen::Vector3d::UnitY()},
                {b + "_roll", false, Eigen::Vector3d::UnitX()}};
-  for (int i = 0; i <= n; ++i) props[i] = from_block(theta.data() + kParamsPerBody * i, names[i]);
+  for (int i = 0; i <= n; ++i) props[i] = from_block(theta.data() + body_parameter_index(model, i), names[i]);
 
   // The payload, exactly, into the last link.
   const double payload = theta[payload_parameter_index(model)];

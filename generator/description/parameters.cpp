@@ -5,6 +5,27 @@ namespace ars::gen {
 int num_parameters(const Model& model) {
   return kParamsPerBody * (1 + static_cast<int>(model.links.size())) + 2;
 }
+const std::vector<std::string>& body_parameter_fields() {
+  static const std::vector<std::string> fields = {"m",   "mcx", "mcy", "mcz", "Ixx",
+                                                  "Ixy", "Ixz", "Iyy", "Iyz", "Izz"};
+  return fields;
+}
+
+ParameterLayout parameter_layout(const Model& model) {
+  ParameterLayout l;
+  l.num_bodies = 1 + static_cast<int>(model.links.size());
+  l.body_first = 0;
+  l.body_stride = kParamsPerBody;
+  l.payload_mass = payload_parameter_index(model);
+  l.gravity = gravity_parameter_index(model);
+  return l;
+}
+
+int body_parameter_index(const Model& model, int body) {
+  const ParameterLayout l = parameter_layout(model);
+  return l.body_first + body * l.body_stride;
+}
+
 int payload_parameter_index(const Model& model) { return num_parameters(model) - 2; }
 int gravity_parameter_index(const Model& model) { return num_parameters(model) - 1; }
 
@@ -28,20 +49,19 @@ void body_parameters(const Inertia& inertia, double* block) {
 
 std::vector<double> default_parameters(const Model& model) {
   std::vector<double> theta(num_parameters(model));
-  body_parameters(model.base.inertia, theta.data());
+  body_parameters(model.base.inertia, theta.data() + body_parameter_index(model, 0));
   for (size_t i = 0; i < model.links.size(); ++i)
-    body_parameters(model.links[i].inertia, theta.data() + kParamsPerBody * (i + 1));
+    body_parameters(model.links[i].inertia,
+                    theta.data() + body_parameter_index(model, static_cast<int>(i) + 1));
   theta[payload_parameter_index(model)] = model.payload_mass;
   theta[gravity_parameter_index(model)] = model.gravity;
   return theta;
 }
 
 std::vector<std::string> parameter_names(const Model& model) {
-  static const char* kFields[kParamsPerBody] = {"m",   "mcx", "mcy", "mcz", "Ixx",
-                                                "Ixy", "Ixz", "Iyy", "Iyz", "Izz"};
   std::vector<std::string> names;
   auto add_body = [&](const std::string& body) {
-    for (const char* field : kFields) names.push_back(body + "." + field);
+    for (const std::string& field : body_parameter_fields()) names.push_back(body + "." + field);
   };
   add_body(model.base.name);
   for (const Body& link : model.links) add_body(link.name);

@@ -1,11 +1,16 @@
 // The emitter's front door: a Model in, the files of its kernels out.
 //
 //   NAME.h     C ABI: extern "C" entry points on flat double arrays (theta, xi, xi_dot, then
-//              caller-owned outputs; column-major), sizes as macros, a table of the kernels
-//   NAME.c     the kernels: flat straight-line code, no allocation, no globals, thread-safe
+//              caller-owned outputs; column-major), sizes as macros, the kernel table
+//   NAME.c     the kernels: flat straight-line code, no allocation, no globals, thread-safe;
+//              the model's ars_kernels table
 //   NAME.hpp   a thin C++ layer with Eigen fixed-size types and compile-time ABI guards
-//   NAME.json  the manifest: coordinates, convention, parameters with defaults, entry points
+//   NAME.json  the manifest: sizes, coordinates, convention, parameter layout and defaults,
+//              every entry point with its arguments' shapes
 //   NAME_float.h, NAME_float.c   optionally, the same kernels in single precision (suffix _f)
+//              and their ars_kernels_f table
+// and, independent of any model, the ABI header ars_kernels.h (the table's type). Every one
+// of them is driven by the kernel descriptor table (emit/kernels.hpp).
 //
 // Output is a pure function of the Model and the labels: byte-identical run to run.
 #pragma once
@@ -18,8 +23,12 @@
 
 namespace ars::gen {
 
-// 2: camera_pose and joint_limits, appended to the ars_kernels table.
-inline constexpr int kKernelAbiVersion = 2;
+// ARS_KERNELS_ABI_VERSION. 2: camera_pose and joint_limits appended. 3: the table type in
+// ars_kernels.h; nq, nv, the base kind, the parameter layout and the table's size in it;
+// kernels a model does not provide are NULL. Bump it when a field changes meaning, type or
+// position; a kernel appended to the descriptor table changes the table's size, which
+// loaders check as well.
+inline constexpr int kKernelAbiVersion = 3;
 
 struct GenerateOptions {
   // How the banner names the description and the output folder in its "regenerate with"
@@ -49,6 +58,10 @@ struct Generated {
 };
 
 Generated generate(const Model& model, const GenerateOptions& options);
+
+// ars_kernels.h, the model-independent ABI header; out_label names the folder in its
+// "regenerate with" line.
+GeneratedFile generate_abi_header(const std::string& out_label);
 
 // Writes every file into dir (created if missing) through temporary files renamed into
 // place only once all of them are written: an error leaves no half-written output.

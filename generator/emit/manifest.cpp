@@ -1,86 +1,139 @@
 #include "emit/manifest.hpp"
 
 #include "description/parameters.hpp"
-#include "emit/c_emitter.hpp"
 
-#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 
 namespace ars::gen::emit {
 
 namespace {
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+
+using Json = nlohmann::ordered_json;
+
+// One line per top-level key and per element of a top-level array of objects; everything
+// else on one line with ", " and ": " (nlohmann writes the numbers: shortest round-trip).
+std::string one_line(const Json& j) {
+  if (j.is_object()) {
+    std::string s = "{";
+    bool first = true;
+    for (const auto& [key, value] : j.items()) {
+      s += (first ? "" : ", ") + Json(key).dump() + ": " + one_line(value);
+      first = false;
+    }
+    return s + "}";
   }
-  return out + "\"";
+  if (j.is_array()) {
+    std::string s = "[";
+    for (size_t i = 0; i < j.size(); ++i) s += (i ? ", " : "") + one_line(j[i]);
+    return s + "]";
+  }
+  return j.dump();
 }
+
+std::string layout(const Json& root) {
+  std::string s = "{\n";
+  size_t k = 0;
+  for (const auto& [key, value] : root.items()) {
+    s += "  " + Json(key).dump() + ": ";
+    if (value.is_array() && !value.empty() && value.front().is_object()) {
+      s += "[\n";
+      for (size_t i = 0; i < value.size(); ++i)
+        s += "    " + one_line(value[i]) + (i + 1 < value.size() ? ",\n" : "\n");
+      s += "  ]";
+    } else {
+      s += one_line(value);
+    }
+    s += ++k < root.size() ? ",\n" : "\n";
+  }
+  return s + "}\n";
+}
+
+Json finite_or_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+Json vec3(const Eigen::Vector3d& v) { return Json::array({v(0), v(1), v(2)}); }
+
 }  // namespace
 
 std::string manifest_json(const Model& model, const std::vector<EntryPoint>& entries,
                           const std::vector<KernelReport>& kernels) {
-  std::string j = "{\n";
-  j += fmt::format("  \"name\": {},\n", quoted(model.name));
-  j += fmt::format("  \"generator_version\": {},\n", quoted(ARS_VERSION));
-  j += fmt::format("  \"kernel_abi_version\": {},\n", kKernelAbiVersion);
-  j += fmt::format("  \"description_sha256\": {},\n", quoted(model.source_hash));
-  j += fmt::format("  \"dof\": {},\n  \"joints\": {},\n  \"part_points\": {},\n", model.dof(),
-                   model.joints.size(), model.part_points_ee.size());
-  j += "  \"coordinates\": [\"x\", \"y\", \"z\", \"roll\", \"pitch\", \"yaw\"";
-  for (const Joint& joint : model.joints) j += ", " + quoted(joint.name);
-  j += "],\n";
-  j += "  \"euler_convention\": \"ZYX: R_WB = Rz(yaw) Ry(pitch) Rx(roll); xi[3..5] = (roll, pitch, yaw)\",\n";
-  j += "  \"frames\": {\"world\": \"z up, gravity along -z\", \"matrices\": \"column-major\"},\n";
-  j += "  \"joint_limits\": [";
-  for (size_t i = 0; i < model.joints.size(); ++i) {
-    const Joint& jt = model.joints[i];
-    auto num = [](double v) { return std::isfinite(v) ? format_double(v) : std::string("null"); };
-    j += fmt::format("{}{{\"name\": {}, \"lower\": {}, \"upper\": {}, \"velocity\": {}, \"effort\": {}}}",
-                     i ? ", " : "", quoted(jt.name), num(jt.lower), num(jt.upper),
-                     format_double(jt.velocity), format_double(jt.effort));
-  }
-  j += "],\n";
-  // The visual servo's geometry: the camera frame {Rs} in the body frame (X_BS, R_BS
+  const ModelSizes sizes = model_sizes(model);
+  Json j;
+  j["name"] = model.name;
+  j["generator_version"] = ARS_VERSION;
+  j["kernel_abi_version"] = kKernelAbiVersion;
+  j["description_sha256"] = model.source_hash;
+  j["base"] = base_kind_name(model);
+  j["nq"] = sizes.nq;
+  j["nv"] = sizes.nv;
+  j["dof"] = sizes.nv;
+  j["num_joints"] = sizes.num_joints;
+  j["num_params"] = sizes.num_params;
+  j["num_points"] = sizes.num_points;
+  Json coordinates = Json::array({"x", "y", "z", "roll", "pitch", "yaw"});
+  for (const Joint& joint : model.joints) coordinates.push_back(joint.name);
+  j["coordinates"] = coordinates;
+  j["euler_convention"] = "ZYX: R_WB = Rz(yaw) Ry(pitch) Rx(roll); xi[3..5] = (roll, pitch, yaw)";
+  j["frames"] = {{"world", "z up, gravity along -z"}, {"matrices", "column-major"}};
+  Json limits = Json::array();
+  for (const Joint& jt : model.joints)
+    limits.push_back({{"name", jt.name},
+                      {"lower", finite_or_null(jt.lower)},
+                      {"upper", finite_or_null(jt.upper)},
+                      {"velocity", jt.velocity},
+                      {"effort", jt.effort}});
+  j["joint_limits"] = limits;
+  // The visual servo's geometry: the camera frame {Rs} in the body frame (p_BS, R_BS
   // column-major) and the carried part's points in the end-effector frame.
-  auto vec3 = [](const Eigen::Vector3d& v) {
-    return fmt::format("[{}, {}, {}]", format_double(v(0)), format_double(v(1)), format_double(v(2)));
-  };
   const Eigen::Matrix3d& R_BS = model.X_base_camera.R;
-  j += fmt::format("  \"camera\": {{\"frame\": \"{{Rs}} in the body frame\", \"p_BS\": {}, \"R_BS\": [", vec3(model.X_base_camera.p));
-  for (int k = 0; k < 9; ++k) j += (k ? ", " : "") + format_double(R_BS(k % 3, k / 3));
-  j += "]},\n";
-  j += "  \"part_points_ee\": [";
-  for (size_t i = 0; i < model.part_points_ee.size(); ++i) j += (i ? ", " : "") + vec3(model.part_points_ee[i]);
-  j += "],\n";
-  j += "  \"parameters\": [\n";
+  Json R = Json::array();
+  for (int k = 0; k < 9; ++k) R.push_back(R_BS(k % 3, k / 3));
+  j["camera"] = {
+      {"frame", "{Rs} in the body frame"}, {"p_BS", vec3(model.X_base_camera.p)}, {"R_BS", R}};
+  Json points = Json::array();
+  for (const Eigen::Vector3d& p : model.part_points_ee) points.push_back(vec3(p));
+  j["part_points_ee"] = points;
+  const ParameterLayout pl = parameter_layout(model);
+  j["parameter_layout"] = {
+      {"num_bodies", pl.num_bodies},     {"body_first", pl.body_first},
+      {"body_stride", pl.body_stride},   {"body_fields", body_parameter_fields()},
+      {"payload_mass", pl.payload_mass}, {"gravity", pl.gravity}};
+  Json parameters = Json::array();
   const std::vector<double> theta = default_parameters(model);
   const std::vector<std::string> names = parameter_names(model);
   for (size_t i = 0; i < theta.size(); ++i)
-    j += fmt::format("    {{\"index\": {}, \"name\": {}, \"default\": {}}}{}\n", i, quoted(names[i]),
-                     format_double(theta[i]), i + 1 < theta.size() ? "," : "");
-  j += "  ],\n";
-  j += "  \"entry_points\": [\n";
-  for (size_t i = 0; i < entries.size(); ++i) {
-    const EntryPoint& e = entries[i];
-    j += fmt::format("    {{\"symbol\": {}, \"scalar\": {}, \"returns\": {}, \"inputs\": [",
-                     quoted(e.symbol), quoted(scalar_type(e.precision)), quoted(e.returns));
-    for (size_t k = 0; k < e.inputs.size(); ++k) j += (k ? ", " : "") + quoted(e.inputs[k]);
-    j += "], \"outputs\": [";
-    for (size_t k = 0; k < e.outputs.size(); ++k)
-      j += fmt::format("{}{{\"name\": {}, \"rows\": {}, \"cols\": {}}}", k ? ", " : "",
-                       quoted(e.outputs[k].first), e.outputs[k].second.first, e.outputs[k].second.second);
-    j += "]";
+    parameters.push_back({{"index", i}, {"name", names[i]}, {"default", theta[i]}});
+  j["parameters"] = parameters;
+  Json entry_points = Json::array();
+  for (const EntryPoint& e : entries) {
+    Json args = Json::array();
+    auto arg = [&](const Arg& a, const char* direction) {
+      args.push_back({{"name", a.name},
+                      {"direction", direction},
+                      {"rows", a.rows.text()},
+                      {"cols", a.cols.text()},
+                      {"shape", {a.rows.resolve(sizes), a.cols.resolve(sizes)}}});
+    };
+    for (const std::string& in : e.kernel->inputs) arg(input_descriptor(in).arg, "in");
+    for (const Arg& out : e.kernel->outputs) arg(out, "out");
+    Json entry = {{"symbol", e.symbol},
+                  {"scalar", scalar_type(e.precision)},
+                  {"kernel", e.kernel->name},
+                  {"returns", e.kernel->returns_status ? "int" : "void"},
+                  {"args", args}};
     for (const KernelReport& r : kernels)
       if (r.symbol == e.symbol)
-        j += fmt::format(", \"ops\": {{\"mul\": {}, \"add\": {}, \"div\": {}, \"trig\": {}, \"total\": {}}}",
-                         r.ops.mul, r.ops.add, r.ops.div, r.ops.trig, r.ops.total());
-    j += fmt::format(", \"doc\": {}}}{}\n", quoted(e.doc), i + 1 < entries.size() ? "," : "");
+        entry["ops"] = {{"mul", r.ops.mul},
+                        {"add", r.ops.add},
+                        {"div", r.ops.div},
+                        {"trig", r.ops.trig},
+                        {"total", r.ops.total()}};
+    entry["doc"] = e.kernel->doc;
+    entry_points.push_back(entry);
   }
-  j += "  ]\n}\n";
-  return j;
+  j["entry_points"] = entry_points;
+  return layout(j);
 }
 
 }  // namespace ars::gen::emit

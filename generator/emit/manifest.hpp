@@ -1,20 +1,21 @@
-// NAME.json, the machine-readable manifest of a generated model.
+// NAME.json, the machine-readable manifest of a generated model: sizes, coordinates, the
+// parameter layout and defaults, and every entry point with each argument's name, direction
+// and shape (in terms of the sizes and resolved), complete enough to call it (e.g. by ctypes).
 #pragma once
 
 #include "description/model.hpp"
 #include "emit/generate.hpp"
+#include "emit/kernels.hpp"
 
 #include <string>
 #include <vector>
 
 namespace ars::gen::emit {
 
+// One emitted entry point: a kernel of the descriptor table in one precision.
 struct EntryPoint {
+  const KernelDescriptor* kernel;
   std::string symbol;
-  std::string doc;
-  std::vector<std::string> inputs;                              // "theta", "xi", "xi_dot", "u_bar"
-  std::vector<std::pair<std::string, std::pair<int, int>>> outputs;  // name, (rows, cols)
-  std::string returns = "void";
   Precision precision = Precision::kDouble;  // of every array argument
 };
 

@@ -180,7 +180,7 @@ class Deriver {
   // m += mp, h += mp r, I_o += mp (|r|^2 I3 - r r^T).
   void load_parameters() {
     auto block = [&](int b) {
-      const int o = kParamsPerBody * b;
+      const int o = body_parameter_index(model_, b);
       auto t = [&](int i) { return var(Input::kTheta, o + i); };
       return BodyParams{t(0), {{t(1), t(2), t(3)}}, {t(4), t(5), t(6), t(7), t(8), t(9)}};
     };

@@ -10,9 +10,6 @@ target_include_directories(ars_tune PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ars_tune PUBLIC ars::sim ars::runtime Eigen3::Eigen Threads::Threads
                       PRIVATE PkgConfig::IPOPT yaml-cpp fmt::fmt ars::warnings)
 target_compile_features(ars_tune PUBLIC cxx_std_20)
-# The joint limits of the built-in reference model come from its manifest.
-target_compile_definitions(ars_tune PRIVATE
-  ARS_TUNE_REFERENCE_MANIFEST="${PROJECT_SOURCE_DIR}/generated/reference/reference.json")
 
 add_executable(ars-tune main.cpp)
 target_link_libraries(ars-tune PRIVATE ars::tune fmt::fmt ars::warnings)

@@ -75,11 +75,6 @@ std::optional<GainVariable> GainVariable::parse(const std::string& name) {
   return v;
 }
 
-std::string default_manifest(const std::string& model) {
-  if (model == "reference") return ARS_TUNE_REFERENCE_MANIFEST;
-  return {};
-}
-
 namespace {
 
 // One node of a job file: the shared strict reader, with plain decimal numbers, and the job's
@@ -206,9 +201,8 @@ Job parse_job(const std::string& text, const std::string& file) {
       job.variables.push_back(*var);
     }
   }
-  job.manifest = default_manifest(first.model);
   if (const Node s = top.get("stability"); s.present()) {
-    s.require_keys({"margin", "samples", "seed", "attitudes", "payload_masses", "manifest"});
+    s.require_keys({"margin", "samples", "seed", "attitudes", "payload_masses"});
     job.margin = s.get("margin").in_range(job.margin, 0, 0.99, "a margin in [0, 0.99]");
     job.workspace_samples = static_cast<int>(s.get("samples").integer(job.workspace_samples, 0, 10000000));
     job.workspace_seed = static_cast<std::uint64_t>(s.get("seed").integer(1, 0, 1L << 53));
@@ -228,11 +222,7 @@ Job parse_job(const std::string& text, const std::string& file) {
         if (!(job.payload_masses.back() >= 0)) item.fail("expected a mass >= 0 kg");
       }
     }
-    if (s.get("manifest").present()) job.manifest = resolve(file, s.get("manifest").string(""));
   }
-  if (job.manifest.empty())
-    top.get("stability").fail(fmt::format("expected stability.manifest (the joint limits of model "
-                                          "'{}'), found none", first.model));
   if (const Node i = top.get("ipopt"); i.present()) {
     i.require_keys({"max_iter", "tol", "acceptable_tol", "acceptable_iter",
                     "acceptable_obj_change_tol", "print_level", "limited_memory_max_history",

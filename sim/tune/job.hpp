@@ -88,20 +88,16 @@ struct Job {
   std::uint64_t workspace_seed = 1;
   std::vector<Eigen::Vector3d> attitudes{Eigen::Vector3d::Zero()};
   std::vector<double> payload_masses;  ///< empty: 0 and each scenario's grasped total
-  std::string manifest;                ///< the model's NAME.json (joint limits)
 
   IpoptOptions ipopt;
   GradientOptions gradient;
 };
 
-/// Reads a job file; scenario and manifest paths are relative to the job file's folder.
+/// Reads a job file; scenario paths are relative to the job file's folder.
 /// Throws JobError (one line: file:line: key: expected ..., found ...); a scenario's own errors
 /// come through as that scenario file's ScenarioError message.
 Job load_job(const std::string& path);
 /// Parses job text; `file` names it in messages and anchors relative paths.
 Job parse_job(const std::string& text, const std::string& file);
-
-/// The manifest of the built-in reference model (compiled-in path).
-std::string default_manifest(const std::string& model);
 
 }  // namespace ars::tune

@@ -5,7 +5,6 @@
 #include "sim/rng.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <Eigen/SVD>
 
@@ -58,32 +57,12 @@ BoundTerms bound_terms(const Eigen::MatrixXd& B, const Eigen::Matrix3d& A, doubl
   return t;
 }
 
-std::vector<JointRange> read_joint_limits(const std::string& manifest_path) {
-  // The manifest is JSON, which yaml-cpp reads as YAML flow style.
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(manifest_path);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(fmt::format("{}: expected a readable model manifest (NAME.json), "
-                                         "found: {}", manifest_path, e.what()));
-  }
-  const YAML::Node limits = root["joint_limits"];
-  if (!limits || !limits.IsSequence())
-    throw std::runtime_error(fmt::format("{}: joint_limits: expected a list, found none",
-                                         manifest_path));
+std::vector<JointRange> joint_ranges(const ars_kernels* kernels) {
+  const int n = kernels->num_joints;
+  Eigen::VectorXd lower(n), upper(n), velocity(n);
+  kernels->joint_limits(lower.data(), upper.data(), velocity.data());
   std::vector<JointRange> joints;
-  for (const YAML::Node& j : limits) {
-    JointRange r;
-    try {
-      r.name = j["name"].as<std::string>();
-      r.lower = j["lower"].as<double>();
-      r.upper = j["upper"].as<double>();
-    } catch (const YAML::Exception&) {
-      throw std::runtime_error(fmt::format("{}: joint_limits[{}]: expected name, lower, upper",
-                                           manifest_path, joints.size()));
-    }
-    joints.push_back(r);
-  }
+  for (int i = 0; i < n; ++i) joints.push_back({kernels->joint_names[i], lower(i), upper(i)});
   return joints;
 }
 
@@ -117,7 +96,7 @@ WorkspaceBound evaluate_workspace(const ars_kernels* kernels, const Eigen::Vecto
   if (theta.size() != kernels->num_params)
     throw std::invalid_argument(fmt::format("evaluate_workspace: expected {} parameters, found {}",
                                             kernels->num_params, theta.size()));
-  const int payload_index = 10 * (n + 1), gravity_index = payload_index + 1;
+  const int payload_index = kernels->params.payload_mass, gravity_index = kernels->params.gravity;
 
   // The configurations: a grid over the joint box (per joint its lower and upper limit, the
   // midpoint, and 0 when inside: the stretched arm, where the centre of mass is farthest from

@@ -27,7 +27,7 @@
 //    condensed    [k1 (k1 + k2) + alpha1] / (2 k g) < 1 (and > 0),  k = min over samples
 #pragma once
 
-#include "reference.h"  // ars_kernels
+#include "ars_kernels.h"
 #include "runtime/gains.hpp"
 
 #include <Eigen/Core>
@@ -66,13 +66,13 @@ struct JointRange {
   double lower = 0, upper = 0;
 };
 
-/// Reads the joint limits of a generated model's manifest (NAME.json, key "joint_limits").
-/// Throws std::runtime_error naming the file when it is missing or malformed.
-std::vector<JointRange> read_joint_limits(const std::string& manifest_path);
+/// The joints' position limits of a generated model, from its kernel table (joint_limits,
+/// joint_names): the description's, their one source in the model.
+std::vector<JointRange> joint_ranges(const ars_kernels* kernels);
 
 /// How the workspace is sampled.
 struct WorkspaceOptions {
-  std::vector<JointRange> joints;      ///< one per joint (from the manifest)
+  std::vector<JointRange> joints;      ///< one per joint (joint_ranges of the model)
   int samples = 4096;                  ///< uniform draws inside the joint box (fixed seed)
   std::uint64_t seed = 1;              ///< seed of the draws (ars::sim::Rng)
   /// UAV attitudes (roll, pitch, yaw), rad: the paper's derivation is at hover, (0, 0, 0).

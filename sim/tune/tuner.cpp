@@ -24,7 +24,7 @@ WorkspaceBound job_workspace(const Job& job) {
   kernels->default_parameters(theta.data());
 
   WorkspaceOptions w;
-  w.joints = read_joint_limits(job.manifest);
+  w.joints = joint_ranges(kernels);
   w.samples = job.workspace_samples;
   w.seed = job.workspace_seed;
   w.attitudes = job.attitudes;

@@ -38,8 +38,8 @@ struct JobResult {
   double held_out_wall = 0;
 };
 
-/// The worst case of (38) for a job: the model's default parameters, its joint limits from the
-/// manifest, the job's attitudes and payload masses (default 0 and each scenario's total
+/// The worst case of (38) for a job: the model's default parameters, its joint limits from its
+/// kernel table, the job's attitudes and payload masses (default 0 and each scenario's total
 /// grasped mass), the scenarios' initial configurations included.
 WorkspaceBound job_workspace(const Job& job);
 

@@ -39,8 +39,7 @@ double relative_error(const std::vector<float>& a, const double* b, int n, doubl
 }  // namespace
 
 TEST_CASE("float kernels agree with the double kernels to single precision", "[generated][float]") {
-  static const ars::test::KernelApi api = ARS_TEST_KERNEL_API(z1_quad, Z1_QUAD);
-  const Kernels k(api);
+  const Kernels k(ars::test::generated_model("z1_quad"));
   constexpr int N = ARS_Z1_QUAD_DOF, P = ARS_Z1_QUAD_NUM_PARAMS, M = ARS_Z1_QUAD_NUM_POINTS,
                 n = ARS_Z1_QUAD_NUM_JOINTS;
   const double eps = std::numeric_limits<float>::epsilon();  // 1.2e-7
@@ -90,8 +89,8 @@ TEST_CASE("float kernels agree with the double kernels to single precision", "[g
       ars_z1_quad_part_points_camera_f(xi_f.data(), pS.data());
       ars_z1_quad_part_jacobian_camera_f(xi_f.data(), J.data());
       Eigen::MatrixXd pS_d(3, M), J_d(3 * M, n);
-      k.api().part_points_camera(xi.data(), pS_d.data());
-      k.api().part_jacobian_camera(xi.data(), J_d.data());
+      k.table().part_points_camera(xi.data(), pS_d.data());
+      k.table().part_jacobian_camera(xi.data(), J_d.data());
       check("p_S", pS, pS_d);
       check("dp_S/dq", J, J_d);
     }

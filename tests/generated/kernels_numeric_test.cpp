@@ -55,9 +55,9 @@ TEST_CASE("generated: sizes and default parameters match the description", "[gen
     DYNAMIC_SECTION(api.name) {
       const Kernels k(api);
       const gen::Model& model = k.model();
-      CHECK(api.dof == model.dof());
-      CHECK(api.num_params == gen::num_parameters(model));
-      CHECK(api.num_points == static_cast<int>(model.part_points_ee.size()));
+      CHECK(api.kernels()->dof == model.dof());
+      CHECK(api.kernels()->num_params == gen::num_parameters(model));
+      CHECK(api.kernels()->num_points == static_cast<int>(model.part_points_ee.size()));
       // The defaults are printed with %.17g and round-trip: equal up to the last bit or so.
       const std::vector<double> generated = k.default_parameters();
       const std::vector<double> expected = gen::default_parameters(model);

@@ -4,6 +4,7 @@
 #include "description/parameters.hpp"
 #include "emit/c_emitter.hpp"
 #include "emit/generate.hpp"
+#include "emit/kernels.hpp"
 #include "emit/template.hpp"
 
 #include <catch2/catch.hpp>
@@ -40,6 +41,13 @@ TEST_CASE("generate: the committed generated/reference is what the generator pro
   }
 }
 
+TEST_CASE("generate: the committed ABI header is what the generator produces", "[generate][stale]") {
+  const GeneratedFile abi = generate_abi_header("generated/abi");
+  REQUIRE(abi.name == "ars_kernels.h");
+  if (read_file(ARS_SOURCE_DIR "/generated/abi/ars_kernels.h") != abi.contents)
+    FAIL("generated/abi/ars_kernels.h is stale: run build/bin/ars-gen --abi generated/abi");
+}
+
 TEST_CASE("generate: regeneration is byte-identical", "[generate]") {
   const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
   const Generated a = generate(model, kReferenceLabels);
@@ -70,41 +78,56 @@ TEST_CASE("generate: banner and manifest say what the files are", "[generate]") 
                              "body_rotation", "ee_pose", "camera_pose", "part_points_camera",
                              "part_jacobian_camera", "euler_rate_matrix", "euler_rate_matrix_dot"})
     CHECK_THAT(json, Catch::Matchers::Contains(std::string("\"symbol\": \"ars_reference_") + symbol + "\""));
-  CHECK_THAT(json, Catch::Matchers::Contains("\"kernel_abi_version\": 2,"));
+  CHECK_THAT(json, Catch::Matchers::Contains("\"kernel_abi_version\": 3,"));
   // The visual servo's geometry: the camera 10 cm ahead, 5 cm below, sRu = diag(-1, 1, -1)
-  // (column-major), and the part's four corners in the ee frame.
+  // (column-major), and the part's four corners in the ee frame (shortest round-trip numbers).
   CHECK_THAT(json, Catch::Matchers::Contains(
                        "\"camera\": {\"frame\": \"{Rs} in the body frame\", "
-                       "\"p_BS\": [0.10000000000000001, 0.0, -0.050000000000000003], "
+                       "\"p_BS\": [0.1, 0.0, -0.05], "
                        "\"R_BS\": [-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]},"));
   CHECK_THAT(json, Catch::Matchers::Contains(
-                       "\"part_points_ee\": [[0.10000000000000001, 0.10000000000000001, 0.0], "
-                       "[-0.10000000000000001, 0.10000000000000001, 0.0], "
-                       "[-0.10000000000000001, -0.10000000000000001, 0.0], "
-                       "[0.10000000000000001, -0.10000000000000001, 0.0]],"));
+                       "\"part_points_ee\": [[0.1, 0.1, 0.0], "
+                       "[-0.1, 0.1, 0.0], "
+                       "[-0.1, -0.1, 0.0], "
+                       "[0.1, -0.1, 0.0]],"));
 }
 
-TEST_CASE("generate: the table ends with the entry points ABI 2 added", "[generate]") {
-  // Code built against ABI 1 reads the table by field name: the new fields go at the end.
+TEST_CASE("generate: the table's type is the ABI header's, initialised field by field", "[generate]") {
+  // NAME.h declares no table type of its own: it includes ars_kernels.h, whose fields come
+  // from the descriptor table; NAME.c names each field it sets, so an order change cannot
+  // point a field at a sibling.
   const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
   const Generated gen = generate(model, kReferenceLabels);
   const std::string& h = gen.files[0].contents;
   const std::string& c = gen.files[1].contents;
+  const std::string abi = generate_abi_header("generated/abi").contents;
   REQUIRE(gen.files[0].name == "reference.h");
   REQUIRE(gen.files[1].name == "reference.c");
-  CHECK_THAT(h, Catch::Matchers::Contains(
-                    "  void (*euler_rate_matrix_dot)(const double* xi, const double* xi_dot, double* T_dot);\n"
-                    "  /* Since ABI 2: the visual servo's camera pose and the joints' limits. */\n"
-                    "  void (*camera_pose)(const double* xi, double* p_WS, double* R_WS);\n"
-                    "  void (*joint_limits)(double* lower, double* upper, double* velocity);\n"
-                    "} ars_kernels;"));
+  CHECK_THAT(h, Catch::Matchers::Contains("#include \"ars_kernels.h\""));
+  CHECK(h.find("typedef struct") == std::string::npos);
+  CHECK_THAT(abi, Catch::Matchers::Contains("#define ARS_KERNELS_ABI_VERSION 3\n"));
+  CHECK_THAT(abi, Catch::Matchers::Contains(
+                      "  void (*camera_pose)(const double* xi, double* p_WS, double* R_WS);\n"));
+  CHECK_THAT(abi, Catch::Matchers::Contains(
+                      "  void (*joint_limits)(double* lower, double* upper, double* velocity);\n"));
+  CHECK_THAT(abi, Catch::Matchers::Contains("} ars_kernels;"));
   CHECK_THAT(h, Catch::Matchers::Contains(
                     "void ars_reference_camera_pose(const double* xi, double* p_WS, double* R_WS);"));
   CHECK_THAT(h, Catch::Matchers::Contains(
                     "void ars_reference_joint_limits(double* lower, double* upper, double* velocity);"));
+  CHECK_THAT(c, Catch::Matchers::Contains("  .camera_pose = ars_reference_camera_pose,\n"));
+  CHECK_THAT(c, Catch::Matchers::Contains("  .joint_limits = ars_reference_joint_limits,\n"));
+  CHECK_THAT(c, Catch::Matchers::Contains("  .table_size = sizeof(ars_kernels),\n"));
   CHECK_THAT(c, Catch::Matchers::Contains(
-                    "ars_reference_euler_rate_matrix_dot, ars_reference_camera_pose,\n"
-                    "  ars_reference_joint_limits};"));
+                    "  .params = {.num_bodies = 6, .body_first = 0, .body_stride = 10, "
+                    ".payload_mass = 60, .gravity = 61},\n"));
+  // Every kernel of the descriptor table is a field of the ABI's tables and of ARS_KERNELS_FOREACH.
+  for (const emit::KernelDescriptor& k : emit::kernel_descriptors()) {
+    INFO(k.name);
+    CHECK_THAT(abi, Catch::Matchers::Contains("(*" + k.name + ")("));
+    CHECK_THAT(abi, Catch::Matchers::Contains("  X(" + k.name + ")"));
+    CHECK_THAT(c, Catch::Matchers::Contains("  ." + k.name + " = ars_reference_" + k.name + ",\n"));
+  }
 }
 
 TEST_CASE("generate: joint limits print round-trip, continuous joints as HUGE_VAL", "[generate]") {

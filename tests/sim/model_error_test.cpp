@@ -11,6 +11,8 @@
 using namespace ars::sim;
 
 namespace {
+const ars_parameter_layout& layout() { return ars_reference_kernels()->params; }
+int at(int body, int field) { return ars_body_parameter(&layout(), body, field); }
 Eigen::VectorXd theta() {
   Eigen::VectorXd t(ars_reference_kernels()->num_params);
   ars_reference_kernels()->default_parameters(t.data());
@@ -22,15 +24,16 @@ TEST_CASE("perturbed bodies stay physical and every parameter moves by about the
           "[model_error]") {
   const Eigen::VectorXd t0 = theta();
   Eigen::VectorXd t = t0;
-  const auto factors = perturb_parameters(t, 5, 0.3, 42);
+  const auto factors = perturb_parameters(t, layout(), 0.3, 42);
   REQUIRE(factors.size() == 6);
   for (int b = 0; b < 6; ++b) {
-    const auto p = t.segment<10>(10 * b);
-    const double m = p(0);
-    CHECK(m == Approx(factors[b].mass * t0(10 * b)));
-    const Eigen::Vector3d c = p.segment<3>(1) / m;
+    const double m = t(at(b, ARS_BODY_M));
+    CHECK(m == Approx(factors[b].mass * t0(at(b, ARS_BODY_M))));
+    const Eigen::Vector3d c = t.segment<3>(at(b, ARS_BODY_MCX)) / m;
     Eigen::Matrix3d I_o;
-    I_o << p(4), p(5), p(6), p(5), p(7), p(8), p(6), p(8), p(9);
+    const auto I = [&](int field) { return t(at(b, field)); };
+    I_o << I(ARS_BODY_IXX), I(ARS_BODY_IXY), I(ARS_BODY_IXZ), I(ARS_BODY_IXY), I(ARS_BODY_IYY),
+        I(ARS_BODY_IYZ), I(ARS_BODY_IXZ), I(ARS_BODY_IYZ), I(ARS_BODY_IZZ);
     const Eigen::Matrix3d I_c = I_o - m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
     const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I_c).eigenvalues();
     CHECK(ev.minCoeff() > 0);
@@ -38,18 +41,19 @@ TEST_CASE("perturbed bodies stay physical and every parameter moves by about the
     for (double f : {factors[b].mass, factors[b].com, factors[b].inertia})
       CHECK(std::abs(std::abs(f - 1) - 0.3) < 1e-15);
   }
-  CHECK(t(60) == t0(60));  // payload untouched
-  CHECK(t(61) == t0(61));  // gravity untouched
+  CHECK(t(layout().payload_mass) == t0(layout().payload_mass));  // payload untouched
+  CHECK(t(layout().gravity) == t0(layout().gravity));            // gravity untouched
   // The body masses, their centres of mass and inertias are all off by 30% or more in some
   // entry combination; at least the masses are exactly 30% off.
-  for (int b = 0; b < 6; ++b) CHECK(std::abs(t(10 * b) / t0(10 * b) - 1) == Approx(0.3));
+  for (int b = 0; b < 6; ++b)
+    CHECK(std::abs(t(at(b, ARS_BODY_M)) / t0(at(b, ARS_BODY_M)) - 1) == Approx(0.3));
 }
 
 TEST_CASE("model error is a function of its seed", "[model_error]") {
   Eigen::VectorXd a = theta(), b = theta(), c = theta();
-  perturb_parameters(a, 5, 0.3, 9);
-  perturb_parameters(b, 5, 0.3, 9);
-  perturb_parameters(c, 5, 0.3, 10);
+  perturb_parameters(a, layout(), 0.3, 9);
+  perturb_parameters(b, layout(), 0.3, 9);
+  perturb_parameters(c, layout(), 0.3, 10);
   CHECK(a == b);
   CHECK(a != c);
 }

@@ -52,7 +52,7 @@ TEST_CASE("a scenario flies a user's model loaded from its shared library", "[sc
   Eigen::VectorXd theta(k->num_params);
   k->default_parameters(theta.data());
   double mass = 0;
-  for (int b = 0; b <= k->num_joints; ++b) mass += theta(10 * b);
+  for (int b = 0; b < k->params.num_bodies; ++b) mass += theta(ars_body_parameter(&k->params, b, ARS_BODY_M));
   CHECK(mass > 8);
   CHECK(sim.controller().state().u == Approx(mass * 9.81).epsilon(0.02));
   const Log& log = sim.log();

@@ -125,7 +125,7 @@ NumericDynamics::NumericDynamics(const gen::Model& model, const std::vector<doub
                                 std::to_string(gen::num_parameters(model)) +
                                 " parameters, found " + std::to_string(theta.size()));
   for (int b = 0; b <= n_; ++b)
-    bodies_.push_back(rigid_body_from_parameters(theta.data() + gen::kParamsPerBody * b));
+    bodies_.push_back(rigid_body_from_parameters(theta.data() + gen::body_parameter_index(model, b)));
   payload_mass_ = theta[gen::payload_parameter_index(model)];
   gravity_ = theta[gen::gravity_parameter_index(model)];
 }

@@ -2,9 +2,12 @@
 // key, what was expected and what was found. The tuned scenario copy reads back with its gains.
 #include "sim/tune/job.hpp"
 #include "sim/tune/report.hpp"
+#include "sim/tune/stability_bound.hpp"
+#include "sim/scenario.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -46,7 +49,12 @@ TEST_CASE("the shipped tuning job loads", "[job]") {
   CHECK(j.variables.size() >= 4);
   CHECK(j.variables[0].name() == "k1");
   CHECK(j.start.outer.k1 == 3);  // the paper's velocity-control gains
-  CHECK(j.manifest.find("reference.json") != std::string::npos);
+  // The workspace's joint box is the model's own limits (its kernel table), q1..q5.
+  const std::vector<JointRange> joints =
+      joint_ranges(ars::sim::find_model(j.scenarios[0].model));
+  REQUIRE(joints.size() == 5);
+  CHECK(joints[0].name == "q1");
+  CHECK(joints[1].upper == Approx(M_PI / 3));
 }
 
 TEST_CASE("gain names parse and print back", "[job]") {

@@ -117,7 +117,7 @@ TEST_CASE("A of (33) is the phi_ddot term of d^2/dt^2 (u R_WB e3)", "[stability]
 
 TEST_CASE("the workspace's worst case covers its samples, the grasp and the corners", "[stability]") {
   WorkspaceOptions o;
-  o.joints = read_joint_limits(ARS_SOURCE_DIR "/generated/reference/reference.json");
+  o.joints = joint_ranges(ars_reference_kernels());
   REQUIRE(o.joints.size() == 5);
   CHECK_THAT(o.joints[1].lower, WithinAbs(-5 * M_PI / 6, 1e-15));
   CHECK_THAT(o.joints[1].upper, WithinAbs(M_PI / 3, 1e-15));

@@ -1,0 +1,332 @@
+#include "emit/kernels.hpp"
+
+#include "description/parameters.hpp"
+#include "emit/template.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ars::gen::emit {
+
+int ModelSizes::operator()(Size s) const {
+  switch (s) {
+    case Size::kOne:
+      return 1;
+    case Size::kNq:
+      return nq;
+    case Size::kNv:
+      return nv;
+    case Size::kJoints:
+      return num_joints;
+    case Size::kParams:
+      return num_params;
+    case Size::kPoints:
+      return num_points;
+  }
+  throw std::logic_error("ModelSizes: unknown size");
+}
+
+std::string Extent::text() const {
+  static const char* const kNames[] = {"1", "nq", "nv", "num_joints", "num_params", "num_points"};
+  if (size == Size::kOne) return std::to_string(scale);
+  const char* name = kNames[static_cast<int>(size)];
+  return scale == 1 ? std::string(name) : fmt::format("{}*{}", scale, name);
+}
+
+const std::vector<BaseKind>& base_kinds() {
+  static const std::vector<BaseKind> kinds = {
+      {0, "euler_zyx", "ARS_BASE_EULER_ZYX",
+       "xi = (x, y, z, roll, pitch, yaw, q): R_WB = Rz(yaw) Ry(pitch) Rx(roll); nq = nv = 6 + n"},
+  };
+  return kinds;
+}
+
+// The description has one base kind so far: the ZYX Euler angles.
+int base_kind_code(const Model&) { return 0; }
+const char* base_kind_name(const Model& model) {
+  return base_kinds().at(base_kind_code(model)).name;
+}
+
+ModelSizes model_sizes(const Model& model) {
+  ModelSizes s;
+  s.nq = model.dof();
+  s.nv = model.dof();
+  s.num_joints = static_cast<int>(model.joints.size());
+  s.num_params = num_parameters(model);
+  s.num_points = static_cast<int>(model.part_points_ee.size());
+  return s;
+}
+
+const std::vector<InputDescriptor>& input_descriptors() {
+  static const std::vector<InputDescriptor> inputs = [] {
+    std::vector<InputDescriptor> v;
+    auto add = [&](const char* name, Size size, sym::Input input, const char* doc) {
+      InputDescriptor d;
+      d.arg.name = name;
+      d.arg.rows = Extent{1, size};
+      d.input = input;
+      d.doc = doc;
+      v.push_back(d);
+    };
+    add("theta", Size::kParams, sym::Input::kTheta,
+        "the parameters (NAME.json's parameter_layout)");
+    add("xi", Size::kNq, sym::Input::kXi, "the configuration");
+    add("xi_dot", Size::kNv, sym::Input::kXiDot, "the generalised velocity");
+    add("u_bar", Size::kNv, sym::Input::kUBar, "the generalised force");
+    return v;
+  }();
+  return inputs;
+}
+
+const InputDescriptor& input_descriptor(const std::string& name) {
+  for (const InputDescriptor& d : input_descriptors())
+    if (d.arg.name == name) return d;
+  throw std::logic_error("kernel descriptors: unknown input '" + name + "'");
+}
+
+namespace {
+
+BuiltBody from_emitted(const KernelBody& body) {
+  BuiltBody b{body.code, body.ops, std::vector<bool>(5, false)};
+  b.uses[static_cast<int>(sym::Input::kTheta)] = body.uses_theta;
+  b.uses[static_cast<int>(sym::Input::kXi)] = body.uses_xi;
+  b.uses[static_cast<int>(sym::Input::kXiDot)] = body.uses_xi_dot;
+  b.uses[static_cast<int>(sym::Input::kUBar)] = body.uses_u_bar;
+  return b;
+}
+
+// A body of straight-line code computing each output array from the model's graph.
+using Outputs = std::function<std::vector<OutputArray>(const sym::SymbolicModel&)>;
+std::function<BuiltBody(const BuildContext&)> graph(Outputs outputs) {
+  return [outputs](const BuildContext& c) {
+    return from_emitted(emit_body(c.sm.graph, outputs(c.sm), c.precision));
+  };
+}
+
+bool euler_base(const Model& model) { return base_kind_code(model) == 0; }
+
+// Forward dynamics: straight-line code from symbolic/forward_dynamics (B, h, the Schur
+// complement of B11 = m I3 and its L D L^T factors on one graph), then the checks.
+constexpr const char* kForwardDynamics = R"(  {{T}} pivot[{{PIVOTS}}];
+  int i;
+{{BODY}}
+  /* B > 0 iff the total mass and every pivot of the Schur complement are positive. */
+  for (i = 0; i < {{PIVOTS}}; ++i)
+    if (!(pivot[i] > {{ZERO}})) return 1;
+  for (i = 0; i < {{DOF}}; ++i)
+    if (!(xi_ddot[i] - xi_ddot[i] == {{ZERO}})) return 2;
+  return 0;
+)";
+
+BuiltBody forward_dynamics_body(const BuildContext& c) {
+  const KernelBody body =
+      emit_body(c.sm.graph, {{"xi_ddot", c.fd.xi_ddot, {}}, {"pivot", c.pivots, {}}}, c.precision);
+  BuiltBody b = from_emitted(body);
+  b.code = render(kForwardDynamics, {{"T", scalar_type(c.precision)},
+                                     {"ZERO", format_literal(0.0, c.precision)},
+                                     {"DOF", std::to_string(c.sm.dof)},
+                                     {"PIVOTS", std::to_string(c.pivots.size())},
+                                     {"BODY", body.code}});
+  return b;
+}
+
+BuiltBody default_parameters_body(const BuildContext& c) {
+  BuiltBody b{{}, {}, std::vector<bool>(5, false), false};
+  const std::vector<double> theta = default_parameters(c.model);
+  const std::vector<std::string> names = parameter_names(c.model);
+  for (size_t i = 0; i < theta.size(); ++i)
+    b.code += fmt::format("  theta[{}] = {}; /* {} */\n", i, format_literal(theta[i], c.precision),
+                          names[i]);
+  return b;
+}
+
+BuiltBody joint_limits_body(const BuildContext& c) {
+  // Continuous joints have no position limits: +-HUGE_VAL (math.h), infinity in IEEE 754.
+  auto limit = [&](double v) {
+    return std::isfinite(v) ? format_literal(v, c.precision)
+                            : std::string(v < 0 ? "-HUGE_VAL" : "HUGE_VAL");
+  };
+  BuiltBody b{{}, {}, std::vector<bool>(5, false), false};
+  for (size_t i = 0; i < c.model.joints.size(); ++i) {
+    const Joint& joint = c.model.joints[i];
+    b.code += fmt::format("  lower[{0}] = {1}; upper[{0}] = {2}; velocity[{0}] = {3}; /* {4} */\n",
+                          i, limit(joint.lower), limit(joint.upper),
+                          format_literal(joint.velocity, c.precision), joint.name);
+  }
+  return b;
+}
+
+constexpr Extent kNv{1, Size::kNv};
+constexpr Extent k3{3, Size::kOne};
+
+}  // namespace
+
+const std::vector<KernelDescriptor>& kernel_descriptors() {
+  using sym::SymbolicModel;
+  static const std::vector<KernelDescriptor> table = {
+      {"default_parameters",
+       "The description's parameters theta (the payload mass at its default).",
+       {},
+       {{"theta", {1, Size::kParams}}},
+       false,
+       true,
+       {},
+       default_parameters_body},
+      {"joint_limits",
+       "The joints' position limits in rad (-HUGE_VAL, HUGE_VAL for continuous joints) and "
+       "velocity limits in rad/s (0 where the description gives none).",
+       {},
+       {{"lower", {1, Size::kJoints}},
+        {"upper", {1, Size::kJoints}},
+        {"velocity", {1, Size::kJoints}}},
+       false,
+       false,
+       {},
+       joint_limits_body},
+      {"mass_matrix",
+       "B(xi), the generalised inertia matrix of eq. (2).",
+       {"theta", "xi"},
+       {{"B", kNv, kNv}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"B", sm.mass_matrix, {}}};
+       })},
+      {"coriolis",
+       "C(xi, xi_dot) xi_dot, the Euler-Lagrange residual at zero acceleration.",
+       {"theta", "xi", "xi_dot"},
+       {{"c", kNv}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"c", sm.coriolis, {}}};
+       })},
+      {"coriolis_matrix",
+       "C(xi, xi_dot) from the Christoffel symbols of B: B_dot - 2C is skew-symmetric.",
+       {"theta", "xi", "xi_dot"},
+       {{"C", kNv, kNv}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"C", sm.coriolis_matrix, {}}};
+       })},
+      {"gravity",
+       "g(xi) = dU/dxi, the gravity vector of eq. (2).",
+       {"theta", "xi"},
+       {{"g", kNv}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"g", sm.gravity, {}}};
+       })},
+      {"bias",
+       "h = C(xi, xi_dot) xi_dot + g(xi).",
+       {"theta", "xi", "xi_dot"},
+       {{"h", kNv}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"h", sm.bias, {}}};
+       })},
+      {"energy",
+       "TU = (kinetic energy T, potential energy U).",
+       {"theta", "xi", "xi_dot"},
+       {{"TU", {2, Size::kOne}}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"TU", sm.energy, {}}};
+       })},
+      {"body_rotation",
+       "R_WB = Rz(yaw) Ry(pitch) Rx(roll), the body's orientation.",
+       {"xi"},
+       {{"R_WB", k3, k3}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"R_WB", sm.body_rotation, {}}};
+       })},
+      {"ee_pose",
+       "The end-effector pose in the world frame.",
+       {"xi"},
+       {{"p_WE", k3}, {"R_WE", k3, k3}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"p_WE", sm.ee_position, {}}, {"R_WE", sm.ee_rotation, {}}};
+       })},
+      {"camera_pose",
+       "The camera frame {Rs} in the world frame: p_WS = p_WB + R_WB p_BS, R_WS = R_WB R_BS.",
+       {"xi"},
+       {{"p_WS", k3}, {"R_WS", k3, k3}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"p_WS", sm.camera_position, {}}, {"R_WS", sm.camera_rotation, {}}};
+       })},
+      {"part_points_camera",
+       "The carried part's points in the camera frame {Rs}.",
+       {"xi"},
+       {{"p_S", k3, {1, Size::kPoints}}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"p_S", sm.part_points, {}}};
+       })},
+      {"part_jacobian_camera",
+       "d p_S / d q: the part points' arm Jacobian in {Rs}.",
+       {"xi"},
+       {{"J", {3, Size::kPoints}, {1, Size::kJoints}}},
+       false,
+       true,
+       {},
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"J", sm.part_jacobian, {}}};
+       })},
+      {"euler_rate_matrix",
+       "T(phi): omega_W = T (roll, pitch, yaw)_dot.",
+       {"xi"},
+       {{"T", k3, k3}},
+       false,
+       true,
+       euler_base,
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"T", sm.euler_rate, {}}};
+       })},
+      {"euler_rate_matrix_dot",
+       "d/dt T(phi).",
+       {"xi", "xi_dot"},
+       {{"T_dot", k3, k3}},
+       false,
+       true,
+       euler_base,
+       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+         return {{"T_dot", sm.euler_rate_dot, {}}};
+       })},
+      {"forward_dynamics",
+       "xi_ddot solving B xi_ddot + C xi_dot + g = u_bar, using B11 = m I3 (Schur complement, "
+       "L D L^T). Returns 0, 1 if B is not positive definite, 2 if the result is not finite "
+       "(xi_ddot is then unspecified).",
+       {"theta", "xi", "xi_dot", "u_bar"},
+       {{"xi_ddot", kNv}},
+       true,
+       true,
+       {},
+       forward_dynamics_body},
+  };
+  return table;
+}
+
+}  // namespace ars::gen::emit

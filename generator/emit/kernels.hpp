@@ -1,0 +1,102 @@
+// The kernel descriptor table: every entry point of a generated model, written once.
+//
+// Each descriptor names a kernel, its inputs and outputs with their shapes (in terms of the
+// model's sizes nq, nv, num_joints, num_params, num_points), its doc, and how its body is built.
+// Everything else is derived from this table: the C code and prototypes (NAME.c, NAME.h), the
+// float variant, the kernel table's fields (the ABI header ars_kernels.h), the table's
+// initialiser, the Eigen wrapper (NAME.hpp), the manifest (NAME.json) and the ABI tests.
+//
+// Adding a kernel = adding one entry to kernel_descriptors() (kernels.cpp); nothing else.
+#pragma once
+
+#include "description/model.hpp"
+#include "emit/c_emitter.hpp"
+#include "symbolic/forward_dynamics.hpp"
+#include "symbolic/lagrangian.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ars::gen::emit {
+
+// The model sizes a shape can refer to.
+enum class Size { kOne, kNq, kNv, kJoints, kParams, kPoints };
+
+struct ModelSizes {
+  int nq = 0, nv = 0, num_joints = 0, num_params = 0, num_points = 0;
+  int operator()(Size s) const;
+};
+
+// scale * size, e.g. {3, kPoints} = "3*num_points", {2} = "2", {1, kNv} = "nv".
+struct Extent {
+  int scale = 1;
+  Size size = Size::kOne;
+  int resolve(const ModelSizes& sizes) const { return scale * sizes(size); }
+  std::string text() const;  // as in the manifest: "nv", "3*num_points", "2"
+};
+
+// One array argument; matrices are column-major.
+struct Arg {
+  std::string name;
+  Extent rows, cols = {};
+};
+
+// The arrays a kernel may read, in the order they appear in a signature.
+struct InputDescriptor {
+  Arg arg;
+  sym::Input input;  // the graph's variable it feeds
+  std::string doc;
+};
+const std::vector<InputDescriptor>& input_descriptors();
+const InputDescriptor& input_descriptor(const std::string& name);
+
+// What a builder has at hand.
+struct BuildContext {
+  const Model& model;
+  const sym::SymbolicModel& sm;
+  const sym::ForwardDynamics& fd;
+  const std::vector<sym::Id>& pivots;  // forward dynamics: the total mass, then fd.pivots
+  Precision precision;
+};
+
+// A kernel's body: statements (two-space indented) and the operations they count.
+struct BuiltBody {
+  std::string code;
+  OpCount ops;
+  std::vector<bool> uses;  // by sym::Input: read by the code (unread inputs are cast to void)
+  bool counted = true;     // reported with its operation count (false: constants only)
+};
+
+struct KernelDescriptor {
+  std::string name;  // entry point ars_NAME_<name>, table field <name>, wrapper <name>
+  std::string doc;
+  std::vector<std::string> inputs;  // names of input_descriptors(), in signature order
+  std::vector<Arg> outputs;
+  // Returns an int status (0: success; doc says what else) instead of void.
+  bool returns_status = false;
+  // Also emitted in single precision (suffix _f).
+  bool single_precision = true;
+  // Whether the model provides it; its table entry is NULL otherwise. Empty: every model.
+  std::function<bool(const Model&)> provided;
+  std::function<BuiltBody(const BuildContext&)> build;
+};
+
+// The table, in the order of the ABI's fields (appending keeps older fields' offsets).
+const std::vector<KernelDescriptor>& kernel_descriptors();
+
+// The model's sizes and base kind, as the table and the manifest report them.
+ModelSizes model_sizes(const Model& model);
+const char* base_kind_name(const Model& model);  // "euler_zyx"
+int base_kind_code(const Model& model);          // ARS_BASE_EULER_ZYX, ...
+
+// The base kinds of the ABI, code and name.
+struct BaseKind {
+  int code;
+  const char* name;
+  const char* macro;
+  const char* doc;
+};
+const std::vector<BaseKind>& base_kinds();
+
+}  // namespace ars::gen::emit
