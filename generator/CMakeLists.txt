@@ -21,4 +21,4 @@ target_compile_definitions(ars_generator PUBLIC ARS_VERSION="${PROJECT_VERSION}"
 target_link_libraries(ars_generator PUBLIC Eigen3::Eigen fmt::fmt PRIVATE yaml-cpp tinyxml2::tinyxml2 nlohmann_json::nlohmann_json ars::warnings)
 
 add_executable(ars-gen main.cpp)
-target_link_libraries(ars-gen PRIVATE ars::generator ars::warnings)
+target_link_libraries(ars-gen PRIVATE ars::generator ars::io ars::warnings)

@@ -16,6 +16,7 @@
 
 /* Base kinds (ars_kernels.base_kind): how xi holds the base's pose. */
 #define ARS_BASE_EULER_ZYX 0 /* xi = (x, y, z, roll, pitch, yaw, q): R_WB = Rz(yaw) Ry(pitch) Rx(roll); nq = nv = 6 + n */
+#define ARS_BASE_QUATERNION 1 /* xi = (p_W, q_WB = (w, x, y, z), q), xi_dot = nu = (v_W, omega_B, q_dot); nq = 7 + n, nv = 6 + n */
 
 /* The fields of body b's block of theta, at theta[ars_body_parameter(&table->params, b, field)]:
    the mass m, the first moment m*c, and the inertia about the body-frame origin, in body axes. */

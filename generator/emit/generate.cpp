@@ -363,7 +363,7 @@ std::string cxx_wrapper(const std::string& model_name, const KernelDescriptor& k
 
 GeneratedFile generate_abi_header(const std::string& out_label) {
   std::string base_kinds_text, body_fields, foreach;
-  for (const BaseKind& b : base_kinds())
+  for (const AbiBaseKind& b : base_kinds())
     base_kinds_text += fmt::format("#define {} {} /* {} */\n", b.macro, b.code, b.doc);
   const std::vector<std::string>& fields = body_parameter_fields();
   for (size_t i = 0; i < fields.size(); ++i)
@@ -393,6 +393,8 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   // Symbolic stage: one graph for every kernel, and forward dynamics on it (B and h, the
   // structured solve), derived once for both precisions.
   const auto t_derive = Clock::now();
+  if (model.base_kind == BaseKind::kQuaternion)
+    throw std::runtime_error("base: quaternion: the symbolic model exists, its emission does not yet");
   sym::SymbolicModel sm = sym::derive(model);
   const sym::ForwardDynamics fd = sym::forward_dynamics(sm.graph, sm.mass_matrix, sm.bias, sm.dof);
   std::vector<sym::Id> pivots = {sm.mass_matrix[0]};  // the total mass

@@ -35,23 +35,25 @@ std::string Extent::text() const {
   return scale == 1 ? std::string(name) : fmt::format("{}*{}", scale, name);
 }
 
-const std::vector<BaseKind>& base_kinds() {
-  static const std::vector<BaseKind> kinds = {
+const std::vector<AbiBaseKind>& base_kinds() {
+  static const std::vector<AbiBaseKind> kinds = {
       {0, "euler_zyx", "ARS_BASE_EULER_ZYX",
        "xi = (x, y, z, roll, pitch, yaw, q): R_WB = Rz(yaw) Ry(pitch) Rx(roll); nq = nv = 6 + n"},
+      {1, "quaternion", "ARS_BASE_QUATERNION",
+       "xi = (p_W, q_WB = (w, x, y, z), q), xi_dot = nu = (v_W, omega_B, q_dot); nq = 7 + n, "
+       "nv = 6 + n"},
   };
   return kinds;
 }
 
-// The description has one base kind so far: the ZYX Euler angles.
-int base_kind_code(const Model&) { return 0; }
+int base_kind_code(const Model& model) { return model.base_kind == BaseKind::kQuaternion ? 1 : 0; }
 const char* base_kind_name(const Model& model) {
   return base_kinds().at(base_kind_code(model)).name;
 }
 
 ModelSizes model_sizes(const Model& model) {
   ModelSizes s;
-  s.nq = model.dof();
+  s.nq = model.nq();
   s.nv = model.dof();
   s.num_joints = static_cast<int>(model.joints.size());
   s.num_params = num_parameters(model);

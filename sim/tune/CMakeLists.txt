@@ -1,4 +1,4 @@
-# The gain tuning (issue 5): Ipopt tunes the controller's gains on simulated runs under the
+# The gain tuning: Ipopt tunes the controller's gains on simulated runs under the
 # paper's stability bound (38). Library ars::tune and the `ars-tune` command.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
@@ -7,7 +7,7 @@ find_package(Threads REQUIRED)
 add_library(ars_tune STATIC stability_bound.cpp job.cpp objective.cpp tnlp.cpp tuner.cpp report.cpp cli.cpp)
 add_library(ars::tune ALIAS ars_tune)
 target_include_directories(ars_tune PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ars_tune PUBLIC ars::sim ars::runtime Eigen3::Eigen Threads::Threads
+target_link_libraries(ars_tune PUBLIC ars::sim ars::runtime ars::io Eigen3::Eigen Threads::Threads
                       PRIVATE PkgConfig::IPOPT yaml-cpp fmt::fmt ars::warnings)
 target_compile_features(ars_tune PUBLIC cxx_std_20)
 

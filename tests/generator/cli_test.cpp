@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 
@@ -31,7 +32,7 @@ Run ars_gen(const std::string& args, const std::string& tag) {
   std::ifstream is(err_file);
   std::stringstream ss;
   ss << is.rdbuf();
-  return {rc, ss.str()};
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
 }
 
 fs::path fresh_dir(const std::string& name) {
@@ -87,8 +88,41 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK_THAT(r.err, Catch::Matchers::Contains("/nonexistent/arm.yaml"));
   CHECK_FALSE(fs::exists(out));
   r = ars_gen("--bogus", "bogus");
-  CHECK(r.status != 0);
-  CHECK_THAT(r.err, Catch::Matchers::Contains("--bogus"));
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, --abi, found "
+                 "unknown option '--bogus'; see ars-gen --help\n");
+  r = ars_gen("--out " + out.string(), "no_description");
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: expected a DESCRIPTION, found none; see ars-gen --help\n");
+  const std::string yaml = std::string(ARS_SOURCE_DIR) + "/models/reference.yaml";
+  r = ars_gen(yaml, "neither");
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: expected one of --out DIR, --check DIR, found none; see ars-gen --help\n");
+  r = ars_gen(yaml + " --out " + out.string() + " --check " + out.string(), "both");
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: expected one of --out DIR, --check DIR, found both; see ars-gen --help\n");
+  r = ars_gen(yaml + " --mjcf", "no_value");
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: --mjcf: expected FILE.xml, found none; see ars-gen --help\n");
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("cli: ars-gen --help prints its usage on stdout and exits 0", "[cli]") {
+  fs::create_directories(kScratch);
+  const fs::path out_file = kScratch / "help.stdout";
+  for (const char* flag : {"--help", "-h"}) {
+    INFO(flag);
+    const std::string cmd = std::string("\"") + ARS_GEN_EXE + "\" " + flag + " >\"" +
+                            out_file.string() + "\" 2>&1";
+    CHECK(std::system(cmd.c_str()) == 0);
+    std::ifstream is(out_file);
+    std::stringstream usage;
+    usage << is.rdbuf();
+    CHECK_THAT(usage.str(), Catch::Matchers::StartsWith("Generates the dynamic-model kernels"));
+    for (const char* o : {"Usage: ars-gen [OPTIONS] [DESCRIPTION]", "--out DIR", "--check DIR",
+                          "--float", "--mjcf FILE.xml", "--quiet", "--abi DIR"})
+      CHECK_THAT(usage.str(), Catch::Matchers::Contains(o));
+  }
 }
 
 TEST_CASE("cli: --check tells a current folder from a stale one, writing nothing", "[cli]") {
@@ -107,4 +141,19 @@ TEST_CASE("cli: --check tells a current folder from a stale one, writing nothing
   CHECK(r.status != 0);
   CHECK_THAT(r.err, Catch::Matchers::Contains("reference.c is stale: run build/bin/ars-gen"));
   CHECK_THAT(r.err, Catch::Matchers::Contains("--out " + out.string()));
+}
+
+TEST_CASE("cli: ars-gen --abi DIR writes the ABI header, without a description", "[cli]") {
+  const fs::path out = fresh_dir("ars_cli_abi");
+  const Run r = ars_gen("--abi " + out.string(), "abi");
+  CHECK(r.status == 0);
+  std::ifstream written(out / "ars_kernels.h"), committed(ARS_SOURCE_DIR "/generated/abi/ars_kernels.h");
+  std::stringstream a, b;
+  a << written.rdbuf();
+  b << committed.rdbuf();
+  // The same header but for the folder its "regenerate with" line names.
+  std::string expected = b.str();
+  const std::string committed_dir = "--abi generated/abi";
+  expected.replace(expected.find(committed_dir), committed_dir.size(), "--abi " + out.string());
+  CHECK(a.str() == expected);
 }
