@@ -2,10 +2,12 @@
 //
 //   ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--quiet]
 //   ars-gen DESCRIPTION.yaml --check DIR [--float]
+//   ars-gen --abi DIR
 //
 // Loads and validates the description, derives B, C, g and the kinematics by Euler-Lagrange,
 // writes DIR/NAME.{h,c,hpp,json} (and with --float NAME_float.{h,c}) atomically, and prints each kernel's operation count and
-// generation time. Any error is one line on stderr and a non-zero exit; nothing is written.
+// generation time. --abi DIR writes the model-independent ABI header DIR/ars_kernels.h.
+// Any error is one line on stderr and a non-zero exit; nothing is written.
 #include "description/error.hpp"
 #include "description/loader.hpp"
 #include "description/mjcf_export.hpp"
@@ -24,7 +26,7 @@
 namespace {
 
 struct Args {
-  std::string description, out, mjcf, check;
+  std::string description, out, mjcf, check, abi;
   bool quiet = false, single_precision = false;
 };
 
@@ -34,9 +36,7 @@ int parse(int argc, char** argv, Args& a) {
       "Generates the dynamic-model kernels of an aerial manipulator: DIR/NAME.h, NAME.c,\n"
       "NAME.hpp and NAME.json from the description (YAML, docs/description.md).",
       "ars-gen");
-  app.add_option("DESCRIPTION", a.description, "the description file")
-      ->required()
-      ->type_name("FILE.yaml");
+  app.add_option("DESCRIPTION", a.description, "the description file")->type_name("FILE.yaml");
   app.add_option("--out", a.out, "write the model's files into DIR")->type_name("DIR");
   app.add_option("--check", a.check,
                  "write nothing; exit 1 if DIR's files are not what --out DIR would write")
@@ -46,7 +46,15 @@ int parse(int argc, char** argv, Args& a) {
   app.add_option("--mjcf", a.mjcf, "also export the model as MuJoCo MJCF (default parameters)")
       ->type_name("FILE.xml");
   app.add_flag("--quiet", a.quiet, "print nothing but errors");
+  app.add_option("--abi", a.abi,
+                 "write DIR/ars_kernels.h, the kernel table's type (without a description)")
+      ->type_name("DIR");
   if (const int status = ars::io::parse(app, argc, argv); status >= 0) return status;
+  if (!a.abi.empty() && a.description.empty() && a.out.empty() && a.check.empty()) return -1;
+  if (a.description.empty()) {
+    fmt::print(stderr, "{}\n", ars::io::usage_error(app, "", "expected a DESCRIPTION, found none"));
+    return 2;
+  }
   if (a.out.empty() == a.check.empty()) {
     fmt::print(stderr, "{}\n",
                ars::io::usage_error(app, "", fmt::format("expected one of --out DIR, --check DIR, "
@@ -78,6 +86,11 @@ int main(int argc, char** argv) {
   Args args;
   if (const int status = parse(argc, argv, args); status >= 0) return status;
   try {
+    if (!args.abi.empty()) {
+      ars::gen::write_atomically({{ars::gen::generate_abi_header(args.abi)}, {}, 0.0}, args.abi);
+      if (!args.quiet) fmt::print("ars-gen {}: wrote {}/ars_kernels.h\n", ARS_VERSION, args.abi);
+      return 0;
+    }
     const ars::gen::Model model = ars::gen::load_description(args.description);
     if (!args.check.empty()) {
       // The files --out DIR would write, compared byte for byte with DIR's.

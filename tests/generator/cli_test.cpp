@@ -89,8 +89,11 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK_FALSE(fs::exists(out));
   r = ars_gen("--bogus", "bogus");
   CHECK(r.status == 2);
-  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, found unknown "
-                 "option '--bogus'; see ars-gen --help\n");
+  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, --abi, found "
+                 "unknown option '--bogus'; see ars-gen --help\n");
+  r = ars_gen("--out " + out.string(), "no_description");
+  CHECK(r.status == 2);
+  CHECK(r.err == "ars-gen: expected a DESCRIPTION, found none; see ars-gen --help\n");
   const std::string yaml = std::string(ARS_SOURCE_DIR) + "/models/reference.yaml";
   r = ars_gen(yaml, "neither");
   CHECK(r.status == 2);
@@ -116,8 +119,8 @@ TEST_CASE("cli: ars-gen --help prints its usage on stdout and exits 0", "[cli]")
     std::stringstream usage;
     usage << is.rdbuf();
     CHECK_THAT(usage.str(), Catch::Matchers::StartsWith("Generates the dynamic-model kernels"));
-    for (const char* o : {"Usage: ars-gen [OPTIONS] DESCRIPTION", "--out DIR", "--check DIR",
-                          "--float", "--mjcf FILE.xml", "--quiet"})
+    for (const char* o : {"Usage: ars-gen [OPTIONS] [DESCRIPTION]", "--out DIR", "--check DIR",
+                          "--float", "--mjcf FILE.xml", "--quiet", "--abi DIR"})
       CHECK_THAT(usage.str(), Catch::Matchers::Contains(o));
   }
 }
@@ -138,4 +141,19 @@ TEST_CASE("cli: --check tells a current folder from a stale one, writing nothing
   CHECK(r.status != 0);
   CHECK_THAT(r.err, Catch::Matchers::Contains("reference.c is stale: run build/bin/ars-gen"));
   CHECK_THAT(r.err, Catch::Matchers::Contains("--out " + out.string()));
+}
+
+TEST_CASE("cli: ars-gen --abi DIR writes the ABI header, without a description", "[cli]") {
+  const fs::path out = fresh_dir("ars_cli_abi");
+  const Run r = ars_gen("--abi " + out.string(), "abi");
+  CHECK(r.status == 0);
+  std::ifstream written(out / "ars_kernels.h"), committed(ARS_SOURCE_DIR "/generated/abi/ars_kernels.h");
+  std::stringstream a, b;
+  a << written.rdbuf();
+  b << committed.rdbuf();
+  // The same header but for the folder its "regenerate with" line names.
+  std::string expected = b.str();
+  const std::string committed_dir = "--abi generated/abi";
+  expected.replace(expected.find(committed_dir), committed_dir.size(), "--abi " + out.string());
+  CHECK(a.str() == expected);
 }
