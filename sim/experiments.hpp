@@ -1,7 +1,6 @@
-// The paper's experiments as jobs: one run written to a folder (log, summary, plots), a
-// campaign of one scenario over many seeds run in parallel, and the reproduction of all four
-// of the paper's experiments with a report page that sets the paper's claims beside the
-// measured figures.
+// The paper's experiments as jobs: one run written to a folder (log, summary, plots), and a
+// campaign of one scenario over many seeds run in parallel. The list of experiments that
+// `ars reproduce` runs, and its report, are in sim/reproduce.hpp.
 #pragma once
 
 #include "sim/metrics.hpp"
@@ -53,16 +52,5 @@ struct CampaignResult {
 /// ScenarioError when the scenario has no visual servo.
 CampaignResult run_campaign(const Scenario& scenario, int seeds, int jobs, const std::string& dir,
                             const std::function<void(int, int)>& progress = {});
-
-/// Everything `ars reproduce` ran.
-struct Reproduction {
-  std::vector<RunResult> runs;           ///< fig2, fig3, fig3_no_integral, fig4, fig5
-  CampaignResult campaign;               ///< fig5 over seeds
-  CampaignResult campaign_paper_law;     ///< fig5 without the joint position anchor, same seeds
-  CampaignResult campaign_stiff_joints;  ///< fig5_stiff_joints over the same seeds (diagnosis)
-};
-
-/// The report page (Markdown, with the plots) of a reproduction written under `dir`.
-std::string report_markdown(const Reproduction& r);
 
 }  // namespace ars::sim

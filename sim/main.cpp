@@ -16,6 +16,7 @@
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
+#include "sim/reproduce.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
 #include "sim/tune/cli.hpp"
@@ -27,6 +28,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 namespace {
@@ -208,46 +210,30 @@ int reproduce_command(const ReproduceArgs& args) {
   const int seeds = args.seeds;
   const bool quiet = args.quiet;
   try {
-    const std::string root = ARS_SOURCE_DIR "/scenarios/";
-    struct Job { const char* file; const char* dir; bool integral; };
-    const Job jobs[] = {{"fig2_velocity_ideal.yaml", "fig2", true},
-                        {"fig3_velocity_robust.yaml", "fig3", true},
-                        {"fig3_velocity_robust.yaml", "fig3_no_integral", false},
-                        {"fig4_visual_servo_ideal.yaml", "fig4", true},
-                        {"fig5_visual_servo_robust.yaml", "fig5", true}};
-    ars::sim::Reproduction r;
+    // The experiments of sim/reproduce.cpp, in order; REPORT.md from their results.
+    const auto& list = ars::sim::experiments();
+    std::vector<ars::sim::ExperimentResult> results;
     bool diverged = false;
-    int k = 0;
-    for (const Job& job : jobs) {
-      ars::sim::Scenario s = ars::sim::load_scenario(root + job.file);
-      s.integral = job.integral;
-      ++k;
-      auto progress = [&](double t, double duration) {
+    for (size_t k = 0; k < list.size(); ++k) {
+      const ars::sim::Experiment& e = list[k];
+      auto run_progress = [&](double t, double duration) {
         if (!quiet && (t == duration || static_cast<long>(1000 * t) % 10000 == 0))
-          fmt::print(stderr, "ars reproduce [{}/6] {}: t = {:.0f} / {:.0f} s\n", k, job.dir, t, duration);
+          fmt::print(stderr, "ars reproduce [{}/{}] {}: t = {:.0f} / {:.0f} s\n", k + 1,
+                     list.size(), e.name, t, duration);
       };
-      r.runs.push_back(ars::sim::run_and_write(s, out_dir + "/" + job.dir, true, progress));
-      print_run(r.runs.back());
-      diverged = diverged || r.runs.back().outcome.diverged;
+      auto campaign_progress = [&](int done, int total) {
+        if (!quiet)
+          fmt::print(stderr, "ars reproduce [{}/{}] {}: {} / {} runs done\n", k + 1, list.size(),
+                     e.name, done, total);
+      };
+      results.push_back(
+          ars::sim::run_experiment(e, out_dir, seeds, run_progress, campaign_progress));
+      if (results.back().run) print_run(*results.back().run);
+      if (results.back().campaign)
+        print_campaign(*results.back().campaign, out_dir + "/" + e.name);
+      diverged = diverged || results.back().diverged();
     }
-    const ars::sim::Scenario fig5 = ars::sim::load_scenario(root + "fig5_visual_servo_robust.yaml");
-    auto progress = [&](int done, int total) {
-      if (!quiet) fmt::print(stderr, "ars reproduce [6/6] campaigns: {} / {} runs done\n", done, total);
-    };
-    r.campaign = ars::sim::run_campaign(fig5, seeds, 0, out_dir + "/campaign", progress);
-    print_campaign(r.campaign, out_dir + "/campaign");
-    // The same under the paper's law: the joints on q_dot* alone, no position anchor.
-    ars::sim::Scenario paper_law = fig5;
-    paper_law.visual_servo.options.position_anchor = 0;
-    r.campaign_paper_law =
-        ars::sim::run_campaign(paper_law, seeds, 0, out_dir + "/campaign_paper_law", progress);
-    print_campaign(r.campaign_paper_law, out_dir + "/campaign_paper_law");
-    // The diagnosis of the paper's law: the same with the joints' integral gain 10x.
-    const ars::sim::Scenario stiff = ars::sim::load_scenario(root + "fig5_stiff_joints.yaml");
-    r.campaign_stiff_joints =
-        ars::sim::run_campaign(stiff, seeds, 0, out_dir + "/campaign_stiff_joints", progress);
-    print_campaign(r.campaign_stiff_joints, out_dir + "/campaign_stiff_joints");
-    ars::sim::write_file_atomically(out_dir + "/REPORT.md", ars::sim::report_markdown(r));
+    ars::sim::write_file_atomically(out_dir + "/REPORT.md", ars::sim::report_markdown(results));
     fmt::print("ars reproduce: the report is {}/REPORT.md\n", out_dir);
     return diverged ? 3 : 0;
   } catch (const std::exception& e) {

@@ -1,10 +1,12 @@
 // The visual servo in the closed loop: the paper's Fig. 4 and Fig. 5 criteria, the camera's
 // visibility reports, determinism, the campaign, the joint position anchor against the paper's
 // law under model error, and the scenario format's visual_servo part.
+#include "criteria_helpers.hpp"
 #include "helpers.hpp"
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
+#include "sim/reproduce.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
 
@@ -16,17 +18,23 @@
 #include <unistd.h>
 
 using namespace ars::sim;
+using ars::sim::testing::check_criterion;
 
 namespace {
 
-Scenario fig4() { return load_scenario(ARS_SOURCE_DIR "/scenarios/fig4_visual_servo_ideal.yaml"); }
-Scenario fig5() { return load_scenario(ARS_SOURCE_DIR "/scenarios/fig5_visual_servo_robust.yaml"); }
+// The experiments of `ars reproduce` (sim/reproduce.cpp), as they run there.
+Scenario fig4() { return experiment_scenario(experiment("fig4")); }
+Scenario fig5() { return experiment_scenario(experiment("fig5")); }
 
-VisualServoMetrics run(const Scenario& s, Outcome* outcome = nullptr) {
+Summary run_summary(const Scenario& s, Outcome* outcome = nullptr) {
   Simulation sim(s);
   const Outcome o = sim.run();
   if (outcome) *outcome = o;
-  return *compute_summary(sim).visual_servo;
+  return compute_summary(sim);
+}
+
+VisualServoMetrics run(const Scenario& s, Outcome* outcome = nullptr) {
+  return *run_summary(s, outcome).visual_servo;
 }
 
 }  // namespace
@@ -35,41 +43,34 @@ TEST_CASE("Fig. 4: from about 5 m the part reaches the target within 1 mm in 50 
           "[visual_servo][paper]") {
   const Scenario s = fig4();
   Outcome o;
-  const VisualServoMetrics v = run(s, &o);
+  const Summary summary = run_summary(s, &o);
+  const VisualServoMetrics& v = *summary.visual_servo;
   INFO("start " << v.initial_distance << " m, 3D error " << v.error3d_start << " -> "
                 << v.error3d_end << " m, below 1 mm from " << v.time_to_tolerance << " s");
   REQUIRE_FALSE(o.diverged);
-  CHECK(v.initial_distance > 4.5);
-  CHECK(v.initial_distance < 5.5);
-  CHECK(v.error3d_start > 4);
-  CHECK(std::isfinite(v.time_to_tolerance));
-  CHECK(v.time_to_tolerance <= 50);
-  CHECK(v.error3d_end < 1e-3);
+  check_criterion("fig4.start", s, summary);
+  check_criterion("fig4.reach", s, summary);
   // The visual error converges.
-  CHECK(v.error_norm_end < 1e-3 * v.error_norm_start);
+  check_criterion("fig4.visual_error", s, summary);
   // W: the UAV's weights start high and fall while the arm's rise (Fig. 4(c)).
-  CHECK(v.uav_weight_start > 0.9);
-  CHECK(v.arm_weight_start < 0.1);
-  CHECK(v.uav_weight_end < 0.1);
-  CHECK(v.arm_weight_end > 0.8);
-  CHECK(v.joints_within_limits);
-  CHECK(v.frames_with_lost_points == 0);
+  check_criterion("fig4.weights", s, summary);
+  check_criterion("fig4.joints_and_view", s, summary);
 }
 
 TEST_CASE("Fig. 5: thrust, attitude and joints stay in the paper's ranges under noise and 30% "
           "model error", "[visual_servo][paper]") {
+  const Scenario s = fig5();
   Outcome o;
-  const VisualServoMetrics v = run(fig5(), &o);
+  const Summary summary = run_summary(s, &o);
+  const VisualServoMetrics& v = *summary.visual_servo;
   INFO("thrust [" << v.thrust_min << ", " << v.thrust_max << "] N, tilt " << v.max_tilt_deg
                   << " deg, RMS 3D error over the last 5 s " << v.rms3d_final << " m");
   REQUIRE_FALSE(o.diverged);
-  CHECK(v.thrust_min >= 16);
-  CHECK(v.thrust_max <= 27);
-  CHECK(v.max_tilt_deg <= 15);
-  CHECK(v.joints_within_limits);
+  check_criterion("fig5.thrust", s, summary);
+  check_criterion("fig5.tilt", s, summary);
+  check_criterion("fig5.joints", s, summary);
   // The part is positioned on the target: RMS 3D error over the last 5 s below 2 cm.
-  CHECK(v.rms3d_final < 0.02);
-  CHECK(v.reached);
+  check_criterion("fig5.positioned", s, summary);
   CHECK(std::isfinite(v.thrust_variation));
 }
 

@@ -1,0 +1,208 @@
+#include "sim/reproduce.hpp"
+
+#include "sim/criteria.hpp"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+namespace ars::sim {
+
+namespace {
+
+// The visual servo's plots (sim/output.hpp), as Figs. 4 and 5 show them.
+const std::vector<ReportFigure> kServoFigures = {
+    {"error_3d.png", "3D error between part and target points"},
+    {"visual_error.png", "visual error e and the adaptive gain"},
+    {"weights.png", "the W diagonal: UAV against arm"},
+    {"image.png", "image trajectories of s_r and s_o"},
+    {"paths_3d.png", "UAV and end-effector paths to the target"},
+    {"thrust.png", "thrust and torques"},
+    {"attitude.png", "attitude and joint angles"},
+    {"joints.png", "joint angles against their limits"},
+};
+
+std::string reached(const ExperimentResult& r) {
+  const CampaignResult& c = *r.campaign;
+  return fmt::format("{} of {} reach the target ({:.0f}%)", c.reached, c.runs.size(),
+                     100 * c.share);
+}
+
+}  // namespace
+
+const std::vector<Experiment>& experiments() {
+  using S = const Scenario&;
+  using R = const ExperimentResult&;
+  static const std::vector<Experiment> list = {
+      {"fig2",
+       "fig2_velocity_ideal.yaml",
+       nullptr,
+       false,
+       [](S, int) { return std::string("Fig. 2, velocity control, ideal"); },
+       {},
+       "## Velocity control (section V.A)\n\n",
+       {{"velocity.png", "Fig. 2: velocities against their references"},
+        {"joint_rates.png", "Fig. 2: joint rates against their references"}}},
+      {"fig3",
+       "fig3_velocity_robust.yaml",
+       nullptr,
+       false,
+       [](S s, int) {
+         return s.events.empty()
+                    ? fmt::format("Fig. 3, {:g}% model error", 100 * s.model_error)
+                    : fmt::format("Fig. 3, {:g}% model error, {} kg at {} s", 100 * s.model_error,
+                                  s.events.front().mass, s.events.front().time);
+       },
+       {},
+       nullptr,
+       {{"grasp.png", "Fig. 3: the grasp at 9 s"}, {"thrust.png", "Fig. 3: thrust and torques"}}},
+      {"fig3_no_integral",
+       "fig3_velocity_robust.yaml",
+       [](Scenario& s) { s.integral = false; },
+       false,
+       [](S, int) { return std::string("Fig. 3 with alpha = 0"); },
+       {},
+       nullptr,
+       {{"grasp.png", "Fig. 3 without the integral terms"}}},
+      {"fig4",
+       "fig4_visual_servo_ideal.yaml",
+       nullptr,
+       false,
+       [](S, int) { return std::string("Fig. 4, visual servo, ideal"); },
+       {},
+       "## Visual servo (section V.B)\n\n### Fig. 4: ideal\n\n",
+       kServoFigures},
+      {"fig5",
+       "fig5_visual_servo_robust.yaml",
+       nullptr,
+       false,
+       [](S, int) {
+         return std::string("Fig. 5, visual servo with the paper's noise and 30% model error");
+       },
+       {{"the motion stays smooth",
+         [](R r) {
+           const VisualServoMetrics& v = *r.run->summary.visual_servo;
+           return fmt::format(
+               "total variation: thrust {:.3g} N/s, joint torques {:.3g} N m/s, "
+               "v* {:.3g} m/s^2",
+               v.thrust_variation, v.torque_variation, v.reference_variation);
+         }}},
+       "### Fig. 5: noise and 30% model error\n\n",
+       kServoFigures},
+      {"campaign",
+       "fig5_visual_servo_robust.yaml",
+       nullptr,
+       true,
+       [](S, int seeds) {
+         return fmt::format("Beyond the paper: Fig. 5 over {} seeds of noise and model error",
+                            seeds);
+       },
+       {{"(not in the paper)",
+         [](R r) {
+           return fmt::format("{}, {} threads, {:.1f} s wall", reached(r), r.campaign->jobs,
+                              r.campaign->wall_seconds);
+         }}},
+       "## Robustness campaign\n\n"
+       "Fig. 5 over seeds 1..N of noise and model error, with the paper's gains and the joint "
+       "position anchor; then under the paper's law (no anchor); then that with the joints' "
+       "integral gain alpha_r raised from 10 to 100 (docs/visual-servo.md explains why).\n\n",
+       {{"campaign.png", "per-seed RMS 3D error, the paper's gains with the anchor"}}},
+      {"campaign_paper_law",
+       "fig5_visual_servo_robust.yaml",
+       [](Scenario& s) { s.visual_servo.options.position_anchor = 0; },
+       true,
+       [](S, int) {
+         return std::string(
+             "The same campaign under the paper's law: the joints on q_dot* alone, without the "
+             "joint position anchor");
+       },
+       {{"(not in the paper)", reached}},
+       nullptr,
+       {{"campaign.png", "per-seed RMS 3D error, the paper's law (no anchor)"}}},
+      {"campaign_stiff_joints",
+       "fig5_stiff_joints.yaml",
+       nullptr,
+       true,
+       [](S, int) {
+         return std::string(
+             "Diagnosis: the paper's law (no anchor) with the joints' integral gain alpha_r 100 "
+             "instead of 10");
+       },
+       {{"(not in the paper)", reached}},
+       nullptr,
+       {{"campaign.png", "per-seed RMS 3D error, no anchor, alpha_r 100 on the joints"}}},
+  };
+  return list;
+}
+
+const Experiment& experiment(const std::string& name) {
+  for (const Experiment& e : experiments())
+    if (e.name == name) return e;
+  throw std::out_of_range("no experiment '" + name + "'");
+}
+
+Scenario experiment_scenario(const Experiment& e) {
+  Scenario s = load_scenario(std::string(ARS_SCENARIO_DIR "/") + e.scenario);
+  if (e.options) e.options(s);
+  return s;
+}
+
+ExperimentResult run_experiment(const Experiment& e, const std::string& out, int seeds,
+                                const std::function<void(double, double)>& run_progress,
+                                const std::function<void(int, int)>& campaign_progress) {
+  ExperimentResult r;
+  r.experiment = &e;
+  r.scenario = experiment_scenario(e);
+  const std::string dir = out + "/" + e.name;
+  if (e.campaign)
+    r.campaign = run_campaign(r.scenario, seeds, 0, dir, campaign_progress);
+  else
+    r.run = run_and_write(r.scenario, dir, true, run_progress);
+  return r;
+}
+
+namespace {
+
+const char* mark(bool ok) { return ok ? "met" : "**not met**"; }
+
+}  // namespace
+
+std::string report_markdown(const std::vector<ExperimentResult>& results) {
+  std::string md = "# ars: the paper's four experiments, reproduced\n\n";
+  md +=
+      "Generated by `build/bin/ars reproduce --out results` (the README's main job) on the "
+      "built-in reference model. Each row sets the paper's claim (section V) beside what this "
+      "run measured; every figure comes from the run's summary.json in the folder named.\n\n";
+  md += "| experiment | the paper's claim | measured here | |\n|---|---|---|---|\n";
+  for (const ExperimentResult& r : results) {
+    const Experiment& e = *r.experiment;
+    const int seeds = r.campaign ? static_cast<int>(r.campaign->runs.size()) : 0;
+    std::string first = fmt::format("{} (`{}/`)", e.title(r.scenario, seeds), e.name);
+    auto row = [&](const std::string& claim, const std::string& measured, const char* verdict) {
+      md += fmt::format("|{}{} | {} | {} | {} |\n", first.empty() ? "" : " ", first, claim,
+                        measured, verdict);
+      first.clear();
+    };
+    if (r.run)
+      for (const Criterion& c : criteria())
+        if (c.report && e.name == std::string(c.experiment)) {
+          const Verdict v = c.judge(r.scenario, r.run->summary);
+          row(c.claim(r.scenario, r.run->summary), v.measured, mark(v.met));
+        }
+    for (const ReportedRow& reported : e.reported)
+      row(reported.claim, reported.measured(r), "(reported)");
+  }
+  md +=
+      "\nThe criteria in parentheses are the project's reading of the paper's figures "
+      "(sim/criteria.cpp, docs/closed-loop.md, docs/visual-servo.md); the paper gives curves, "
+      "not numbers.\n\n";
+  for (const ExperimentResult& r : results) {
+    const Experiment& e = *r.experiment;
+    if (e.heading) md += e.heading;
+    for (const ReportFigure& f : e.figures)
+      md += fmt::format("![{}]({}/{})\n\n", f.caption, e.name, f.file);
+  }
+  return md;
+}
+
+}  // namespace ars::sim

@@ -1,0 +1,72 @@
+// `ars reproduce`: the list of the paper's experiments (and the campaigns beyond it), each with
+// its scenario, what it changes in it, its output folder, its report rows and its figures; the
+// runs of the list, and REPORT.md built from it and the criteria table (sim/criteria.hpp).
+#pragma once
+
+#include "sim/experiments.hpp"
+#include "sim/scenario.hpp"
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ars::sim {
+
+struct ExperimentResult;
+
+/// A report row without a pass/fail criterion: a figure reported as measured.
+struct ReportedRow {
+  const char* claim;
+  std::string (*measured)(const ExperimentResult&);
+};
+
+/// A plot of the experiment's folder shown in REPORT.md.
+struct ReportFigure {
+  const char* file;  ///< in the experiment's folder
+  const char* caption;
+};
+
+/// One experiment of `ars reproduce`.
+struct Experiment {
+  const char* name;            ///< the experiment's name and its output folder under --out
+  const char* scenario;        ///< the scenario file in scenarios/
+  void (*options)(Scenario&);  ///< what the experiment changes in the scenario (nullptr: none)
+  bool campaign;               ///< over seeds 1..N (ars campaign) instead of one run (ars sim)
+  /// The report table's first column (the folder is appended).
+  std::string (*title)(const Scenario&, int seeds);
+  /// Rows reported without a criterion, after the experiment's criteria (criteria.cpp).
+  std::vector<ReportedRow> reported;
+  const char* heading;  ///< Markdown before the experiment's figures (nullptr: none)
+  std::vector<ReportFigure> figures;
+};
+
+/// Every experiment, in the order they run and appear in the report.
+const std::vector<Experiment>& experiments();
+
+/// The experiment `name`; throws std::out_of_range naming it when there is none.
+const Experiment& experiment(const std::string& name);
+
+/// The experiment's scenario as it runs: the file, loaded, with the experiment's options.
+Scenario experiment_scenario(const Experiment& e);
+
+/// What one experiment produced.
+struct ExperimentResult {
+  const Experiment* experiment = nullptr;
+  Scenario scenario;
+  std::optional<RunResult> run;            ///< one run
+  std::optional<CampaignResult> campaign;  ///< a campaign
+  bool diverged() const { return run && run->outcome.diverged; }
+};
+
+/// Runs `e` into `out`/`e.name` (a campaign over `seeds` seeds). `run_progress(t, duration)`
+/// and `campaign_progress(done, total)` as in run_and_write and run_campaign (may be empty).
+ExperimentResult run_experiment(const Experiment& e, const std::string& out, int seeds,
+                                const std::function<void(double, double)>& run_progress = {},
+                                const std::function<void(int, int)>& campaign_progress = {});
+
+/// REPORT.md of the experiments' results (in the list's order): the paper's claims beside
+/// the measured figures, judged by the criteria table, then the plots.
+std::string report_markdown(const std::vector<ExperimentResult>& results);
+
+}  // namespace ars::sim
