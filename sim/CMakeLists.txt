@@ -1,7 +1,7 @@
 # The closed-loop simulator (plant, sensors, schedule, scenarios, outputs) and the `ars`
 # command line. sim uses runtime, never the reverse.
 add_library(ars_sim STATIC plant.cpp sensors.cpp camera.cpp model_error.cpp scenario.cpp log_schema.cpp simulation.cpp
-            metrics.cpp output.cpp)
+            metrics.cpp output.cpp criteria.cpp)
 add_library(ars::sim ALIAS ars_sim)
 target_include_directories(ars_sim PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)  # the campaign's parallel runs
@@ -12,5 +12,4 @@ target_compile_features(ars_sim PUBLIC cxx_std_20)
 add_subdirectory(campaign)
 
 add_executable(ars main.cpp)
-target_compile_definitions(ars PRIVATE ARS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # ars reproduce's scenarios
 target_link_libraries(ars PRIVATE ars::sim ars::campaign ars::tune ars::io fmt::fmt ars::warnings)  # ars tune: sim/tune

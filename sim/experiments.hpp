@@ -1,7 +1,6 @@
-// The paper's experiments as jobs: one run written to a folder (log, summary, plots), a
-// campaign of one scenario over many seeds (sim/campaign/), and the reproduction of all four
-// of the paper's experiments with a report page that sets the paper's claims beside the
-// measured figures.
+// The paper's experiments as jobs: one run written to a folder (log, summary, plots), and a
+// campaign of one scenario over many seeds (sim/campaign/). The list of experiments that
+// `ars reproduce` runs, and its report, are in sim/reproduce.hpp.
 #pragma once
 
 #include "sim/campaign/campaign.hpp"
@@ -36,16 +35,5 @@ RunResult run_and_write(const Scenario& scenario, const std::string& dir, bool p
 /// (campaign::seeds_campaign states its criterion). `progress(done, total)` as runs finish.
 campaign::Result run_campaign(const Scenario& scenario, int seeds, int jobs, const std::string& dir,
                               const std::function<void(std::size_t, std::size_t)>& progress = {});
-
-/// Everything `ars reproduce` ran.
-struct Reproduction {
-  std::vector<RunResult> runs;           ///< fig2, fig3, fig3_no_integral, fig4, fig5
-  campaign::Result campaign;               ///< fig5 over seeds
-  campaign::Result campaign_paper_law;     ///< fig5 without the joint position anchor, same seeds
-  campaign::Result campaign_stiff_joints;  ///< fig5_stiff_joints over the same seeds (diagnosis)
-};
-
-/// The report page (Markdown, with the plots) of a reproduction written under `dir`.
-std::string report_markdown(const Reproduction& r);
 
 }  // namespace ars::sim

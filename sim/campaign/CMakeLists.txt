@@ -4,11 +4,13 @@
 find_package(MPI COMPONENTS C QUIET)
 option(ARS_WITH_MPI "Spread campaigns over MPI ranks (needs an MPI, e.g. libopenmpi-dev)" ${MPI_C_FOUND})
 
-add_library(ars_campaign STATIC engine.cpp spec.cpp run.cpp campaign.cpp cli.cpp ../experiments.cpp)
+add_library(ars_campaign STATIC engine.cpp spec.cpp run.cpp campaign.cpp cli.cpp ../experiments.cpp ../reproduce.cpp)
 add_library(ars::campaign ALIAS ars_campaign)
 target_include_directories(ars_campaign PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ars_campaign PUBLIC ars::sim ars::io PRIVATE yaml-cpp fmt::fmt Threads::Threads ars::warnings)
 target_compile_features(ars_campaign PUBLIC cxx_std_20)
+# The experiments of ars reproduce (sim/reproduce.cpp) load their scenarios from the source tree.
+target_compile_definitions(ars_campaign PRIVATE ARS_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 if(ARS_WITH_MPI)
   if(NOT MPI_C_FOUND)
     message(FATAL_ERROR "ARS_WITH_MPI is on but CMake's FindMPI found no MPI (install libopenmpi-dev)")
