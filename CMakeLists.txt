@@ -1,10 +1,11 @@
 cmake_minimum_required(VERSION 3.25)
-project(ars VERSION 0.1.0 DESCRIPTION "Aerial robotic manipulators: generated dynamics, control, simulation"
+project(ars VERSION 0.2.0 DESCRIPTION "Aerial robotic manipulators: generated dynamics, control, simulation"
         LANGUAGES C CXX)
 
 option(ARS_BUILD_TESTS "Build the Catch2 test suites" ON)
 option(ARS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(ARS_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(ARS_BUILD_PYTHON "Build the Python module ars (pybind11)" ON)
 option(ARS_WITH_MUJOCO "Use MuJoCo as an oracle in tests and a peer in benchmarks" ON)
 set(ARS_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder beside the checkout (real robot descriptions used by the tests)")
@@ -38,10 +39,15 @@ add_subdirectory(generated)
 add_subdirectory(runtime)
 add_subdirectory(sim)
 add_subdirectory(sim/tune)
+if(ARS_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+include(cmake/ArsInstall.cmake)  # install, export (find_package(ars)), cpack
 
 if(ARS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  include(cmake/ArsPackageTests.cmake)  # install, move, build tests/consumer against it
 endif()
 if(ARS_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -3,12 +3,14 @@
 # Generates the kernels of an aerial manipulator from its description at build time with
 # ars-gen and builds them as the library target ars_model_<name> (alias ars::model_<name>).
 # FLOAT adds the single-precision kernels (<name>_float.h, entry points with the suffix _f)
-# to the same library. MODULE also builds the kernels as a shared library for `ars sim`
+# to the same library. MODULE also builds the kernels (with FLOAT the float ones too) as a
+# shared library for `ars sim` and Python's ars.load
 # (target ars_model_<name>_module, file libars_model_<name>.so; a scenario names it with
 # `model: <name>` and `model_library: PATH`).
 # <name> must match the description's `name:`. The generated sources are in OUTPUT_DIR
 # (default: ${CMAKE_CURRENT_BINARY_DIR}/models/<name>) and are regenerated whenever the
-# description or the generator changes.
+# description or the generator changes. The generator is the target ars::ars-gen: ars's own
+# in its build tree, the installed executable after find_package(ars) (cmake/arsConfig.cmake).
 function(ars_add_model name)
   cmake_parse_arguments(PARSE_ARGV 1 ARG "FLOAT;MODULE" "DESCRIPTION;OUTPUT_DIR" "DEPENDS")
   if(NOT ARG_DESCRIPTION)
@@ -27,13 +29,17 @@ function(ars_add_model name)
   endif()
   add_custom_command(
     OUTPUT ${outputs}
-    COMMAND $<TARGET_FILE:ars-gen> "${description}" --out "${ARG_OUTPUT_DIR}" ${flags} --quiet
-    DEPENDS ars-gen "${description}" ${ARG_DEPENDS}
+    COMMAND ars::ars-gen "${description}" --out "${ARG_OUTPUT_DIR}" ${flags} --quiet
+    DEPENDS $<TARGET_FILE:ars::ars-gen> "${description}" ${ARG_DEPENDS}
     COMMENT "ars-gen: generating the kernels of model '${name}'"
     VERBATIM)
   ars_model_library(${name} "${ARG_OUTPUT_DIR}" ${outputs})
   if(ARG_MODULE)
-    add_library(ars_model_${name}_module MODULE "${ARG_OUTPUT_DIR}/${name}.c")
+    set(module_sources "${ARG_OUTPUT_DIR}/${name}.c")
+    if(ARG_FLOAT)
+      list(APPEND module_sources "${ARG_OUTPUT_DIR}/${name}_float.c")
+    endif()
+    add_library(ars_model_${name}_module MODULE ${module_sources})
     target_include_directories(ars_model_${name}_module PRIVATE "${ARG_OUTPUT_DIR}")
     target_link_libraries(ars_model_${name}_module PRIVATE m)
     set_target_properties(ars_model_${name}_module PROPERTIES C_STANDARD 99
@@ -46,7 +52,7 @@ endfunction()
 function(ars_model_library name dir)
   add_library(ars_model_${name} STATIC ${ARGN})
   add_library(ars::model_${name} ALIAS ars_model_${name})
-  target_include_directories(ars_model_${name} PUBLIC "${dir}")
+  target_include_directories(ars_model_${name} PUBLIC "$<BUILD_INTERFACE:${dir}>")
   target_link_libraries(ars_model_${name} PUBLIC Eigen3::Eigen)
   target_compile_features(ars_model_${name} PUBLIC cxx_std_20)
   set_target_properties(ars_model_${name} PROPERTIES C_STANDARD 99 POSITION_INDEPENDENT_CODE ON)

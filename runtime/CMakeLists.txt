@@ -2,7 +2,7 @@
 # (ars_kernels in generated/*/NAME.h): any generated model works.
 add_library(ars_runtime STATIC model.cpp gains.cpp backstepping.cpp visual_servo.cpp)
 add_library(ars::runtime ALIAS ars_runtime)
-target_include_directories(ars_runtime PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(ars_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 # The kernel table's type comes from any generated header; the reference model provides it.
 target_link_libraries(ars_runtime PUBLIC Eigen3::Eigen ars::model_reference PRIVATE fmt::fmt ars::warnings)
 target_compile_features(ars_runtime PUBLIC cxx_std_20)

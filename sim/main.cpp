@@ -10,6 +10,7 @@
 // runs the paper's four experiments (scenarios/fig2..fig5) and the Fig. 5 campaign into DIR
 // and writes DIR/REPORT.md. Exit status: 0 when the runs completed, 3 when a run diverged
 // (its log up to that point is still written), 2 for bad usage or input (one line on stderr).
+#include "sim/data_dir.hpp"
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
@@ -209,7 +210,7 @@ int reproduce_command(int argc, char** argv) {
     return 2;
   }
   try {
-    const std::string root = ARS_SOURCE_DIR "/scenarios/";
+    const std::string root = (ars::sim::data_dir() / "scenarios").string() + "/";
     struct Job { const char* file; const char* dir; bool integral; };
     const Job jobs[] = {{"fig2_velocity_ideal.yaml", "fig2", true},
                         {"fig3_velocity_robust.yaml", "fig3", true},

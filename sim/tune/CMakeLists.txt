@@ -6,13 +6,10 @@ find_package(Threads REQUIRED)
 
 add_library(ars_tune STATIC stability_bound.cpp job.cpp objective.cpp tnlp.cpp tuner.cpp report.cpp cli.cpp)
 add_library(ars::tune ALIAS ars_tune)
-target_include_directories(ars_tune PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(ars_tune PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(ars_tune PUBLIC ars::sim ars::runtime Eigen3::Eigen Threads::Threads
                       PRIVATE PkgConfig::IPOPT yaml-cpp fmt::fmt ars::warnings)
 target_compile_features(ars_tune PUBLIC cxx_std_20)
-# The joint limits of the built-in reference model come from its manifest.
-target_compile_definitions(ars_tune PRIVATE
-  ARS_TUNE_REFERENCE_MANIFEST="${PROJECT_SOURCE_DIR}/generated/reference/reference.json")
 
 add_executable(ars-tune main.cpp)
 target_link_libraries(ars-tune PRIVATE ars::tune fmt::fmt ars::warnings)

@@ -1,5 +1,6 @@
 #include "sim/tune/job.hpp"
 
+#include "sim/data_dir.hpp"
 #include "sim/strict_yaml.hpp"
 
 #include <fmt/format.h>
@@ -11,10 +12,6 @@
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#ifndef ARS_TUNE_REFERENCE_MANIFEST
-#define ARS_TUNE_REFERENCE_MANIFEST ""
-#endif
 
 namespace ars::tune {
 
@@ -76,7 +73,8 @@ std::optional<GainVariable> GainVariable::parse(const std::string& name) {
 }
 
 std::string default_manifest(const std::string& model) {
-  if (model == "reference") return ARS_TUNE_REFERENCE_MANIFEST;
+  if (model == "reference")
+    return (sim::data_dir() / "generated" / "reference" / "reference.json").string();
   return {};
 }
 

@@ -101,7 +101,7 @@ Job load_job(const std::string& path);
 /// Parses job text; `file` names it in messages and anchors relative paths.
 Job parse_job(const std::string& text, const std::string& file);
 
-/// The manifest of the built-in reference model (compiled-in path).
+/// The manifest of the built-in reference model (in the data folder, sim/data_dir.hpp).
 std::string default_manifest(const std::string& model);
 
 }  // namespace ars::tune
