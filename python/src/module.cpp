@@ -447,10 +447,12 @@ py::tuple simulate(const std::string& path, std::optional<std::uint64_t> seed,
   }
   const ars::sim::Log& log = sim->log();
   const auto rows = static_cast<py::ssize_t>(log.rows());
-  const auto cols = static_cast<py::ssize_t>(log.columns.size());
+  const auto cols = static_cast<py::ssize_t>(log.columns().size());
+  std::vector<std::string> headers;  // as in log.csv: name [unit]
+  for (const ars::sim::LogColumn& c : log.columns()) headers.push_back(c.header());
   py::array_t<double> values({rows, cols});
-  std::copy(log.values.begin(), log.values.begin() + rows * cols, values.mutable_data());
-  return py::make_tuple(log.columns, values, ars::sim::summary_json(*sim, summary, wall),
+  std::copy(log.values().begin(), log.values().begin() + rows * cols, values.mutable_data());
+  return py::make_tuple(headers, values, ars::sim::summary_json(*sim, summary, wall),
                         outcome.diverged, outcome.message);
 }
 
