@@ -16,6 +16,7 @@
 #include "io/cli.hpp"
 #include "sim/campaign/cli.hpp"
 #include "sim/campaign/engine.hpp"
+#include "sim/data_dir.hpp"
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"

@@ -1,5 +1,7 @@
 #include "sim/reproduce.hpp"
 
+#include "sim/data_dir.hpp"
+
 #include "sim/criteria.hpp"
 
 #include <fmt/format.h>
@@ -142,7 +144,7 @@ const Experiment& experiment(const std::string& name) {
 }
 
 Scenario experiment_scenario(const Experiment& e) {
-  Scenario s = load_scenario(std::string(ARS_SCENARIO_DIR "/") + e.scenario);
+  Scenario s = load_scenario((data_dir() / "scenarios" / e.scenario).string());
   if (e.options) e.options(s);
   return s;
 }

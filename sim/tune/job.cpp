@@ -1,5 +1,6 @@
 #include "sim/tune/job.hpp"
 
+#include "sim/data_dir.hpp"
 #include "sim/strict_yaml.hpp"
 
 #include <fmt/format.h>
@@ -11,10 +12,6 @@
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#ifndef ARS_TUNE_REFERENCE_MANIFEST
-#define ARS_TUNE_REFERENCE_MANIFEST ""
-#endif
 
 namespace ars::tune {
 
