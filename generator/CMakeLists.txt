@@ -17,7 +17,7 @@ add_library(ars::generator ALIAS ars_generator)
 target_include_directories(ars_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(ars_generator PUBLIC cxx_std_20)
 target_compile_definitions(ars_generator PUBLIC ARS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(ars_generator PUBLIC Eigen3::Eigen fmt::fmt PRIVATE yaml-cpp tinyxml2::tinyxml2 ars::warnings)
+target_link_libraries(ars_generator PUBLIC ars::io Eigen3::Eigen fmt::fmt PRIVATE tinyxml2::tinyxml2 ars::warnings)
 
 add_executable(ars-gen main.cpp)
 target_link_libraries(ars-gen PRIVATE ars::generator ars::io ars::warnings)

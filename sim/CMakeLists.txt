@@ -5,8 +5,8 @@ add_library(ars_sim STATIC plant.cpp sensors.cpp camera.cpp model_error.cpp scen
 add_library(ars::sim ALIAS ars_sim)
 target_include_directories(ars_sim PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)  # the campaign's parallel runs
-target_link_libraries(ars_sim PUBLIC ars::runtime ars::model_reference Eigen3::Eigen fmt::fmt
-                      PRIVATE yaml-cpp Threads::Threads ${CMAKE_DL_LIBS} ars::warnings)  # dl: model_library
+target_link_libraries(ars_sim PUBLIC ars::io ars::runtime ars::model_reference Eigen3::Eigen fmt::fmt
+                      PRIVATE Threads::Threads ${CMAKE_DL_LIBS} ars::warnings)  # dl: model_library
 target_compile_features(ars_sim PUBLIC cxx_std_20)
 
 add_executable(ars main.cpp)

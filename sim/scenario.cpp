@@ -1,25 +1,19 @@
 #include "sim/scenario.hpp"
 
+#include "io/yaml.hpp"
 #include "reference.h"
 #include "runtime/geometry.hpp"
 #include "sim/rng.hpp"
-#include "sim/strict_yaml.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <dlfcn.h>
 
-#include <cctype>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <numbers>
-#include <optional>
-#include <sstream>
 
 namespace ars::sim {
 
@@ -131,62 +125,23 @@ std::string load_model_library(const std::string& path, const std::string& name)
 
 namespace {
 
-// A number: a decimal, `pi`, or a product/quotient of those with an optional sign.
-std::optional<double> evaluate_number(std::string_view s) {
-  size_t i = 0;
-  auto skip = [&] {
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-  };
-  auto atom = [&]() -> std::optional<double> {
-    skip();
-    if (s.substr(i, 2) == "pi") {
-      i += 2;
-      return std::numbers::pi;
-    }
-    double value = 0;
-    const auto [ptr, ec] = std::from_chars(s.data() + i, s.data() + s.size(), value);
-    if (ec != std::errc() || ptr == s.data() + i) return std::nullopt;
-    i = static_cast<size_t>(ptr - s.data());
-    return value;
-  };
-  skip();
-  double sign = 1;
-  if (i < s.size() && (s[i] == '-' || s[i] == '+')) sign = s[i++] == '-' ? -1 : 1;
-  std::optional<double> v = atom();
-  if (!v) return std::nullopt;
-  double result = sign * *v;
-  for (skip(); i < s.size(); skip()) {
-    const char op = s[i++];
-    if (op != '*' && op != '/') return std::nullopt;
-    v = atom();
-    if (!v) return std::nullopt;
-    result = op == '*' ? result * *v : result / *v;
+// One node of a scenario or gains file: the shared strict reader (io/yaml.hpp) with the
+// scenario's own accessors.
+struct Node : io::Node {
+  Node(io::Node n) : io::Node(std::move(n)) {}  // NOLINT: every io::Node is one of ours
+  Node get(const std::string& name) const { return io::Node::get(name); }
+  Node required(const std::string& name, const std::string& what) const {
+    return io::Node::required(name, what);
   }
-  if (!std::isfinite(result)) return std::nullopt;
-  return result;
-}
-
-// One node of a scenario or gains file: the shared strict reader, with numbers that may be
-// written with pi (evaluate_number), and the scenario's own accessors.
-struct Node : yaml::StrictNode<Node, ScenarioError> {
-  double number() const {
-    if (!node.IsScalar()) expected("a number");
-    const auto v = evaluate_number(node.Scalar());
-    if (!v) expected("a finite number (a decimal, pi, or a product/quotient like 2*pi/180)");
-    return *v;
+  std::vector<Node> items() const {
+    const std::vector<io::Node> xs = io::Node::items();
+    return {xs.begin(), xs.end()};
   }
-  double number(double fallback) const { return present() ? number() : fallback; }
   double at_least(double fallback, double lower, bool strict, const char* unit) const {
     const double v = number(fallback);
     if (strict ? !(v > lower) : !(v >= lower))
       fail(fmt::format("expected a value {} {}{}, found {}", strict ? ">" : ">=", lower, unit, v));
     return v;
-  }
-  bool boolean(bool fallback) const {
-    if (!present()) return fallback;
-    bool b = false;
-    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, b)) expected("true or false");
-    return b;
   }
   Eigen::VectorXd vector(int size) const {
     const std::vector<Node> xs = items();
@@ -197,6 +152,8 @@ struct Node : yaml::StrictNode<Node, ScenarioError> {
     return v;
   }
 };
+
+constexpr io::Raise kRaise = io::raise_as<ScenarioError>;
 
 Sinusoid read_sinusoid(const Node& n) {
   n.require_keys({"offset", "amplitude", "period", "phase"});
@@ -343,19 +300,10 @@ VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels
   return vs;
 }
 
-}  // namespace
-
-Scenario parse_scenario(const std::string& text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(fmt::format("{}:{}: (top level): expected YAML, found a syntax error: {}",
-                                    file, e.mark.line + 1, e.msg));
-  }
+Scenario read_scenario(const Node& top) {
+  const std::string& file = top.file();
   Scenario s;
   s.file = file;
-  const Node top{{root, "", 1, &s.file}};
   top.require_keys({"name", "description", "model", "model_library", "duration", "seed", "rates", "controller",
                     "initial", "references", "noise", "model_error", "events", "limits",
                     "metrics", "integral", "visual_servo"});
@@ -480,33 +428,22 @@ Scenario parse_scenario(const std::string& text, const std::string& file) {
   return s;
 }
 
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& file) {
+  return read_scenario(io::parse(text, file, kRaise));
+}
+
 runtime::Gains load_gains(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw ScenarioError(fmt::format("{}: (file): expected a readable gains file, found none", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  YAML::Node root;
-  try {
-    root = YAML::Load(text.str());
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(fmt::format("{}:{}: (top level): expected YAML, found a syntax error: {}",
-                                    path, e.mark.line + 1, e.msg));
-  }
-  const Node top{{root, "", 1, &path}};
-  if (!top.node.IsMap()) top.expected("a map of gains (the schema of a scenario's controller.gains)");
+  const Node top = io::load(path, "gains file", kRaise);
+  if (!top.yaml().IsMap())
+    top.expected("a map of gains (the schema of a scenario's controller.gains)");
   std::string preset;
   return read_gains(top, preset);
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw ScenarioError(fmt::format("{}: (file): expected a readable scenario file, found none",
-                                    path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), path);
+  return read_scenario(io::load(path, "scenario file", kRaise));
 }
 
 }  // namespace ars::sim

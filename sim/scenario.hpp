@@ -3,6 +3,7 @@
 // typed; errors name the file, the line, the key, what was expected and what was found).
 #pragma once
 
+#include "io/error.hpp"
 #include "runtime/gains.hpp"
 #include "runtime/visual_servo.hpp"
 #include "sim/camera.hpp"
@@ -19,9 +20,9 @@ namespace ars::sim {
 
 /// The one error type of scenario files; its message is a single line, e.g.
 ///   scenarios/x.yaml:12: references.v_z.period: expected a period >= 0 s, found -3
-class ScenarioError : public std::runtime_error {
+class ScenarioError : public io::InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using io::InputError::InputError;
 };
 
 /// offset + amplitude sin(2 pi t / period + phase); period 0 means the constant offset.

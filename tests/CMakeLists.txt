@@ -36,6 +36,8 @@ ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::
 ars_add_test_suite(ars_runtime_tests runtime LIBS ars::runtime ars::model_reference)
 ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::model_reference)
 ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::model_reference)
+# The one reader and every format through it: description, scenario, gains file, job.
+ars_add_test_suite(ars_io_tests io LIBS ars::io ars::generator ars::tune ars::model_reference)
 add_dependencies(ars_sim_tests ars ars-tune ars_model_z1_quad_module)  # the CLI tests run build/bin/ars
 target_compile_definitions(ars_sim_tests PRIVATE  # a user's model, loaded by a scenario
   ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>")

@@ -4,14 +4,13 @@
 // The command line prints it as is on stderr and exits non-zero.
 #pragma once
 
-#include <stdexcept>
-#include <string>
+#include "io/error.hpp"
 
 namespace ars::gen {
 
-class DescriptionError : public std::runtime_error {
+class DescriptionError : public io::InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using io::InputError::InputError;
 };
 
 }  // namespace ars::gen

@@ -5,6 +5,7 @@
 #include "description/loader.hpp"
 #include "description/urdf_loader.hpp"
 #include "description/validate.hpp"
+#include "io/yaml.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -35,176 +36,41 @@ std::optional<std::string> read_bytes(const std::string& path) {
   return bytes.str();
 }
 
-// A number as the description writes it: a decimal, `pi`, or a product/quotient of those with
-// an optional leading sign ("-5*pi/6", "pi/2", "1.5e-3"). nullopt for anything else.
-std::optional<double> evaluate_number(std::string_view s) {
-  size_t i = 0;
-  auto skip = [&] {
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-  };
-  auto atom = [&]() -> std::optional<double> {
-    skip();
-    if (s.substr(i, 2) == "pi") {
-      i += 2;
-      return std::numbers::pi;
-    }
-    if (i == s.size() || !(std::isdigit(static_cast<unsigned char>(s[i])) || s[i] == '.'))
-      return std::nullopt;
-    double value = 0;
-    const auto [ptr, ec] = std::from_chars(s.data() + i, s.data() + s.size(), value,
-                                           std::chars_format::general);
-    if (ec != std::errc()) return std::nullopt;
-    i = static_cast<size_t>(ptr - s.data());
-    return value;
-  };
+// One value of the document (io/yaml.hpp): its node, its key path (e.g. arm.joints[2].axis)
+// and its line; not present() when the key is absent.
+using Value = io::Node;
 
-  skip();
-  double sign = 1;
-  if (i < s.size() && (s[i] == '-' || s[i] == '+')) sign = s[i++] == '-' ? -1 : 1;
-  std::optional<double> value = atom();
-  if (!value) return std::nullopt;
-  double result = sign * *value;
-  for (skip(); i < s.size(); skip()) {
-    const char op = s[i++];
-    if (op != '*' && op != '/') return std::nullopt;
-    value = atom();
-    if (!value) return std::nullopt;
-    result = op == '*' ? result * *value : result / *value;
-  }
-  if (!std::isfinite(result)) return std::nullopt;
-  return result;
-}
-
-// One value of the document: its node, its key path (e.g. arm.joints[2].axis) and its line.
-struct Value {
-  YAML::Node node;  // undefined when the key is absent
-  std::string key;
-  int line = 0;  // 1-based
-  bool present() const { return node.IsDefined(); }
-};
-
-// What a node is, for "found ..." in messages.
-std::string describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Map: return "a map";
-    case YAML::NodeType::Sequence: return fmt::format("a list of {}", node.size());
-    case YAML::NodeType::Scalar: return fmt::format("'{}'", node.Scalar());
-    case YAML::NodeType::Null: return "nothing";
-    default: return "no value";
-  }
-}
-
-int line_of(const YAML::Node& node, int fallback) {
-  const YAML::Mark mark = node.Mark();
-  return mark.is_null() ? fallback : mark.line + 1;
-}
-
-// The reader of one description file.
+// The reader of one description file: the shared strict reader's values, read as the
+// description's types.
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
   const std::string& file() const { return file_; }
 
-  [[noreturn]] void fail(const Value& at, const std::string& what) const {
-    throw DescriptionError(fmt::format("{}:{}: {}: {}", file_, at.line,
-                                       at.key.empty() ? "(top level)" : at.key, what));
-  }
-  [[noreturn]] void expected(const Value& at, const std::string& what) const {
-    fail(at, fmt::format("expected {}, found {}", what, describe(at.node)));
-  }
-
   // The entries of a map, checked against the keys it may have.
   class Map {
    public:
-    Map(const Reader& reader, const Value& value, std::initializer_list<const char*> keys,
+    Map(const Reader&, const Value& value, std::initializer_list<const char*> keys,
         const char* hint = nullptr)
-        : reader_(reader), value_(value) {
-      if (!value.node.IsMap()) reader.expected(value, "a map");
-      std::set<std::string> allowed(keys.begin(), keys.end());
-      for (auto it = value.node.begin(); it != value.node.end(); ++it) {
-        const int key_line = line_of(it->first, value.line);
-        const std::string name = it->first.IsScalar() ? it->first.Scalar() : "";
-        const Value entry{it->second, child_key(name), line_of(it->second, key_line)};
-        if (!allowed.count(name)) {
-          std::string list;
-          for (const char* k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
-          throw DescriptionError(fmt::format("{}:{}: {}: expected one of {}{}, found unknown key "
-                                             "'{}'",
-                                             reader.file(), key_line,
-                                             value.key.empty() ? "(top level)" : value.key, list,
-                                             hint ? hint : "", name));
-        }
-        for (const auto& [seen, _] : entries_)
-          if (seen == name)
-            throw DescriptionError(fmt::format("{}:{}: {}: expected each key once, found it "
-                                               "twice",
-                                               reader.file(), key_line, entry.key));
-        entries_.emplace_back(name, entry);
-      }
+        : value_(value) {
+      value.require_keys(keys, hint ? hint : "");
     }
-
-    bool has(const std::string& name) const { return find(name) != nullptr; }
-
-    // The value of `name`; not present() when absent.
-    Value get(const std::string& name) const {
-      if (const Value* v = find(name)) return *v;
-      return Value{YAML::Node(YAML::NodeType::Undefined), child_key(name), value_.line};
-    }
-
+    bool has(const std::string& name) const { return value_.get(name).present(); }
+    Value get(const std::string& name) const { return value_.get(name); }
     Value required(const std::string& name, const std::string& what) const {
-      const Value v = get(name);
-      if (!v.present())
-        throw DescriptionError(fmt::format("{}:{}: {}: expected {} (required), found none",
-                                           reader_.file(), value_.line, v.key, what));
-      return v;
+      return value_.required(name, what);
     }
-
     const Value& value() const { return value_; }
 
    private:
-    std::string child_key(const std::string& name) const {
-      return value_.key.empty() ? name : value_.key + "." + name;
-    }
-    const Value* find(const std::string& name) const {
-      for (const auto& [k, v] : entries_)
-        if (k == name) return &v;
-      return nullptr;
-    }
-
-    const Reader& reader_;
     Value value_;
-    std::vector<std::pair<std::string, Value>> entries_;
   };
 
-  // The items of a list.
-  std::vector<Value> items(const Value& v) const {
-    if (!v.node.IsSequence()) expected(v, "a list");
-    std::vector<Value> out;
-    for (size_t i = 0; i < v.node.size(); ++i)
-      out.push_back(Value{v.node[i], fmt::format("{}[{}]", v.key, i), line_of(v.node[i], v.line)});
-    return out;
-  }
-
-  double number(const Value& v) const {
-    if (!v.node.IsScalar()) expected(v, "a number");
-    const auto value = evaluate_number(v.node.Scalar());
-    if (!value) expected(v, "a finite number (a decimal, pi, or a product/quotient like -5*pi/6)");
-    return *value;
-  }
-  double number(const Value& v, double fallback) const {
-    return v.present() ? number(v) : fallback;
-  }
-
-  std::string string(const Value& v) const {
-    if (!v.node.IsScalar() || v.node.Scalar().empty()) expected(v, "a string");
-    return v.node.Scalar();
-  }
-
   Eigen::Vector3d vec3(const Value& v) const {
-    if (!v.node.IsSequence() || v.node.size() != 3) expected(v, "a list of 3 numbers [x, y, z]");
-    const std::vector<Value> xyz = items(v);
-    return {number(xyz[0]), number(xyz[1]), number(xyz[2])};
+    if (!v.yaml().IsSequence() || v.yaml().size() != 3) v.expected("a list of 3 numbers [x, y, z]");
+    const std::vector<Value> xyz = v.items();
+    return {xyz[0].number(), xyz[1].number(), xyz[2].number()};
   }
   Eigen::Vector3d vec3(const Value& v, const Eigen::Vector3d& fallback) const {
     return v.present() ? vec3(v) : fallback;
@@ -222,19 +88,19 @@ class Reader {
   }
 
   double mass(const Value& v) const {
-    const double m = number(v);
-    if (m < 0) fail(v, fmt::format("expected a mass >= 0, found {:.6g}", m));
+    const double m = v.number();
+    if (m < 0) v.fail(fmt::format("expected a mass >= 0, found {:.6g}", m));
     return m;
   }
 
   // {ixx, iyy, izz, ixy: 0, ixz: 0, iyz: 0}: the entries of the inertia matrix, as URDF's.
   Eigen::Matrix3d tensor(const Value& v) const {
     const Map map(*this, v, {"ixx", "iyy", "izz", "ixy", "ixz", "iyz"});
-    const double ixx = number(map.required("ixx", "a number (kg m^2)"));
-    const double iyy = number(map.required("iyy", "a number (kg m^2)"));
-    const double izz = number(map.required("izz", "a number (kg m^2)"));
-    const double ixy = number(map.get("ixy"), 0), ixz = number(map.get("ixz"), 0),
-                 iyz = number(map.get("iyz"), 0);
+    const double ixx = map.required("ixx", "a number (kg m^2)").number();
+    const double iyy = map.required("iyy", "a number (kg m^2)").number();
+    const double izz = map.required("izz", "a number (kg m^2)").number();
+    const double ixy = map.get("ixy").number(0), ixz = map.get("ixz").number(0),
+                 iyz = map.get("iyz").number(0);
     Eigen::Matrix3d I;
     I << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
     return I;
@@ -242,7 +108,7 @@ class Reader {
 
   // Reports a physically impossible inertia at the line of `at`.
   void check_inertia(const Value& at, const Inertia& inertia) const {
-    if (const std::string p = inertia_problem(inertia); !p.empty()) fail(at, p);
+    if (const std::string p = inertia_problem(inertia); !p.empty()) at.fail(p);
   }
 
   // body: {mass, com: [0,0,0], inertia: {...}}, inertia about the CoM in body axes.
@@ -275,29 +141,29 @@ class Reader {
   std::pair<Joint, Body> joint(const Value& v) const {
     const Map map(*this, v, {"name", "type", "origin", "axis", "limit", "link"});
     Joint joint;
-    joint.name = string(map.required("name", "a joint name"));
+    joint.name = map.required("name", "a joint name").string();
 
     // Type: revolute or continuous.
     const Value type = map.required("type", "a joint type (revolute or continuous)");
-    const std::string type_name = string(type);
+    const std::string type_name = type.string();
     if (type_name == "revolute") {
       joint.type = JointType::kRevolute;
     } else if (type_name == "continuous") {
       joint.type = JointType::kContinuous;
     } else if (type_name == "fixed" || type_name == "prismatic") {
-      fail(type, fmt::format("expected revolute or continuous, found '{}' ({} joints are not "
-                             "supported inline: lump a fixed part into its link's inertial, or "
-                             "describe the arm in a URDF)",
-                             type_name, type_name));
+      type.expected("revolute or continuous",
+                    fmt::format("{} joints are not supported inline: lump a fixed part into its "
+                                "link's inertial, or describe the arm in a URDF",
+                                type_name));
     } else {
-      fail(type, fmt::format("expected revolute or continuous, found '{}'", type_name));
+      type.expected("revolute or continuous");
     }
 
     // Frame and axis.
     joint.X_parent_joint = pose(map.get("origin"));
     const Value axis = map.required("axis", "an axis [x, y, z]");
     joint.axis = vec3(axis);
-    if (joint.axis.norm() == 0) fail(axis, "expected a nonzero axis, found [0, 0, 0]");
+    if (joint.axis.norm() == 0) axis.fail("expected a nonzero axis, found [0, 0, 0]");
     joint.axis.normalize();
 
     // Limits: required for revolute joints; a continuous joint has no position limits.
@@ -305,12 +171,12 @@ class Reader {
     if (joint.type == JointType::kRevolute) {
       const Map lim(*this, map.required("limit", "a limit {lower, upper, velocity, effort}"),
                     {"lower", "upper", "velocity", "effort"});
-      joint.lower = number(lim.required("lower", "a number (rad)"));
-      joint.upper = number(lim.required("upper", "a number (rad)"));
-      joint.velocity = number(lim.get("velocity"), 0);
-      joint.effort = number(lim.get("effort"), 0);
+      joint.lower = lim.required("lower", "a number (rad)").number();
+      joint.upper = lim.required("upper", "a number (rad)").number();
+      joint.velocity = lim.get("velocity").number(0);
+      joint.effort = lim.get("effort").number(0);
       if (joint.lower > joint.upper)
-        fail(lim.value(), fmt::format("expected lower <= upper, found lower {:.6g} > upper "
+        lim.value().fail(fmt::format("expected lower <= upper, found lower {:.6g} > upper "
                                       "{:.6g}",
                                       joint.lower, joint.upper));
     } else {
@@ -318,20 +184,20 @@ class Reader {
       joint.upper = kInf;
       if (limit.present()) {
         const Map lim(*this, limit, {"velocity", "effort"},
-                      " (a continuous joint has no lower/upper)");
-        joint.velocity = number(lim.get("velocity"), 0);
-        joint.effort = number(lim.get("effort"), 0);
+                      "a continuous joint has no lower/upper");
+        joint.velocity = lim.get("velocity").number(0);
+        joint.effort = lim.get("effort").number(0);
       }
     }
     if (joint.velocity < 0 || joint.effort < 0)
-      fail(limit, fmt::format("expected velocity and effort >= 0, found velocity {:.6g}, effort "
+      limit.fail(fmt::format("expected velocity and effort >= 0, found velocity {:.6g}, effort "
                               "{:.6g}",
                               joint.velocity, joint.effort));
 
     // The link it moves: massless without an inertial.
     const Map link(*this, map.required("link", "a link {name, inertial}"), {"name", "inertial"});
     Body body;
-    body.name = string(link.required("name", "a link name"));
+    body.name = link.required("name", "a link name").string();
     if (const Value in = link.get("inertial"); in.present()) body.inertia = inertial(in);
     return {joint, body};
   }
@@ -352,9 +218,9 @@ std::string resolve(const std::string& description, const std::string& urdf) {
 // Reads the URDF named by `value`, appending its bytes to the hashed text.
 UrdfChain urdf_chain(const Reader& reader, const Value& value, const std::string& root,
                      const std::string& tip, std::string& hashed) {
-  const std::string path = resolve(reader.file(), reader.string(value));
+  const std::string path = resolve(reader.file(), value.string());
   const auto bytes = read_bytes(path);
-  if (!bytes) reader.fail(value, fmt::format("expected a readable URDF file, found none at '{}'",
+  if (!bytes) value.fail(fmt::format("expected a readable URDF file, found none at '{}'",
                                              path));
   hashed += *bytes;
   UrdfChain chain = load_urdf_chain(path, root, tip);
@@ -367,78 +233,70 @@ Model load_file(const std::string& path, int depth);
 
 // `extends: other.yaml` (relative to this file): that description's model under this file's
 // name and base, so that one arm flies with both parameterisations from one source.
-Model load_extension(const Reader& reader, const Map& top, const std::string& path,
+Model load_extension(const Map& top, const std::string& path,
                      const std::string& text, int depth) {
   for (const char* key : {"gravity", "body", "camera", "arm", "end_effector", "part_points",
                           "payload", "urdf", "base_link", "tip_link"})
     if (top.has(key))
-      reader.fail(top.get(key), fmt::format("expected only name: and base: beside extends:, "
-                                            "found {}:",
-                                            key));
+      top.get(key).fail(
+          fmt::format("expected only name: and base: beside extends:, found {}:", key));
   const Value extends = top.get("extends");
   if (depth > 0)
-    reader.fail(extends, "expected a description without extends: (one level only), found "
-                         "extends: in an extended description");
-  Model model = load_file(resolve(path, reader.string(extends)), depth + 1);
-  model.notes.push_back(fmt::format("extends '{}' (model '{}')", reader.string(extends),
+    extends.fail("expected a description without extends: (one level only), found extends: in "
+                 "an extended description");
+  Model model = load_file(resolve(path, extends.string()), depth + 1);
+  model.notes.push_back(fmt::format("extends '{}' (model '{}')", extends.string(),
                                     model.name));
   model.source = path;
   model.source_hash = sha256_hex(text + model.source_hash);
   return model;
 }
 
-BaseKind base_kind(const Reader& reader, const Value& value) {
+BaseKind base_kind(const Value& value) {
   if (!value.present()) return BaseKind::kEulerZyx;
-  const std::string kind = reader.string(value);
+  const std::string kind = value.string();
   if (kind == "euler_zyx") return BaseKind::kEulerZyx;
   if (kind == "quaternion") return BaseKind::kQuaternion;
-  reader.fail(value, fmt::format("expected euler_zyx or quaternion, found '{}'", kind));
-  return BaseKind::kEulerZyx;
+  value.expected("euler_zyx or quaternion");
 }
 
 Model load_file(const std::string& path, int depth) {
   const Reader reader(path);
   const auto text = read_bytes(path);
   if (!text)
-    throw DescriptionError(fmt::format("{}: expected a readable description file, found none",
-                                       path));
+    throw DescriptionError(
+        io::located(path, 0, "", "expected a readable description file, found none"));
   std::string hashed = *text;
 
   // The YAML document: a map of known keys.
-  YAML::Node root;
-  try {
-    root = YAML::Load(*text);
-  } catch (const YAML::Exception& e) {
-    throw DescriptionError(fmt::format("{}:{}: expected valid YAML, found a syntax error: {}", path,
-                                       e.mark.is_null() ? 1 : e.mark.line + 1, e.msg));
-  }
-  const Map top(reader, Value{root, "", 1},
+  const Value root = io::parse(*text, path, io::raise_as<DescriptionError>);
+  const Map top(reader, root,
                 {"name", "gravity", "body", "camera", "arm", "end_effector", "part_points",
                  "payload", "urdf", "base_link", "tip_link", "base", "extends"});
 
   Model model;
-  if (top.has("extends")) model = load_extension(reader, top, path, *text, depth);
+  if (top.has("extends")) model = load_extension(top, path, *text, depth);
   model.source = path;
   model.base.name = "base";
-  model.base_kind = base_kind(reader, top.get("base"));
+  model.base_kind = base_kind(top.get("base"));
 
   // Name and gravity.
   const Value name = top.required("name", "a model name (a C identifier)");
-  model.name = reader.string(name);
+  model.name = name.string();
   const auto is_ident_char = [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
   };
   if (std::isdigit(static_cast<unsigned char>(model.name[0])) ||
       !std::all_of(model.name.begin(), model.name.end(), is_ident_char))
-    reader.fail(name, fmt::format("expected a C identifier ([A-Za-z_][A-Za-z0-9_]*), found '{}'",
+    name.fail(fmt::format("expected a C identifier ([A-Za-z_][A-Za-z0-9_]*), found '{}'",
                                   model.name));
   if (top.has("extends")) {
     validate(model);
     return model;
   }
   const Value gravity = top.get("gravity");
-  model.gravity = reader.number(gravity, 9.81);
-  if (model.gravity < 0) reader.fail(gravity, fmt::format("expected a number >= 0 (m/s^2 along "
+  model.gravity = gravity.number(9.81);
+  if (model.gravity < 0) gravity.fail(fmt::format("expected a number >= 0 (m/s^2 along "
                                                           "-z), found {:.6g}",
                                                           model.gravity));
 
@@ -447,13 +305,12 @@ Model load_file(const std::string& path, int depth) {
     // Whole-system form: the URDF's base_link is the multirotor, the chain below it the arm.
     for (const char* absent : {"body", "arm"})
       if (top.has(absent))
-        reader.fail(top.get(absent),
-                    fmt::format("expected no {}: in the whole-system form (a top-level urdf: "
+        top.get(absent).fail(fmt::format("expected no {}: in the whole-system form (a top-level urdf: "
                                 "describes the body and the arm), found one",
                                 absent));
     const std::string base_link =
-        reader.string(top.required("base_link", "the URDF link of the multirotor body"));
-    const std::string tip_link = reader.string(top.required("tip_link", "the URDF tip link"));
+        top.required("base_link", "the URDF link of the multirotor body").string();
+    const std::string tip_link = top.required("tip_link", "the URDF tip link").string();
     UrdfChain chain = urdf_chain(reader, top.get("urdf"), base_link, tip_link, hashed);
     model.base.inertia = chain.root.inertia;
     model.joints = std::move(chain.joints);
@@ -466,8 +323,7 @@ Model load_file(const std::string& path, int depth) {
   } else {
     for (const char* only_whole : {"base_link", "tip_link"})
       if (top.has(only_whole))
-        reader.fail(top.get(only_whole),
-                    fmt::format("expected {}: only beside a top-level urdf: (the whole-system "
+        top.get(only_whole).fail(fmt::format("expected {}: only beside a top-level urdf: (the whole-system "
                                 "form), found it without one",
                                 only_whole));
 
@@ -481,18 +337,16 @@ Model load_file(const std::string& path, int depth) {
     if (arm.has("joints")) {
       for (const char* urdf_key : {"urdf", "root_link", "tip_link"})
         if (arm.has(urdf_key))
-          reader.fail(arm.get(urdf_key),
-                      fmt::format("expected either joints: or urdf: in arm, found {}: beside "
+          arm.get(urdf_key).fail(fmt::format("expected either joints: or urdf: in arm, found {}: beside "
                                   "joints:",
                                   urdf_key));
-      const std::vector<Value> joints = reader.items(arm.get("joints"));
-      if (joints.empty())
-        reader.fail(arm.get("joints"), "expected at least one joint, found an empty list");
+      const std::vector<Value> joints = arm.get("joints").items();
+      if (joints.empty()) arm.get("joints").fail("expected at least one joint, found an empty list");
       std::set<std::string> names = {model.base.name};
       for (const Value& j : joints) {
         auto [joint, link] = reader.joint(j);
         if (!names.insert(link.name).second)
-          reader.fail(j, fmt::format("expected a link name used once (including 'base'), found "
+          j.fail(fmt::format("expected a link name used once (including 'base'), found "
                                      "'{}' twice",
                                      link.name));
         model.joints.push_back(std::move(joint));
@@ -500,8 +354,8 @@ Model load_file(const std::string& path, int depth) {
       }
     } else if (arm.has("urdf")) {
       const std::string root_link =
-          reader.string(arm.required("root_link", "the URDF link the arm is mounted by"));
-      const std::string tip_link = reader.string(arm.required("tip_link", "the URDF tip link"));
+          arm.required("root_link", "the URDF link the arm is mounted by").string();
+      const std::string tip_link = arm.required("tip_link", "the URDF tip link").string();
       UrdfChain chain = urdf_chain(reader, arm.get("urdf"), root_link, tip_link, hashed);
 
       // The root link (with its attachments) is rigid on the body: lump it in at the mount.
@@ -515,9 +369,8 @@ Model load_file(const std::string& path, int depth) {
       model.links = std::move(chain.links);
       X_last_tip = chain.X_last_tip;
     } else {
-      throw DescriptionError(fmt::format("{}:{}: arm: expected joints: (inline) or urdf: with "
-                                         "root_link: and tip_link:, found neither",
-                                         path, arm.value().line));
+      arm.value().fail("expected joints: (inline) or urdf: with root_link: and tip_link:, found "
+                       "neither");
     }
     // The first joint's frame is given in the mount frame.
     model.joints.front().X_parent_joint = X_body_mount * model.joints.front().X_parent_joint;
@@ -527,8 +380,8 @@ Model load_file(const std::string& path, int depth) {
   model.X_base_camera = reader.pose(top.get("camera"), Eigen::Vector3d(0, std::numbers::pi, 0));
   model.X_tip_ee = X_last_tip * reader.pose(top.get("end_effector"));
   if (const Value points = top.get("part_points"); points.present()) {
-    const std::vector<Value> items = reader.items(points);
-    if (items.empty()) reader.fail(points, "expected at least one point [x, y, z], found none");
+    const std::vector<Value> items = points.items();
+    if (items.empty()) points.fail("expected at least one point [x, y, z], found none");
     for (const Value& p : items) model.part_points_ee.push_back(reader.vec3(p));
   } else {
     model.part_points_ee = {Eigen::Vector3d::Zero()};

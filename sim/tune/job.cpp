@@ -1,16 +1,13 @@
 #include "sim/tune/job.hpp"
 
-#include "sim/strict_yaml.hpp"
+#include "io/yaml.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #ifndef ARS_TUNE_REFERENCE_MANIFEST
 #define ARS_TUNE_REFERENCE_MANIFEST ""
@@ -82,19 +79,17 @@ std::string default_manifest(const std::string& model) {
 
 namespace {
 
-// One node of a job file: the shared strict reader, with plain decimal numbers, and the job's
-// own accessors.
-struct Node : sim::yaml::StrictNode<Node, JobError> {
-  double number() const {
-    if (!node.IsScalar()) expected("a number");
-    const std::string& s = node.Scalar();
-    double v = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v))
-      expected("a finite number");
-    return v;
+// One node of a job file: the shared strict reader (io/yaml.hpp) with the job's own accessors.
+struct Node : io::Node {
+  Node(io::Node n) : io::Node(std::move(n)) {}  // NOLINT: every io::Node is one of ours
+  Node get(const std::string& name) const { return io::Node::get(name); }
+  Node required(const std::string& name, const std::string& what) const {
+    return io::Node::required(name, what);
   }
-  double number(double fallback) const { return present() ? number() : fallback; }
+  std::vector<Node> items() const {
+    const std::vector<io::Node> xs = io::Node::items();
+    return {xs.begin(), xs.end()};
+  }
   double in_range(double fallback, double lower, double upper, const char* what) const {
     const double v = number(fallback);
     if (!(v >= lower && v <= upper)) fail(fmt::format("expected {}, found {}", what, v));
@@ -104,7 +99,7 @@ struct Node : sim::yaml::StrictNode<Node, JobError> {
     if (!present()) return fallback;
     const double v = number();
     if (v != std::floor(v) || v < static_cast<double>(lower) || v > static_cast<double>(upper))
-      fail(fmt::format("expected an integer in [{}, {}], found {}", lower, upper, node.Scalar()));
+      fail(fmt::format("expected an integer in [{}, {}], found {}", lower, upper, yaml().Scalar()));
     return static_cast<long>(v);
   }
   std::vector<std::uint64_t> seeds() const {
@@ -121,19 +116,10 @@ std::string resolve(const std::string& job_file, const std::string& path) {
   return (fs::path(job_file).parent_path() / path).lexically_normal().string();
 }
 
-}  // namespace
-
-Job parse_job(const std::string& text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw JobError(fmt::format("{}:{}: (top level): expected YAML, found a syntax error: {}", file,
-                               e.mark.line + 1, e.msg));
-  }
+Job read_job(const Node& top) {
+  const std::string& file = top.file();
   Job job;
   job.file = file;
-  const Node top{{root, "", 1, &job.file}};
   top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "vary",
                     "stability", "ipopt", "gradient"});
   job.name = top.required("name", "a string").string("");
@@ -181,12 +167,11 @@ Job parse_job(const std::string& text, const std::string& file) {
   }
   {
     const Node v = top.required("vary", "a map of gain: [lower, upper]");
-    if (!v.node.IsMap() || v.node.size() == 0) v.expected("a non-empty map of gain: [lower, upper]");
+    if (!v.yaml().IsMap() || v.yaml().size() == 0)
+      v.expected("a non-empty map of gain: [lower, upper]");
     std::set<std::string> seen;
-    for (auto it = v.node.begin(); it != v.node.end(); ++it) {
-      const std::string name = it->first.Scalar();
-      const int l = it->first.Mark().line + 1;
-      const Node item{it->second, "vary." + name, l, &job.file};
+    for (const auto& [name, entry] : v.entries()) {
+      const Node item = entry;
       std::optional<GainVariable> var = GainVariable::parse(name);
       if (!var)
         item.fail(fmt::format("expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found "
@@ -265,12 +250,14 @@ Job parse_job(const std::string& text, const std::string& file) {
   return job;
 }
 
+}  // namespace
+
+Job parse_job(const std::string& text, const std::string& file) {
+  return read_job(io::parse(text, file, io::raise_as<JobError>));
+}
+
 Job load_job(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw JobError(fmt::format("{}: (file): expected a readable job file, found none", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_job(text.str(), path);
+  return read_job(io::load(path, "job file", io::raise_as<JobError>));
 }
 
 }  // namespace ars::tune

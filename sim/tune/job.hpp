@@ -4,6 +4,7 @@
 // "file:line: key: expected ..., found ...").
 #pragma once
 
+#include "io/error.hpp"
 #include "runtime/gains.hpp"
 #include "sim/scenario.hpp"
 
@@ -18,9 +19,9 @@
 namespace ars::tune {
 
 /// The one error type of job files; its message is a single line.
-class JobError : public std::runtime_error {
+class JobError : public io::InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using io::InputError::InputError;
 };
 
 /// One gain the optimiser varies: an outer gain or one entry of an inner diagonal.

@@ -380,8 +380,8 @@ TEST_CASE("bad YAML descriptions throw a DescriptionError naming file, line, key
       {"continuous_lower.yaml",
        replaced(replaced(kTiny, "type: revolute", "type: continuous"), "{lower: -1, upper: 1}",
                 "{lower: -1, velocity: 2}"),
-       {"10: arm.joints[0].limit: expected one of velocity, effort (a continuous joint has no "
-        "lower/upper), found unknown key 'lower'"}},
+       {"10: arm.joints[0].limit: expected one of velocity, effort, found unknown key 'lower'; a "
+        "continuous joint has no lower/upper"}},
       {"zero_axis.yaml", replaced(kTiny, "[0, 0, 1]", "[0, 0, 0]"),
        {"9: arm.joints[0].axis: expected a nonzero axis, found [0, 0, 0]"}},
       {"negative_mass.yaml", replaced(kTiny, "mass: 0.1", "mass: -0.2"),

@@ -64,7 +64,7 @@ TEST_CASE("a bad scenario file is one line on stderr and exit status 2", "[cli]"
   CHECK(r.status == 2);
   CHECK(r.err == "ars sim: " + (d / "s.yaml").string() +
                      ":4: references.v_x: expected one of offset, amplitude, period, phase, "
-                     "found unknown key 'perod'\n");
+                     "found unknown key 'perod'; did you mean 'period'?\n");
   CHECK(run("simulate", d).status == 2);
 }
 

@@ -52,12 +52,12 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
         "duration, seed, rates, "
         "controller, initial, references, noise, model_error, events, limits, metrics, integral, "
         "visual_servo, "
-        "found unknown key 'speed'");
+        "found unknown key 'speed'; did you mean 'seed'?");
   CHECK(error_of("name: t\nduration: -1\nreferences: {}\n") ==
         "x.yaml:2: duration: expected a value > 0 s, found -1");
   CHECK(error_of("name: t\nduration: 1\nreferences:\n  v_z: {amplitude: 0.3, period: fast}\n") ==
-        "x.yaml:4: references.v_z.period: expected a finite number (a decimal, pi, or a "
-        "product/quotient like 2*pi/180), found 'fast'");
+        "x.yaml:4: references.v_z.period: expected a finite number, found 'fast'; write a "
+        "decimal, pi, or a product/quotient like -5*pi/6");
   CHECK(error_of("name: t\nduration: 1\nreferences:\n  q_dot: [{amplitude: 1, period: 2}]\n") ==
         "x.yaml:4: references.q_dot: expected a list of 5 joint-rate references, found a list of 1");
   CHECK(error_of("name: t\nduration: 1\nmodel: z9\nreferences: {}\n") ==
@@ -80,9 +80,9 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
   CHECK(error_of(std::string(kMinimal) + "model_error: {fraction: 1.5}\n") ==
         "x.yaml:5: model_error.fraction: expected a fraction in [0, 1), found '1.5'");
   CHECK_THAT(error_of("name: [\n"), Catch::StartsWith("x.yaml:") &&
-                                        Catch::Contains("expected YAML, found a syntax error"));
+                                        Catch::Contains("expected valid YAML, found a syntax error"));
   CHECK_THROWS_WITH(load_scenario("/nonexistent.yaml"),
-                    "/nonexistent.yaml: (file): expected a readable scenario file, found none");
+                    "/nonexistent.yaml: expected a readable scenario file, found none");
 }
 
 TEST_CASE("a gains file (what ars tune writes) loads, and its errors name file, line and key",
@@ -113,5 +113,5 @@ TEST_CASE("a gains file (what ars tune writes) loads, and its errors name file, 
     CHECK_THAT(e.what(), Catch::Matchers::Contains("unknown key 'kp'"));
   }
   CHECK_THROWS_WITH(load_gains((dir / "missing.yaml").string()),
-                    Catch::Matchers::Contains("missing.yaml: (file): expected a readable gains file"));
+                    Catch::Matchers::Contains("missing.yaml: expected a readable gains file"));
 }

@@ -153,8 +153,8 @@ TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo
   CHECK(error_of(head + square + "  position_anchor: -2\n") ==
         "v.yaml:5: visual_servo.position_anchor: expected a value >= 0 1/s, found -2");
   CHECK(error_of(head + square + "  position_anchor: fast\n") ==
-        "v.yaml:5: visual_servo.position_anchor: expected a finite number (a decimal, pi, or a "
-        "product/quotient like 2*pi/180), found 'fast'");
+        "v.yaml:5: visual_servo.position_anchor: expected a finite number, found 'fast'; write a "
+        "decimal, pi, or a product/quotient like -5*pi/6");
   CHECK(parse_scenario(head + square + "  position_anchor: 0\n", "v.yaml")
             .visual_servo.options.position_anchor == 0);
   CHECK(parse_scenario(head + square, "v.yaml").visual_servo.options.position_anchor == 10);

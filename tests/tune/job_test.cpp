@@ -87,7 +87,7 @@ TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
         "j.yaml:1: training: expected the training seeds (required), found none");
   // A scenario's own error comes through as the scenario file's message.
   CHECK_THROWS_WITH(parse_job("name: t\nscenarios: [/nonexistent.yaml]\n", "j.yaml"),
-                    Contains("/nonexistent.yaml: (file): expected a readable scenario file"));
+                    Contains("/nonexistent.yaml: expected a readable scenario file"));
 }
 
 TEST_CASE("the tuned scenario copy keeps the file and reads back with the tuned gains", "[job]") {

@@ -1,0 +1,24 @@
+// The one error of bad input files and command lines, and its one format:
+//   FILE:LINE: KEY: expected WHAT, found WHAT[; HINT]
+// e.g.
+//   scenarios/x.yaml:12: references.v_z.period: expected a value >= 0 s, found -3
+// (":LINE" is left out where a file has no lines to point at, "KEY: " where no key is at fault).
+// Every format's own error type derives from InputError; the commands print the message as is on
+// one line of stderr and exit non-zero.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace ars::io {
+
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// "FILE:LINE: KEY: WHAT" (":LINE" left out when line is 0, "KEY: " when key is empty).
+std::string located(const std::string& file, int line, const std::string& key,
+                    const std::string& what);
+
+}  // namespace ars::io
