@@ -1,5 +1,6 @@
 #include "sim/experiments.hpp"
 
+#include "io/json.hpp"
 #include "sim/output.hpp"
 
 #include <fmt/format.h>
@@ -20,8 +21,6 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
-
-std::string num(double x) { return json_number(x); }
 
 }  // namespace
 
@@ -97,30 +96,30 @@ CampaignResult run_campaign(const Scenario& scenario, int seeds, int jobs, const
   }
   write_file_atomically(dir + "/runs.csv", csv);
   const double tol = scenario.visual_servo.tolerance;
-  std::string j = "{\n";
-  j += fmt::format("  \"scenario\": \"{}\",\n  \"file\": \"{}\",\n  \"seeds\": [1, {}],\n",
-                   scenario.name, scenario.file, seeds);
-  j += fmt::format(
-      "  \"criterion\": \"RMS 3D error between part and target points over the last "
-      "{} s below {} m, run not diverged\",\n",
-      scenario.visual_servo.final_window, tol);
-  j += fmt::format("  \"runs\": {}, \"reached\": {}, \"share_reached\": {},\n", seeds, out.reached,
-                   num(out.share));
-  j += fmt::format("  \"jobs\": {}, \"wall_s\": {},\n  \"per_seed\": [\n", out.jobs,
-                   num(out.wall_seconds));
-  for (size_t i = 0; i < out.runs.size(); ++i) {
-    const CampaignRun& r = out.runs[i];
-    j += fmt::format(
-        "    {{\"seed\": {}, \"reached\": {}, \"diverged\": {}, \"rms3d_final_m\": {}, "
-        "\"error3d_end_m\": {}, \"thrust_range_N\": [{}, {}], \"max_tilt_deg\": {}, "
-        "\"joints_within_limits\": {}}}{}\n",
-        r.seed, r.metrics.reached ? "true" : "false", r.diverged ? "true" : "false",
-        num(r.metrics.rms3d_final), num(r.metrics.error3d_end), num(r.metrics.thrust_min),
-        num(r.metrics.thrust_max), num(r.metrics.max_tilt_deg),
-        r.metrics.joints_within_limits ? "true" : "false", i + 1 < out.runs.size() ? "," : "");
-  }
-  j += "  ]\n}\n";
-  write_file_atomically(dir + "/summary.json", j);
+  io::Json per_seed = io::Json::array();
+  for (const CampaignRun& r : out.runs)
+    per_seed.push_back({{"seed", r.seed},
+                        {"reached", r.metrics.reached},
+                        {"diverged", r.diverged},
+                        {"rms3d_final_m", r.metrics.rms3d_final},
+                        {"error3d_end_m", r.metrics.error3d_end},
+                        {"thrust_range_N", {r.metrics.thrust_min, r.metrics.thrust_max}},
+                        {"max_tilt_deg", r.metrics.max_tilt_deg},
+                        {"joints_within_limits", r.metrics.joints_within_limits}});
+  io::Json j;
+  j["scenario"] = scenario.name;
+  j["file"] = scenario.file;
+  j["seeds"] = {1, seeds};
+  j["criterion"] = fmt::format("RMS 3D error between part and target points over the last {} s "
+                               "below {} m, run not diverged",
+                               scenario.visual_servo.final_window, tol);
+  j["runs"] = seeds;
+  j["reached"] = out.reached;
+  j["share_reached"] = out.share;
+  j["jobs"] = out.jobs;
+  j["wall_s"] = out.wall_seconds;
+  j["per_seed"] = per_seed;
+  write_file_atomically(dir + "/summary.json", io::to_text(j));
   std::string gp =
       "set terminal pngcairo noenhanced size 1200,600 font ',11'\nset output '.campaign.png.tmp'\n"
       "set datafile separator ','\nset logscale y\nset grid\nset xlabel 'seed'\n"

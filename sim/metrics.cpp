@@ -1,5 +1,7 @@
 #include "sim/metrics.hpp"
 
+#include "io/json.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -7,24 +9,7 @@
 
 namespace ars::sim {
 
-std::string json_number(double x) { return std::isfinite(x) ? fmt::format("{:.9g}", x) : "null"; }
-
 namespace {
-
-std::string num(double x) { return json_number(x); }
-
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
 
 // Mean of column c over rows with t (column t_col) in [t0, t1).
 double mean_over(const Log& log, size_t t_col, size_t c, double t0, double t1) {
@@ -195,138 +180,145 @@ Summary compute_summary(const Simulation& sim) {
 }
 
 std::string summary_json(const Simulation& sim, const Summary& summary, double wall_seconds) {
+  using io::Json;
   const Scenario& s = sim.scenario();
   const Outcome& o = sim.outcome();
-  std::string j = "{\n";
-  j += fmt::format("  \"scenario\": {},\n  \"file\": {},\n  \"model\": {},\n", quoted(s.name),
-                   quoted(s.file), quoted(s.model));
-  j += fmt::format("  \"integral_terms\": {},\n", s.integral ? "true" : "false");
-  j += fmt::format("  \"gains\": {{\"preset\": {}, \"k1\": {}, \"alpha1\": {}, \"k2\": {}, "
-                   "\"alpha2\": {}, \"K_r\": [",
-                   quoted(s.gains_preset), num(sim.controller().gains().outer.k1),
-                   num(sim.controller().gains().outer.alpha1),
-                   num(sim.controller().gains().outer.k2),
-                   num(sim.controller().gains().outer.alpha2));
-  const auto& g = sim.controller().gains().inner;
-  for (Eigen::Index i = 0; i < g.K_r.size(); ++i) j += (i ? ", " : "") + num(g.K_r(i));
-  j += "], \"alpha_r\": [";
-  for (Eigen::Index i = 0; i < g.alpha_r.size(); ++i) j += (i ? ", " : "") + num(g.alpha_r(i));
-  j += "]},\n";
-  j += fmt::format("  \"rates\": {{\"control_hz\": {}, \"camera_hz\": {}, \"plant_substeps\": {}, "
-                   "\"integrator\": \"RK4, input held over the control period\"}},\n",
-                   num(s.control_rate), num(s.camera_rate), s.plant_substeps);
+  auto list = [](const Eigen::VectorXd& v) {
+    Json a = Json::array();
+    for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+    return a;
+  };
+  Json j;
+  j["scenario"] = s.name;
+  j["file"] = s.file;
+  j["model"] = s.model;
+  j["integral_terms"] = s.integral;
+  const runtime::Gains& gains = sim.controller().gains();
+  j["gains"] = {{"preset", s.gains_preset},       {"k1", gains.outer.k1},
+                {"alpha1", gains.outer.alpha1},   {"k2", gains.outer.k2},
+                {"alpha2", gains.outer.alpha2},   {"K_r", list(gains.inner.K_r)},
+                {"alpha_r", list(gains.inner.alpha_r)}};
+  j["rates"] = {{"control_hz", s.control_rate},
+                {"camera_hz", s.camera_rate},
+                {"plant_substeps", s.plant_substeps},
+                {"integrator", "RK4, input held over the control period"}};
   const std::uint64_t* seeds = sim.sensors().stream_seeds();
-  j += fmt::format("  \"seeds\": {{\"scenario\": {}, \"noise\": {}, \"noise_streams\": [{}, {}, {}, "
-                   "{}, {}], \"model_error\": {}}},\n",
-                   s.seed, s.noise_seed(), seeds[0], seeds[1], seeds[2], seeds[3], seeds[4],
-                   s.model_error_seed());
-  j += fmt::format("  \"noise_sd\": {{\"attitude_rad\": {}, \"angular_velocity_rad_s\": {}, "
-                   "\"velocity_m_s\": {}, \"joint_angle_rad\": {}, \"joint_rate_rad_s\": {}}},\n",
-                   num(s.noise.attitude), num(s.noise.angular_velocity), num(s.noise.velocity),
-                   num(s.noise.joint_angle), num(s.noise.joint_rate));
-  j += fmt::format("  \"model_error\": {{\"fraction\": {}, \"bodies\": [", num(s.model_error));
+  j["seeds"] = {{"scenario", s.seed},
+                {"noise", s.noise_seed()},
+                {"noise_streams", {seeds[0], seeds[1], seeds[2], seeds[3], seeds[4]}},
+                {"model_error", s.model_error_seed()}};
+  j["noise_sd"] = {{"attitude_rad", s.noise.attitude},
+                   {"angular_velocity_rad_s", s.noise.angular_velocity},
+                   {"velocity_m_s", s.noise.velocity},
+                   {"joint_angle_rad", s.noise.joint_angle},
+                   {"joint_rate_rad_s", s.noise.joint_rate}};
+  Json bodies = Json::array();
   const auto& f = sim.model_error_factors();
   for (size_t b = 0; b < f.size(); ++b)
-    j += fmt::format("{}{{\"body\": {}, \"mass\": {}, \"com\": {}, \"inertia\": {}}}",
-                     b ? ", " : "", b, num(f[b].mass), num(f[b].com), num(f[b].inertia));
+    bodies.push_back(
+        {{"body", b}, {"mass", f[b].mass}, {"com", f[b].com}, {"inertia", f[b].inertia}});
   const double m_true = [&] {
     double m = 0;
     for (int b = 0; b <= sim.controller().model().num_joints(); ++b)
       m += sim.true_theta_initial()(10 * b);
     return m;
   }();
-  j += fmt::format("], \"total_mass_true_kg\": {}, \"total_mass_controller_kg\": {}}},\n",
-                   num(m_true), num(sim.controller().model().total_mass()));
-  j += fmt::format("  \"outcome\": {{\"diverged\": {}, \"message\": {}, \"end_time_s\": {}, "
-                   "\"duration_s\": {}}},\n",
-                   o.diverged ? "true" : "false", quoted(o.message), num(o.end_time),
-                   num(s.duration));
-  j += fmt::format("  \"rms_after_transient\": {{\"transient_s\": {}, \"worst_fraction\": {}, "
-                   "\"channels\": [\n",
-                   num(s.metrics.transient), num(summary.worst_rms_fraction));
-  for (size_t i = 0; i < summary.channels.size(); ++i) {
-    const ChannelMetrics& c = summary.channels[i];
-    j += fmt::format("    {{\"channel\": {}, \"unit\": {}, \"amplitude\": {}, \"rms\": {}, "
-                     "\"rms_fraction_of_amplitude\": {}, \"max_abs\": {}}}{}\n",
-                     quoted(c.name), quoted(c.unit), num(c.amplitude), num(c.rms),
-                     num(c.rms_fraction), num(c.max_abs),
-                     i + 1 < summary.channels.size() ? "," : "");
+  j["model_error"] = {{"fraction", s.model_error},
+                      {"bodies", bodies},
+                      {"total_mass_true_kg", m_true},
+                      {"total_mass_controller_kg", sim.controller().model().total_mass()}};
+  j["outcome"] = {{"diverged", o.diverged},
+                  {"message", o.message},
+                  {"end_time_s", o.end_time},
+                  {"duration_s", s.duration}};
+  Json channels = Json::array();
+  for (const ChannelMetrics& c : summary.channels)
+    channels.push_back({{"channel", c.name},
+                        {"unit", c.unit},
+                        {"amplitude", c.amplitude},
+                        {"rms", c.rms},
+                        {"rms_fraction_of_amplitude", c.rms_fraction},
+                        {"max_abs", c.max_abs}});
+  j["rms_after_transient"] = {{"transient_s", s.metrics.transient},
+                              {"worst_fraction", summary.worst_rms_fraction},
+                              {"channels", channels}};
+  Json events = Json::array();
+  for (const EventMetrics& ev : summary.events) {
+    Json event_channels = Json::array();
+    for (const ChannelEventMetrics& c : ev.channels)
+      event_channels.push_back({{"channel", c.name},
+                                {"worst_deviation", c.worst},
+                                {"worst_time_s", c.worst_time},
+                                {"recovery_time_s", c.recovery_time},
+                                {"recovered", c.recovered},
+                                {"recovered_within_limit", c.within_limit},
+                                {"mean_error_after", c.mean_after},
+                                {"rms_error_after", c.rms_after}});
+    const double w = s.metrics.thrust_window, lag = s.metrics.thrust_lag;
+    events.push_back({{"time_s", ev.time},
+                      {"payload_kg", ev.mass},
+                      {"tolerance_fraction", s.metrics.tolerance},
+                      {"recovery_limit_s", s.metrics.recovery_limit},
+                      {"thrust_before_N", ev.thrust_before},
+                      {"thrust_after_N", ev.thrust_after},
+                      {"thrust_delta_N", ev.thrust_delta},
+                      {"expected_delta_N", ev.expected_delta},
+                      {"thrust_windows_s", {{ev.time - w, ev.time}, {ev.time - w + lag, ev.time + lag}}},
+                      {"channels", event_channels}});
   }
-  j += "  ]},\n  \"events\": [";
-  for (size_t e = 0; e < summary.events.size(); ++e) {
-    const EventMetrics& ev = summary.events[e];
-    j += fmt::format("{}\n    {{\"time_s\": {}, \"payload_kg\": {}, \"tolerance_fraction\": {}, "
-                     "\"recovery_limit_s\": {},\n     \"thrust_before_N\": {}, \"thrust_after_N\": "
-                     "{}, \"thrust_delta_N\": {}, \"expected_delta_N\": {},\n     \"thrust_windows_s\": "
-                     "[[{}, {}], [{}, {}]],\n     \"channels\": [\n",
-                     e ? "," : "", num(ev.time), num(ev.mass), num(s.metrics.tolerance),
-                     num(s.metrics.recovery_limit), num(ev.thrust_before), num(ev.thrust_after),
-                     num(ev.thrust_delta), num(ev.expected_delta),
-                     num(ev.time - s.metrics.thrust_window), num(ev.time),
-                     num(ev.time - s.metrics.thrust_window + s.metrics.thrust_lag),
-                     num(ev.time + s.metrics.thrust_lag));
-    for (size_t i = 0; i < ev.channels.size(); ++i) {
-      const ChannelEventMetrics& c = ev.channels[i];
-      j += fmt::format("      {{\"channel\": {}, \"worst_deviation\": {}, \"worst_time_s\": {}, "
-                       "\"recovery_time_s\": {}, \"recovered\": {}, \"recovered_within_limit\": {}, "
-                       "\"mean_error_after\": {}, \"rms_error_after\": {}}}{}\n",
-                       quoted(c.name), num(c.worst), num(c.worst_time), num(c.recovery_time),
-                       c.recovered ? "true" : "false", c.within_limit ? "true" : "false",
-                       num(c.mean_after), num(c.rms_after), i + 1 < ev.channels.size() ? "," : "");
-    }
-    j += "    ]}";
-  }
-  j += summary.events.empty() ? "],\n" : "\n  ],\n";
+  j["events"] = events;
   if (summary.visual_servo) {
     const VisualServoMetrics& v = *summary.visual_servo;
     const VisualServoScenario& vs = s.visual_servo;
-    j += "  \"visual_servo\": {\n";
-    j += fmt::format("    \"servo_start_s\": {}, \"initial_distance_m\": {}, \"target_points_W\": [",
-                     num(v.servo_start), num(v.initial_distance));
+    Json targets = Json::array();
     for (Eigen::Index i = 0; i < vs.target.cols(); ++i)
-      j += fmt::format("{}[{}, {}, {}]", i ? ", " : "", num(vs.target(0, i)), num(vs.target(1, i)),
-                       num(vs.target(2, i)));
-    j += "],\n";
-    j += fmt::format("    \"camera\": {{\"fx\": {}, \"fy\": {}, \"cx\": {}, \"cy\": {}, \"width\": {}, "
-                     "\"height\": {}}}, \"noise_sd\": {{\"image_normalised\": {}, \"depth_m\": {}}},\n"
-                     "    \"camera_seeds\": [{}, {}],\n",
-                     num(vs.camera.fx), num(vs.camera.fy), num(vs.camera.cx), num(vs.camera.cy),
-                     num(vs.camera.width), num(vs.camera.height), num(vs.noise.image),
-                     num(vs.noise.depth), sim.camera()->image_seed(), sim.camera()->depth_seed());
-    j += fmt::format("    \"error_norm_start\": {}, \"error_norm_end\": {},\n", num(v.error_norm_start),
-                     num(v.error_norm_end));
-    j += fmt::format("    \"error3d_start_m\": {}, \"error3d_end_m\": {}, \"tolerance_m\": {}, "
-                     "\"time_to_tolerance_s\": {},\n",
-                     num(v.error3d_start), num(v.error3d_end), num(v.tolerance),
-                     num(v.time_to_tolerance));
-    j += fmt::format("    \"final_window_s\": {}, \"rms3d_final_window_m\": {}, \"reached\": {},\n",
-                     num(v.final_window), num(v.rms3d_final), v.reached ? "true" : "false");
-    j += fmt::format("    \"weights\": {{\"uav_start\": {}, \"arm_start\": {}, \"uav_end\": {}, "
-                     "\"arm_end\": {}}},\n",
-                     num(v.uav_weight_start), num(v.arm_weight_start), num(v.uav_weight_end),
-                     num(v.arm_weight_end));
-    j += fmt::format("    \"thrust_range_N\": [{}, {}], \"max_tilt_deg\": {},\n", num(v.thrust_min),
-                     num(v.thrust_max), num(v.max_tilt_deg));
-    j += "    \"joints_rad\": [";
-    for (size_t i = 0; i < v.joints.size(); ++i)
-      j += fmt::format("{}{{\"min\": {}, \"max\": {}, \"lower\": {}, \"upper\": {}, \"within\": {}}}",
-                       i ? ", " : "", num(v.joints[i].min), num(v.joints[i].max),
-                       num(v.joints[i].lower), num(v.joints[i].upper),
-                       v.joints[i].within ? "true" : "false");
-    j += fmt::format("], \"joints_within_limits\": {},\n", v.joints_within_limits ? "true" : "false");
-    j += fmt::format("    \"smoothness\": {{\"thrust_total_variation_N_per_s\": {}, "
-                     "\"torque_total_variation_Nm_per_s\": {}, "
-                     "\"velocity_reference_total_variation_m_per_s2\": {}}},\n",
-                     num(v.thrust_variation), num(v.torque_variation), num(v.reference_variation));
-    j += fmt::format("    \"frames\": {}, \"frames_with_lost_points\": {}, \"max_condition\": {}, "
-                     "\"saturated_share\": {}\n  }},\n",
-                     v.frames, v.frames_with_lost_points, num(v.max_condition),
-                     num(v.saturated_share));
+      targets.push_back({vs.target(0, i), vs.target(1, i), vs.target(2, i)});
+    Json joints = Json::array();
+    for (const JointRange& r : v.joints)
+      joints.push_back({{"min", r.min},
+                        {"max", r.max},
+                        {"lower", r.lower},
+                        {"upper", r.upper},
+                        {"within", r.within}});
+    Json vj;
+    vj["servo_start_s"] = v.servo_start;
+    vj["initial_distance_m"] = v.initial_distance;
+    vj["target_points_W"] = targets;
+    vj["camera"] = {{"fx", vs.camera.fx},       {"fy", vs.camera.fy},
+                    {"cx", vs.camera.cx},       {"cy", vs.camera.cy},
+                    {"width", vs.camera.width}, {"height", vs.camera.height}};
+    vj["noise_sd"] = {{"image_normalised", vs.noise.image}, {"depth_m", vs.noise.depth}};
+    vj["camera_seeds"] = {sim.camera()->image_seed(), sim.camera()->depth_seed()};
+    vj["error_norm_start"] = v.error_norm_start;
+    vj["error_norm_end"] = v.error_norm_end;
+    vj["error3d_start_m"] = v.error3d_start;
+    vj["error3d_end_m"] = v.error3d_end;
+    vj["tolerance_m"] = v.tolerance;
+    vj["time_to_tolerance_s"] = v.time_to_tolerance;
+    vj["final_window_s"] = v.final_window;
+    vj["rms3d_final_window_m"] = v.rms3d_final;
+    vj["reached"] = v.reached;
+    vj["weights"] = {{"uav_start", v.uav_weight_start},
+                     {"arm_start", v.arm_weight_start},
+                     {"uav_end", v.uav_weight_end},
+                     {"arm_end", v.arm_weight_end}};
+    vj["thrust_range_N"] = {v.thrust_min, v.thrust_max};
+    vj["max_tilt_deg"] = v.max_tilt_deg;
+    vj["joints_rad"] = joints;
+    vj["joints_within_limits"] = v.joints_within_limits;
+    vj["smoothness"] = {{"thrust_total_variation_N_per_s", v.thrust_variation},
+                        {"torque_total_variation_Nm_per_s", v.torque_variation},
+                        {"velocity_reference_total_variation_m_per_s2", v.reference_variation}};
+    vj["frames"] = v.frames;
+    vj["frames_with_lost_points"] = v.frames_with_lost_points;
+    vj["max_condition"] = v.max_condition;
+    vj["saturated_share"] = v.saturated_share;
+    j["visual_servo"] = vj;
   }
-  j += fmt::format("  \"timing\": {{\"steps\": {}, \"wall_s\": {}, \"real_time_factor\": {}}}\n}}\n",
-                   sim.steps(), num(wall_seconds),
-                   num(wall_seconds > 0 ? o.end_time / wall_seconds : std::nan("")));
-  return j;
+  j["timing"] = {{"steps", sim.steps()},
+                 {"wall_s", wall_seconds},
+                 {"real_time_factor", wall_seconds > 0 ? o.end_time / wall_seconds : std::nan("")}};
+  return io::to_text(j);
 }
 
 }  // namespace ars::sim

@@ -84,9 +84,6 @@ struct Summary {
   std::optional<VisualServoMetrics> visual_servo;  ///< for visual-servo scenarios
 };
 
-/// A JSON number: 9 significant digits, null when not finite.
-std::string json_number(double x);
-
 /// Computes the metrics from a finished (or diverged) run's log.
 Summary compute_summary(const Simulation& sim);
 

@@ -1,11 +1,11 @@
 #include "sim/tune/stability_bound.hpp"
 
+#include "io/json.hpp"
 #include "runtime/geometry.hpp"
 
 #include "sim/rng.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <Eigen/SVD>
 
@@ -59,29 +59,20 @@ BoundTerms bound_terms(const Eigen::MatrixXd& B, const Eigen::Matrix3d& A, doubl
 }
 
 std::vector<JointRange> read_joint_limits(const std::string& manifest_path) {
-  // The manifest is JSON, which yaml-cpp reads as YAML flow style.
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(manifest_path);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(fmt::format("{}: expected a readable model manifest (NAME.json), "
-                                         "found: {}", manifest_path, e.what()));
-  }
-  const YAML::Node limits = root["joint_limits"];
-  if (!limits || !limits.IsSequence())
-    throw std::runtime_error(fmt::format("{}: joint_limits: expected a list, found none",
-                                         manifest_path));
+  using io::Json;
+  const Json root = io::read_json(manifest_path, "model manifest (NAME.json)");
+  const Json& limits =
+      io::json_member(root, "joint_limits", "a list", &Json::is_array, manifest_path, "joint_limits");
   std::vector<JointRange> joints;
-  for (const YAML::Node& j : limits) {
+  for (const Json& j : limits) {
+    const std::string key = fmt::format("joint_limits[{}]", joints.size());
     JointRange r;
-    try {
-      r.name = j["name"].as<std::string>();
-      r.lower = j["lower"].as<double>();
-      r.upper = j["upper"].as<double>();
-    } catch (const YAML::Exception&) {
-      throw std::runtime_error(fmt::format("{}: joint_limits[{}]: expected name, lower, upper",
-                                           manifest_path, joints.size()));
-    }
+    r.name = io::json_member(j, "name", "a string", &Json::is_string, manifest_path, key + ".name")
+                 .get<std::string>();
+    r.lower = io::json_member(j, "lower", "a number", &Json::is_number, manifest_path, key + ".lower")
+                  .get<double>();
+    r.upper = io::json_member(j, "upper", "a number", &Json::is_number, manifest_path, key + ".upper")
+                  .get<double>();
     joints.push_back(r);
   }
   return joints;

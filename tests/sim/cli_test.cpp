@@ -1,5 +1,8 @@
 // The `ars sim` command line: outputs, exit codes and its one-line errors.
+#include "runtime/gains.hpp"
+
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdlib>
@@ -97,6 +100,18 @@ TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and ex
   CHECK(fs::exists(d / "out" / "summary.json"));
   CHECK(fs::exists(d / "out" / "runs.csv"));
   CHECK(slurp(d / "out" / "summary.json").find("\"share_reached\"") != std::string::npos);
+  // The campaign's summary is JSON whose counts agree with its runs.csv and its stdout.
+  const nlohmann::json c = nlohmann::json::parse(slurp(d / "out" / "summary.json"));
+  CHECK(c.at("runs") == 2);
+  CHECK(c.at("seeds") == nlohmann::json::array({1, 2}));
+  REQUIRE(c.at("per_seed").size() == 2);
+  int reached = 0;
+  for (const auto& run : c.at("per_seed")) reached += run.at("reached").get<bool>() ? 1 : 0;
+  CHECK(c.at("reached") == reached);
+  CHECK(c.at("share_reached").get<double>() == reached / 2.0);
+  CHECK_THAT(ok.out, Catch::Contains(std::to_string(reached) + " of 2 seeds reach the target"));
+  const std::string csv = slurp(d / "out" / "runs.csv");
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);  // header and two seeds
 
   const Result velocity = run("campaign " ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml --out " +
                                   (d / "v").string(),
@@ -204,4 +219,52 @@ TEST_CASE("options keep their spellings: --out=DIR and --out DIR alike", "[cli]"
                            " --no-plots --quiet", d);
   CHECK(r.status == 0);
   CHECK(fs::exists(d / "out" / "summary.json"));
+}
+
+TEST_CASE("summary.json is JSON with the documented keys, values from the run", "[cli][json]") {
+  const fs::path d = fresh("json");
+  // A name with quotes and a backslash: written escaped, read back the same.
+  write(d / "s.yaml", "name: 'q\"uo\\te'\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n"
+                      "controller: {gains: {preset: paper_velocity_control}}\n");
+  REQUIRE(run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() +
+                  " --no-plots --quiet", d)
+              .status == 0);
+  const nlohmann::json j = nlohmann::json::parse(slurp(d / "out" / "summary.json"));
+  CHECK(j.at("scenario") == "q\"uo\\te");
+  CHECK(j.at("file") == (d / "s.yaml").string());
+  CHECK(j.at("model") == "reference");
+  CHECK(j.at("integral_terms") == true);
+  const auto paper = ars::runtime::Gains::paper_velocity_control();
+  CHECK(j.at("gains").at("preset") == "paper_velocity_control");
+  CHECK(j.at("gains").at("k1").get<double>() == paper.outer.k1);
+  REQUIRE(j.at("gains").at("K_r").size() == static_cast<size_t>(paper.inner.K_r.size()));
+  for (Eigen::Index i = 0; i < paper.inner.K_r.size(); ++i)
+    CHECK(j.at("gains").at("K_r")[static_cast<size_t>(i)].get<double>() == paper.inner.K_r(i));
+  CHECK(j.at("rates").at("control_hz").get<double>() == 1000);
+  CHECK(j.at("rates").at("plant_substeps") == 1);
+  CHECK(j.at("seeds").at("scenario") == 1);
+  CHECK(j.at("seeds").at("noise_streams").size() == 5);
+  CHECK(j.at("outcome").at("diverged") == false);
+  // The last control step starts 1 ms before the end.
+  CHECK(j.at("outcome").at("end_time_s").get<double>() == Approx(0.499));
+  CHECK(j.at("outcome").at("duration_s").get<double>() == 0.5);
+  CHECK(j.at("events").empty());
+  CHECK_FALSE(j.contains("visual_servo"));
+  // 500 control steps of 1 ms.
+  CHECK(j.at("timing").at("steps") == 500);
+  // The keys in the order summary.json has always had them.
+  std::vector<std::string> keys;
+  const auto ordered = nlohmann::ordered_json::parse(slurp(d / "out" / "summary.json"));
+  for (const auto& [k, v] : ordered.items()) keys.push_back(k);
+  CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms", "gains",
+                                         "rates", "seeds", "noise_sd", "model_error", "outcome",
+                                         "rms_after_transient", "events", "timing"});
+  // One channel per reference, with the scenario's amplitude.
+  const auto& channels = j.at("rms_after_transient").at("channels");
+  REQUIRE(!channels.empty());
+  CHECK(channels[0].at("channel") == "v_x");
+  CHECK(channels[0].at("unit") == "m/s");
+  CHECK(channels[0].at("amplitude").get<double>() == 0.2);
+  // The default transient (2 s) outlasts the run: no samples, so the RMS is null, not a number.
+  CHECK(channels[0].at("rms").is_null());
 }
