@@ -1,7 +1,7 @@
 # Install, export and package rules. `cmake --install build --prefix P` lays out
 #
 #   P/bin/ars-gen, P/bin/ars                         (components generator, sim)
-#   P/include/ars/{runtime,sim}/*.hpp, reference.h   (component dev, with the static libraries,
+#   P/include/ars/{runtime,sim,io}/*.hpp, reference.h (component dev, with the static libraries,
 #   P/lib/libars_*.a, P/lib/cmake/ars/               the CMake package and ArsModel.cmake)
 #   P/share/ars/{scenarios,jobs,models,generated/reference}   (component sim: the data)
 #   P/share/doc/ars/                                 (component doc: README.md, docs/)
@@ -32,7 +32,7 @@ endforeach()
 # The reference model's kernels as a shared library beside its manifest, for the Python module
 # (ars.reference(), ars.load of the folder).
 add_library(ars_model_reference_module MODULE "${PROJECT_SOURCE_DIR}/generated/reference/reference.c")
-target_link_libraries(ars_model_reference_module PRIVATE m)
+target_link_libraries(ars_model_reference_module PRIVATE ars::kernels_abi m)
 set_target_properties(ars_model_reference_module PROPERTIES C_STANDARD 99 OUTPUT_NAME ars_model_reference
                       LIBRARY_OUTPUT_DIRECTORY "${ARS_REFERENCE_DATA_DIR}")
 
@@ -40,25 +40,28 @@ set_target_properties(ars_model_reference_module PROPERTIES C_STANDARD 99 OUTPUT
 # find_package(ars).
 add_executable(ars::ars-gen ALIAS ars-gen)
 
-# Exported names: ars::runtime, ars::sim, ars::model_reference, ars::ars-gen.
+# Exported names: ars::runtime, ars::sim, ars::model_reference, ars::ars-gen; ars::io (the
+# input/output layer) because ars::sim links it publicly: the simulator's errors are
+# io::InputErrors and its static library needs ars_io's at link time.
 set_target_properties(ars_runtime PROPERTIES EXPORT_NAME runtime)
 set_target_properties(ars_sim PROPERTIES EXPORT_NAME sim)
 set_target_properties(ars_model_reference PROPERTIES EXPORT_NAME model_reference)
 set_target_properties(ars_warnings PROPERTIES EXPORT_NAME warnings)
 set_target_properties(ars_kernels_abi PROPERTIES EXPORT_NAME kernels_abi)
-foreach(target ars_runtime ars_sim ars_model_reference ars_kernels_abi)
+set_target_properties(ars_io PROPERTIES EXPORT_NAME io)
+foreach(target ars_runtime ars_sim ars_model_reference ars_kernels_abi ars_io)
   target_include_directories(${target} INTERFACE "$<INSTALL_INTERFACE:${ARS_INSTALL_INCLUDEDIR}>")
 endforeach()
 
 install(TARGETS ars-gen EXPORT ars-generator RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         COMPONENT generator)
 install(TARGETS ars RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT sim)
-install(TARGETS ars_runtime ars_sim ars_model_reference ars_warnings ars_kernels_abi EXPORT ars-dev
+install(TARGETS ars_runtime ars_sim ars_model_reference ars_warnings ars_kernels_abi ars_io EXPORT ars-dev
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 
-# Headers: the runtime's and the simulator's public headers, the reference model's C and
-# Eigen headers.
-foreach(folder runtime sim)
+# Headers: the runtime's, the simulator's and the io layer's public headers, the reference
+# model's C and Eigen headers.
+foreach(folder runtime sim io)
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/${folder}/" DESTINATION "${ARS_INSTALL_INCLUDEDIR}/${folder}"
           COMPONENT dev FILES_MATCHING PATTERN "*.hpp" PATTERN "tune" EXCLUDE)
 endforeach()
@@ -126,7 +129,8 @@ set(CPACK_DEBIAN_DEV_PACKAGE_NAME ars-dev)
 set(CPACK_COMPONENT_DEV_DESCRIPTION
     "ars: the controller and simulator libraries, headers, CMake package (ars_add_model)")
 set(CPACK_COMPONENT_DEV_DEPENDS generator)
-set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev (>= 3.4), libfmt-dev, libyaml-cpp-dev")
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
+    "libeigen3-dev (>= 3.4), libfmt-dev, libyaml-cpp-dev, nlohmann-json3-dev, libcli11-dev")
 set(CPACK_DEBIAN_DOC_PACKAGE_NAME ars-doc)
 set(CPACK_DEBIAN_DOC_PACKAGE_ARCHITECTURE all)
 set(CPACK_COMPONENT_DOC_DESCRIPTION "ars: README and design documents")

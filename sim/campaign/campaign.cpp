@@ -1,5 +1,6 @@
 #include "sim/campaign/campaign.hpp"
 
+#include "io/json.hpp"
 #include "sim/campaign/engine.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
@@ -50,15 +51,6 @@ double quantile(const std::vector<double>& sorted, double q) {
 
 namespace {
 
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
@@ -67,30 +59,27 @@ std::string csv_field(const std::string& s) {
 }
 
 // A sweep value in JSON: a number when it is one, else its YAML text as a string.
-std::string json_value(const std::string& text) {
+io::Json json_value(const std::string& text) {
   double v = 0;
   const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec == std::errc() && p == text.data() + text.size() && std::isfinite(v))
-    return sim::json_number(v);
-  return quoted(text);
+  if (ec == std::errc() && p == text.data() + text.size() && std::isfinite(v)) return v;
+  return text;
 }
-
-std::string num(double x) { return sim::json_number(x); }
 
 constexpr double kQuantiles[] = {0.05, 0.25, 0.5, 0.75, 0.95};
 constexpr const char* kQuantileNames[] = {"q05", "q25", "q50", "q75", "q95"};
 
-// The statistics of a group of runs (one sweep point, or all of them).
-std::string group_json(const Campaign& c, const Result& r, const std::vector<size_t>& runs,
-                       const std::string& indent) {
+// The statistics of a group of runs (one sweep point, or all of them), added to `j`.
+void group_json(const Campaign& c, const Result& r, const std::vector<size_t>& runs, io::Json& j) {
   size_t passed = 0, diverged = 0;
   for (size_t i : runs) passed += r.runs[i].passed, diverged += r.runs[i].diverged;
   const auto [lo, hi] = wilson_interval(passed, runs.size());
-  std::string j = fmt::format(
-      "{0}\"runs\": {1}, \"passed\": {2}, \"diverged\": {3},\n{0}\"success_rate\": {4}, "
-      "\"interval_95\": [{5}, {6}],\n{0}\"metrics\": {{\n",
-      indent, runs.size(), passed, diverged, num(runs.empty() ? 0 : double(passed) / runs.size()),
-      num(lo), num(hi));
+  j["runs"] = runs.size();
+  j["passed"] = passed;
+  j["diverged"] = diverged;
+  j["success_rate"] = runs.empty() ? 0.0 : double(passed) / static_cast<double>(runs.size());
+  j["interval_95"] = {lo, hi};
+  io::Json metrics = io::Json::object();
   for (size_t m = 0; m < c.metrics.size(); ++m) {
     std::vector<double> v;
     for (size_t i : runs)
@@ -98,15 +87,16 @@ std::string group_json(const Campaign& c, const Result& r, const std::vector<siz
     std::sort(v.begin(), v.end());
     double mean = 0;
     for (double x : v) mean += x / static_cast<double>(v.size());
-    j += fmt::format("{}  {}: {{\"finite\": {}, \"mean\": {}, \"min\": {}", indent,
-                     quoted(c.metrics[m]), v.size(), num(v.empty() ? std::nan("") : mean),
-                     num(v.empty() ? std::nan("") : v.front()));
+    io::Json stats;  // non-finite numbers (no finite value) are written as null
+    stats["finite"] = v.size();
+    stats["mean"] = v.empty() ? std::nan("") : mean;
+    stats["min"] = v.empty() ? std::nan("") : v.front();
     for (size_t q = 0; q < std::size(kQuantiles); ++q)
-      j += fmt::format(", \"{}\": {}", kQuantileNames[q], num(quantile(v, kQuantiles[q])));
-    j += fmt::format(", \"max\": {}}}{}\n", num(v.empty() ? std::nan("") : v.back()),
-                     m + 1 < c.metrics.size() ? "," : "");
+      stats[kQuantileNames[q]] = quantile(v, kQuantiles[q]);
+    stats["max"] = v.empty() ? std::nan("") : v.back();
+    metrics[c.metrics[m]] = stats;
   }
-  return j + indent + "}";
+  j["metrics"] = metrics;
 }
 
 std::string journal_header(const Campaign& c) {
@@ -307,34 +297,36 @@ std::string runs_csv(const Campaign& c, const Result& r) {
 }
 
 std::string summary_json(const Campaign& c, const Result& r) {
-  std::string j = "{\n";
-  j += fmt::format("  \"campaign\": {},\n  \"file\": {},\n  \"scenario\": {},\n", quoted(c.name),
-                   quoted(c.file), quoted(c.scenario_file));
-  j += "  \"seeds\": [";
-  for (size_t i = 0; i < c.seeds.size(); ++i) j += (i ? ", " : "") + std::to_string(c.seeds[i]);
-  j += "],\n";
-  j += fmt::format("  \"sweep\": {{\"mode\": {}, \"axes\": [", quoted(c.sweep_mode));
-  for (size_t i = 0; i < c.axes.size(); ++i) j += (i ? ", " : "") + quoted(c.axes[i]);
-  j += fmt::format("], \"points\": {}}},\n", c.points.size());
-  j += fmt::format("  \"criterion\": {},\n", quoted(c.criterion.text()));
-  j += "  \"interval\": \"95% Wilson score interval of the success rate (z = 1.959964)\",\n";
-  j += "  \"quantiles\": \"over each metric's finite values (finite: how many runs had one), "
-       "linear between order statistics (Hyndman-Fan type 7)\",\n";
+  io::Json j;
+  j["campaign"] = c.name;
+  j["file"] = c.file;
+  j["scenario"] = c.scenario_file;
+  j["seeds"] = c.seeds;
+  j["sweep"] = {{"mode", c.sweep_mode}, {"axes", c.axes}, {"points", c.points.size()}};
+  j["criterion"] = c.criterion.text();
+  j["interval"] = "95% Wilson score interval of the success rate (z = 1.959964)";
+  j["quantiles"] =
+      "over each metric's finite values (finite: how many runs had one), linear between order "
+      "statistics (Hyndman-Fan type 7)";
   std::vector<size_t> all(r.runs.size());
   for (size_t i = 0; i < all.size(); ++i) all[i] = i;
-  j += "  \"all\": {\n" + group_json(c, r, all, "    ") + "\n  },\n";
-  j += "  \"points\": [\n";
+  io::Json& whole = j["all"];
+  whole = io::Json::object();
+  group_json(c, r, all, whole);
+  io::Json points = io::Json::array();
   for (size_t p = 0; p < c.points.size(); ++p) {
     std::vector<size_t> runs;
     for (size_t s = 0; s < c.seeds.size(); ++s) runs.push_back(p * c.seeds.size() + s);
-    j += fmt::format("    {{\n      \"point\": {},\n      \"values\": {{", p);
-    for (size_t a = 0; a < c.axes.size(); ++a)
-      j += fmt::format("{}{}: {}", a ? ", " : "", quoted(c.axes[a]),
-                       json_value(c.point_values[p][a]));
-    j += "},\n" + group_json(c, r, runs, "      ") +
-         fmt::format("\n    }}{}\n", p + 1 < c.points.size() ? "," : "");
+    io::Json point;
+    point["point"] = p;
+    io::Json values = io::Json::object();
+    for (size_t a = 0; a < c.axes.size(); ++a) values[c.axes[a]] = json_value(c.point_values[p][a]);
+    point["values"] = values;
+    group_json(c, r, runs, point);
+    points.push_back(point);
   }
-  return j + "  ]\n}\n";
+  j["points"] = points;
+  return io::to_text(j);
 }
 
 Result run(const Campaign& c, const Options& options) {

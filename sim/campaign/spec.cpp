@@ -1,8 +1,8 @@
 #include "sim/campaign/spec.hpp"
 
+#include "io/yaml.hpp"
 #include "sim/campaign/run.hpp"
 #include "sim/rng.hpp"
-#include "sim/strict_yaml.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -35,35 +35,39 @@ sim::Scenario Campaign::scenario_of(std::size_t run) const {
 
 namespace {
 
-// A node of a campaign file: the shared strict reader with plain decimal numbers.
-struct Node : sim::yaml::StrictNode<Node, CampaignError> {
-  double number() const {
-    if (!node.IsScalar()) expected("a number");
-    const std::string& s = node.Scalar();
-    double v = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v))
-      expected("a finite number");
-    return v;
+// A node of a campaign file: the shared strict reader (io/yaml.hpp) with the campaign's own
+// accessors. A key given with no value (`sweep:`) counts as absent, as before the one reader.
+struct Node : io::Node {
+  Node() : io::Node(YAML::Node(YAML::NodeType::Undefined), "", 0, nullptr) {}
+  Node(io::Node n) : io::Node(std::move(n)) {}  // NOLINT: every io::Node is one of ours
+  bool present() const { return io::Node::present() && !yaml().IsNull(); }
+  Node get(const std::string& name) const { return io::Node::get(name); }
+  Node required(const std::string& name, const std::string& what) const {
+    Node n = io::Node::required(name, what);  // throws when the key is absent
+    if (!n.present()) n.fail(fmt::format("expected {} (required), found none", what));
+    return n;
   }
+  std::vector<Node> items() const {
+    const std::vector<io::Node> xs = io::Node::items();
+    return {xs.begin(), xs.end()};
+  }
+  std::string string(const std::string& fallback) const {
+    return present() ? io::Node::string() : fallback;
+  }
+  bool boolean(bool fallback) const { return present() ? io::Node::boolean() : fallback; }
   std::uint64_t integer(double lower, double upper) const {
     const double v = number();
     if (v != std::floor(v) || v < lower || v > upper)
       expected(fmt::format("an integer in [{}, {}]", lower, upper));
     return static_cast<std::uint64_t>(v);
   }
-  bool boolean(bool fallback) const {
-    if (!present()) return fallback;
-    bool b = false;
-    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, b)) expected("true or false");
-    return b;
-  }
 };
 
 std::string read_text(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
-    throw CampaignError(fmt::format("{}: (file): expected a readable {}, found none", path, what));
+    throw CampaignError(
+        io::located(path, 0, "", fmt::format("expected a readable {}, found none", what)));
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -128,7 +132,7 @@ std::string set_path(YAML::Node root, const std::vector<Step>& steps, const YAML
     if (s.index >= 0) {
       if (!cur.IsSequence() || static_cast<size_t>(s.index) >= cur.size())
         return fmt::format("expected a list with an element [{}] in the scenario, found {}",
-                           s.index, sim::yaml::describe(cur));
+                           s.index, io::describe(cur));
       if (last) {
         cur[static_cast<size_t>(s.index)] = YAML::Clone(value);
         return {};
@@ -138,7 +142,7 @@ std::string set_path(YAML::Node root, const std::vector<Step>& steps, const YAML
     } else {
       if (!cur.IsMap() && !cur.IsNull())
         return fmt::format("expected a map holding '{}' in the scenario, found {}", s.key,
-                           sim::yaml::describe(cur));
+                           io::describe(cur));
       if (last) {
         cur[s.key] = YAML::Clone(value);
         return {};
@@ -199,17 +203,12 @@ bool is_campaign_file(const std::string& path) {
   }
 }
 
-Campaign parse_campaign(const std::string& text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw CampaignError(fmt::format("{}:{}: (top level): expected YAML, found a syntax error: {}",
-                                    file, e.mark.line + 1, e.msg));
-  }
+namespace {
+
+Campaign read_campaign(const Node& top) {
+  const std::string file = top.file();
   Campaign c;
   c.file = file;
-  const Node top{{root, "", 1, &c.file}};
   top.require_keys({"name", "scenario", "seeds", "sweep", "criterion", "plots"});
   const std::filesystem::path base = std::filesystem::path(file).parent_path();
   auto relative = [&](const std::string& p) {
@@ -224,9 +223,9 @@ Campaign parse_campaign(const std::string& text, const std::string& file) {
   // Seeds: a list, or a range {first, last}.
   const Node seeds = top.required("seeds", "a list of seeds or {first: A, last: B}");
   constexpr double kMaxSeed = 9.007199254740992e15;
-  if (seeds.node.IsSequence()) {
+  if (seeds.yaml().IsSequence()) {
     for (const Node& s : seeds.items()) c.seeds.push_back(s.integer(0, kMaxSeed));
-  } else if (seeds.node.IsMap()) {
+  } else if (seeds.yaml().IsMap()) {
     seeds.require_keys({"first", "last"});
     const std::uint64_t first = seeds.required("first", "the first seed").integer(0, kMaxSeed);
     const Node last_node = seeds.required("last", "the last seed");
@@ -254,8 +253,8 @@ Campaign parse_campaign(const std::string& text, const std::string& file) {
   }();
   YAML::Node scenario_root;
   try {
-    scenario_root = YAML::Load(scenario_text);
     c.points.push_back(sim::parse_scenario(scenario_text, c.scenario_file));
+    scenario_root = YAML::Load(scenario_text);
   } catch (const YAML::Exception& e) {
     scenario_node.fail(fmt::format("expected a scenario file, found a YAML error in {}: {}",
                                    c.scenario_file, e.msg));
@@ -308,7 +307,7 @@ Campaign parse_campaign(const std::string& text, const std::string& file) {
         axis.lo = lh[0].number(), axis.hi = lh[1].number();
         if (!(axis.hi >= axis.lo)) a.get("uniform").expected("low <= high");
       } else {
-        for (const Node& v : a.get("values").items()) axis.values.push_back(v.node);
+        for (const Node& v : a.get("values").items()) axis.values.push_back(v.yaml());
         if (axis.values.empty()) a.get("values").expected("at least one value");
       }
       c.axes.push_back(axis.key);
@@ -374,7 +373,7 @@ Campaign parse_campaign(const std::string& text, const std::string& file) {
         throw CampaignError(
             fmt::format("{}:{}: sweep: expected values the scenario {} accepts, "
                         "found {}: {}",
-                        file, axes.front().where.line, c.scenario_file, at,
+                        file, axes.front().where.line(), c.scenario_file, at,
                         without_location(err.what(), c.scenario_file)));
       }
       hash(h, swept);
@@ -390,10 +389,10 @@ Campaign parse_campaign(const std::string& text, const std::string& file) {
           s.gains_preset = path;
           hash(h, read_text(path, "gains file"));
         } else if (axes[k].key == kNoiseScale) {
-          double f = 0;
-          const std::string& t = values[k].IsScalar() ? values[k].Scalar() : std::string();
-          const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), f);
-          if (ec != std::errc() || ptr != t.data() + t.size() || !(f >= 0) || !std::isfinite(f))
+          const std::optional<double> factor =
+              values[k].IsScalar() ? io::parse_number(values[k].Scalar()) : std::nullopt;
+          const double f = factor.value_or(-1);
+          if (!(f >= 0))
             axes[k].where.fail(
                 fmt::format("{}: expected a factor >= 0, found {}", kNoiseScale, texts[k]));
           s.noise.attitude *= f, s.noise.angular_velocity *= f, s.noise.velocity *= f;
@@ -437,8 +436,14 @@ Campaign parse_campaign(const std::string& text, const std::string& file) {
   return c;
 }
 
+}  // namespace
+
+Campaign parse_campaign(const std::string& text, const std::string& file) {
+  return read_campaign(io::parse(text, file, io::raise_as<CampaignError>));
+}
+
 Campaign load_campaign(const std::string& path) {
-  return parse_campaign(read_text(path, "campaign file"), path);
+  return read_campaign(io::load(path, "campaign file", io::raise_as<CampaignError>));
 }
 
 Campaign seeds_campaign(const sim::Scenario& scenario, int seeds) {

@@ -5,20 +5,20 @@
 // campaign is the same list of runs wherever and however often it is run.
 #pragma once
 
+#include "io/error.hpp"
 #include "sim/scenario.hpp"
 
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace ars::campaign {
 
-/// The one error type of campaign files; its message is one line naming the file, the line,
-/// the key, what was expected and what was found.
-class CampaignError : public std::runtime_error {
+/// The one error type of campaign files; its message is one line in the one format of
+/// io/error.hpp: file:line: key: expected ..., found ...
+class CampaignError : public io::InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using io::InputError::InputError;
 };
 
 /// One condition of the criterion: metric < bound (below) or metric > bound (above).

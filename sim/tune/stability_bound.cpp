@@ -1,5 +1,6 @@
 #include "sim/tune/stability_bound.hpp"
 
+#include "io/json.hpp"
 #include "runtime/geometry.hpp"
 
 #include "sim/rng.hpp"

@@ -1,5 +1,8 @@
 // The `ars sim` command line: outputs, exit codes and its one-line errors.
+#include "runtime/gains.hpp"
+
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdlib>
@@ -64,7 +67,7 @@ TEST_CASE("a bad scenario file is one line on stderr and exit status 2", "[cli]"
   CHECK(r.status == 2);
   CHECK(r.err == "ars sim: " + (d / "s.yaml").string() +
                      ":4: references.v_x: expected one of offset, amplitude, period, phase, "
-                     "found unknown key 'perod'\n");
+                     "found unknown key 'perod'; did you mean 'period'?\n");
   CHECK(run("simulate", d).status == 2);
 }
 
@@ -97,6 +100,30 @@ TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and ex
   CHECK(fs::exists(d / "out" / "summary.json"));
   CHECK(fs::exists(d / "out" / "runs.csv"));
   CHECK(slurp(d / "out" / "summary.json").find("\"success_rate\"") != std::string::npos);
+  // The campaign's summary is JSON whose counts agree with its runs.csv and its stdout.
+  const nlohmann::json c = nlohmann::json::parse(slurp(d / "out" / "summary.json"));
+  CHECK(c.at("all").at("runs") == 2);
+  CHECK(c.at("seeds") == nlohmann::json::array({1, 2}));
+  REQUIRE(c.at("points").size() == 1);
+  const std::string csv = slurp(d / "out" / "runs.csv");
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);  // header and two seeds
+  int passed = 0;  // runs.csv: run, point, seed, status, passed, ... (no sweep axes)
+  std::istringstream rows(csv);
+  std::string row;
+  std::getline(rows, row);
+  CHECK_THAT(row, Catch::StartsWith("run,point,seed,status,passed,"));
+  while (std::getline(rows, row)) {
+    std::vector<std::string> fields;
+    std::istringstream cells(row);
+    for (std::string cell; fields.size() < 5 && std::getline(cells, cell, ',');)
+      fields.push_back(cell);
+    REQUIRE(fields.size() == 5);
+    passed += fields[4] == "1" ? 1 : 0;
+  }
+  CHECK(c.at("all").at("passed") == passed);
+  CHECK(c.at("points")[0].at("passed") == passed);
+  CHECK(c.at("all").at("success_rate").get<double>() == passed / 2.0);
+  CHECK_THAT(ok.out, Catch::Contains(std::to_string(passed) + " of 2 runs pass"));
 
   // A velocity scenario runs too, judged by its worst channel's RMS error.
   std::ifstream vin(ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml");
@@ -212,4 +239,52 @@ TEST_CASE("options keep their spellings: --out=DIR and --out DIR alike", "[cli]"
                            " --no-plots --quiet", d);
   CHECK(r.status == 0);
   CHECK(fs::exists(d / "out" / "summary.json"));
+}
+
+TEST_CASE("summary.json is JSON with the documented keys, values from the run", "[cli][json]") {
+  const fs::path d = fresh("json");
+  // A name with quotes and a backslash: written escaped, read back the same.
+  write(d / "s.yaml", "name: 'q\"uo\\te'\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n"
+                      "controller: {gains: {preset: paper_velocity_control}}\n");
+  REQUIRE(run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() +
+                  " --no-plots --quiet", d)
+              .status == 0);
+  const nlohmann::json j = nlohmann::json::parse(slurp(d / "out" / "summary.json"));
+  CHECK(j.at("scenario") == "q\"uo\\te");
+  CHECK(j.at("file") == (d / "s.yaml").string());
+  CHECK(j.at("model") == "reference");
+  CHECK(j.at("integral_terms") == true);
+  const auto paper = ars::runtime::Gains::paper_velocity_control();
+  CHECK(j.at("gains").at("preset") == "paper_velocity_control");
+  CHECK(j.at("gains").at("k1").get<double>() == paper.outer.k1);
+  REQUIRE(j.at("gains").at("K_r").size() == static_cast<size_t>(paper.inner.K_r.size()));
+  for (Eigen::Index i = 0; i < paper.inner.K_r.size(); ++i)
+    CHECK(j.at("gains").at("K_r")[static_cast<size_t>(i)].get<double>() == paper.inner.K_r(i));
+  CHECK(j.at("rates").at("control_hz").get<double>() == 1000);
+  CHECK(j.at("rates").at("plant_substeps") == 1);
+  CHECK(j.at("seeds").at("scenario") == 1);
+  CHECK(j.at("seeds").at("noise_streams").size() == 5);
+  CHECK(j.at("outcome").at("diverged") == false);
+  // The last control step starts 1 ms before the end.
+  CHECK(j.at("outcome").at("end_time_s").get<double>() == Approx(0.499));
+  CHECK(j.at("outcome").at("duration_s").get<double>() == 0.5);
+  CHECK(j.at("events").empty());
+  CHECK_FALSE(j.contains("visual_servo"));
+  // 500 control steps of 1 ms.
+  CHECK(j.at("timing").at("steps") == 500);
+  // The keys in the order summary.json has always had them.
+  std::vector<std::string> keys;
+  const auto ordered = nlohmann::ordered_json::parse(slurp(d / "out" / "summary.json"));
+  for (const auto& [k, v] : ordered.items()) keys.push_back(k);
+  CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms", "gains",
+                                         "rates", "seeds", "noise_sd", "model_error", "outcome",
+                                         "rms_after_transient", "events", "timing"});
+  // One channel per reference, with the scenario's amplitude.
+  const auto& channels = j.at("rms_after_transient").at("channels");
+  REQUIRE(!channels.empty());
+  CHECK(channels[0].at("channel") == "v_x");
+  CHECK(channels[0].at("unit") == "m/s");
+  CHECK(channels[0].at("amplitude").get<double>() == 0.2);
+  // The default transient (2 s) outlasts the run: no samples, so the RMS is null, not a number.
+  CHECK(channels[0].at("rms").is_null());
 }
