@@ -59,12 +59,12 @@ class Model:
         except json.JSONDecodeError as e:
             raise ValueError(f"{manifest}:{e.lineno}: expected JSON, found a syntax error: {e.msg}") from None
         m = self.manifest
-        for key in ("name", "dof", "entry_points", "parameters"):
+        for key in ("name", "dof", "num_joints", "entry_points", "parameters"):
             if key not in m:
                 raise ValueError(f"{manifest}: {key}: expected a generated model's manifest, found no key")
         self.name: str = m["name"]
         self.dof: int = m["dof"]
-        self.num_joints: int = m["joints"]
+        self.num_joints: int = m["num_joints"]
         self.parameter_names = [p["name"] for p in m["parameters"]]
         self.num_params: int = len(self.parameter_names)
         self.coordinates = list(m.get("coordinates", []))
@@ -77,15 +77,15 @@ class Model:
             symbol = e["symbol"]
             short = symbol[len(prefix):] if symbol.startswith(prefix) else symbol
             kernel = Kernel(self._library, symbol, e.get("scalar", "double"), e.get("returns", "void"),
-                            [self._shape(a) for a in e["inputs"]],
-                            [self._shape(a) for a in e["outputs"]], e.get("doc", ""))
+                            [self._shape(a) for a in e["args"] if a["direction"] == "in"],
+                            [self._shape(a) for a in e["args"] if a["direction"] == "out"],
+                            e.get("doc", ""))
             self.kernels[short] = kernel
             setattr(self, short, kernel.function())
 
     def _shape(self, arg) -> Tuple[str, int, int]:
-        if isinstance(arg, str):  # the manifest names the input; its size is the model's
-            return (arg, self.num_params if arg == "theta" else self.dof, 1)
-        return (arg["name"], int(arg["rows"]), int(arg.get("cols", 1)))
+        # An argument of the manifest (kernel ABI 3): its name, direction and [rows, cols].
+        return (arg["name"], int(arg["shape"][0]), int(arg["shape"][1]))
 
     def parameter_index(self, name: str) -> int:
         """The index in theta of a parameter named in the manifest (e.g. "payload.m")."""
@@ -113,7 +113,8 @@ def reference() -> Model:
 def generate(description: PathLike, out_dir: PathLike, *, single_precision: bool = False,
              build: bool = True) -> pathlib.Path:
     """Runs the generator (as ``ars-gen DESCRIPTION --out OUT_DIR``): writes NAME.h, NAME.c,
-    NAME.hpp and NAME.json (and NAME_float.{h,c} with `single_precision`) into `out_dir`, and
+    NAME.hpp and NAME.json (and NAME_float.{h,c} with `single_precision`) into `out_dir`, with
+    the ABI header ars_kernels.h they include, and
     with `build` compiles the kernels into OUT_DIR/libars_model_NAME.so with the C compiler
     ($CC, default cc). Returns the manifest's path, for ``ars.load``."""
     out_dir = pathlib.Path(out_dir)

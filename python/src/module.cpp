@@ -399,14 +399,16 @@ class Kernel : public std::enable_shared_from_this<Kernel> {
   PyMethodDef method_{};
 };
 
-// The generator: writes the kernels of `description` into `out_dir` (atomically); returns the
-// files written.
+// The generator: writes the kernels of `description` and the ABI header ars_kernels.h into
+// `out_dir` (atomically); returns the files written.
 std::vector<std::string> generate(const std::string& description, const std::string& out_dir,
                                   bool single_precision) {
   py::gil_scoped_release release;
   const ars::gen::Model model = ars::gen::load_description(description);
-  const ars::gen::Generated generated =
+  ars::gen::Generated generated =
       ars::gen::generate(model, {description, out_dir, single_precision});
+  // The model's header includes the ABI header: written beside it, the folder compiles alone.
+  generated.files.push_back(ars::gen::generate_abi_header(out_dir));
   ars::gen::write_atomically(generated, out_dir);
   std::vector<std::string> files;
   for (const ars::gen::GeneratedFile& f : generated.files) files.push_back(f.name);
