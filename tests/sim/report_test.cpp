@@ -21,7 +21,7 @@ std::vector<ExperimentResult> made_up() {
     r.experiment = &e;
     r.scenario = experiment_scenario(e);
     if (e.campaign) {
-      campaign::Result c;
+      ars::campaign::Result c;
       c.runs.resize(4);
       c.passed = 3, c.share = 0.75, c.threads = 2;
       r.campaign = c;
