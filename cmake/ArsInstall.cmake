@@ -3,7 +3,7 @@
 #   P/bin/ars-gen, P/bin/ars                         (components generator, sim)
 #   P/include/ars/{runtime,sim}/*.hpp, reference.h   (component dev, with the static libraries,
 #   P/lib/libars_*.a, P/lib/cmake/ars/               the CMake package and ArsModel.cmake)
-#   P/share/ars/{scenarios,jobs,models,generated/reference}   (component sim: the data)
+#   P/share/ars/{scenarios,jobs,models,generated/abi,generated/reference}   (component sim: the data)
 #   P/share/doc/ars/                                 (component doc: README.md, docs/)
 #   P/lib/python3/dist-packages/ars/                 (component python, python/CMakeLists.txt)
 #
@@ -24,7 +24,7 @@ set(ARS_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/ars")
 set(ARS_REFERENCE_DATA_DIR "${PROJECT_BINARY_DIR}/${ARS_INSTALL_DATADIR}/generated/reference")
 file(MAKE_DIRECTORY "${ARS_REFERENCE_DATA_DIR}")
 file(GLOB reference_files RELATIVE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/generated/reference/*")
-foreach(entry scenarios jobs models ${reference_files})
+foreach(entry scenarios jobs models generated/abi ${reference_files})
   file(CREATE_LINK "${PROJECT_SOURCE_DIR}/${entry}" "${PROJECT_BINARY_DIR}/${ARS_INSTALL_DATADIR}/${entry}"
        SYMBOLIC)
 endforeach()
@@ -32,7 +32,7 @@ endforeach()
 # The reference model's kernels as a shared library beside its manifest, for the Python module
 # (ars.reference(), ars.load of the folder).
 add_library(ars_model_reference_module MODULE "${PROJECT_SOURCE_DIR}/generated/reference/reference.c")
-target_link_libraries(ars_model_reference_module PRIVATE m)
+target_link_libraries(ars_model_reference_module PRIVATE ars::kernels_abi m)
 set_target_properties(ars_model_reference_module PROPERTIES C_STANDARD 99 OUTPUT_NAME ars_model_reference
                       LIBRARY_OUTPUT_DIRECTORY "${ARS_REFERENCE_DATA_DIR}")
 
@@ -87,7 +87,7 @@ install(FILES "${PROJECT_BINARY_DIR}/cmake/arsConfig.cmake"
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/scenarios" "${PROJECT_SOURCE_DIR}/jobs"
                   "${PROJECT_SOURCE_DIR}/models"
         DESTINATION "${ARS_INSTALL_DATADIR}" COMPONENT sim)
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/generated/reference" DESTINATION "${ARS_INSTALL_DATADIR}/generated"
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/generated/abi" "${PROJECT_SOURCE_DIR}/generated/reference" DESTINATION "${ARS_INSTALL_DATADIR}/generated"
         COMPONENT sim)
 install(TARGETS ars_model_reference_module LIBRARY DESTINATION "${ARS_INSTALL_DATADIR}/generated/reference"
         COMPONENT sim)

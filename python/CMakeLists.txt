@@ -17,7 +17,7 @@ target_link_libraries(ars_python PRIVATE ars::generator ars::sim ars::campaign P
                       ars::warnings)
 set_target_properties(ars_python PROPERTIES OUTPUT_NAME _ars LIBRARY_OUTPUT_DIRECTORY "${dir}")
 # The libraries linked into the module.
-set_target_properties(ars_generator ars_runtime ars_sim ars_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(ars_generator ars_runtime ars_sim ars_campaign ars_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/ars/*")
 file(MAKE_DIRECTORY "${dir}")

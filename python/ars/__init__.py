@@ -64,7 +64,7 @@ class Model:
                 raise ValueError(f"{manifest}: {key}: expected a generated model's manifest, found no key")
         self.name: str = m["name"]
         self.dof: int = m["dof"]
-        self.num_joints: int = m["joints"]
+        self.num_joints: int = m["num_joints"]
         self.parameter_names = [p["name"] for p in m["parameters"]]
         self.num_params: int = len(self.parameter_names)
         self.coordinates = list(m.get("coordinates", []))
@@ -77,15 +77,17 @@ class Model:
             symbol = e["symbol"]
             short = symbol[len(prefix):] if symbol.startswith(prefix) else symbol
             kernel = Kernel(self._library, symbol, e.get("scalar", "double"), e.get("returns", "void"),
-                            [self._shape(a) for a in e["inputs"]],
-                            [self._shape(a) for a in e["outputs"]], e.get("doc", ""))
+                            [self._shape(a) for a in e["args"] if a["direction"] == "in"],
+                            [self._shape(a) for a in e["args"] if a["direction"] == "out"],
+                            e.get("doc", ""))
             self.kernels[short] = kernel
             setattr(self, short, kernel.function())
 
-    def _shape(self, arg) -> Tuple[str, int, int]:
-        if isinstance(arg, str):  # the manifest names the input; its size is the model's
-            return (arg, self.num_params if arg == "theta" else self.dof, 1)
-        return (arg["name"], int(arg["rows"]), int(arg.get("cols", 1)))
+    @staticmethod
+    def _shape(arg) -> Tuple[str, int, int]:
+        # Every argument's shape, resolved for this model, is in the manifest (in C order).
+        rows, cols = arg["shape"]
+        return (arg["name"], int(rows), int(cols))
 
     def parameter_index(self, name: str) -> int:
         """The index in theta of a parameter named in the manifest (e.g. "payload.m")."""
@@ -124,7 +126,9 @@ def generate(description: PathLike, out_dir: PathLike, *, single_precision: bool
         sources = [os.fspath(out_dir / f) for f in files if f.endswith(".c")]
         target = out_dir / _library_name(name)
         tmp = out_dir / (target.name + ".tmp")
-        command = [os.environ.get("CC", "cc"), "-O2", "-shared", "-fPIC", *sources, "-o", os.fspath(tmp), "-lm"]
+        abi = os.fspath(data_dir() / "generated" / "abi")  # ars_kernels.h, the kernel table's type
+        command = [os.environ.get("CC", "cc"), "-O2", "-shared", "-fPIC", "-I", abi, *sources,
+                   "-o", os.fspath(tmp), "-lm"]
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
             raise RuntimeError(f"{' '.join(command)} failed: {done.stderr.strip()}")

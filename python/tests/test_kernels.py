@@ -16,7 +16,7 @@ def test_every_manifest_entry_point_is_a_kernel(reference):
     for e in reference.manifest["entry_points"]:
         kernel = reference.kernels[e["symbol"][len("ars_reference_"):]]
         assert e["doc"] in kernel.__doc__
-        assert [o[0] for o in kernel.outputs] == [o["name"] for o in e["outputs"]]
+        assert [o[0] for o in kernel.outputs] == [a["name"] for a in e["args"] if a["direction"] == "out"]
     info = reference.kernels["mass_matrix"]
     assert info.inputs == [("theta", 62, 1), ("xi", 11, 1)]
     assert info.outputs == [("B", 11, 11)]
@@ -135,10 +135,10 @@ def test_kernel_calls_release_the_gil(ars_module, tmp_path):
     subprocess.run(["cc", "-shared", "-fPIC", tmp_path / "probe.c", "-o", tmp_path / "libars_model_probe.so"],
                    check=True)
     (tmp_path / "probe.json").write_text(json.dumps({
-        "name": "probe", "dof": 1, "joints": 0, "parameters": [],
+        "name": "probe", "dof": 1, "num_joints": 0, "parameters": [],
         "entry_points": [{"symbol": "ars_probe_gil_held", "scalar": "double", "returns": "void",
-                          "inputs": [{"name": "x", "rows": 1, "cols": 1}],
-                          "outputs": [{"name": "held", "rows": 1, "cols": 1}],
+                          "args": [{"name": "x", "direction": "in", "shape": [1, 1]},
+                                   {"name": "held", "direction": "out", "shape": [1, 1]}],
                           "doc": "x + 1 when the GIL is held."}]}))
     probe = ars_module.load(tmp_path)
     assert "x + 1 when the GIL is held." in probe.gil_held.__doc__
