@@ -3,7 +3,7 @@
 #   P/bin/ars-gen, P/bin/ars                         (components generator, sim)
 #   P/include/ars/{runtime,sim,io}/*.hpp, reference.h (component dev, with the static libraries,
 #   P/lib/libars_*.a, P/lib/cmake/ars/               the CMake package and ArsModel.cmake)
-#   P/share/ars/{scenarios,jobs,models,generated/reference}   (component sim: the data)
+#   P/share/ars/{scenarios,jobs,models,generated/abi,generated/reference}   (component sim: the data)
 #   P/share/doc/ars/                                 (component doc: README.md, docs/)
 #   P/lib/python3/dist-packages/ars/                 (component python, python/CMakeLists.txt)
 #
@@ -24,7 +24,7 @@ set(ARS_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/ars")
 set(ARS_REFERENCE_DATA_DIR "${PROJECT_BINARY_DIR}/${ARS_INSTALL_DATADIR}/generated/reference")
 file(MAKE_DIRECTORY "${ARS_REFERENCE_DATA_DIR}")
 file(GLOB reference_files RELATIVE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/generated/reference/*")
-foreach(entry scenarios jobs models ${reference_files})
+foreach(entry scenarios jobs models generated/abi ${reference_files})
   file(CREATE_LINK "${PROJECT_SOURCE_DIR}/${entry}" "${PROJECT_BINARY_DIR}/${ARS_INSTALL_DATADIR}/${entry}"
        SYMBOLIC)
 endforeach()
@@ -90,7 +90,7 @@ install(FILES "${PROJECT_BINARY_DIR}/cmake/arsConfig.cmake"
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/scenarios" "${PROJECT_SOURCE_DIR}/jobs"
                   "${PROJECT_SOURCE_DIR}/models"
         DESTINATION "${ARS_INSTALL_DATADIR}" COMPONENT sim)
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/generated/reference" DESTINATION "${ARS_INSTALL_DATADIR}/generated"
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/generated/abi" "${PROJECT_SOURCE_DIR}/generated/reference" DESTINATION "${ARS_INSTALL_DATADIR}/generated"
         COMPONENT sim)
 install(TARGETS ars_model_reference_module LIBRARY DESTINATION "${ARS_INSTALL_DATADIR}/generated/reference"
         COMPONENT sim)

@@ -83,9 +83,11 @@ class Model:
             self.kernels[short] = kernel
             setattr(self, short, kernel.function())
 
-    def _shape(self, arg) -> Tuple[str, int, int]:
-        # An argument of the manifest (kernel ABI 3): its name, direction and [rows, cols].
-        return (arg["name"], int(arg["shape"][0]), int(arg["shape"][1]))
+    @staticmethod
+    def _shape(arg) -> Tuple[str, int, int]:
+        # Every argument's shape, resolved for this model, is in the manifest (in C order).
+        rows, cols = arg["shape"]
+        return (arg["name"], int(rows), int(cols))
 
     def parameter_index(self, name: str) -> int:
         """The index in theta of a parameter named in the manifest (e.g. "payload.m")."""
@@ -114,8 +116,7 @@ def generate(description: PathLike, out_dir: PathLike, *, single_precision: bool
              build: bool = True) -> pathlib.Path:
     """Runs the generator (as ``ars-gen DESCRIPTION --out OUT_DIR``): writes NAME.h, NAME.c,
     NAME.hpp and NAME.json (and NAME_float.{h,c} with `single_precision`) into `out_dir`, with
-    the ABI header ars_kernels.h they include, and
-    with `build` compiles the kernels into OUT_DIR/libars_model_NAME.so with the C compiler
+    the ABI header ars_kernels.h they include, and with `build` compiles the kernels into OUT_DIR/libars_model_NAME.so with the C compiler
     ($CC, default cc). Returns the manifest's path, for ``ars.load``."""
     out_dir = pathlib.Path(out_dir)
     files = _ars.generate(os.fspath(description), os.fspath(out_dir), single_precision)
@@ -125,7 +126,9 @@ def generate(description: PathLike, out_dir: PathLike, *, single_precision: bool
         sources = [os.fspath(out_dir / f) for f in files if f.endswith(".c")]
         target = out_dir / _library_name(name)
         tmp = out_dir / (target.name + ".tmp")
-        command = [os.environ.get("CC", "cc"), "-O2", "-shared", "-fPIC", *sources, "-o", os.fspath(tmp), "-lm"]
+        abi = os.fspath(data_dir() / "generated" / "abi")  # ars_kernels.h, the kernel table's type
+        command = [os.environ.get("CC", "cc"), "-O2", "-shared", "-fPIC", "-I", abi, *sources,
+                   "-o", os.fspath(tmp), "-lm"]
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
             raise RuntimeError(f"{' '.join(command)} failed: {done.stderr.strip()}")
