@@ -94,6 +94,23 @@ class Node {
   std::shared_ptr<const Source> source_;
 };
 
+/// A node of one format: the reader's navigation, returning the format's own node type
+/// `Format` (which derives from NodeOf<Format> and adds the format's accessors), so that each
+/// format writes only what is its own.
+template <class Format>
+struct NodeOf : Node {
+  NodeOf(Node n) : Node(std::move(n)) {}  // NOLINT: every Node of the file is one of the format's
+  Format get(const std::string& name) const { return Format(Node::get(name)); }
+  Format required(const std::string& name, const std::string& what) const {
+    return Format(Node::required(name, what));
+  }
+  std::vector<Format> items() const {
+    std::vector<Format> out;
+    for (Node& n : Node::items()) out.push_back(Format(std::move(n)));
+    return out;
+  }
+};
+
 /// The top of the one YAML document in `text`. Errors (through `raise`): a syntax error, more
 /// than one document.
 Node parse(const std::string& text, const std::string& file, Raise raise);

@@ -130,16 +130,8 @@ namespace {
 
 // One node of a scenario or gains file: the shared strict reader (io/yaml.hpp) with the
 // scenario's own accessors.
-struct Node : io::Node {
-  Node(io::Node n) : io::Node(std::move(n)) {}  // NOLINT: every io::Node is one of ours
-  Node get(const std::string& name) const { return io::Node::get(name); }
-  Node required(const std::string& name, const std::string& what) const {
-    return io::Node::required(name, what);
-  }
-  std::vector<Node> items() const {
-    const std::vector<io::Node> xs = io::Node::items();
-    return {xs.begin(), xs.end()};
-  }
+struct Node : io::NodeOf<Node> {
+  using NodeOf::NodeOf;
   double at_least(double fallback, double lower, bool strict, const char* unit) const {
     const double v = number(fallback);
     if (strict ? !(v > lower) : !(v >= lower))

@@ -37,19 +37,14 @@ namespace {
 
 // A node of a campaign file: the shared strict reader (io/yaml.hpp) with the campaign's own
 // accessors. A key given with no value (`sweep:`) counts as absent, as before the one reader.
-struct Node : io::Node {
-  Node() : io::Node(YAML::Node(YAML::NodeType::Undefined), "", 0, nullptr) {}
-  Node(io::Node n) : io::Node(std::move(n)) {}  // NOLINT: every io::Node is one of ours
+struct Node : io::NodeOf<Node> {
+  using NodeOf::NodeOf;
+  Node() : NodeOf(io::Node(YAML::Node(YAML::NodeType::Undefined), "", 0, nullptr)) {}
   bool present() const { return io::Node::present() && !yaml().IsNull(); }
-  Node get(const std::string& name) const { return io::Node::get(name); }
   Node required(const std::string& name, const std::string& what) const {
-    Node n = io::Node::required(name, what);  // throws when the key is absent
+    Node n = NodeOf::required(name, what);  // throws when the key is absent
     if (!n.present()) n.fail(fmt::format("expected {} (required), found none", what));
     return n;
-  }
-  std::vector<Node> items() const {
-    const std::vector<io::Node> xs = io::Node::items();
-    return {xs.begin(), xs.end()};
   }
   std::string string(const std::string& fallback) const {
     return present() ? io::Node::string() : fallback;

@@ -72,16 +72,8 @@ std::optional<GainVariable> GainVariable::parse(const std::string& name) {
 namespace {
 
 // One node of a job file: the shared strict reader (io/yaml.hpp) with the job's own accessors.
-struct Node : io::Node {
-  Node(io::Node n) : io::Node(std::move(n)) {}  // NOLINT: every io::Node is one of ours
-  Node get(const std::string& name) const { return io::Node::get(name); }
-  Node required(const std::string& name, const std::string& what) const {
-    return io::Node::required(name, what);
-  }
-  std::vector<Node> items() const {
-    const std::vector<io::Node> xs = io::Node::items();
-    return {xs.begin(), xs.end()};
-  }
+struct Node : io::NodeOf<Node> {
+  using NodeOf::NodeOf;
   double in_range(double fallback, double lower, double upper, const char* what) const {
     const double v = number(fallback);
     if (!(v >= lower && v <= upper)) fail(fmt::format("expected {}, found {}", what, v));
