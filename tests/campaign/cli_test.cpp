@@ -1,6 +1,8 @@
 // `ars campaign` as a user runs it: --help, bad input (one line, exit 2, no output folder),
 // a campaign killed with SIGKILL and resumed, and the same campaign over 3 MPI ranks, each
 // against an uninterrupted one-process run byte for byte.
+#include "support/command.hpp"
+
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
@@ -24,30 +26,12 @@ namespace {
 
 const std::string kArs = ARS_BINARY_DIR "/bin/ars";
 
-struct Result {
-  int status;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-Result run(const std::string& cmd, const fs::path& dir) {
-  const std::string full =
-      cmd + " >" + (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
-  const int raw = std::system(full.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
-}
+using Result = ars::test::CommandResult;
+using ars::test::slurp;
+Result run(const std::string& cmd, const fs::path& dir) { return ars::test::run_command(cmd, dir); }
 
 fs::path fresh(const std::string& name) {
-  const fs::path d = fs::path(ARS_BINARY_DIR) / "test-campaign" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return ars::test::fresh_folder(fs::path(ARS_BINARY_DIR) / "test-campaign", name);
 }
 
 // Fig. 3 cut to 10 s over 6 seeds and two payloads: 12 runs.

@@ -1,5 +1,6 @@
 // The `ars sim` command line: outputs, exit codes and its one-line errors.
 #include "runtime/gains.hpp"
+#include "support/command.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -19,27 +20,13 @@ namespace fs = std::filesystem;
 namespace {
 const std::string kArs = ARS_BINARY_DIR "/bin/ars";
 
-struct Result {
-  int status;
-  std::string out, err;
-};
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using Result = ars::test::CommandResult;
+using ars::test::slurp;
 Result run(const std::string& args, const fs::path& dir) {
-  const std::string cmd = kArs + " " + args + " >" + (dir / "stdout").string() + " 2>" +
-                          (dir / "stderr").string();
-  const int raw = std::system(cmd.c_str());
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+  return ars::test::run_command(kArs + " " + args, dir);
 }
 fs::path fresh(const std::string& name) {
-  const fs::path d = fs::path(ARS_BINARY_DIR) / "test-cli" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return ars::test::fresh_folder(fs::path(ARS_BINARY_DIR) / "test-cli", name);
 }
 void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
 }  // namespace

@@ -1,0 +1,45 @@
+// Running a command line in a test: its exit status and what it printed, captured through files
+// in a scratch folder of the build tree.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace ars::test {
+
+struct CommandResult {
+  int status;  ///< the exit status (-1 when killed by a signal)
+  std::string out, err;
+};
+
+/// The whole file (empty when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs `cmd` through the shell with stdout and stderr captured in dir/stdout and dir/stderr.
+inline CommandResult run_command(const std::string& cmd, const std::filesystem::path& dir) {
+  const std::string full =
+      cmd + " >" + (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
+  const int raw = std::system(full.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+}
+
+/// An empty folder `root`/`name`, made anew.
+inline std::filesystem::path fresh_folder(const std::filesystem::path& root,
+                                          const std::string& name) {
+  const std::filesystem::path d = root / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+}  // namespace ars::test
