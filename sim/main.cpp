@@ -216,6 +216,10 @@ int main(int argc, char** argv) {
   if (const int status = ars::io::parse(app, argc, argv); status >= 0) return status;
   if (*sim) return sim_command(sim_args);
   // Under mpirun or srun every rank runs the campaign or the tuning job (sim/campaign/engine.hpp).
+  if (const std::string problem = ars::campaign::launch_problem(); !problem.empty()) {
+    fmt::print(stderr, "ars: {}\n", problem);
+    return 2;
+  }
   const ars::campaign::MpiSession mpi(argc, argv);
   if (*campaign) return ars::campaign::campaign_command(campaign_args);
   if (*reproduce) return reproduce_command(reproduce_args);

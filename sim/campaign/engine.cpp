@@ -27,7 +27,7 @@ namespace {
 // A record that carries a task's exception instead of a result.
 constexpr char kErrorMark = '\x01';
 
-bool g_mpi = false;
+[[maybe_unused]] bool g_mpi = false;  // MPI_Init was called (only with ARS_WITH_MPI)
 int g_rank = 0, g_ranks = 1;
 
 // The threads of one rank: they take tasks from an inbox and leave records in an outbox.
@@ -137,7 +137,11 @@ void distribute_local(const std::vector<std::size_t>& todo, int threads, const W
 
 #ifdef ARS_WITH_MPI
 constexpr int kRequest = 1, kAssign = 2, kResult = 3;
-constexpr auto kPoll = std::chrono::microseconds(200);
+// How long an idle rank waits on its own threads before it looks at MPI again. A wait on the
+// pool (not a sleep) wakes at once when a run finishes; 2 ms is far below a run's length and keeps
+// an idle rank from taking CPU from the threads that simulate (a 200 us sleep cost about 15% of
+// a core per rank on this 2-core machine).
+constexpr auto kPoll = std::chrono::microseconds(2000);
 
 void distribute_root(const std::vector<std::size_t>& todo, int threads, const Work& work,
                      Collector& collect) {
@@ -145,15 +149,17 @@ void distribute_root(const std::vector<std::size_t>& todo, int threads, const Wo
   Pool pool(work, threads);
   int stopped = 0;
   std::vector<char> buffer;
+  bool active = true;
   while (collect.received < todo.size() || stopped < g_ranks - 1) {
-    bool active = false;
+    const auto wait = active ? std::chrono::microseconds(0) : kPoll;
+    active = false;
     // This rank's own threads first take from the same queue as every other rank.
     for (int k = pool.idle(); k > 0 && !pending.empty(); --k) {
       pool.push(pending.front());
       pending.pop_front();
       active = true;
     }
-    for (auto& [task, record] : pool.take(std::chrono::microseconds(0))) {
+    for (auto& [task, record] : pool.take(wait)) {
       collect(task, record);
       active = true;
     }
@@ -187,7 +193,6 @@ void distribute_root(const std::vector<std::size_t>& todo, int threads, const Wo
                             static_cast<std::size_t>(bytes) - sizeof task));
       }
     }
-    if (!active) std::this_thread::sleep_for(kPoll);
   }
 }
 
@@ -195,9 +200,11 @@ void distribute_worker(int threads, const Work& work) {
   Pool pool(work, threads);
   bool stopped = false, requested = false;
   std::vector<char> buffer;
+  bool active = true;
   for (;;) {
-    bool active = false;
-    for (auto& [task, record] : pool.take(std::chrono::microseconds(0))) {
+    const auto wait = active ? std::chrono::microseconds(0) : kPoll;
+    active = false;
+    for (auto& [task, record] : pool.take(wait)) {
       std::string message(sizeof(std::uint64_t), '\0');
       const std::uint64_t t = task;
       std::memcpy(message.data(), &t, sizeof t);
@@ -235,7 +242,6 @@ void distribute_worker(int threads, const Work& work) {
       }
     }
     if (stopped && pool.empty()) return;
-    if (!active) std::this_thread::sleep_for(kPoll);
   }
 }
 #endif
@@ -273,6 +279,19 @@ bool built_with_mpi() {
 #else
   return false;
 #endif
+}
+
+std::string launch_problem() {
+  if (built_with_mpi()) return {};
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    const char* value = std::getenv(name);
+    if (value && std::atoi(value) > 1)
+      return std::string("started as one of ") + value + " processes (" + name +
+             "), but this build has no MPI (configured without libopenmpi-dev or with "
+             "-DARS_WITH_MPI=OFF): every process would run the whole campaign; rebuild with MPI, "
+             "or run one process with --jobs N threads";
+  }
+  return {};
 }
 
 std::string broadcast_from_root(const std::string& text) {

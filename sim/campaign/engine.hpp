@@ -31,6 +31,9 @@ int rank();
 int ranks();
 /// Whether this build has MPI.
 bool built_with_mpi();
+/// Why this process cannot go on, or "": started by mpirun or srun as one of several processes
+/// in a build without MPI (each would run the whole campaign into the same folder).
+std::string launch_problem();
 
 /// Rank 0's `text` on every rank (collective; `text` itself without MPI).
 std::string broadcast_from_root(const std::string& text);

@@ -2,7 +2,15 @@
 #include "sim/campaign/engine.hpp"
 #include "sim/tune/cli.hpp"
 
+#include <fmt/format.h>
+
+#include <string>
+
 int main(int argc, char** argv) {
+  if (const std::string problem = ars::campaign::launch_problem(); !problem.empty()) {
+    fmt::print(stderr, "ars-tune: {}\n", problem);
+    return 2;
+  }
   const ars::campaign::MpiSession mpi(argc, argv);  // under mpirun or srun: every rank
   return ars::tune::tune_main(argc, argv);
 }

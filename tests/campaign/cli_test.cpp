@@ -291,3 +291,40 @@ TEST_CASE(
     CHECK(slurp(d / "whole" / f) == slurp(d / "killed" / f));
   }
 }
+
+TEST_CASE("a build without MPI started as several processes refuses with one line, writing nothing",
+          "[campaign][cli][mpi]") {
+  // What mpirun -np 2 or srun -n 2 set in each process they start. A build with MPI goes on
+  // (MPI_Init then finds no launcher behind the variable, so only the check is run here); a
+  // build without MPI must not let two processes each run the whole campaign into one folder.
+  const fs::path d = fresh("no_mpi");
+  write_campaign(d / "c.yaml", 1);
+  const Result r = run("OMPI_COMM_WORLD_SIZE=2 " + kArs + " campaign " + (d / "c.yaml").string() +
+                           " --out " + (d / "out").string() + " --help",
+                       d);
+  const std::string mpiexec = ARS_MPIEXEC;
+  if (!mpiexec.empty()) {
+    INFO(r.err);
+    CHECK(r.status == 0);  // --help: parsed before any MPI start
+    WARN("built with MPI: the refusal of a build without MPI is checked by that build "
+         "(.ci/run builds one)");
+    return;
+  }
+  const Result bad = run("OMPI_COMM_WORLD_SIZE=2 " + kArs + " campaign " +
+                             (d / "c.yaml").string() + " --out " + (d / "out").string(),
+                         d);
+  INFO(bad.err);
+  CHECK(bad.status == 2);
+  CHECK(std::count(bad.err.begin(), bad.err.end(), '\n') == 1);
+  CHECK_THAT(bad.err, Catch::Matchers::Contains("this build has no MPI") &&
+                          Catch::Matchers::Contains("started as one of 2 processes"));
+  CHECK_FALSE(fs::exists(d / "out"));
+  // One process with the same variable unset runs as usual.
+  const Result good =
+      run(kArs + " campaign " + (d / "c.yaml").string() + " --out " + (d / "out").string() +
+              " --quiet",
+          d);
+  INFO(good.err);
+  CHECK(good.status == 0);
+  CHECK(fs::exists(d / "out" / "runs.csv"));
+}
