@@ -49,6 +49,8 @@ int parse(int argc, char** argv, Args& a) {
   app.add_option("--abi", a.abi,
                  "write DIR/ars_kernels.h, the kernel table's type (without a description)")
       ->type_name("DIR");
+  app.set_version_flag("--version", ars::gen::generator_version(),
+                       "print the release and the generator's revision, then exit");
   if (const int status = ars::io::parse(app, argc, argv); status >= 0) return status;
   if (!a.abi.empty() && a.description.empty() && a.out.empty() && a.check.empty()) return -1;
   if (a.description.empty()) {
@@ -112,7 +114,8 @@ int main(int argc, char** argv) {
     ars::gen::write_atomically(gen, args.out);
     if (!args.mjcf.empty()) write_text_atomically(args.mjcf, ars::gen::to_mjcf(model));
     if (!args.quiet) {
-      fmt::print("ars-gen {}: model '{}' ({} dof: 6 + {} joints), from {}\n", ARS_VERSION,
+      fmt::print("ars-gen {}: model '{}' ({} dof: 6 + {} joints), from {}\n",
+                 ars::gen::generator_version(),
                  model.name, model.dof(), model.joints.size(), args.description);
       for (const std::string& note : model.notes) fmt::print("  note: {}\n", note);
       fmt::print("  {:<44} {:>6} {:>6} {:>5} {:>5} {:>7} {:>9}\n", "kernel", "mul", "add", "div",

@@ -107,6 +107,8 @@ int parse(CLI::App& app, int argc, const char* const* argv) {
     return app.exit(e, std::cout, std::cerr);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e, std::cout, std::cerr);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e, std::cout, std::cerr);
   } catch (const CLI::ParseError& e) {
     std::cerr << message(reached(app), e) << '\n';
     return 2;

@@ -16,7 +16,7 @@ using sym::Node;
 using sym::Op;
 
 std::string format_double(double v) {
-  std::string s = fmt::format("{:.17g}", v);
+  std::string s = fmt::format("{}", v);  // fmt's shortest round-trip form (Dragonbox)
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
 }
@@ -197,8 +197,14 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
   }
   for (const OutputArray& o : outputs)
     for (size_t i = 0; i < o.ids.size(); ++i)
-      if (o.skip.empty() || !o.skip[i])
-        body.code += fmt::format("  {}[{}] = {};\n", o.array, i, text(o.ids[i]));
+      if (o.skip.empty() || !o.skip[i]) {
+        if (o.rows > 0)
+          body.code += fmt::format("  {}[{}] = {}; /* ({}, {}) */\n", o.array, i, text(o.ids[i]),
+                                   i % static_cast<size_t>(o.rows),
+                                   i / static_cast<size_t>(o.rows));
+        else
+          body.code += fmt::format("  {}[{}] = {};\n", o.array, i, text(o.ids[i]));
+      }
   return body;
 }
 

@@ -1,6 +1,6 @@
 // From graph nodes to the body of a flat C function: one `const double tK = ...;` per
 // operation the outputs need, in the graph's topological order, inputs read straight from
-// the argument arrays, constants printed so that they round-trip (%.17g).
+// the argument arrays, constants printed in the shortest form that round-trips.
 #pragma once
 
 #include "symbolic/graph.hpp"
@@ -24,6 +24,8 @@ struct OutputArray {
   std::string array;
   std::vector<sym::Id> ids;
   std::vector<bool> skip;  // empty: write every entry
+  int rows = 0;            // > 0: a column-major matrix of `rows` rows; each element is
+                           // commented with its (row, col)
 };
 
 struct KernelBody {
@@ -44,7 +46,8 @@ inline const char* scalar_type(Precision p) { return p == Precision::kFloat ? "f
 KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs,
                      Precision precision = Precision::kDouble);
 
-// A double literal that parses back to exactly v.
+// The shortest double literal that parses back to exactly v (0.0031, not
+// 0.0031000000000000003), with a decimal point or exponent so that C reads a double.
 std::string format_double(double v);
 
 // A literal of the given precision: format_double(v), or the shortest float literal (with its

@@ -91,7 +91,7 @@ std::string banner(const Model& model, const GenerateOptions& opt, const char* o
   return render(kBanner, {{"COMMENT_OPEN", open},
                           {"COMMENT_MID", mid},
                           {"COMMENT_CLOSE", close},
-                          {"VERSION", ARS_VERSION},
+                          {"VERSION", generator_version()},
                           {"SOURCE", opt.source_label},
                           {"OUT", opt.out_label},
                           {"FLAGS", opt.single_precision ? " --float" : ""},
@@ -413,11 +413,10 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   };
   auto emit_all = [&](Precision precision) {
     Emitted em;
-    const BuildContext context{model, sm, fd, pivots, precision};
     for (const KernelDescriptor& k : kernel_descriptors()) {
       if (!provided(k, model) || !in_precision(k, precision)) continue;
       const auto t0 = Clock::now();
-      const BuiltBody body = k.build(context);
+      const BuiltBody body = k.build({model, sm, fd, pivots, precision, sizes, &k.outputs});
       std::string unused;
       for (const std::string& in : k.inputs)
         if (!body.uses[static_cast<size_t>(input_descriptor(in).input)]) unused += "  (void)" + in + ";\n";

@@ -30,6 +30,13 @@ namespace ars::gen {
 // loaders check as well.
 inline constexpr int kKernelAbiVersion = 3;
 
+// The generator's revision: the first 12 hex digits of a SHA-256 over the sources of ars-gen
+// (generator/ and io/, paths and contents; cmake/ArsSourceHash.cmake). Any change to the
+// generator changes it, so a model's banner and manifest say which generator wrote them.
+const char* generator_revision();
+// "0.2.0 (generator 1a2b3c4d5e6f)": the release and the revision, as banners print it.
+std::string generator_version();
+
 struct GenerateOptions {
   // How the banner names the description and the output folder in its "regenerate with"
   // line: the paths as the user typed them (not resolved), so that the banner is the same

@@ -103,9 +103,15 @@ BuiltBody from_emitted(const KernelBody& body) {
 
 // A body of straight-line code computing each output array from the model's graph.
 using Outputs = std::function<std::vector<OutputArray>(const sym::SymbolicModel&)>;
+// Arrays the descriptor declares as matrices get their elements commented with (row, col).
 std::function<BuiltBody(const BuildContext&)> graph(Outputs outputs) {
   return [outputs](const BuildContext& c) {
-    return from_emitted(emit_body(c.sm.graph, outputs(c.sm), c.precision));
+    std::vector<OutputArray> arrays = outputs(c.sm);
+    if (c.outputs)
+      for (OutputArray& o : arrays)
+        for (const Arg& a : *c.outputs)
+          if (a.name == o.array && a.cols.resolve(c.sizes) > 1) o.rows = a.rows.resolve(c.sizes);
+    return from_emitted(emit_body(c.sm.graph, arrays, c.precision));
   };
 }
 

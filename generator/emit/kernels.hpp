@@ -58,6 +58,8 @@ struct BuildContext {
   const sym::ForwardDynamics& fd;
   const std::vector<sym::Id>& pivots;  // forward dynamics: the total mass, then fd.pivots
   Precision precision;
+  ModelSizes sizes{};
+  const std::vector<Arg>* outputs = nullptr;  // the descriptor's outputs, for their shapes
 };
 
 // A kernel's body: statements (two-space indented) and the operations they count.

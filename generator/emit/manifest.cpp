@@ -62,6 +62,7 @@ std::string manifest_json(const Model& model, const std::vector<EntryPoint>& ent
   Json j;
   j["name"] = model.name;
   j["generator_version"] = ARS_VERSION;
+  j["generator_revision"] = generator_revision();
   j["kernel_abi_version"] = kKernelAbiVersion;
   j["description_sha256"] = model.source_hash;
   j["base"] = base_kind_name(model);

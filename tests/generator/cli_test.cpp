@@ -1,5 +1,8 @@
 // ars-gen as a user runs it: output files on success; on bad input one line on stderr naming
 // the file, a non-zero exit, and no output at all.
+#include "emit/generate.hpp"
+#include "support/command.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -14,25 +17,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int status;
-  std::string err;
-};
+using Run = ars::test::CommandResult;
 
-// `tag` keeps the stderr files of test cases apart: CTest runs them in parallel.
+// `tag` keeps the output files of test cases apart: CTest runs them in parallel.
 // Scratch files live in this build's tree, not in a shared /tmp: the tests of two builds may
 // run at the same time.
 const fs::path kScratch = fs::path(ARS_BINARY_DIR) / "test-gen-cli";
 
 Run ars_gen(const std::string& args, const std::string& tag) {
-  fs::create_directories(kScratch);
-  const fs::path err_file = kScratch / (tag + ".stderr");
-  const std::string cmd = std::string("\"") + ARS_GEN_EXE + "\" " + args + " >/dev/null 2>\"" + err_file.string() + "\"";
-  const int rc = std::system(cmd.c_str());
-  std::ifstream is(err_file);
-  std::stringstream ss;
-  ss << is.rdbuf();
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+  const fs::path dir = kScratch / "runs" / tag;
+  fs::create_directories(dir);
+  return ars::test::run_command(std::string("\"") + ARS_GEN_EXE + "\" " + args, dir);
 }
 
 fs::path fresh_dir(const std::string& name) {
@@ -89,8 +84,12 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK_FALSE(fs::exists(out));
   r = ars_gen("--bogus", "bogus");
   CHECK(r.status == 2);
-  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, --abi, found "
-                 "unknown option '--bogus'; see ars-gen --help\n");
+  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, --abi, "
+                 "--version, found unknown option '--bogus'; see ars-gen --help\n");
+  r = ars_gen("--version", "version");
+  CHECK(r.status == 0);
+  CHECK(r.out == ars::gen::generator_version() + "\n");
+  CHECK(r.err.empty());
   r = ars_gen("--out " + out.string(), "no_description");
   CHECK(r.status == 2);
   CHECK(r.err == "ars-gen: expected a DESCRIPTION, found none; see ars-gen --help\n");

@@ -6,10 +6,18 @@
 #include "emit/generate.hpp"
 #include "emit/kernels.hpp"
 #include "emit/template.hpp"
+#include "symbolic/lagrangian.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
+#include <random>
+#include <regex>
+#include <cctype>
 #include <fstream>
 #include <sstream>
 
@@ -153,7 +161,7 @@ TEST_CASE("emit: a small expression emits as pinned", "[emit][golden]") {
   const emit::KernelBody body = emit::emit_body(g, {{"out", {e, s, g.zero()}, {}}});
   CHECK(body.code ==
         "  const double t0 = sin(xi[3]);\n"
-        "  const double t1 = 0.10000000000000001 * t0;\n"
+        "  const double t1 = 0.1 * t0;\n"
         "  const double t2 = theta[0] * t0;\n"
         "  const double t3 = t2 - t1;\n"
         "  out[0] = t3;\n"
@@ -172,6 +180,139 @@ TEST_CASE("emit: constants round-trip", "[emit]") {
     CHECK(std::strtod(s.c_str(), nullptr) == v);
   }
   CHECK(emit::format_double(2.0) == "2.0");
+}
+
+namespace {
+
+// v's bits, so that -0.0 and 0.0 differ and NaN payloads would be seen.
+std::uint64_t bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+// The number of significant digits of a literal such as "-1.25e-05" or "0.0031".
+int significant_digits(const std::string& s) {
+  std::string digits;
+  for (char ch : s.substr(0, s.find_first_of("eE"))) if (std::isdigit(static_cast<unsigned char>(ch))) digits += ch;
+  const size_t first = digits.find_first_not_of('0');
+  if (first == std::string::npos) return 1;
+  digits = digits.substr(first);
+  return static_cast<int>(digits.find_last_not_of('0') + 1);
+}
+
+}  // namespace
+
+TEST_CASE("emit: constants are the shortest literal that parses back bit for bit", "[emit]") {
+  CHECK(emit::format_double(0.0031) == "0.0031");
+  CHECK(emit::format_double(2.31e-05) == "2.31e-05");
+  CHECK(emit::format_double(0.1 + 0.2) == "0.30000000000000004");  // needs all 17 digits
+  CHECK(emit::format_double(-0.0) == "-0.0");
+  // The reference model's base.mcx is m * c_x = 1.55 * 0.002 computed in double, which is not
+  // the double nearest 0.0031: its shortest exact form has 17 digits. Printing "0.0031" would
+  // change the kernels' values, so the emitter keeps it.
+  CHECK(1.55 * 0.002 != 0.0031);
+  CHECK(emit::format_double(1.55 * 0.002) == "0.0031000000000000003");
+  // Seeded random bit patterns over the whole finite range, and decimal-looking values like a
+  // description's: each literal parses back to the same bits, and one digit fewer never does.
+  std::mt19937_64 rng(20261216);
+  std::uniform_real_distribution<double> decimal(-2.0, 2.0);
+  int checked = 0;
+  for (int i = 0; i < 20000; ++i) {
+    double v;
+    if (i % 2 == 0) {
+      const std::uint64_t b = rng();
+      std::memcpy(&v, &b, sizeof v);
+      if (!std::isfinite(v)) continue;
+    } else {
+      v = std::round(decimal(rng) * 1e6) / 1e6;  // 0.001234-like constants
+    }
+    const std::string s = emit::format_double(v);
+    INFO(s);
+    REQUIRE(bits(std::strtod(s.c_str(), nullptr)) == bits(v));
+    const int d = significant_digits(s);
+    if (d > 1) {
+      const std::string shorter = fmt::format("{:.{}g}", v, d - 1);
+      INFO(shorter);
+      REQUIRE(bits(std::strtod(shorter.c_str(), nullptr)) != bits(v));
+    }
+    ++checked;
+  }
+  CHECK(checked > 19000);
+}
+
+TEST_CASE("generate: every emitted constant is the graph's value bit for bit (the kernels' "
+          "values do not depend on how constants are printed)", "[generate][emit]") {
+  for (const char* path : {ARS_SOURCE_DIR "/models/reference.yaml", ARS_SOURCE_DIR "/models/z1_quad.yaml"}) {
+    INFO(path);
+    const Model model = load_description(path);
+    const sym::SymbolicModel sm = sym::derive(model);
+    int constants = 0;
+    for (size_t i = 0; i < sm.graph.size(); ++i) {
+      const sym::Node& n = sm.graph.node(static_cast<sym::Id>(i));
+      if (n.op != sym::Op::kConst) continue;
+      const std::string s = emit::format_double(n.value);
+      INFO(s);
+      REQUIRE(bits(std::strtod(s.c_str(), nullptr)) == bits(n.value));
+      ++constants;
+    }
+    CHECK(constants > 10);
+    // And the literals in the emitted C are those forms: each is the shortest of its value.
+    const Generated g = generate(model, kReferenceLabels);
+    const std::regex literal(R"((?:^|[^\w.])(-?\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+)(?![\w.]))");
+    int literals = 0;
+    for (const GeneratedFile& f : g.files) {
+      if (f.name.size() < 2 || f.name.substr(f.name.size() - 2) != ".c") continue;
+      for (auto it = std::sregex_iterator(f.contents.begin(), f.contents.end(), literal);
+           it != std::sregex_iterator(); ++it) {
+        const std::string tok = (*it)[1];
+        INFO(f.name << ": " << tok);
+        CHECK(emit::format_double(std::strtod(tok.c_str(), nullptr)) == tok);
+        ++literals;
+      }
+    }
+    CHECK(literals > 50);
+  }
+}
+
+TEST_CASE("generate: matrix elements are commented with their (row, col), column-major",
+          "[generate][emit]") {
+  const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
+  const Generated g = generate(model, kReferenceLabels);
+  std::string c;
+  for (const GeneratedFile& f : g.files)
+    if (f.name == "reference.c") c = f.contents;
+  const int n = model.dof();
+  // B is n x n: element k is at (k % n, k / n).
+  for (int k : {0, 1, n, n + 2, n * n - 1}) {
+    const std::string head = fmt::format("  B[{}] = ", k);
+    const size_t at = c.find(head);
+    REQUIRE(at != std::string::npos);
+    const std::string line = c.substr(at, c.find('\n', at) - at);
+    INFO(line);
+    CHECK_THAT(line, Catch::Matchers::EndsWith(fmt::format("; /* ({}, {}) */", k % n, k / n)));
+  }
+  // The part Jacobian is 3*num_points x num_joints.
+  const int rows = 3 * static_cast<int>(model.part_points_ee.size());
+  const size_t at = c.find(fmt::format("  J[{}] = ", rows + 1));
+  REQUIRE(at != std::string::npos);
+  CHECK_THAT(c.substr(at, c.find('\n', at) - at), Catch::Matchers::EndsWith("/* (1, 1) */"));
+  // Vectors are not commented.
+  const size_t g0 = c.find("  g[0] = ");
+  REQUIRE(g0 != std::string::npos);
+  CHECK(c.substr(g0, c.find('\n', g0) - g0).find("/*") == std::string::npos);
+}
+
+TEST_CASE("generate: the banner and the manifest name the generator's revision", "[generate]") {
+  const std::string revision = generator_revision();
+  REQUIRE(revision.size() == 12);
+  CHECK(revision.find_first_not_of("0123456789abcdef") == std::string::npos);
+  CHECK(generator_version() == std::string(ARS_VERSION) + " (generator " + revision + ")");
+  const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
+  for (const GeneratedFile& f : generate(model, kReferenceLabels).files) {
+    INFO(f.name);
+    CHECK_THAT(f.contents, Catch::Matchers::Contains(revision));
+  }
 }
 
 TEST_CASE("emit: float literals round-trip to the float nearest the value", "[emit][float]") {
