@@ -110,12 +110,13 @@ if(TARGET ars_python)
   set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-ars)
   set(CPACK_COMPONENT_PYTHON_DESCRIPTION
       "ars for Python: generated models on numpy arrays, the generator, the simulator")
-  set(CPACK_COMPONENT_PYTHON_DEPENDS sim)
+  set(CPACK_COMPONENT_PYTHON_DEPENDS sim generator)  # ars.simulate's data, ars.generate's ars-gen
   math(EXPR next_minor "${ARS_PYTHON_VERSION_MINOR} + 1")  # the module is built for one Python ABI
   set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS "python3 (>= ${ARS_PYTHON_VERSION_MAJOR}.${ARS_PYTHON_VERSION_MINOR}), \
 python3 (<< ${ARS_PYTHON_VERSION_MAJOR}.${next_minor}), python3-numpy")
 endif()
 set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_DEBIAN_ENABLE_COMPONENT_DEPENDS ON)  # a component's DEPENDS become the package's Depends
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # the shared libraries' packages, from dpkg-shlibdeps
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
@@ -125,12 +126,18 @@ set(CPACK_COMPONENT_GENERATOR_DESCRIPTION
 set(CPACK_DEBIAN_SIM_PACKAGE_NAME ars)
 set(CPACK_COMPONENT_SIM_DESCRIPTION
     "ars: closed-loop simulation, campaigns, the paper's experiments and gain tuning")
+# The plots are drawn by gnuplot (without it the logs and summaries are still written, and each
+# command says the plots were skipped); mpirun runs campaigns and tuning over MPI ranks.
+set(CPACK_DEBIAN_SIM_PACKAGE_RECOMMENDS "gnuplot-nox | gnuplot")
+set(CPACK_DEBIAN_SIM_PACKAGE_SUGGESTS "openmpi-bin")
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME ars-dev)
 set(CPACK_COMPONENT_DEV_DESCRIPTION
     "ars: the controller and simulator libraries, headers, CMake package (ars_add_model)")
-set(CPACK_COMPONENT_DEV_DEPENDS generator)
+set(CPACK_COMPONENT_DEV_DEPENDS generator sim)  # ars_add_model runs ars-gen; the reference model
+# ars_add_model builds the generated C kernels with the user's CMake and C compiler.
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
-    "libeigen3-dev (>= 3.4), libfmt-dev, libyaml-cpp-dev, nlohmann-json3-dev, libcli11-dev")
+    "libeigen3-dev (>= 3.4), libfmt-dev, libyaml-cpp-dev, nlohmann-json3-dev, libcli11-dev, \
+cmake (>= 3.25), gcc | c-compiler, g++ | c++-compiler")
 set(CPACK_DEBIAN_DOC_PACKAGE_NAME ars-doc)
 set(CPACK_DEBIAN_DOC_PACKAGE_ARCHITECTURE all)
 set(CPACK_COMPONENT_DOC_DESCRIPTION "ars: README and design documents")
