@@ -12,6 +12,7 @@ add_library(ars_generator STATIC
   symbolic/forward_dynamics.cpp
   symbolic/dynamics_derivatives.cpp
   symbolic/base_parameters.cpp
+  symbolic/model_checks.cpp
   emit/c_emitter.cpp
   emit/kernels.cpp
   emit/manifest.cpp

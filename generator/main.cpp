@@ -1,13 +1,14 @@
 // ars-gen: generate the dynamic-model kernels of an aerial manipulator.
 //
-//   ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--quiet]
-//   ars-gen DESCRIPTION.yaml --check DIR [--float]
+//   ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--allow-singular] [--quiet]
+//   ars-gen DESCRIPTION.yaml --check DIR [--float] [--quiet]
 //   ars-gen --abi DIR
 //
 // Loads and validates the description, derives B, C, g and the kinematics by Euler-Lagrange,
-// writes DIR/NAME.{h,c,hpp,json} (and with --float NAME_float.{h,c}) atomically, and prints each kernel's operation count and
-// generation time. --abi DIR writes the model-independent ABI header DIR/ars_kernels.h.
-// Any error is one line on stderr and a non-zero exit; nothing is written.
+// writes DIR/NAME.{h,c,hpp,json} (and with --float NAME_float.{h,c}) and the --mjcf file as one
+// set (ars::gen::replace_files), and prints each kernel's operation count and generation time.
+// --abi DIR writes the model-independent ABI header DIR/ars_kernels.h. Any error is one line on
+// stderr and a non-zero exit; nothing is written. --quiet prints nothing but errors and warnings.
 #include "description/error.hpp"
 #include "description/loader.hpp"
 #include "description/mjcf_export.hpp"
@@ -16,6 +17,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -27,7 +29,7 @@ namespace {
 
 struct Args {
   std::string description, out, mjcf, check, abi;
-  bool quiet = false, single_precision = false;
+  bool quiet = false, single_precision = false, allow_singular = false;
 };
 
 // The command line into `a`; returns -1 to go on, else the exit status (0 after --help).
@@ -45,7 +47,10 @@ int parse(int argc, char** argv, Args& a) {
                "also NAME_float.h and NAME_float.c: the kernels in single precision (_f)");
   app.add_option("--mjcf", a.mjcf, "also export the model as MuJoCo MJCF (default parameters)")
       ->type_name("FILE.xml");
-  app.add_flag("--quiet", a.quiet, "print nothing but errors");
+  app.add_flag("--quiet", a.quiet, "print nothing but errors and warnings");
+  app.add_flag("--allow-singular", a.allow_singular,
+               "generate a model whose mass matrix is singular (it cannot be simulated) with a "
+               "warning instead of an error");
   app.add_option("--abi", a.abi,
                  "write DIR/ars_kernels.h, the kernel table's type (without a description)")
       ->type_name("DIR");
@@ -70,14 +75,20 @@ std::string read_all(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(is), std::istreambuf_iterator<char>());
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-    os << text;
-    if (!os) throw std::runtime_error(fmt::format("{}: cannot write", tmp));
+// A path as the banners name it: relative to the current folder when it lies below it, else
+// absolute, lexically normal and without a trailing slash, so that ./models/x.yaml, the
+// absolute path and models/x.yaml/ give the same files (and --check the same verdict).
+std::string label(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path cwd = fs::current_path(ec);
+  fs::path p = fs::absolute(path, ec).lexically_normal();
+  if (!p.has_filename() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
+  if (!cwd.empty()) {
+    const fs::path rel = p.lexically_relative(cwd.lexically_normal());
+    if (!rel.empty() && *rel.begin() != "..") return rel.generic_string();
   }
-  std::filesystem::rename(tmp, path);
+  return p.generic_string();
 }
 
 }  // namespace
@@ -87,30 +98,46 @@ int main(int argc, char** argv) {
   if (const int status = parse(argc, argv, args); status >= 0) return status;
   try {
     if (!args.abi.empty()) {
-      ars::gen::write_atomically({{ars::gen::generate_abi_header(args.abi)}, {}, 0.0}, args.abi);
+      ars::gen::Generated abi;
+      abi.files = {ars::gen::generate_abi_header(label(args.abi))};
+      ars::gen::write_atomically(abi, args.abi);
       if (!args.quiet) fmt::print("ars-gen {}: wrote {}/ars_kernels.h\n", ARS_VERSION, args.abi);
       return 0;
     }
     const ars::gen::Model model = ars::gen::load_description(args.description);
+    const std::string& dir = args.check.empty() ? args.out : args.check;
+    const ars::gen::GenerateOptions options{label(args.description), label(dir),
+                                            args.single_precision, args.allow_singular};
+    const ars::gen::Generated gen = ars::gen::generate(model, options);
+    for (const std::string& w : gen.warnings) fmt::print(stderr, "ars-gen: warning: {}\n", w);
     if (!args.check.empty()) {
-      // The files --out DIR would write, compared byte for byte with DIR's.
-      const ars::gen::Generated gen =
-          ars::gen::generate(model, {args.description, args.check, args.single_precision});
+      // The files --out DIR would write, compared byte for byte with DIR's, and none of the
+      // model's files that --out DIR would remove.
+      const std::string again = fmt::format("run build/bin/ars-gen {} --out {}{}", args.description,
+                                            args.check, args.single_precision ? " --float" : "");
       for (const ars::gen::GeneratedFile& f : gen.files) {
         const std::string path = args.check + "/" + f.name;
         if (read_all(path) != f.contents) {
-          fmt::print(stderr, "ars-gen: {} is stale: run build/bin/ars-gen {} --out {}{}\n", path,
-                     args.description, args.check, args.single_precision ? " --float" : "");
+          fmt::print(stderr, "ars-gen: {} is stale: {}\n", path, again);
           return 1;
         }
       }
-      fmt::print("ars-gen: {} is up to date with {}\n", args.check, args.description);
+      for (const std::string& name : gen.owned) {
+        const bool written = std::any_of(gen.files.begin(), gen.files.end(),
+                                          [&](const auto& f) { return f.name == name; });
+        const std::string path = args.check + "/" + name;
+        if (!written && std::filesystem::exists(std::filesystem::symlink_status(path))) {
+          fmt::print(stderr, "ars-gen: {} is stale (this generation does not write it): {}\n",
+                     path, again);
+          return 1;
+        }
+      }
+      if (!args.quiet) fmt::print("ars-gen: {} is up to date with {}\n", args.check, args.description);
       return 0;
     }
-    const ars::gen::Generated gen =
-        ars::gen::generate(model, {args.description, args.out, args.single_precision});
-    ars::gen::write_atomically(gen, args.out);
-    if (!args.mjcf.empty()) write_text_atomically(args.mjcf, ars::gen::to_mjcf(model));
+    std::vector<ars::gen::OutputFile> extra;
+    if (!args.mjcf.empty()) extra.push_back({args.mjcf, ars::gen::to_mjcf(model)});
+    ars::gen::write_atomically(gen, args.out, extra);
     if (!args.quiet) {
       fmt::print("ars-gen {}: model '{}' ({} dof: 6 + {} joints), from {}\n", ARS_VERSION,
                  model.name, model.dof(), model.joints.size(), args.description);

@@ -1,6 +1,8 @@
 // JSON in and out (io/json.hpp).
 #include "io/json.hpp"
 
+#include "io/file.hpp"
+
 #include "io/error.hpp"
 
 #include <fmt/format.h>
@@ -28,12 +30,12 @@ std::string to_text(const Json& json) {
 }
 
 Json read_json(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw InputError(located(path, 0, "", fmt::format("expected a readable {}, found none", what)));
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  const std::string text = bytes.str();
+  std::string found;
+  const std::optional<std::string> bytes = read_regular_file(path, found);
+  if (!bytes)
+    throw InputError(
+        located(path, 0, "", fmt::format("expected a readable {}, found {}", what, found)));
+  const std::string& text = *bytes;
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& e) {

@@ -1,6 +1,8 @@
 // The strict YAML reader (io/yaml.hpp).
 #include "io/yaml.hpp"
 
+#include "io/file.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -241,16 +243,15 @@ Node parse(const std::string& text, const std::string& file, Raise raise) {
 }
 
 Node load(const std::string& path, const std::string& what, Raise raise) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::string found;
+  const std::optional<std::string> text = read_regular_file(path, found);
+  if (!text) {
     const std::string message =
-        located(path, 0, "", fmt::format("expected a readable {}, found none", what));
+        located(path, 0, "", fmt::format("expected a readable {}, found {}", what, found));
     raise(message);
     throw InputError(message);
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), path, raise);
+  return parse(*text, path, raise);
 }
 
 }  // namespace ars::io

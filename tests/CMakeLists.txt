@@ -32,6 +32,12 @@ ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOA
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
+# The hardening tests compile what ars-gen wrote with this build's compilers.
+get_target_property(ars_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+list(GET ars_eigen_include 0 ars_eigen_include)
+target_compile_definitions(ars_generator_tests PRIVATE ARS_CC="${CMAKE_C_COMPILER}"
+  ARS_CXX="${CMAKE_CXX_COMPILER}" ARS_EIGEN_INCLUDE="${ars_eigen_include}")
+add_dependencies(ars_generator_tests ars-gen)  # the CLI tests run build/bin/ars-gen
 ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad
                    nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # The ABI test finds each kernel's symbol by name (dlsym) to check the table against it.
@@ -43,7 +49,7 @@ ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::campaign ars::model_r
 ars_add_test_suite(ars_io_tests io LIBS ars::io ars::generator ars::tune ars::model_reference)
 add_dependencies(ars_sim_tests ars ars-tune ars_model_z1_quad_module)  # the CLI tests run build/bin/ars
 target_compile_definitions(ars_sim_tests PRIVATE  # a user's model, loaded by a scenario
-  ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>")
+  ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>" ARS_CC="${CMAKE_C_COMPILER}")
 ars_add_test_suite(ars_campaign_tests campaign LIBS ars::campaign ars::model_reference)
 add_dependencies(ars_campaign_tests ars)  # the command-line tests run build/bin/ars
 target_compile_definitions(ars_campaign_tests PRIVATE ARS_MPIEXEC="${ARS_MPIEXEC}")

@@ -4,6 +4,7 @@
 
 #include "description/error.hpp"
 #include "description/validate.hpp"
+#include "io/file.hpp"
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
@@ -169,6 +170,8 @@ class UrdfReader {
     const auto xyz = numbers(e, "xyz", 3, where, zero3);
     const auto rpy = numbers(e, "rpy", 3, where, zero3);
     X.p = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+    if (const std::string problem = length_problem(X.p); !problem.empty())
+      fail(e->GetLineNum(), fmt::format("{}: <origin xyz>: {}", where, problem));
     X.R = rotation_from_rpy(Eigen::Vector3d(rpy[0], rpy[1], rpy[2]));
     return X;
   }
@@ -501,12 +504,11 @@ UrdfChain load_urdf_chain(const std::string& path, const std::string& root_link,
   const UrdfReader reader(path);
 
   // The XML itself.
+  std::string found;
+  const std::optional<std::string> bytes = io::read_regular_file(path, found);
+  if (!bytes) reader.fail("expected a readable URDF file, found " + found);
   tinyxml2::XMLDocument doc;
-  const tinyxml2::XMLError status = doc.LoadFile(path.c_str());
-  if (status == tinyxml2::XML_ERROR_FILE_NOT_FOUND ||
-      status == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
-      status == tinyxml2::XML_ERROR_FILE_READ_ERROR)
-    reader.fail("expected a readable URDF file, found none");
+  const tinyxml2::XMLError status = doc.Parse(bytes->data(), bytes->size());
   if (status != tinyxml2::XML_SUCCESS) {
     // ErrorStr() is "Error=NAME ErrorID=.. (0x..) Line number=N[: detail]": keep the detail.
     const std::string full = doc.ErrorStr() ? doc.ErrorStr() : "";

@@ -5,6 +5,7 @@
 #include "description/loader.hpp"
 #include "description/urdf_loader.hpp"
 #include "description/validate.hpp"
+#include "io/file.hpp"
 #include "io/yaml.hpp"
 
 #include <fmt/format.h>
@@ -26,15 +27,6 @@ namespace ars::gen {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// The whole file as bytes, or nullopt when it cannot be read.
-std::optional<std::string> read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
-}
 
 // One value of the document (io/yaml.hpp): its node, its key path (e.g. arm.joints[2].axis)
 // and its line; not present() when the key is absent.
@@ -75,13 +67,20 @@ class Reader {
   Eigen::Vector3d vec3(const Value& v, const Eigen::Vector3d& fallback) const {
     return v.present() ? vec3(v) : fallback;
   }
+  // A position in m: a vec3 within the lengths the model accepts (validate.hpp).
+  Eigen::Vector3d position(const Value& v, const Eigen::Vector3d& fallback) const {
+    if (!v.present()) return fallback;
+    const Eigen::Vector3d p = vec3(v);
+    if (const std::string problem = length_problem(p); !problem.empty()) v.fail(problem);
+    return p;
+  }
 
   // {xyz: [..], rpy: [..]}, each defaulted; identity (or `default_rpy`) when absent.
   Pose pose(const Value& v, const Eigen::Vector3d& default_rpy = Eigen::Vector3d::Zero()) const {
     Eigen::Vector3d xyz = Eigen::Vector3d::Zero(), rpy = default_rpy;
     if (v.present()) {
       const Map map(*this, v, {"xyz", "rpy"});
-      xyz = vec3(map.get("xyz"), xyz);
+      xyz = position(map.get("xyz"), xyz);
       rpy = vec3(map.get("rpy"), rpy);
     }
     return Pose{rotation_from_rpy(rpy), xyz};
@@ -116,7 +115,7 @@ class Reader {
     const Map map(*this, v, {"mass", "com", "inertia"});
     Inertia inertia;
     inertia.mass = mass(map.required("mass", "a mass in kg"));
-    inertia.com = vec3(map.get("com"), Eigen::Vector3d::Zero());
+    inertia.com = position(map.get("com"), Eigen::Vector3d::Zero());
     const Value tensor_value = map.required("inertia", "an inertia {ixx, iyy, izz, ...}");
     inertia.I_com = tensor(tensor_value);
     check_inertia(tensor_value, inertia);
@@ -219,9 +218,10 @@ std::string resolve(const std::string& description, const std::string& urdf) {
 UrdfChain urdf_chain(const Reader& reader, const Value& value, const std::string& root,
                      const std::string& tip, std::string& hashed) {
   const std::string path = resolve(reader.file(), value.string());
-  const auto bytes = read_bytes(path);
-  if (!bytes) value.fail(fmt::format("expected a readable URDF file, found none at '{}'",
-                                             path));
+  std::string found;
+  const auto bytes = io::read_regular_file(path, found);
+  if (!bytes)
+    value.fail(fmt::format("expected a readable URDF file, found {} at '{}'", found, path));
   hashed += *bytes;
   UrdfChain chain = load_urdf_chain(path, root, tip);
   const std::string file = std::filesystem::path(path).filename().string();
@@ -262,10 +262,11 @@ BaseKind base_kind(const Value& value) {
 
 Model load_file(const std::string& path, int depth) {
   const Reader reader(path);
-  const auto text = read_bytes(path);
+  std::string found;
+  const auto text = io::read_regular_file(path, found);
   if (!text)
     throw DescriptionError(
-        io::located(path, 0, "", "expected a readable description file, found none"));
+        io::located(path, 0, "", "expected a readable description file, found " + found));
   std::string hashed = *text;
 
   // The YAML document: a map of known keys.
@@ -283,13 +284,8 @@ Model load_file(const std::string& path, int depth) {
   // Name and gravity.
   const Value name = top.required("name", "a model name (a C identifier)");
   model.name = name.string();
-  const auto is_ident_char = [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
-  };
-  if (std::isdigit(static_cast<unsigned char>(model.name[0])) ||
-      !std::all_of(model.name.begin(), model.name.end(), is_ident_char))
-    name.fail(fmt::format("expected a C identifier ([A-Za-z_][A-Za-z0-9_]*), found '{}'",
-                                  model.name));
+  if (const std::string problem = model_name_problem(model.name); !problem.empty())
+    name.fail(problem);
   if (top.has("extends")) {
     validate(model);
     return model;
@@ -382,7 +378,7 @@ Model load_file(const std::string& path, int depth) {
   if (const Value points = top.get("part_points"); points.present()) {
     const std::vector<Value> items = points.items();
     if (items.empty()) points.fail("expected at least one point [x, y, z], found none");
-    for (const Value& p : items) model.part_points_ee.push_back(reader.vec3(p));
+    for (const Value& p : items) model.part_points_ee.push_back(reader.position(p, Eigen::Vector3d::Zero()));
   } else {
     model.part_points_ee = {Eigen::Vector3d::Zero()};
   }
@@ -391,7 +387,7 @@ Model load_file(const std::string& path, int depth) {
   if (const Value payload = top.get("payload"); payload.present()) {
     const Map map(reader, payload, {"mass", "xyz"});
     if (const Value m = map.get("mass"); m.present()) model.payload_mass = reader.mass(m);
-    model.payload_point_ee = reader.vec3(map.get("xyz"), Eigen::Vector3d::Zero());
+    model.payload_point_ee = reader.position(map.get("xyz"), Eigen::Vector3d::Zero());
   }
 
   model.source_hash = sha256_hex(hashed);

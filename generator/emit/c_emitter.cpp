@@ -1,11 +1,15 @@
 #include "emit/c_emitter.hpp"
 
+#include "description/validate.hpp"
+#include "emit/template.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace ars::gen::emit {
@@ -16,6 +20,8 @@ using sym::Node;
 using sym::Op;
 
 std::string format_double(double v) {
+  if (!std::isfinite(v))
+    throw std::range_error(fmt::format("expected finite constants, found {}", v));
   std::string s = fmt::format("{:.17g}", v);
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
@@ -23,6 +29,10 @@ std::string format_double(double v) {
 
 std::string format_literal(double v, Precision precision) {
   if (precision == Precision::kDouble) return format_double(v);
+  if (!(std::abs(v) <= std::numeric_limits<float>::max()))
+    throw std::range_error(fmt::format("expected constants within the float range (|x| <= {:g}), "
+                                       "found {:g}",
+                                       std::numeric_limits<float>::max(), v));
   std::string s = fmt::format("{}", static_cast<float>(v));  // shortest round-trip form
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s + "f";
@@ -200,6 +210,39 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       if (o.skip.empty() || !o.skip[i])
         body.code += fmt::format("  {}[{}] = {};\n", o.array, i, text(o.ids[i]));
   return body;
+}
+
+std::string comment_text(const std::string& text) {
+  std::string out;
+  for (size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    const size_t n = utf8_sequence_length(text, i);
+    const char prev = i > 0 ? text[i - 1] : '\0';
+    const bool breaks = (c == '/' && prev == '*') || (c == '*' && prev == '/') ||
+                        (c == '?' && prev == '?');
+    if (n == 0 || c < 0x20 || c == 0x7f || c == '\\' || breaks) {
+      out += fmt::format("\\x{:02x}", c);
+      ++i;
+    } else {
+      out.append(text, i, n);
+      i += n;
+    }
+  }
+  return out;
+}
+
+std::string c_string_text(const std::string& text) {
+  std::string out;
+  for (const char ch : text) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\' || c == '?')
+      out += {'\\', ch};
+    else if (c < 0x20 || c >= 0x7f)
+      out += fmt::format("\\{:03o}", c);
+    else
+      out += ch;
+  }
+  return out;
 }
 
 }  // namespace ars::gen::emit

@@ -1,9 +1,11 @@
 #include "emit/generate.hpp"
 
+#include "description/error.hpp"
 #include "description/parameters.hpp"
 #include "emit/kernels.hpp"
 #include "emit/manifest.hpp"
 #include "emit/template.hpp"
+#include "symbolic/model_checks.hpp"
 
 #include <fmt/format.h>
 
@@ -17,7 +19,14 @@
 #include <functional>
 #include <map>
 #include <stdexcept>
+#include <set>
 #include <system_error>
+
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace ars::gen {
 
@@ -92,8 +101,8 @@ std::string banner(const Model& model, const GenerateOptions& opt, const char* o
                           {"COMMENT_MID", mid},
                           {"COMMENT_CLOSE", close},
                           {"VERSION", ARS_VERSION},
-                          {"SOURCE", opt.source_label},
-                          {"OUT", opt.out_label},
+                          {"SOURCE", comment_text(opt.source_label)},
+                          {"OUT", comment_text(opt.out_label)},
                           {"FLAGS", opt.single_precision ? " --float" : ""},
                           {"HASH", model.source_hash},
                           {"ABI", std::to_string(kKernelAbiVersion)}});
@@ -111,7 +120,7 @@ const std::vector<TableField>& table_fields() {
        [](const Model&) { return std::string("ARS_KERNELS_ABI_VERSION"); }},
       {"int table_size", "sizeof the table's type as the model was compiled", {}},
       {"const char* name", "the model's name",
-       [](const Model& m) { return "\"" + m.name + "\""; }},
+       [](const Model& m) { return "\"" + c_string_text(m.name) + "\""; }},
       {"int base_kind", "ARS_BASE_*: how xi holds the base's pose",
        [](const Model& m) { return std::string(base_kinds().at(base_kind_code(m)).macro); }},
       {"int nq", "size of xi (the configuration)",
@@ -169,7 +178,8 @@ std::string table_definition(const Model& model, Precision precision) {
   const char* type = table_type(precision);
   const char* suffix = precision == Precision::kFloat ? "_f" : "";
   std::string names;
-  for (const Joint& joint : model.joints) names += (names.empty() ? "\"" : ", \"") + joint.name + "\"";
+  for (const Joint& joint : model.joints)
+    names += (names.empty() ? "\"" : ", \"") + c_string_text(joint.name) + "\"";
   std::string s = fmt::format("\nstatic const char* const kJointNames[] = {{{}}};\n",
                               names.empty() ? "0" : names);
   s += fmt::format("\nstatic const {} kTable = {{\n", type);
@@ -376,7 +386,9 @@ GeneratedFile generate_abi_header(const std::string& out_label) {
       " * DO NOT EDIT. Kernel ABI version {{ABI}}. Regenerate with:\n"
       " *   build/bin/ars-gen --abi {{OUT}}\n"
       " */\n",
-      {{"VERSION", ARS_VERSION}, {"ABI", std::to_string(kKernelAbiVersion)}, {"OUT", out_label}});
+      {{"VERSION", ARS_VERSION},
+       {"ABI", std::to_string(kKernelAbiVersion)},
+       {"OUT", comment_text(out_label)}});
   return {"ars_kernels.h", render(kAbiHeader, {{"BANNER", banner_text},
                                                {"ABI", std::to_string(kKernelAbiVersion)},
                                                {"BASE_KINDS", base_kinds_text},
@@ -395,7 +407,24 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   const auto t_derive = Clock::now();
   if (model.base_kind == BaseKind::kQuaternion)
     throw std::runtime_error("base: quaternion: the symbolic model exists, its emission does not yet");
-  sym::SymbolicModel sm = sym::derive(model);
+  if (const std::string p = sym::parameter_range_problem(model, options.single_precision);
+      !p.empty())
+    throw DescriptionError(model.source + ": " + p);
+  sym::SymbolicModel sm = [&] {
+    try {
+      return sym::derive(model);
+    } catch (const std::logic_error& e) {
+      throw DescriptionError(fmt::format("{}: expected a geometry whose derived constants are "
+                                         "finite, found an overflow in the derivation ({})",
+                                         model.source, e.what()));
+    }
+  }();
+  if (const std::string p = sym::mass_matrix_problem(model, sm); !p.empty()) {
+    if (!options.allow_singular)
+      throw DescriptionError(fmt::format("{}: {}; pass --allow-singular to generate it anyway",
+                                         model.source, p));
+    out.warnings.push_back(p);
+  }
   const sym::ForwardDynamics fd = sym::forward_dynamics(sm.graph, sm.mass_matrix, sm.bias, sm.dof);
   std::vector<sym::Id> pivots = {sm.mass_matrix[0]};  // the total mass
   pivots.insert(pivots.end(), fd.pivots.begin(), fd.pivots.end());
@@ -417,7 +446,15 @@ Generated generate(const Model& model, const GenerateOptions& options) {
     for (const KernelDescriptor& k : kernel_descriptors()) {
       if (!provided(k, model) || !in_precision(k, precision)) continue;
       const auto t0 = Clock::now();
-      const BuiltBody body = k.build(context);
+      const BuiltBody body = [&] {
+        try {
+          return k.build(context);
+        } catch (const std::range_error& e) {
+          throw DescriptionError(fmt::format("{}: kernel {}{}: {}", model.source, k.name,
+                                             precision == Precision::kFloat ? " (--float)" : "",
+                                             e.what()));
+        }
+      }();
       std::string unused;
       for (const std::string& in : k.inputs)
         if (!body.uses[static_cast<size_t>(input_descriptor(in).input)]) unused += "  (void)" + in + ";\n";
@@ -438,7 +475,8 @@ Generated generate(const Model& model, const GenerateOptions& options) {
                      {"(derivation: T, U, their derivatives, forward dynamics)", {}, derive_seconds});
 
   std::string joint_names;
-  for (size_t i = 0; i < model.joints.size(); ++i) joint_names += (i ? ", " : "") + model.joints[i].name;
+  for (size_t i = 0; i < model.joints.size(); ++i)
+    joint_names += (i ? ", " : "") + comment_text(model.joints[i].name);
   const std::string uname = upper(name);
   std::map<std::string, std::string> common = {
       {"NAME", name}, {"UNAME", uname}, {"ABI", std::to_string(kKernelAbiVersion)}};
@@ -478,38 +516,167 @@ Generated generate(const Model& model, const GenerateOptions& options) {
     counted.insert(counted.end(), flt.reports.begin(), flt.reports.end());
   }
   out.files.push_back({name + ".json", manifest_json(model, entries, counted)});
+  for (const char* suffix : {".h", ".c", ".hpp", ".json", "_float.h", "_float.c"})
+    out.owned.push_back(name + suffix);
   out.seconds = since(t_start);
   return out;
 }
 
-void write_atomically(const Generated& generated, const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
-  std::vector<std::pair<fs::path, fs::path>> staged;
-  auto discard = [&] {
-    for (const auto& [tmp, final_path] : staged) fs::remove(tmp, ec);
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string errno_text(int err) { return std::strerror(err); }
+
+// Writes `contents` to `path` (created or truncated) and flushes it to the disk.
+void write_file(const fs::path& path, const std::string& contents) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw std::runtime_error(fmt::format("{}: cannot write: {}", path.string(), errno_text(errno)));
+  size_t done = 0;
+  int err = 0;
+  while (done < contents.size() && err == 0) {
+    const ssize_t n = ::write(fd, contents.data() + done, contents.size() - done);
+    if (n < 0 && errno != EINTR) err = errno;
+    if (n > 0) done += static_cast<size_t>(n);
+  }
+  if (err == 0 && ::fsync(fd) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) {
+    ::unlink(path.c_str());
+    throw std::runtime_error(fmt::format("{}: cannot write: {}", path.string(), errno_text(err)));
+  }
+}
+
+// "a directory", "a FIFO", ... for what is at `path` when it is not a regular file or a link.
+std::string special_kind(fs::file_type type) {
+  switch (type) {
+    case fs::file_type::directory: return "a directory";
+    case fs::file_type::fifo: return "a FIFO";
+    case fs::file_type::character: return "a character device";
+    case fs::file_type::block: return "a block device";
+    case fs::file_type::socket: return "a socket";
+    default: return "a special file";
+  }
+}
+
+}  // namespace
+
+void replace_files(const std::vector<OutputFile>& files, const std::vector<std::string>& remove) {
+  const std::string pid = std::to_string(::getpid());
+  auto beside = [&](const fs::path& p, const char* what) {
+    return p.parent_path() / ("." + p.filename().string() + "." + what + "." + pid);
   };
+
+  // Nothing is touched before every target is known to be a file (or absent).
+  std::vector<fs::path> targets;
+  for (const OutputFile& f : files) targets.emplace_back(f.path);
+  for (const std::string& r : remove) targets.emplace_back(r);
+  for (const fs::path& t : targets) {
+    std::error_code ec;
+    const fs::file_status st = fs::symlink_status(t, ec);
+    if (!ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_symlink(st))
+      throw std::runtime_error(fmt::format("{}: expected a file to replace, found {}",
+                                           t.string(), special_kind(st.type())));
+  }
+
+  // Folders that do not exist yet; removed again if the set cannot be written.
+  std::vector<fs::path> created;
+  auto undo_folders = [&] {
+    std::error_code ec;
+    for (auto it = created.rbegin(); it != created.rend(); ++it) fs::remove(*it, ec);
+  };
+  for (const OutputFile& f : files) {
+    std::vector<fs::path> missing;
+    std::error_code ec;
+    for (fs::path d = fs::path(f.path).parent_path(); !d.empty() && !fs::exists(fs::symlink_status(d, ec));
+         d = d.parent_path())
+      missing.push_back(d);
+    for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+      if (!fs::create_directory(*it, ec) && ec) {
+        undo_folders();
+        throw std::runtime_error(
+            fmt::format("{}: cannot create the folder: {}", it->string(), ec.message()));
+      }
+      created.push_back(*it);
+    }
+  }
+
+  // 1. The new contents beside their targets.
+  std::vector<fs::path> staged;
+  auto discard_staged = [&] {
+    for (const fs::path& p : staged) ::unlink(p.c_str());
+  };
+  for (const OutputFile& f : files) {
+    const fs::path tmp = beside(f.path, "new");
+    try {
+      write_file(tmp, f.contents);
+    } catch (...) {
+      discard_staged();
+      undo_folders();
+      throw;
+    }
+    staged.push_back(tmp);
+  }
+
+  // 2. The files the set replaces or drops moved aside; 3. the new ones renamed into place.
+  std::vector<std::pair<fs::path, fs::path>> moved;  // (backup, original)
+  std::vector<fs::path> installed;
+  auto roll_back = [&] {
+    for (const fs::path& p : installed) ::unlink(p.c_str());
+    for (const auto& [backup, original] : moved) ::rename(backup.c_str(), original.c_str());
+    discard_staged();
+    undo_folders();
+  };
+  for (const fs::path& t : targets) {
+    std::error_code ec;
+    if (!fs::exists(fs::symlink_status(t, ec))) continue;
+    const fs::path backup = beside(t, "old");
+    if (::rename(t.c_str(), backup.c_str()) != 0) {
+      const int err = errno;
+      roll_back();
+      throw std::runtime_error(
+          fmt::format("{}: cannot move the previous file aside: {}", t.string(), errno_text(err)));
+    }
+    moved.emplace_back(backup, t);
+  }
+  for (size_t i = 0; i < files.size(); ++i) {
+    const fs::path target(files[i].path);
+    if (::rename(staged[i].c_str(), target.c_str()) != 0) {
+      const int err = errno;
+      roll_back();
+      throw std::runtime_error(
+          fmt::format("{}: cannot rename into place: {}", target.string(), errno_text(err)));
+    }
+    installed.push_back(target);
+  }
+
+  // 4. The previous files gone, the folders' entries on the disk.
+  for (const auto& [backup, original] : moved) ::unlink(backup.c_str());
+  std::set<fs::path> folders;
+  for (const fs::path& t : targets) folders.insert(t.parent_path().empty() ? "." : t.parent_path());
+  for (const fs::path& d : folders) {
+    const int fd = ::open(d.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd >= 0) {
+      ::fsync(fd);
+      ::close(fd);
+    }
+  }
+}
+
+void write_atomically(const Generated& generated, const std::string& dir,
+                      const std::vector<OutputFile>& extra) {
+  std::vector<OutputFile> files;
+  std::set<std::string> written;
   for (const GeneratedFile& f : generated.files) {
-    const fs::path final_path = fs::path(dir) / f.name;
-    const fs::path tmp = fs::path(dir) / ("." + f.name + ".tmp");
-    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-    os.write(f.contents.data(), static_cast<std::streamsize>(f.contents.size()));
-    os.close();
-    staged.emplace_back(tmp, final_path);
-    if (!os) {
-      discard();
-      throw std::runtime_error(fmt::format("{}: cannot write", tmp.string()));
-    }
+    files.push_back({(fs::path(dir) / f.name).string(), f.contents});
+    written.insert(f.name);
   }
-  for (const auto& [tmp, final_path] : staged) {
-    fs::rename(tmp, final_path, ec);
-    if (ec) {
-      discard();
-      throw std::runtime_error(fmt::format("{}: cannot rename into place: {}", final_path.string(), ec.message()));
-    }
-  }
+  files.insert(files.end(), extra.begin(), extra.end());
+  std::vector<std::string> stale;
+  for (const std::string& name : generated.owned)
+    if (!written.count(name)) stale.push_back((fs::path(dir) / name).string());
+  replace_files(files, stale);
 }
 
 }  // namespace ars::gen

@@ -38,6 +38,9 @@ struct GenerateOptions {
   std::string out_label;
   // Also NAME_float.h and NAME_float.c: every kernel in single precision, suffix _f.
   bool single_precision = false;
+  // Generate a model whose mass matrix is not positive definite at the sampled
+  // configurations (sym::mass_matrix_problem) with a warning instead of an error.
+  bool allow_singular = false;
 };
 
 struct KernelReport {
@@ -53,6 +56,10 @@ struct GeneratedFile {
 
 struct Generated {
   std::vector<GeneratedFile> files;
+  // Every file name a generation of this model may write (NAME.h ... NAME_float.c): those not
+  // in `files` are stale in an output folder and removed by write_atomically.
+  std::vector<std::string> owned;
+  std::vector<std::string> warnings;  // e.g. the mass-matrix problem under allow_singular
   std::vector<KernelReport> kernels;
   double seconds = 0.0;  // the whole generation
 };
@@ -63,8 +70,23 @@ Generated generate(const Model& model, const GenerateOptions& options);
 // "regenerate with" line.
 GeneratedFile generate_abi_header(const std::string& out_label);
 
-// Writes every file into dir (created if missing) through temporary files renamed into
-// place only once all of them are written: an error leaves no half-written output.
-void write_atomically(const Generated& generated, const std::string& dir);
+// One file of an output set: where it goes and what it holds.
+struct OutputFile {
+  std::string path;
+  std::string contents;
+};
+
+// Replaces `files` and removes `remove` as one set: nothing is touched until every target is
+// known to be a regular file or absent; the new contents are written (and flushed) beside
+// their targets, the previous files moved aside, the new ones renamed into place, and only
+// then the previous ones deleted. Any failure restores the previous files, removes what this
+// call wrote and the folders it created, and throws with the system's reason (errno).
+void replace_files(const std::vector<OutputFile>& files, const std::vector<std::string>& remove);
+
+// The generated files into dir (created if missing) plus `extra` (e.g. the MJCF export), as
+// one set with replace_files, removing the files of this model a previous generation wrote
+// that this one does not (generated.owned): old NAME_float.* after a run without --float.
+void write_atomically(const Generated& generated, const std::string& dir,
+                      const std::vector<OutputFile>& extra = {});
 
 }  // namespace ars::gen

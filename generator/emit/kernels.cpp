@@ -142,7 +142,7 @@ BuiltBody default_parameters_body(const BuildContext& c) {
   const std::vector<std::string> names = parameter_names(c.model);
   for (size_t i = 0; i < theta.size(); ++i)
     b.code += fmt::format("  theta[{}] = {}; /* {} */\n", i, format_literal(theta[i], c.precision),
-                          names[i]);
+                          comment_text(names[i]));
   return b;
 }
 
@@ -157,7 +157,7 @@ BuiltBody joint_limits_body(const BuildContext& c) {
     const Joint& joint = c.model.joints[i];
     b.code += fmt::format("  lower[{0}] = {1}; upper[{0}] = {2}; velocity[{0}] = {3}; /* {4} */\n",
                           i, limit(joint.lower), limit(joint.upper),
-                          format_literal(joint.velocity, c.precision), joint.name);
+                          format_literal(joint.velocity, c.precision), comment_text(joint.name));
   }
   return b;
 }

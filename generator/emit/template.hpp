@@ -35,4 +35,13 @@ inline std::string render(std::string_view tmpl, const std::map<std::string, std
   return out;
 }
 
+// Text from the user (a path, a joint name) as the inside of a C or C++ comment, /* */ or //:
+// control characters, backslashes and bytes that are not UTF-8 as \xNN, and whatever could end
+// the comment, open a nested one or make a trigraph ("*/", "/*", "??") broken up the same way.
+std::string comment_text(const std::string& text);
+
+// Text from the user as the inside of a C string literal: quotes, backslashes and question
+// marks (trigraphs) escaped, control characters and bytes that are not ASCII as octal \ooo.
+std::string c_string_text(const std::string& text);
+
 }  // namespace ars::gen::emit

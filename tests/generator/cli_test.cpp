@@ -89,8 +89,8 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK_FALSE(fs::exists(out));
   r = ars_gen("--bogus", "bogus");
   CHECK(r.status == 2);
-  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, --abi, found "
-                 "unknown option '--bogus'; see ars-gen --help\n");
+  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, "
+                 "--allow-singular, --abi, found unknown option '--bogus'; see ars-gen --help\n");
   r = ars_gen("--out " + out.string(), "no_description");
   CHECK(r.status == 2);
   CHECK(r.err == "ars-gen: expected a DESCRIPTION, found none; see ars-gen --help\n");
