@@ -342,11 +342,17 @@ void validate(const Model& model) {
   if (model.part_points_ee.empty())
     fail(model, "part_points", "expected at least one point, found none");
   for (size_t i = 0; i < model.part_points_ee.size(); ++i)
-    if (const std::string p = length_problem(model.part_points_ee[i]); !p.empty())
+    if (!all_finite(model.part_points_ee[i]))
+      fail(model, fmt::format("part_points[{}]", i),
+           fmt::format("expected finite numbers, found {}", vec_str(model.part_points_ee[i])));
+    else if (const std::string p = length_problem(model.part_points_ee[i]); !p.empty())
       fail(model, fmt::format("part_points[{}]", i), p);
   if (!std::isfinite(model.payload_mass) || model.payload_mass < 0)
     fail(model, "payload.mass",
          fmt::format("expected a finite mass >= 0, found {}", model.payload_mass));
+  if (!all_finite(model.payload_point_ee))
+    fail(model, "payload.xyz",
+         fmt::format("expected finite numbers, found {}", vec_str(model.payload_point_ee)));
   if (const std::string p = length_problem(model.payload_point_ee); !p.empty())
     fail(model, "payload.xyz", p);
 }
