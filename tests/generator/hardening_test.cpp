@@ -28,7 +28,7 @@ namespace {
 
 const fs::path kScratch = fs::path(ARS_BINARY_DIR) / "test-gen-hardening";
 
-std::string quoted(const fs::path& p) {
+std::string shq(const fs::path& p) {
   std::string s = "'";
   for (const char c : p.string()) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return s + "'";
@@ -37,7 +37,7 @@ std::string quoted(const fs::path& p) {
 // ars-gen with `args` (already quoted), its output captured in `dir`; `timeout 20` so that a
 // command that would hang fails the test instead.
 CommandResult ars_gen(const std::string& args, const fs::path& dir) {
-  return run_command("timeout 20 " + quoted(ARS_GEN_EXE) + " " + args, dir);
+  return run_command("timeout 20 " + shq(ARS_GEN_EXE) + " " + args, dir);
 }
 
 int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
@@ -116,6 +116,8 @@ std::map<std::string, std::string> snapshot(const fs::path& dir) {
 // compiler of this build, -std=c11 so that trigraphs are on, every warning an error) and
 // DIR/NAME.hpp (the C++ compiler), runs the program and returns its output.
 std::string compile_and_list(const fs::path& dir, const std::string& name) {
+  // run_command's capture files need a folder whose path the shell takes as it is.
+  const fs::path capture = fresh_folder(kScratch, "capture_" + name);
   const fs::path prog = dir / "list_joints.c";
   write(prog, "#include \"" + name +
                   ".h\"\n#include <stdio.h>\n"
@@ -129,11 +131,11 @@ std::string compile_and_list(const fs::path& dir, const std::string& name) {
                   "  return 0;\n"
                   "}\n");
   const std::string includes =
-      " -I" + quoted(dir) + " -I" + quoted(fs::path(ARS_SOURCE_DIR) / "generated/abi");
+      " -I" + shq(dir) + " -I" + shq(fs::path(ARS_SOURCE_DIR) / "generated/abi");
   const CommandResult c = run_command(std::string(ARS_CC) + " -std=c11 -O0 -Wall -Wextra -Werror" +
-                                          includes + " " + quoted(dir / (name + ".c")) + " " +
-                                          quoted(prog) + " -lm -o " + quoted(dir / "list"),
-                                      dir);
+                                          includes + " " + shq(dir / (name + ".c")) + " " +
+                                          shq(prog) + " -lm -o " + shq(dir / "list"),
+                                      capture);
   INFO(c.err);
   REQUIRE(c.status == 0);
   const fs::path hpp_user = dir / "use_hpp.cpp";
@@ -141,11 +143,11 @@ std::string compile_and_list(const fs::path& dir, const std::string& name) {
                       "::kJoints == 2 ? 0 : 1; }\n");
   const CommandResult cxx =
       run_command(std::string(ARS_CXX) + " -std=c++20 -fsyntax-only -Wall -Wextra -Werror" +
-                      includes + " -isystem " + ARS_EIGEN_INCLUDE + " " + quoted(hpp_user),
-                  dir);
+                      includes + " -isystem " + ARS_EIGEN_INCLUDE + " " + shq(hpp_user),
+                  capture);
   INFO(cxx.err);
   REQUIRE(cxx.status == 0);
-  const CommandResult run = run_command(quoted(dir / "list"), dir);
+  const CommandResult run = run_command(shq(dir / "list"), capture);
   REQUIRE(run.status == 0);
   return run.out;
 }
@@ -158,22 +160,22 @@ TEST_CASE("hardening 1: names and paths with comment and string syntax still com
   // open them, make trigraphs and hold quotes and backslashes.
   const fs::path dir = fresh_folder(kScratch, "names");
   const fs::path odd = dir / "x*" / "y??" / "z\\";
-  const std::string j1 = "q*/1 /* \"a\" \\ ??/";
-  const std::string j2 = "*/ #error ??= */";
+  const std::string j1 = "q*/1 /* \"a\" \\ ?\?/";
+  const std::string j2 = "*/ #error ?\?= */";
   const fs::path yaml = write(odd / "arm*.yaml", tiny({{"J1", "'" + j1 + "'"},
                                                        {"J2", "'" + j2 + "'"},
                                                        {"L1", "'l*/1'"},
-                                                       {"L2", "'l2 */ ??/'"}}));
+                                                       {"L2", "'l2 */ ?\?/'"}}));
   const fs::path out = odd / "out*";
-  const CommandResult r = ars_gen(quoted(yaml) + " --out " + quoted(out) + " --float --quiet", dir);
+  const CommandResult r = ars_gen(shq(yaml) + " --out " + shq(out) + " --float --quiet", dir);
   INFO(r.err);
   REQUIRE(r.status == 0);
   CHECK(compile_and_list(out, "tiny") == "tiny\n[" + j1 + "]\n[" + j2 + "]\n");
   // The float kernels compile too.
   const CommandResult f =
-      run_command(std::string(ARS_CC) + " -std=c11 -Wall -Werror -c -I" + quoted(out) + " -I" +
-                      quoted(fs::path(ARS_SOURCE_DIR) / "generated/abi") + " " +
-                      quoted(out / "tiny_float.c") + " -o " + quoted(dir / "f.o"),
+      run_command(std::string(ARS_CC) + " -std=c11 -Wall -Werror -c -I" + shq(out) + " -I" +
+                      shq(fs::path(ARS_SOURCE_DIR) / "generated/abi") + " " +
+                      shq(out / "tiny_float.c") + " -o " + shq(dir / "f.o"),
                   dir);
   INFO(f.err);
   CHECK(f.status == 0);
@@ -201,7 +203,7 @@ TEST_CASE("hardening 1: names and paths with comment and string syntax still com
                                "body: {mass: 1.0, inertia: {ixx: 0.01, iyy: 0.01, izz: 0.02}}\n"
                                "arm: {urdf: 'arm*.urdf', root_link: root, tip_link: 'tip*/'}\n");
   const fs::path out2 = dir / "out_urdf";
-  const CommandResult r2 = ars_gen(quoted(yaml2) + " --out " + quoted(out2) + " --quiet", dir);
+  const CommandResult r2 = ars_gen(shq(yaml2) + " --out " + shq(out2) + " --quiet", dir);
   INFO(r2.err);
   REQUIRE(r2.status == 0);
   CHECK(compile_and_list(out2, "urdf_odd") == "urdf_odd\n[j*/1]\n[j2 /* \"]\n");
@@ -222,7 +224,7 @@ TEST_CASE("hardening 2: model names that break NAME.hpp or shadow headers are re
     INFO(name);
     const fs::path yaml = write(dir / (name + ".yaml"), tiny({{"NAME", name}}));
     const fs::path out = dir / ("out_" + name);
-    const CommandResult r = ars_gen(quoted(yaml) + " --out " + quoted(out), dir);
+    const CommandResult r = ars_gen(shq(yaml) + " --out " + shq(out), dir);
     CHECK(r.status == 1);
     CHECK(lines(r.err) == 1);
     CHECK_THAT(r.err, Contains(yaml.string() + ":1: name: expected"));
@@ -232,7 +234,7 @@ TEST_CASE("hardening 2: model names that break NAME.hpp or shadow headers are re
   // Names next to them are fine, and their NAME.hpp compiles.
   const fs::path yaml = write(dir / "mathx.yaml", tiny({{"NAME", "Int_arm"}}));
   const fs::path out = dir / "out_ok";
-  const CommandResult r = ars_gen(quoted(yaml) + " --out " + quoted(out) + " --quiet", dir);
+  const CommandResult r = ars_gen(shq(yaml) + " --out " + shq(out) + " --quiet", dir);
   INFO(r.err);
   REQUIRE(r.status == 0);
   CHECK(compile_and_list(out, "Int_arm") == "Int_arm\n[q1]\n[q2]\n");
@@ -246,7 +248,7 @@ TEST_CASE(
   const std::string j1 = "q\"1\\ \u00e9";
   const fs::path yaml = write(dir / "j.yaml", tiny({{"J1", "'q\"1\\ \u00e9'"}, {"L2", "'l\"2'"}}));
   const fs::path out = dir / "out";
-  CommandResult r = ars_gen(quoted(yaml) + " --out " + quoted(out) + " --quiet", dir);
+  CommandResult r = ars_gen(shq(yaml) + " --out " + shq(out) + " --quiet", dir);
   INFO(r.err);
   REQUIRE(r.status == 0);
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "tiny.json"));
@@ -261,7 +263,7 @@ TEST_CASE(
     INFO(bad);
     const fs::path y = write(dir / "bad.yaml", tiny({{"J1", bad}}));
     const fs::path o = dir / "out_bad";
-    r = ars_gen(quoted(y) + " --out " + quoted(o), dir);
+    r = ars_gen(shq(y) + " --out " + shq(o), dir);
     CHECK(r.status == 1);
     CHECK(lines(r.err) == 1);
     CHECK_THAT(r.err, Contains("without control characters"));
@@ -287,7 +289,7 @@ TEST_CASE(
                            "name: latin\n"
                            "body: {mass: 1.0, inertia: {ixx: 0.01, iyy: 0.01, izz: 0.02}}\n"
                            "arm: {urdf: latin1.urdf, root_link: root, tip_link: l2}\n");
-  r = ars_gen(quoted(y) + " --out " + quoted(dir / "out_latin"), dir);
+  r = ars_gen(shq(y) + " --out " + shq(dir / "out_latin"), dir);
   CHECK(r.status == 1);
   CHECK(lines(r.err) == 1);
   CHECK_THAT(r.err, Contains("expected a name in UTF-8"));
@@ -324,7 +326,7 @@ TEST_CASE("hardening 4: parameters beyond the double or float range are refused 
     const fs::path yaml = write(dir / "r.yaml", tiny(c.subs));
     const fs::path out = dir / "out";
     fs::remove_all(out);
-    const CommandResult r = ars_gen(quoted(yaml) + " --out " + quoted(out) + c.flags, dir);
+    const CommandResult r = ars_gen(shq(yaml) + " --out " + shq(out) + c.flags, dir);
     CHECK(r.status == 1);
     CHECK(lines(r.err) == 1);
     CHECK_THAT(r.err, Contains(c.expected));
@@ -334,7 +336,7 @@ TEST_CASE("hardening 4: parameters beyond the double or float range are refused 
   // singular: the light bodies vanish beside it): generated anyway, it compiles, no `inf`.
   const fs::path yaml = write(dir / "big.yaml", tiny({{"M2", "1e300"}}));
   const CommandResult r =
-      ars_gen(quoted(yaml) + " --out " + quoted(dir / "big") + " --allow-singular --quiet", dir);
+      ars_gen(shq(yaml) + " --out " + shq(dir / "big") + " --allow-singular --quiet", dir);
   INFO(r.err);
   REQUIRE(r.status == 0);
   CHECK(compile_and_list(dir / "big", "tiny") == "tiny\n[q1]\n[q2]\n");
@@ -362,14 +364,14 @@ TEST_CASE("hardening 5: a model whose B is singular is refused naming the body",
     INFO(c.expected);
     const fs::path yaml = write(dir / "s.yaml", tiny(c.subs));
     const fs::path out = dir / "out";
-    CommandResult r = ars_gen(quoted(yaml) + " --out " + quoted(out), dir);
+    CommandResult r = ars_gen(shq(yaml) + " --out " + shq(out), dir);
     CHECK(r.status == 1);
     CHECK(lines(r.err) == 1);
     CHECK_THAT(r.err, Contains(c.expected));
     CHECK_THAT(r.err, Contains("pass --allow-singular"));
     CHECK_FALSE(fs::exists(out));
     // Asked for explicitly: a warning, and the files.
-    r = ars_gen(quoted(yaml) + " --out " + quoted(out) + " --allow-singular", dir);
+    r = ars_gen(shq(yaml) + " --out " + shq(out) + " --allow-singular", dir);
     CHECK(r.status == 0);
     CHECK_THAT(r.err, Contains("ars-gen: warning: " + c.expected));
     CHECK(fs::exists(out / "tiny.c"));
@@ -377,15 +379,15 @@ TEST_CASE("hardening 5: a model whose B is singular is refused naming the body",
   }
   // A centre of mass 1e8 m away: refused at its line.
   const fs::path yaml = write(dir / "far.yaml", tiny({{"COM2", "[1e8, 0, 0]"}}));
-  const CommandResult r = ars_gen(quoted(yaml) + " --out " + quoted(dir / "far"), dir);
+  const CommandResult r = ars_gen(shq(yaml) + " --out " + shq(dir / "far"), dir);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains("far.yaml:21: arm.joints[1].link.inertial.origin.xyz: expected a "
                              "position within +-1e+06 m"));
   // The shipped models pass the check (and generate).
   for (const char* shipped : {"reference.yaml", "z1_quad.yaml"}) {
     INFO(shipped);
-    const CommandResult ok = ars_gen(quoted(fs::path(ARS_SOURCE_DIR) / "models" / shipped) +
-                                         " --out " + quoted(dir / "shipped") + " --quiet",
+    const CommandResult ok = ars_gen(shq(fs::path(ARS_SOURCE_DIR) / "models" / shipped) +
+                                         " --out " + shq(dir / "shipped") + " --quiet",
                                      dir);
     CHECK(ok.status == 0);
     CHECK(ok.err.empty());
@@ -398,7 +400,7 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
   const fs::path out = dir / "out";
   const fs::path v1 = write(dir / "v1.yaml", tiny());
   const fs::path v2 = write(dir / "v2.yaml", tiny({{"M2", "0.07"}}));
-  REQUIRE(ars_gen(quoted(v1) + " --out " + quoted(out) + " --quiet", dir).status == 0);
+  REQUIRE(ars_gen(shq(v1) + " --out " + shq(out) + " --quiet", dir).status == 0);
 
   // A target that cannot be replaced (a folder where NAME.json goes): nothing changes, and the
   // message says why.
@@ -408,7 +410,7 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
     write(out / "tiny.json" / "keep", "x");
     return snapshot(out);
   }();
-  CommandResult r = ars_gen(quoted(v2) + " --out " + quoted(out), dir);
+  CommandResult r = ars_gen(shq(v2) + " --out " + shq(out), dir);
   CHECK(r.status == 1);
   CHECK(lines(r.err) == 1);
   CHECK_THAT(r.err, Contains("tiny.json: expected a file to replace, found a directory"));
@@ -417,24 +419,24 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
   fs::remove_all(out / "tiny.json");
 
   // --float, then without: the float files go, and --check calls a folder with them stale.
-  REQUIRE(ars_gen(quoted(v1) + " --out " + quoted(out) + " --float --quiet", dir).status == 0);
+  REQUIRE(ars_gen(shq(v1) + " --out " + shq(out) + " --float --quiet", dir).status == 0);
   CHECK(fs::exists(out / "tiny_float.c"));
   const std::string stale_float = slurp(out / "tiny_float.c");
-  REQUIRE(ars_gen(quoted(v2) + " --out " + quoted(out) + " --quiet", dir).status == 0);
+  REQUIRE(ars_gen(shq(v2) + " --out " + shq(out) + " --quiet", dir).status == 0);
   CHECK_FALSE(fs::exists(out / "tiny_float.c"));
   CHECK_FALSE(fs::exists(out / "tiny_float.h"));
   CHECK(snapshot(out).size() == 4);
   write(out / "tiny_float.c", stale_float);
-  r = ars_gen(quoted(v2) + " --check " + quoted(out), dir);
+  r = ars_gen(shq(v2) + " --check " + shq(out), dir);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains("tiny_float.c is stale"));
   fs::remove(out / "tiny_float.c");
-  CHECK(ars_gen(quoted(v2) + " --check " + quoted(out), dir).status == 0);
+  CHECK(ars_gen(shq(v2) + " --check " + shq(out), dir).status == 0);
 
   // --mjcf into a folder: refused before anything is written, no DIR.tmp left.
   const std::map<std::string, std::string> current = snapshot(out);
   fs::create_directories(dir / "mj");
-  r = ars_gen(quoted(v1) + " --out " + quoted(out) + " --mjcf " + quoted(dir / "mj"), dir);
+  r = ars_gen(shq(v1) + " --out " + shq(out) + " --mjcf " + shq(dir / "mj"), dir);
   CHECK(r.status == 1);
   CHECK(lines(r.err) == 1);
   CHECK_THAT(r.err, Contains("expected a file to replace, found a directory"));
@@ -446,8 +448,8 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
   // are not replaced either.
   const fs::path massless =
       write(dir / "massless.yaml", tiny({{"M2", "0"}, {"I2", "{ixx: 0, iyy: 0, izz: 0}"}}));
-  r = ars_gen(quoted(massless) + " --out " + quoted(out) + " --allow-singular --mjcf " +
-                  quoted(dir / "m.xml"),
+  r = ars_gen(shq(massless) + " --out " + shq(out) + " --allow-singular --mjcf " +
+                  shq(dir / "m.xml"),
               dir);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains("to_mjcf"));
@@ -455,7 +457,7 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
   CHECK_FALSE(fs::exists(dir / "m.xml"));
 
   // A good --mjcf is written with the kernels; no temporary file is left anywhere.
-  REQUIRE(ars_gen(quoted(v1) + " --out " + quoted(out) + " --mjcf " + quoted(dir / "m.xml") +
+  REQUIRE(ars_gen(shq(v1) + " --out " + shq(out) + " --mjcf " + shq(dir / "m.xml") +
                       " --quiet",
                   dir)
               .status == 0);
@@ -481,15 +483,15 @@ TEST_CASE("hardening 7: --check does not depend on how the paths are spelled", "
         root + "/models/reference.yaml --check " + root + "/generated/reference"}) {
     INFO(args);
     const CommandResult r = run_command(
-        "cd " + quoted(root) + " && " + quoted(ARS_GEN_EXE) + " " + args + " --quiet", dir);
+        "cd " + shq(root) + " && " + shq(ARS_GEN_EXE) + " " + args + " --quiet", dir);
     CHECK(r.status == 0);
     CHECK(r.err.empty());
     CHECK(r.out.empty());  // --quiet: nothing on stdout either
   }
   // --abi: the same header for every spelling of its folder.
   const CommandResult abi =
-      run_command("cd " + quoted(dir) + " && " + quoted(ARS_GEN_EXE) + " --abi ./a/ --quiet && " +
-                      quoted(ARS_GEN_EXE) + " --abi a/../b --quiet",
+      run_command("cd " + shq(dir) + " && " + shq(ARS_GEN_EXE) + " --abi ./a/ --quiet && " +
+                      shq(ARS_GEN_EXE) + " --abi a/../b --quiet",
                   dir);
   REQUIRE(abi.status == 0);
   CHECK(abi.out.empty());
@@ -548,7 +550,7 @@ TEST_CASE("hardening 8: special files, folders, documents, overflows and long na
   };
   for (const Case& c : cases) {
     INFO(c.path);
-    const CommandResult r = ars_gen(quoted(c.path) + " --out " + quoted(out), dir);
+    const CommandResult r = ars_gen(shq(c.path) + " --out " + shq(out), dir);
     CHECK(r.status == 1);
     CHECK(lines(r.err) == 1);
     CHECK_THAT(r.err, Contains(c.expected));
@@ -561,7 +563,7 @@ TEST_CASE("hardening 8: special files, folders, documents, overflows and long na
       write(dir / "fifo_urdf.yaml",
             "name: f\nbody: {mass: 1.0, inertia: {ixx: 0.01, iyy: 0.01, izz: 0.02}}\n"
             "arm: {urdf: arm_fifo.urdf, root_link: root, tip_link: l1}\n");
-  const CommandResult r = ars_gen(quoted(y) + " --out " + quoted(out), dir);
+  const CommandResult r = ars_gen(shq(y) + " --out " + shq(out), dir);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains(":3: arm.urdf: expected a readable URDF file, found a FIFO"));
 }
