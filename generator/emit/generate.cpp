@@ -100,7 +100,7 @@ std::string banner(const Model& model, const GenerateOptions& opt, const char* o
   return render(kBanner, {{"COMMENT_OPEN", open},
                           {"COMMENT_MID", mid},
                           {"COMMENT_CLOSE", close},
-                          {"VERSION", ARS_VERSION},
+                          {"VERSION", generator_version()},
                           {"SOURCE", comment_text(opt.source_label)},
                           {"OUT", comment_text(opt.out_label)},
                           {"FLAGS", opt.single_precision ? " --float" : ""},
@@ -442,13 +442,12 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   };
   auto emit_all = [&](Precision precision) {
     Emitted em;
-    const BuildContext context{model, sm, fd, pivots, precision};
     for (const KernelDescriptor& k : kernel_descriptors()) {
       if (!provided(k, model) || !in_precision(k, precision)) continue;
       const auto t0 = Clock::now();
       const BuiltBody body = [&] {
         try {
-          return k.build(context);
+          return k.build({model, sm, fd, pivots, precision, sizes, &k.outputs});
         } catch (const std::range_error& e) {
           throw DescriptionError(fmt::format("{}: kernel {}{}: {}", model.source, k.name,
                                              precision == Precision::kFloat ? " (--float)" : "",
