@@ -84,8 +84,9 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK_FALSE(fs::exists(out));
   r = ars_gen("--bogus", "bogus");
   CHECK(r.status == 2);
-  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, --abi, "
-                 "--version, found unknown option '--bogus'; see ars-gen --help\n");
+  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, "
+                 "--allow-singular, --abi, --version, found unknown option '--bogus'; see ars-gen "
+                 "--help\n");
   r = ars_gen("--version", "version");
   CHECK(r.status == 0);
   CHECK(r.out == ars::gen::generator_version() + "\n");
