@@ -145,12 +145,31 @@ const std::vector<Criterion>& criteria() {
          return fmt::format("joint-rate tracking is disturbed, then resumes (within {} in {:g} s)",
                             percent(s.metrics.tolerance, p), s.metrics.recovery_limit);
        },
-       [](S, M m) {
+       [](S s, M m) {
+         // Per joint: whether the grasp took it out of its band, and whether and when it came
+         // back. A joint the grasp never disturbed is named as such, not counted as recovered.
          if (m.events.empty()) return missing("payload event");
-         int ok = 0, joints = 0;
-         for (const ChannelEventMetrics& c : m.events.front().channels)
-           if (c.name.rfind("qdot_", 0) == 0) ++joints, ok += c.within_limit ? 1 : 0;
-         return Verdict{joints > 0 && ok == joints, fmt::format("{} of {} joints", ok, joints)};
+         int disturbed = 0, back = 0, joints = 0;
+         std::string detail;
+         for (const ChannelEventMetrics& c : m.events.front().channels) {
+           if (c.name.rfind("qdot_", 0) != 0) continue;
+           ++joints;
+           detail += detail.empty() ? "" : "; ";
+           if (!c.disturbed) {
+             detail += c.name + " not disturbed";
+             continue;
+           }
+           ++disturbed;
+           back += c.within_limit ? 1 : 0;
+           if (c.recovered)
+             detail += fmt::format("{} back after {:.2f} s", c.name, c.recovery_time);
+           else
+             detail += fmt::format("{} not back by the end, outside its band {:.0f}% of the time",
+                                   c.name, 100 * c.outside_fraction);
+         }
+         return Verdict{joints > 0 && back == disturbed,
+                        fmt::format("{} of {} disturbed joints back within {:g} s ({})", back,
+                                    disturbed, s.metrics.recovery_limit, detail)};
        }},
       {"fig3_no_integral.offset", "fig3_no_integral", true, true,
        [](S s, M) {
@@ -162,10 +181,12 @@ const std::vector<Criterion>& criteria() {
        [](S s, M m) {
          const ChannelEventMetrics* vz = event_channel(m, "v_z");
          if (!vz) return missing("payload event");
+         // The offset before the grasp (the model error's share) beside the one after it.
          return Verdict{
              !vz->recovered && std::abs(vz->mean_after) >
                                    kOffsetBands * s.metrics.tolerance * amplitude(s, "v_z"),
-             fmt::format("lasting v_z offset {:+.3f} m/s", vz->mean_after)};
+             fmt::format("lasting v_z offset {:+.3f} m/s after the grasp, {:+.3f} m/s before it",
+                         vz->mean_after, vz->mean_before)};
        }},
       {"fig4.start", "fig4", true, false,
        [](S, M) {

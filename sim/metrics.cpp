@@ -155,17 +155,26 @@ Summary compute_summary(const Simulation& sim) {
       ChannelEventMetrics ce;
       ce.name = ch.name;
       const double tol = m.tolerance * ch.amplitude;
-      double last_out = -1, sum = 0, sum2 = 0;
-      long count = 0;
+      double last_out = -1, sum = 0, sum2 = 0, sum_before = 0;
+      long count = 0, count_before = 0, samples = 0, outside = 0;
       for (size_t r = 0; r < log.rows(); ++r) {
         const double t = log.at(r, t_col);
-        if (t < ev.time) continue;
         const double e = log.at(r, ch.true_column) - log.at(r, ch.reference_column);
+        if (t < ev.time) {
+          if (t >= m.transient) sum_before += e, ++count_before;
+          continue;
+        }
+        ++samples;
         if (t <= ev.time + m.recovery_limit && std::abs(e) > std::abs(ce.worst))
           ce.worst = e, ce.worst_time = t;
-        if (std::abs(e) > tol) last_out = t;
+        if (std::abs(e) > tol) {
+          last_out = t, ++outside;
+          if (t <= ev.time + m.recovery_limit) ce.disturbed = true;
+        }
         if (t >= ev.time + m.recovery_limit) sum += e, sum2 += e * e, ++count;
       }
+      ce.outside_fraction = samples ? static_cast<double>(outside) / samples : 0;
+      ce.mean_before = count_before ? sum_before / count_before : std::nan("");
       ce.recovery_time = last_out < 0 ? 0 : last_out - ev.time;
       ce.recovered = last_out < end - 1e-9 && ch.amplitude > 0;
       ce.within_limit = ce.recovered && ce.recovery_time <= m.recovery_limit;
@@ -250,7 +259,10 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
                                 {"recovered", c.recovered},
                                 {"recovered_within_limit", c.within_limit},
                                 {"mean_error_after", c.mean_after},
-                                {"rms_error_after", c.rms_after}});
+                                {"rms_error_after", c.rms_after},
+                                {"disturbed", c.disturbed},
+                                {"outside_fraction_after", c.outside_fraction},
+                                {"mean_error_before", c.mean_before}});
     const double w = s.metrics.thrust_window, lag = s.metrics.thrust_lag;
     events.push_back({{"time_s", ev.time},
                       {"payload_kg", ev.mass},

@@ -30,6 +30,9 @@ struct ChannelEventMetrics {
   bool within_limit = false; ///< recovered and recovery_time <= recovery_limit
   double mean_after = 0;     ///< mean error over [t_e + recovery_limit, end]: the lasting offset
   double rms_after = 0;      ///< RMS error over the same window
+  bool disturbed = false;    ///< outside the band at some time in [t_e, t_e + recovery_limit]
+  double outside_fraction = 0;  ///< the share of the samples in [t_e, end] outside the band
+  double mean_before = 0;    ///< mean error over [transient, t_e): the offset before the event
 };
 
 /// The effect of one payload event.

@@ -10,7 +10,9 @@
 #include "sim/simulation.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
+#include <cmath>
 #include <set>
 
 using namespace ars::sim;
@@ -94,6 +96,34 @@ TEST_CASE("Fig. 3: the joint rates recover within 2% of their amplitudes within 
   expect_unmet("fig3.joint_recovery", fig3().scenario, fig3().summary);
 }
 
+TEST_CASE("Fig. 3's grasp metrics say which joints it disturbed, and the report row names each",
+          "[paper][fig3][criteria]") {
+  const Scenario& s = fig3().scenario;
+  const EventMetrics& ev = fig3().summary.events.at(0);
+  int disturbed = 0;
+  for (const ChannelEventMetrics& c : ev.channels) {
+    INFO(c.name << ": worst " << c.worst << ", outside " << c.outside_fraction);
+    double amplitude = 0;
+    for (const ChannelMetrics& t : fig3().summary.channels)
+      if (t.name == c.name) amplitude = t.amplitude;
+    const double band = s.metrics.tolerance * amplitude;
+    // Disturbed iff the worst error within the recovery limit leaves the band.
+    CHECK(c.disturbed == (std::abs(c.worst) > band));
+    CHECK(c.outside_fraction >= 0);
+    CHECK(c.outside_fraction <= 1);
+    if (!c.disturbed && c.recovery_time == 0) CHECK(c.outside_fraction == 0);
+    if (!c.recovered) CHECK(c.outside_fraction > 0);
+    CHECK(std::isfinite(c.mean_before));
+    if (c.name.rfind("qdot_", 0) == 0 && c.disturbed) ++disturbed;
+  }
+  const Verdict v = criterion("fig3.joint_recovery").judge(s, fig3().summary);
+  INFO(v.measured);
+  CHECK_THAT(v.measured, Catch::Matchers::Contains("disturbed joints back"));
+  CHECK_THAT(v.measured, Catch::Matchers::Contains(fmt::format("of {} disturbed", disturbed)));
+  for (int j = 1; j <= 5; ++j)
+    CHECK_THAT(v.measured, Catch::Matchers::Contains("qdot_" + std::to_string(j) + " "));
+}
+
 TEST_CASE("Fig. 3 without the integral terms: a lasting offset", "[paper][fig3]") {
   REQUIRE_FALSE(fig3_no_integral().outcome.diverged);
   const ChannelEventMetrics& with = channel(fig3(), "v_z");
@@ -104,6 +134,16 @@ TEST_CASE("Fig. 3 without the integral terms: a lasting offset", "[paper][fig3]"
   check_criterion("fig3_no_integral.offset", fig3_no_integral().scenario,
                   fig3_no_integral().summary);
   CHECK(std::abs(with.mean_after) < 0.01 * std::abs(without.mean_after));
+  // The offset is there before the grasp already (the model's mass is wrong by 30%), and the
+  // grasp's 150 g adds to it in the same direction: the row gives both.
+  INFO("before the grasp: with " << with.mean_before << ", without " << without.mean_before);
+  CHECK(without.mean_before < 0);
+  CHECK(without.mean_after < without.mean_before);
+  CHECK(std::abs(with.mean_before) < 0.05 * std::abs(without.mean_before));
+  const Verdict v = criterion("fig3_no_integral.offset")
+                        .judge(fig3_no_integral().scenario, fig3_no_integral().summary);
+  CHECK_THAT(v.measured, Catch::Matchers::Contains("after the grasp") &&
+                             Catch::Matchers::Contains("before it"));
 }
 
 TEST_CASE("the criteria table and the experiment list agree", "[paper][criteria]") {
