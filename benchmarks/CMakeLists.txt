@@ -4,7 +4,7 @@ find_package(benchmark REQUIRED)
 
 if(ARS_BUILD_TESTS AND ARS_WITH_MUJOCO)
   add_executable(ars-bench-kernels kernels_bench.cpp)
-  target_link_libraries(ars-bench-kernels PRIVATE ars::model_reference ars_test_support
+  target_link_libraries(ars-bench-kernels PRIVATE ars::model_reference ars::model_reference_quat ars_test_support
                         benchmark::benchmark ars::warnings)
   target_compile_definitions(ars-bench-kernels PRIVATE ARS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -4,15 +4,22 @@
 // mj_kinematics + mj_comPos + mj_crb (left in MuJoCo's sparse form, which favours MuJoCo);
 // the bias forces add mj_comVel and mj_rne without accelerations; the forward step is
 // mj_forward. After the runs, the ratios the project's targets are stated in are printed.
+//
+// The quaternion base (generated/reference_quat) against MuJoCo's free joint on the same arm
+// (the exported MJCF with one free joint), at the same physical state as the Euler runs.
 #include "reference.h"
+#include "reference_quat.h"
 
 #include "description/loader.hpp"
 #include "description/mjcf_export.hpp"
 #include "description/parameters.hpp"
 #include "support/mujoco_oracle.hpp"
 
+#include <Eigen/Geometry>
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
+
+#include <cmath>
 
 #include <cstdio>
 #include <map>
@@ -55,6 +62,91 @@ Fixture& fx() {
   return f;
 }
 const mjModel* mjm() { return fx().oracle.model(); }
+
+// The same state on the quaternion base: q_WB of Rz Ry Rx, nu = (p_dot, E(phi) phi_dot, q_dot),
+// and the free joint's qpos = xi, qvel = nu, qfrc = u_bar (the same numbers as the Euler one's).
+struct QuatFixture {
+  ars::gen::Model model =
+      ars::gen::load_description(ARS_SOURCE_DIR "/models/reference_quat.yaml");
+  std::vector<double> theta = ars::gen::default_parameters(model);
+  ars::test::MujocoOracle oracle{model, theta};
+  mjData* d = mj_makeData(oracle.model());
+  std::vector<double> xi, nu, u_bar;
+
+  QuatFixture() {
+    const Fixture& e = fx();
+    const double roll = e.xi[3], pitch = e.xi[4], yaw = e.xi[5];
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+    xi = {e.xi[0], e.xi[1], e.xi[2], q.w(), q.x(), q.y(), q.z()};
+    xi.insert(xi.end(), e.xi.begin() + 6, e.xi.end());
+    nu = e.xi_dot;
+    const double rd = e.xi_dot[3], pd = e.xi_dot[4], yd = e.xi_dot[5];
+    nu[3] = rd - std::sin(pitch) * yd;
+    nu[4] = std::cos(roll) * pd + std::sin(roll) * std::cos(pitch) * yd;
+    nu[5] = -std::sin(roll) * pd + std::cos(roll) * std::cos(pitch) * yd;
+    u_bar = e.u_bar;
+    for (int i = 0; i < ARS_REFERENCE_QUAT_NQ; ++i) d->qpos[i] = xi[i];
+    for (int i = 0; i < ARS_REFERENCE_QUAT_NV; ++i) {
+      d->qvel[i] = nu[i];
+      d->qfrc_applied[i] = u_bar[i];
+    }
+  }
+  ~QuatFixture() { mj_deleteData(d); }
+};
+
+QuatFixture& qx() {
+  static QuatFixture f;
+  return f;
+}
+const mjModel* mjq() { return qx().oracle.model(); }
+
+void quat_mass_matrix(benchmark::State& s) {
+  double B[N * N];
+  for (auto _ : s) {
+    ars_reference_quat_mass_matrix(qx().theta.data(), qx().xi.data(), B);
+    benchmark::DoNotOptimize(B);
+  }
+}
+void mujoco_free_mass_matrix(benchmark::State& s) {
+  for (auto _ : s) {
+    mj_kinematics(mjq(), qx().d);
+    mj_comPos(mjq(), qx().d);
+    mj_crb(mjq(), qx().d);
+    benchmark::DoNotOptimize(qx().d->qM);
+  }
+}
+void quat_bias(benchmark::State& s) {
+  double h[N];
+  for (auto _ : s) {
+    ars_reference_quat_bias(qx().theta.data(), qx().xi.data(), qx().nu.data(), h);
+    benchmark::DoNotOptimize(h);
+  }
+}
+void mujoco_free_bias(benchmark::State& s) {
+  for (auto _ : s) {
+    mj_kinematics(mjq(), qx().d);
+    mj_comPos(mjq(), qx().d);
+    mj_comVel(mjq(), qx().d);
+    mj_rne(mjq(), qx().d, 0, qx().d->qfrc_bias);
+    benchmark::DoNotOptimize(qx().d->qfrc_bias);
+  }
+}
+void quat_forward_dynamics(benchmark::State& s) {
+  double a[N];
+  for (auto _ : s) {
+    benchmark::DoNotOptimize(ars_reference_quat_forward_dynamics(
+        qx().theta.data(), qx().xi.data(), qx().nu.data(), qx().u_bar.data(), a));
+    benchmark::DoNotOptimize(a);
+  }
+}
+void mujoco_free_forward(benchmark::State& s) {
+  for (auto _ : s) {
+    mj_forward(mjq(), qx().d);
+    benchmark::DoNotOptimize(qx().d->qacc);
+  }
+}
 
 void ars_mass_matrix(benchmark::State& s) {
   double B[N * N];
@@ -132,6 +224,12 @@ BENCHMARK(ars_coriolis_matrix);
 BENCHMARK(ars_gravity);
 BENCHMARK(ars_forward_dynamics);
 BENCHMARK(mujoco_forward);
+BENCHMARK(quat_mass_matrix);
+BENCHMARK(mujoco_free_mass_matrix);
+BENCHMARK(quat_bias);
+BENCHMARK(mujoco_free_bias);
+BENCHMARK(quat_forward_dynamics);
+BENCHMARK(mujoco_free_forward);
 
 // Keeps each benchmark's CPU time per iteration (ns) for the ratio table: CPU time, not wall
 // time, so that preemption on a shared machine does not enter the ratios. With
@@ -163,6 +261,19 @@ class RatioReporter : public benchmark::ConsoleReporter {
                 ratio("mujoco_forward", "ars_forward_dynamics"));
     std::printf("  ars_coriolis_matrix / ars_coriolis          %6.2fx  [<= 4]\n",
                 ratio("ars_coriolis_matrix", "ars_coriolis"));
+    std::printf("quaternion base (free joint in MuJoCo)\n");
+    std::printf("  mujoco_free_mass_matrix / quat_mass_matrix  %6.2fx  [>= 8]\n",
+                ratio("mujoco_free_mass_matrix", "quat_mass_matrix"));
+    std::printf("  mujoco_free_bias / quat_bias                %6.2fx  [>= 8]\n",
+                ratio("mujoco_free_bias", "quat_bias"));
+    std::printf("  mujoco_free_forward / quat_forward_dynamics %6.2fx  [>= 8]\n",
+                ratio("mujoco_free_forward", "quat_forward_dynamics"));
+    std::printf("  ars_mass_matrix / quat_mass_matrix          %6.2fx  [>= 1]\n",
+                ratio("ars_mass_matrix", "quat_mass_matrix"));
+    std::printf("  ars_bias / quat_bias                        %6.2fx  [>= 1]\n",
+                ratio("ars_bias", "quat_bias"));
+    std::printf("  ars_forward_dynamics / quat_forward_dynamics %5.2fx  [>= 1]\n",
+                ratio("ars_forward_dynamics", "quat_forward_dynamics"));
   }
 
  private:
@@ -188,7 +299,8 @@ int main(int argc, char** argv) {
   argc = n;
   argv = args.data();
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  fx();  // load and compile both models before timing
+  fx();  // load and compile the models before timing
+  qx();
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   reporter.print_ratios();

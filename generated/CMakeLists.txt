@@ -10,3 +10,9 @@ target_include_directories(ars_kernels_abi INTERFACE "${CMAKE_CURRENT_SOURCE_DIR
 # A test fails when this copy is stale).
 set(dir "${CMAKE_CURRENT_SOURCE_DIR}/reference")
 ars_model_library(reference "${dir}" "${dir}/reference.c" "${dir}/reference.h" "${dir}/reference.hpp")
+
+# The same model on the quaternion base (models/reference_quat.yaml extends reference.yaml):
+#   build/bin/ars-gen models/reference_quat.yaml --out generated/reference_quat
+set(dir "${CMAKE_CURRENT_SOURCE_DIR}/reference_quat")
+ars_model_library(reference_quat "${dir}" "${dir}/reference_quat.c" "${dir}/reference_quat.h"
+                  "${dir}/reference_quat.hpp")

@@ -31,13 +31,17 @@ endif()
 ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOAT MODULE
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
+# The Z1 model on the quaternion base (models/z1_quad_quat.yaml extends z1_quad.yaml).
+ars_add_model(z1_quad_quat DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad_quat.yaml
+              DEPENDS ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
+
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
 ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad
                    nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # The ABI test finds each kernel's symbol by name (dlsym) to check the table against it.
 set_target_properties(ars_generated_tests PROPERTIES ENABLE_EXPORTS ON)
 ars_add_test_suite(ars_runtime_tests runtime LIBS ars::runtime ars::model_reference)
-ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::model_reference)
+ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::model_reference ars::model_reference_quat)
 ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::model_reference)
 add_dependencies(ars_sim_tests ars ars_model_z1_quad_module)  # the CLI tests run build/bin/ars
 target_compile_definitions(ars_sim_tests PRIVATE  # a user's model, loaded by a scenario

@@ -16,6 +16,7 @@
 
 /* Base kinds (ars_kernels.base_kind): how xi holds the base's pose. */
 #define ARS_BASE_EULER_ZYX 0 /* xi = (x, y, z, roll, pitch, yaw, q): R_WB = Rz(yaw) Ry(pitch) Rx(roll); nq = nv = 6 + n */
+#define ARS_BASE_QUATERNION 1 /* xi = (x, y, z, qw, qx, qy, qz, q), q_WB of unit norm (never normalised by the kernels); xi_dot = nu = (v_W world frame, omega_B body frame, q_dot) as MuJoCo's free joint; nq = 7 + n, nv = 6 + n */
 
 /* The fields of body b's block of theta, at theta[ars_body_parameter(&table->params, b, field)]:
    the mass m, the first moment m*c, and the inertia about the body-frame origin, in body axes. */
@@ -84,7 +85,7 @@ typedef struct ars_kernels {
   /* TU = (kinetic energy T, potential energy U).
      TU: 2 x 1 */
   void (*energy)(const double* theta, const double* xi, const double* xi_dot, double* TU);
-  /* R_WB = Rz(yaw) Ry(pitch) Rx(roll), the body's orientation.
+  /* R_WB, the body's orientation (Rz(yaw) Ry(pitch) Rx(roll), or R(q_WB)).
      R_WB: 3 x 3, column-major */
   void (*body_rotation)(const double* xi, double* R_WB);
   /* The end-effector pose in the world frame.

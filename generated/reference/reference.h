@@ -63,7 +63,7 @@ void ars_reference_bias(const double* theta, const double* xi, const double* xi_
    TU: 2x1 */
 void ars_reference_energy(const double* theta, const double* xi, const double* xi_dot, double* TU);
 
-/* R_WB = Rz(yaw) Ry(pitch) Rx(roll), the body's orientation.
+/* R_WB, the body's orientation (Rz(yaw) Ry(pitch) Rx(roll), or R(q_WB)).
    R_WB: 3x3, column-major */
 void ars_reference_body_rotation(const double* xi, double* R_WB);
 

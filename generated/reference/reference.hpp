@@ -63,7 +63,7 @@ inline void energy(const Eigen::Matrix<double, kParams, 1>& theta, const Eigen::
   ars_reference_energy(theta.data(), xi.data(), xi_dot.data(), TU.data());
 }
 
-// R_WB = Rz(yaw) Ry(pitch) Rx(roll), the body's orientation.
+// R_WB, the body's orientation (Rz(yaw) Ry(pitch) Rx(roll), or R(q_WB)).
 inline void body_rotation(const Eigen::Matrix<double, kNq, 1>& xi, Eigen::Matrix<double, 3, 3>& R_WB) {
   ars_reference_body_rotation(xi.data(), R_WB.data());
 }

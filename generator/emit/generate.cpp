@@ -258,8 +258,7 @@ constexpr const char* kHeader = R"({{BANNER}}
 extern "C" {
 #endif
 
-/* Coordinates xi = (x, y, z, roll, pitch, yaw, {{JOINT_NAMES}}): the body origin in the
-   world frame (z up), the ZYX Euler angles (R_WB = Rz(yaw) Ry(pitch) Rx(roll)), the joints.
+/* {{COORDINATES}}
    theta: the parameters, layout in the table's params and {{NAME}}.json (per body m, m*c,
    I about the body origin; then the payload mass and gravity). */
 
@@ -363,7 +362,7 @@ std::string cxx_wrapper(const std::string& model_name, const KernelDescriptor& k
 
 GeneratedFile generate_abi_header(const std::string& out_label) {
   std::string base_kinds_text, body_fields, foreach;
-  for (const BaseKind& b : base_kinds())
+  for (const AbiBaseKind& b : base_kinds())
     base_kinds_text += fmt::format("#define {} {} /* {} */\n", b.macro, b.code, b.doc);
   const std::vector<std::string>& fields = body_parameter_fields();
   for (size_t i = 0; i < fields.size(); ++i)
@@ -393,8 +392,6 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   // Symbolic stage: one graph for every kernel, and forward dynamics on it (B and h, the
   // structured solve), derived once for both precisions.
   const auto t_derive = Clock::now();
-  if (model.base_kind == BaseKind::kQuaternion)
-    throw std::runtime_error("base: quaternion: the symbolic model exists, its emission does not yet");
   sym::SymbolicModel sm = sym::derive(model);
   const sym::ForwardDynamics fd = sym::forward_dynamics(sm.graph, sm.mass_matrix, sm.bias, sm.dof);
   std::vector<sym::Id> pivots = {sm.mass_matrix[0]};  // the total mass
@@ -439,6 +436,19 @@ Generated generate(const Model& model, const GenerateOptions& options) {
 
   std::string joint_names;
   for (size_t i = 0; i < model.joints.size(); ++i) joint_names += (i ? ", " : "") + model.joints[i].name;
+  const std::string coordinates =
+      model.base_kind == gen::BaseKind::kQuaternion
+          ? "Coordinates xi = (x, y, z, qw, qx, qy, qz, " + joint_names +
+                "): the body origin in the\n   world frame (z up), the unit quaternion q_WB "
+                "(scalar first; the kernels never normalise it:\n   a zero or non-unit "
+                "quaternion is the caller's error), the joints. In place of xi_dot every\n   "
+                "kernel takes the velocity nu = (v_W, omega_B, q_dot): the body origin's velocity "
+                "in the\n   world frame, the body's angular velocity in the body frame (MuJoCo's "
+                "free joint); u_bar\n   is (force in the world frame, torque in the body frame, "
+                "joint torques)."
+          : "Coordinates xi = (x, y, z, roll, pitch, yaw, " + joint_names +
+                "): the body origin in the\n   world frame (z up), the ZYX Euler angles (R_WB = "
+                "Rz(yaw) Ry(pitch) Rx(roll)), the joints.";
   const std::string uname = upper(name);
   std::map<std::string, std::string> common = {
       {"NAME", name}, {"UNAME", uname}, {"ABI", std::to_string(kKernelAbiVersion)}};
@@ -456,7 +466,7 @@ Generated generate(const Model& model, const GenerateOptions& options) {
                                                                    {"JOINTS", std::to_string(sizes.num_joints)},
                                                                    {"PARAMS", std::to_string(sizes.num_params)},
                                                                    {"POINTS", std::to_string(sizes.num_points)},
-                                                                   {"JOINT_NAMES", joint_names},
+                                                                   {"COORDINATES", coordinates},
                                                                    {"PROTOTYPES", dbl.prototypes}}))});
   out.files.push_back({name + ".c", render(kSource, with(kSource, {{"BANNER", c_banner},
                                                                    {"KERNELS", dbl.kernels_code},

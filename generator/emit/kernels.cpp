@@ -35,23 +35,28 @@ std::string Extent::text() const {
   return scale == 1 ? std::string(name) : fmt::format("{}*{}", scale, name);
 }
 
-const std::vector<BaseKind>& base_kinds() {
-  static const std::vector<BaseKind> kinds = {
+const std::vector<AbiBaseKind>& base_kinds() {
+  static const std::vector<AbiBaseKind> kinds = {
       {0, "euler_zyx", "ARS_BASE_EULER_ZYX",
        "xi = (x, y, z, roll, pitch, yaw, q): R_WB = Rz(yaw) Ry(pitch) Rx(roll); nq = nv = 6 + n"},
+      {1, "quaternion", "ARS_BASE_QUATERNION",
+       "xi = (x, y, z, qw, qx, qy, qz, q), q_WB of unit norm (never normalised by the kernels); "
+       "xi_dot = nu = (v_W world frame, omega_B body frame, q_dot) as MuJoCo's free joint; "
+       "nq = 7 + n, nv = 6 + n"},
   };
   return kinds;
 }
 
-// The description has one base kind so far: the ZYX Euler angles.
-int base_kind_code(const Model&) { return 0; }
+int base_kind_code(const Model& model) {
+  return model.base_kind == gen::BaseKind::kQuaternion ? 1 : 0;
+}
 const char* base_kind_name(const Model& model) {
   return base_kinds().at(base_kind_code(model)).name;
 }
 
 ModelSizes model_sizes(const Model& model) {
   ModelSizes s;
-  s.nq = model.dof();
+  s.nq = model.nq();
   s.nv = model.dof();
   s.num_joints = static_cast<int>(model.joints.size());
   s.num_params = num_parameters(model);
@@ -246,7 +251,7 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
          return {{"TU", sm.energy, {}}};
        })},
       {"body_rotation",
-       "R_WB = Rz(yaw) Ry(pitch) Rx(roll), the body's orientation.",
+       "R_WB, the body's orientation (Rz(yaw) Ry(pitch) Rx(roll), or R(q_WB)).",
        {"xi"},
        {{"R_WB", k3, k3}},
        false,

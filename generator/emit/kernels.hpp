@@ -91,12 +91,12 @@ const char* base_kind_name(const Model& model);  // "euler_zyx"
 int base_kind_code(const Model& model);          // ARS_BASE_EULER_ZYX, ...
 
 // The base kinds of the ABI, code and name.
-struct BaseKind {
+struct AbiBaseKind {
   int code;
   const char* name;
   const char* macro;
   const char* doc;
 };
-const std::vector<BaseKind>& base_kinds();
+const std::vector<AbiBaseKind>& base_kinds();
 
 }  // namespace ars::gen::emit

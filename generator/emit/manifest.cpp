@@ -71,10 +71,30 @@ std::string manifest_json(const Model& model, const std::vector<EntryPoint>& ent
   j["num_joints"] = sizes.num_joints;
   j["num_params"] = sizes.num_params;
   j["num_points"] = sizes.num_points;
-  Json coordinates = Json::array({"x", "y", "z", "roll", "pitch", "yaw"});
-  for (const Joint& joint : model.joints) coordinates.push_back(joint.name);
-  j["coordinates"] = coordinates;
-  j["euler_convention"] = "ZYX: R_WB = Rz(yaw) Ry(pitch) Rx(roll); xi[3..5] = (roll, pitch, yaw)";
+  if (model.base_kind == gen::BaseKind::kQuaternion) {
+    Json coordinates = Json::array({"x", "y", "z", "qw", "qx", "qy", "qz"});
+    Json velocity = Json::array({"v_x_W", "v_y_W", "v_z_W", "omega_x_B", "omega_y_B", "omega_z_B"});
+    for (const Joint& joint : model.joints) {
+      coordinates.push_back(joint.name);
+      velocity.push_back(joint.name + "_dot");
+    }
+    j["coordinates"] = coordinates;
+    j["velocity"] = velocity;
+    j["quaternion_convention"] =
+        "xi[3..6] = q_WB = (w, x, y, z), scalar first, Hamilton product, R_WB(q) p_B = q p_B q*; "
+        "unit norm required: the kernels never normalise it (a zero quaternion is the caller's "
+        "error)";
+    j["velocity_frames"] =
+        "nu = (v_W, omega_B, q_dot): v_W the body origin's velocity in the world frame "
+        "(= d/dt p_W), omega_B the body's angular velocity in the body frame, q_WB_dot = "
+        "1/2 q_WB (0, omega_B); as MuJoCo's free joint (qpos = xi, qvel = nu). u_bar: force in "
+        "the world frame, torque in the body frame, joint torques";
+  } else {
+    Json coordinates = Json::array({"x", "y", "z", "roll", "pitch", "yaw"});
+    for (const Joint& joint : model.joints) coordinates.push_back(joint.name);
+    j["coordinates"] = coordinates;
+    j["euler_convention"] = "ZYX: R_WB = Rz(yaw) Ry(pitch) Rx(roll); xi[3..5] = (roll, pitch, yaw)";
+  }
   j["frames"] = {{"world", "z up, gravity along -z"}, {"matrices", "column-major"}};
   Json limits = Json::array();
   for (const Joint& jt : model.joints)

@@ -41,6 +41,22 @@ TEST_CASE("generate: the committed generated/reference is what the generator pro
   }
 }
 
+TEST_CASE("generate: the committed generated/reference_quat is what the generator produces",
+          "[generate][stale][quaternion]") {
+  const Model model = load_description(ARS_SOURCE_DIR "/models/reference_quat.yaml");
+  const Generated gen =
+      generate(model, GenerateOptions{"models/reference_quat.yaml", "generated/reference_quat"});
+  REQUIRE(gen.files.size() == 4);
+  for (const GeneratedFile& f : gen.files) {
+    const std::string committed =
+        read_file(std::string(ARS_SOURCE_DIR "/generated/reference_quat/") + f.name);
+    if (committed != f.contents)
+      FAIL("generated/reference_quat/" << f.name
+                                       << " is stale: run build/bin/ars-gen "
+                                          "models/reference_quat.yaml --out generated/reference_quat");
+  }
+}
+
 TEST_CASE("generate: the committed ABI header is what the generator produces", "[generate][stale]") {
   const GeneratedFile abi = generate_abi_header("generated/abi");
   REQUIRE(abi.name == "ars_kernels.h");
