@@ -37,6 +37,7 @@ ars_add_model(z1_quad_quat DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad_quat
 
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
 ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad
+                   ars::model_reference_quat ars::model_z1_quad_quat
                    nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # The ABI test finds each kernel's symbol by name (dlsym) to check the table against it.
 set_target_properties(ars_generated_tests PROPERTIES ENABLE_EXPORTS ON)
