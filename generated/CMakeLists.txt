@@ -3,7 +3,7 @@
 # Generated models and the runtime both use it.
 add_library(ars_kernels_abi INTERFACE)
 add_library(ars::kernels_abi ALIAS ars_kernels_abi)
-target_include_directories(ars_kernels_abi INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/abi")
+target_include_directories(ars_kernels_abi INTERFACE "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/abi>")
 
 # Committed kernels of the built-in reference model (never edited by hand: regenerate with
 #   build/bin/ars-gen models/reference.yaml --out generated/reference

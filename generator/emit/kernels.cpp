@@ -47,9 +47,7 @@ const std::vector<AbiBaseKind>& base_kinds() {
   return kinds;
 }
 
-int base_kind_code(const Model& model) {
-  return model.base_kind == gen::BaseKind::kQuaternion ? 1 : 0;
-}
+int base_kind_code(const Model& model) { return model.base_kind == BaseKind::kQuaternion ? 1 : 0; }
 const char* base_kind_name(const Model& model) {
   return base_kinds().at(base_kind_code(model)).name;
 }
@@ -80,6 +78,7 @@ const std::vector<InputDescriptor>& input_descriptors() {
     add("xi", Size::kNq, sym::Input::kXi, "the configuration");
     add("xi_dot", Size::kNv, sym::Input::kXiDot, "the generalised velocity");
     add("u_bar", Size::kNv, sym::Input::kUBar, "the generalised force");
+    add("xi_ddot", Size::kNv, sym::Input::kXiDdot, "the generalised acceleration");
     return v;
   }();
   return inputs;
@@ -94,11 +93,12 @@ const InputDescriptor& input_descriptor(const std::string& name) {
 namespace {
 
 BuiltBody from_emitted(const KernelBody& body) {
-  BuiltBody b{body.code, body.ops, std::vector<bool>(5, false)};
+  BuiltBody b{body.code, body.ops, std::vector<bool>(6, false)};
   b.uses[static_cast<int>(sym::Input::kTheta)] = body.uses_theta;
   b.uses[static_cast<int>(sym::Input::kXi)] = body.uses_xi;
   b.uses[static_cast<int>(sym::Input::kXiDot)] = body.uses_xi_dot;
   b.uses[static_cast<int>(sym::Input::kUBar)] = body.uses_u_bar;
+  b.uses[static_cast<int>(sym::Input::kXiDdot)] = body.uses_xi_ddot;
   return b;
 }
 

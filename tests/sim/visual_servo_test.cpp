@@ -1,10 +1,12 @@
 // The visual servo in the closed loop: the paper's Fig. 4 and Fig. 5 criteria, the camera's
 // visibility reports, determinism, the campaign, the joint position anchor against the paper's
 // law under model error, and the scenario format's visual_servo part.
+#include "criteria_helpers.hpp"
 #include "helpers.hpp"
 #include "sim/experiments.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
+#include "sim/reproduce.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
 
@@ -16,17 +18,23 @@
 #include <unistd.h>
 
 using namespace ars::sim;
+using ars::sim::testing::check_criterion;
 
 namespace {
 
-Scenario fig4() { return load_scenario(ARS_SOURCE_DIR "/scenarios/fig4_visual_servo_ideal.yaml"); }
-Scenario fig5() { return load_scenario(ARS_SOURCE_DIR "/scenarios/fig5_visual_servo_robust.yaml"); }
+// The experiments of `ars reproduce` (sim/reproduce.cpp), as they run there.
+Scenario fig4() { return experiment_scenario(experiment("fig4")); }
+Scenario fig5() { return experiment_scenario(experiment("fig5")); }
 
-VisualServoMetrics run(const Scenario& s, Outcome* outcome = nullptr) {
+Summary run_summary(const Scenario& s, Outcome* outcome = nullptr) {
   Simulation sim(s);
   const Outcome o = sim.run();
   if (outcome) *outcome = o;
-  return *compute_summary(sim).visual_servo;
+  return compute_summary(sim);
+}
+
+VisualServoMetrics run(const Scenario& s, Outcome* outcome = nullptr) {
+  return *run_summary(s, outcome).visual_servo;
 }
 
 }  // namespace
@@ -35,41 +43,34 @@ TEST_CASE("Fig. 4: from about 5 m the part reaches the target within 1 mm in 50 
           "[visual_servo][paper]") {
   const Scenario s = fig4();
   Outcome o;
-  const VisualServoMetrics v = run(s, &o);
+  const Summary summary = run_summary(s, &o);
+  const VisualServoMetrics& v = *summary.visual_servo;
   INFO("start " << v.initial_distance << " m, 3D error " << v.error3d_start << " -> "
                 << v.error3d_end << " m, below 1 mm from " << v.time_to_tolerance << " s");
   REQUIRE_FALSE(o.diverged);
-  CHECK(v.initial_distance > 4.5);
-  CHECK(v.initial_distance < 5.5);
-  CHECK(v.error3d_start > 4);
-  CHECK(std::isfinite(v.time_to_tolerance));
-  CHECK(v.time_to_tolerance <= 50);
-  CHECK(v.error3d_end < 1e-3);
+  check_criterion("fig4.start", s, summary);
+  check_criterion("fig4.reach", s, summary);
   // The visual error converges.
-  CHECK(v.error_norm_end < 1e-3 * v.error_norm_start);
+  check_criterion("fig4.visual_error", s, summary);
   // W: the UAV's weights start high and fall while the arm's rise (Fig. 4(c)).
-  CHECK(v.uav_weight_start > 0.9);
-  CHECK(v.arm_weight_start < 0.1);
-  CHECK(v.uav_weight_end < 0.1);
-  CHECK(v.arm_weight_end > 0.8);
-  CHECK(v.joints_within_limits);
-  CHECK(v.frames_with_lost_points == 0);
+  check_criterion("fig4.weights", s, summary);
+  check_criterion("fig4.joints_and_view", s, summary);
 }
 
 TEST_CASE("Fig. 5: thrust, attitude and joints stay in the paper's ranges under noise and 30% "
           "model error", "[visual_servo][paper]") {
+  const Scenario s = fig5();
   Outcome o;
-  const VisualServoMetrics v = run(fig5(), &o);
+  const Summary summary = run_summary(s, &o);
+  const VisualServoMetrics& v = *summary.visual_servo;
   INFO("thrust [" << v.thrust_min << ", " << v.thrust_max << "] N, tilt " << v.max_tilt_deg
                   << " deg, RMS 3D error over the last 5 s " << v.rms3d_final << " m");
   REQUIRE_FALSE(o.diverged);
-  CHECK(v.thrust_min >= 16);
-  CHECK(v.thrust_max <= 27);
-  CHECK(v.max_tilt_deg <= 15);
-  CHECK(v.joints_within_limits);
+  check_criterion("fig5.thrust", s, summary);
+  check_criterion("fig5.tilt", s, summary);
+  check_criterion("fig5.joints", s, summary);
   // The part is positioned on the target: RMS 3D error over the last 5 s below 2 cm.
-  CHECK(v.rms3d_final < 0.02);
-  CHECK(v.reached);
+  check_criterion("fig5.positioned", s, summary);
   CHECK(std::isfinite(v.thrust_variation));
 }
 
@@ -114,25 +115,26 @@ TEST_CASE("a campaign runs the seeds in parallel and counts the runs that reach 
   const std::string dir = (std::filesystem::temp_directory_path() /
                            ("ars_campaign_test_" + std::to_string(::getpid())))
                               .string();
-  const CampaignResult c = run_campaign(s, 3, 2, dir);
+  const ars::campaign::Result c = run_campaign(s, 3, 2, dir);
   REQUIRE(c.runs.size() == 3);
-  CHECK(c.jobs == 2);
-  int reached = 0;
+  CHECK(c.threads == 2);
+  size_t reached = 0;
   for (size_t i = 0; i < c.runs.size(); ++i) {
     CHECK(c.runs[i].seed == i + 1);
-    reached += c.runs[i].metrics.reached;
-    // Each run equals the same seed run alone (the threads share nothing).
+    // Each run equals the same seed run alone (the threads share nothing), and passes exactly
+    // when it reaches the target.
     Scenario one = s;
     one.seed = c.runs[i].seed;
-    CHECK(run(one).rms3d_final == c.runs[i].metrics.rms3d_final);
+    const VisualServoMetrics alone = run(one);
+    CHECK(alone.rms3d_final == c.value(i, "rms3d_final_m"));
+    CHECK(c.runs[i].passed == alone.reached);
+    reached += alone.reached;
   }
-  CHECK(c.reached == reached);
+  CHECK(c.passed == reached);
   CHECK(c.share == Approx(reached / 3.0));
   CHECK(std::filesystem::exists(dir + "/runs.csv"));
   CHECK(std::filesystem::exists(dir + "/summary.json"));
   std::filesystem::remove_all(dir);
-  Scenario velocity = load_scenario(ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml");
-  CHECK_THROWS_AS(run_campaign(velocity, 2, 1, dir), ScenarioError);
 }
 
 TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo][scenario]") {
@@ -153,8 +155,8 @@ TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo
   CHECK(error_of(head + square + "  position_anchor: -2\n") ==
         "v.yaml:5: visual_servo.position_anchor: expected a value >= 0 1/s, found -2");
   CHECK(error_of(head + square + "  position_anchor: fast\n") ==
-        "v.yaml:5: visual_servo.position_anchor: expected a finite number (a decimal, pi, or a "
-        "product/quotient like 2*pi/180), found 'fast'");
+        "v.yaml:5: visual_servo.position_anchor: expected a finite number, found 'fast'; write a "
+        "decimal, pi, or a product/quotient like -5*pi/6");
   CHECK(parse_scenario(head + square + "  position_anchor: 0\n", "v.yaml")
             .visual_servo.options.position_anchor == 0);
   CHECK(parse_scenario(head + square, "v.yaml").visual_servo.options.position_anchor == 10);
