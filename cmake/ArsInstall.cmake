@@ -1,11 +1,13 @@
 # Install, export and package rules. `cmake --install build --prefix P` lays out
 #
 #   P/bin/ars-gen, P/bin/ars                         (components generator, sim)
-#   P/include/ars/{runtime,sim,io}/*.hpp, reference.h (component dev, with the static libraries,
+#   P/include/ars/{runtime,sim,io}/*.hpp, NAME.h(pp) (component dev, with the static libraries,
 #   P/lib/libars_*.a, P/lib/cmake/ars/               the CMake package and ArsModel.cmake)
-#   P/share/ars/{scenarios,jobs,models,generated/abi,generated/reference}   (component sim: the data)
+#   P/share/ars/{scenarios,jobs,models,generated/abi,generated/NAME}   (component sim: the data)
 #   P/share/doc/ars/                                 (component doc: README.md, docs/)
 #   P/lib/python3/dist-packages/ars/                 (component python, python/CMakeLists.txt)
+#
+# for every committed model NAME of generated/models.txt (ARS_COMMITTED_MODELS).
 #
 # and `cpack -G DEB` (in build/) makes one Debian package per component. The installed binaries
 # find their data relative to their own location (sim/data_dir.hpp), so P can be moved. The
@@ -19,56 +21,67 @@ set(ARS_INSTALL_DATADIR share/ars)
 set(ARS_INSTALL_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}/ars")
 set(ARS_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/ars")
 
-# The build tree's share/ars: links to the source tree's data (generated/reference is a real
-# folder: the reference model's shared library is built into it).
-set(ARS_REFERENCE_DATA_DIR "${PROJECT_BINARY_DIR}/${ARS_INSTALL_DATADIR}/generated/reference")
-file(MAKE_DIRECTORY "${ARS_REFERENCE_DATA_DIR}")
-file(GLOB reference_files RELATIVE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/generated/reference/*")
-foreach(entry scenarios jobs models generated/abi ${reference_files})
+# The build tree's share/ars: links to the source tree's data (each generated/NAME is a real
+# folder: the model's shared library is built into it).
+set(data_links scenarios jobs models generated/abi)
+foreach(name IN LISTS ARS_COMMITTED_MODELS)
+  file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/${ARS_INSTALL_DATADIR}/generated/${name}")
+  file(GLOB files RELATIVE "${PROJECT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/generated/${name}/*")
+  list(APPEND data_links ${files})
+endforeach()
+foreach(entry IN LISTS data_links)
   file(CREATE_LINK "${PROJECT_SOURCE_DIR}/${entry}" "${PROJECT_BINARY_DIR}/${ARS_INSTALL_DATADIR}/${entry}"
        SYMBOLIC)
 endforeach()
 
-# The reference model's kernels as a shared library beside its manifest, for the Python module
-# (ars.reference(), ars.load of the folder).
-add_library(ars_model_reference_module MODULE "${PROJECT_SOURCE_DIR}/generated/reference/reference.c")
-target_link_libraries(ars_model_reference_module PRIVATE ars::kernels_abi m)
-set_target_properties(ars_model_reference_module PROPERTIES C_STANDARD 99 OUTPUT_NAME ars_model_reference
-                      LIBRARY_OUTPUT_DIRECTORY "${ARS_REFERENCE_DATA_DIR}")
+# Each committed model's kernels as a shared library beside its manifest, for the Python module
+# (ars.reference(), ars.load of the folder) and a scenario's model_library.
+foreach(name IN LISTS ARS_COMMITTED_MODELS)
+  add_library(ars_model_${name}_module MODULE "${PROJECT_SOURCE_DIR}/generated/${name}/${name}.c")
+  target_link_libraries(ars_model_${name}_module PRIVATE ars::kernels_abi m)
+  set_target_properties(ars_model_${name}_module PROPERTIES C_STANDARD 99 OUTPUT_NAME ars_model_${name}
+                        LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${ARS_INSTALL_DATADIR}/generated/${name}")
+endforeach()
 
 # In ars's own build, ars_add_model runs the generator through the same name as after
 # find_package(ars).
 add_executable(ars::ars-gen ALIAS ars-gen)
 
-# Exported names: ars::runtime, ars::sim, ars::model_reference, ars::ars-gen; ars::io (the
+# Exported names: ars::runtime, ars::sim, ars::model_NAME, ars::ars-gen; ars::io (the
 # input/output layer) because ars::sim links it publicly: the simulator's errors are
 # io::InputErrors and its static library needs ars_io's at link time.
 set_target_properties(ars_runtime PROPERTIES EXPORT_NAME runtime)
 set_target_properties(ars_sim PROPERTIES EXPORT_NAME sim)
-set_target_properties(ars_model_reference PROPERTIES EXPORT_NAME model_reference)
+set(model_targets)
+foreach(name IN LISTS ARS_COMMITTED_MODELS)
+  set_target_properties(ars_model_${name} PROPERTIES EXPORT_NAME model_${name})
+  list(APPEND model_targets ars_model_${name})
+endforeach()
 set_target_properties(ars_warnings PROPERTIES EXPORT_NAME warnings)
 set_target_properties(ars_kernels_abi PROPERTIES EXPORT_NAME kernels_abi)
 set_target_properties(ars_io PROPERTIES EXPORT_NAME io)
-foreach(target ars_runtime ars_sim ars_model_reference ars_kernels_abi ars_io)
+foreach(target ars_runtime ars_sim ${model_targets} ars_kernels_abi ars_io)
   target_include_directories(${target} INTERFACE "$<INSTALL_INTERFACE:${ARS_INSTALL_INCLUDEDIR}>")
 endforeach()
 
 install(TARGETS ars-gen EXPORT ars-generator RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         COMPONENT generator)
 install(TARGETS ars RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT sim)
-install(TARGETS ars_runtime ars_sim ars_model_reference ars_warnings ars_kernels_abi ars_io EXPORT ars-dev
+install(TARGETS ars_runtime ars_sim ${model_targets} ars_warnings ars_kernels_abi ars_io EXPORT ars-dev
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 
-# Headers: the runtime's, the simulator's and the io layer's public headers, the reference
+# Headers: the runtime's, the simulator's and the io layer's public headers, each committed
 # model's C and Eigen headers.
 foreach(folder runtime sim io)
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/${folder}/" DESTINATION "${ARS_INSTALL_INCLUDEDIR}/${folder}"
           COMPONENT dev FILES_MATCHING PATTERN "*.hpp" PATTERN "tune" EXCLUDE)
 endforeach()
-install(FILES "${PROJECT_SOURCE_DIR}/generated/abi/ars_kernels.h"
-              "${PROJECT_SOURCE_DIR}/generated/reference/reference.h"
-              "${PROJECT_SOURCE_DIR}/generated/reference/reference.hpp"
-        DESTINATION "${ARS_INSTALL_INCLUDEDIR}" COMPONENT dev)
+install(FILES "${PROJECT_SOURCE_DIR}/generated/abi/ars_kernels.h" DESTINATION "${ARS_INSTALL_INCLUDEDIR}"
+        COMPONENT dev)
+foreach(name IN LISTS ARS_COMMITTED_MODELS)
+  install(FILES "${PROJECT_SOURCE_DIR}/generated/${name}/${name}.h" "${PROJECT_SOURCE_DIR}/generated/${name}/${name}.hpp"
+          DESTINATION "${ARS_INSTALL_INCLUDEDIR}" COMPONENT dev)
+endforeach()
 
 # The CMake package: find_package(ars 0.2 CONFIG REQUIRED).
 install(EXPORT ars-generator NAMESPACE ars:: FILE arsGenerator.cmake
@@ -90,10 +103,13 @@ install(FILES "${PROJECT_BINARY_DIR}/cmake/arsConfig.cmake"
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/scenarios" "${PROJECT_SOURCE_DIR}/jobs"
                   "${PROJECT_SOURCE_DIR}/models"
         DESTINATION "${ARS_INSTALL_DATADIR}" COMPONENT sim)
-install(DIRECTORY "${PROJECT_SOURCE_DIR}/generated/abi" "${PROJECT_SOURCE_DIR}/generated/reference" DESTINATION "${ARS_INSTALL_DATADIR}/generated"
-        COMPONENT sim)
-install(TARGETS ars_model_reference_module LIBRARY DESTINATION "${ARS_INSTALL_DATADIR}/generated/reference"
-        COMPONENT sim)
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/generated/abi" DESTINATION "${ARS_INSTALL_DATADIR}/generated" COMPONENT sim)
+foreach(name IN LISTS ARS_COMMITTED_MODELS)
+  install(DIRECTORY "${PROJECT_SOURCE_DIR}/generated/${name}" DESTINATION "${ARS_INSTALL_DATADIR}/generated"
+          COMPONENT sim)
+  install(TARGETS ars_model_${name}_module LIBRARY DESTINATION "${ARS_INSTALL_DATADIR}/generated/${name}"
+          COMPONENT sim)
+endforeach()
 install(FILES "${PROJECT_SOURCE_DIR}/README.md" DESTINATION "${CMAKE_INSTALL_DOCDIR}" COMPONENT doc)
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/docs/" DESTINATION "${CMAKE_INSTALL_DOCDIR}" COMPONENT doc)
 

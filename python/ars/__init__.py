@@ -4,7 +4,11 @@ closed-loop simulator and campaigns.
     import ars, numpy as np
     model = ars.load(ars.data_dir() / "generated/reference")     # the manifest's folder
     theta = model.default_parameters()
-    B = model.mass_matrix(theta, np.zeros(model.dof))
+    B = model.mass_matrix(theta, np.zeros(model.nq))
+
+    quat = ars.load(ars.data_dir() / "generated/reference_quat")  # the quaternion base
+    xi = np.zeros(quat.nq); xi[3] = 1                               # (p_W, q_WB = (w,x,y,z), q)
+    h = quat.bias(theta, xi, np.zeros(quat.nv))                     # nu = (v_W, omega_B, q_dot)
 
 Every entry point the model's manifest (NAME.json) lists is a method of the Model, named
 without the ``ars_NAME_`` prefix, with the manifest's shapes checked (ValueError on a wrong
@@ -33,7 +37,8 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 
 def data_dir() -> pathlib.Path:
-    """The installed data: scenarios/, jobs/, models/ and generated/reference/."""
+    """The installed data: scenarios/, jobs/, models/ and generated/NAME/ (the committed models,
+    reference and reference_quat)."""
     return pathlib.Path(_ars.data_dir())
 
 
@@ -64,6 +69,10 @@ class Model:
                 raise ValueError(f"{manifest}: {key}: expected a generated model's manifest, found no key")
         self.name: str = m["name"]
         self.dof: int = m["dof"]
+        # The sizes of xi and of the velocity (xi_dot, or nu on the quaternion base).
+        self.nq: int = m.get("nq", self.dof)
+        self.nv: int = m.get("nv", self.dof)
+        self.base: str = m.get("base", "euler_zyx")
         self.num_joints: int = m["num_joints"]
         self.parameter_names = [p["name"] for p in m["parameters"]]
         self.num_params: int = len(self.parameter_names)
@@ -97,7 +106,7 @@ class Model:
             raise ValueError(f"{self.name}: expected a parameter of the manifest, found '{name}'") from None
 
     def __repr__(self) -> str:
-        return f"<ars model {self.name}: {self.dof} dof, {len(self.kernels)} kernels>"
+        return f"<ars model {self.name}: {self.dof} dof, {self.base} base, {len(self.kernels)} kernels>"
 
 
 def load(manifest: PathLike, library: Optional[PathLike] = None) -> Model:

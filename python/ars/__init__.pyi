@@ -24,6 +24,9 @@ class Model:
     manifest: Dict[str, Any]
     name: str
     dof: int
+    nq: int
+    nv: int
+    base: str
     num_joints: int
     num_params: int
     parameter_names: List[str]

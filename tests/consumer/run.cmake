@@ -41,7 +41,9 @@ if(STEP STREQUAL "install")
   endforeach()
   foreach(file bin/ars-gen bin/ars lib/cmake/ars/arsConfig.cmake lib/cmake/ars/ArsModel.cmake
                share/ars/scenarios/fig2_velocity_ideal.yaml
-               share/ars/generated/reference/reference.json include/ars/runtime/backstepping.hpp)
+               share/ars/generated/reference/reference.json include/ars/runtime/backstepping.hpp
+               share/ars/generated/reference_quat/reference_quat.json
+               share/ars/generated/reference_quat/libars_model_reference_quat.so include/ars/reference_quat.h)
     if(NOT EXISTS "${prefix}/${file}")
       message(FATAL_ERROR "run.cmake: ${prefix}/${file} was not installed")
     endif()

@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 using namespace ars::gen;
 
@@ -29,31 +31,31 @@ const GenerateOptions kReferenceLabels{"models/reference.yaml", "generated/refer
 
 }  // namespace
 
-TEST_CASE("generate: the committed generated/reference is what the generator produces", "[generate][stale]") {
-  const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
-  const Generated gen = generate(model, kReferenceLabels);
-  REQUIRE(gen.files.size() == 4);
-  for (const GeneratedFile& f : gen.files) {
-    const std::string committed = read_file(std::string(ARS_SOURCE_DIR "/generated/reference/") + f.name);
-    if (committed != f.contents)
-      FAIL("generated/reference/" << f.name
-                                  << " is stale: run build/bin/ars-gen models/reference.yaml --out generated/reference");
-  }
+// The committed models as generated/models.txt lists them (the build and the install rules read
+// the same list).
+static std::vector<std::string> committed_models() {
+  std::ifstream is(ARS_SOURCE_DIR "/generated/models.txt");
+  std::vector<std::string> names;
+  for (std::string line; std::getline(is, line);)
+    if (!line.empty() && line[0] != '#') names.push_back(line);
+  return names;
 }
 
-TEST_CASE("generate: the committed generated/reference_quat is what the generator produces",
-          "[generate][stale][quaternion]") {
-  const Model model = load_description(ARS_SOURCE_DIR "/models/reference_quat.yaml");
-  const Generated gen =
-      generate(model, GenerateOptions{"models/reference_quat.yaml", "generated/reference_quat"});
-  REQUIRE(gen.files.size() == 4);
-  for (const GeneratedFile& f : gen.files) {
-    const std::string committed =
-        read_file(std::string(ARS_SOURCE_DIR "/generated/reference_quat/") + f.name);
-    if (committed != f.contents)
-      FAIL("generated/reference_quat/" << f.name
-                                       << " is stale: run build/bin/ars-gen "
-                                          "models/reference_quat.yaml --out generated/reference_quat");
+TEST_CASE("generate: every committed model in generated/ is what the generator produces", "[generate][stale]") {
+  const std::vector<std::string> names = committed_models();
+  REQUIRE(names == std::vector<std::string>{"reference", "reference_quat"});
+  for (const std::string& name : names) {
+    DYNAMIC_SECTION(name) {
+      const std::string description = "models/" + name + ".yaml", dir = "generated/" + name;
+      const Model model = load_description(ARS_SOURCE_DIR "/" + description);
+      const Generated gen = generate(model, GenerateOptions{description, dir});
+      REQUIRE(gen.files.size() == 4);
+      for (const GeneratedFile& f : gen.files) {
+        const std::string committed = read_file(ARS_SOURCE_DIR "/" + dir + "/" + f.name);
+        if (committed != f.contents)
+          FAIL(dir << "/" << f.name << " is stale: run build/bin/ars-gen " << description << " --out " << dir);
+      }
+    }
   }
 }
 
