@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -43,7 +44,9 @@ static std::vector<std::string> committed_models() {
 
 TEST_CASE("generate: every committed model in generated/ is what the generator produces", "[generate][stale]") {
   const std::vector<std::string> names = committed_models();
-  REQUIRE(names == std::vector<std::string>{"reference", "reference_quat"});
+  // (The list is read, not empty: the paper's model and its quaternion twin are in it.)
+  for (const char* expected : {"reference", "reference_quat"})
+    REQUIRE(std::find(names.begin(), names.end(), expected) != names.end());
   for (const std::string& name : names) {
     DYNAMIC_SECTION(name) {
       const std::string description = "models/" + name + ".yaml", dir = "generated/" + name;
