@@ -40,8 +40,9 @@ const std::vector<AbiBaseKind>& base_kinds() {
       {0, "euler_zyx", "ARS_BASE_EULER_ZYX",
        "xi = (x, y, z, roll, pitch, yaw, q): R_WB = Rz(yaw) Ry(pitch) Rx(roll); nq = nv = 6 + n"},
       {1, "quaternion", "ARS_BASE_QUATERNION",
-       "xi = (p_W, q_WB = (w, x, y, z), q), xi_dot = nu = (v_W, omega_B, q_dot); nq = 7 + n, "
-       "nv = 6 + n"},
+       "xi = (x, y, z, qw, qx, qy, qz, q), q_WB of unit norm (never normalised by the kernels); "
+       "xi_dot = nu = (v_W world frame, omega_B body frame, q_dot) as MuJoCo's free joint; "
+       "nq = 7 + n, nv = 6 + n"},
   };
   return kinds;
 }
@@ -256,7 +257,7 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
          return {{"TU", sm.energy, {}}};
        })},
       {"body_rotation",
-       "R_WB = Rz(yaw) Ry(pitch) Rx(roll), the body's orientation.",
+       "R_WB, the body's orientation (Rz(yaw) Ry(pitch) Rx(roll), or R(q_WB)).",
        {"xi"},
        {{"R_WB", k3, k3}},
        false,
