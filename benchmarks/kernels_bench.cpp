@@ -123,6 +123,93 @@ void mujoco_forward(benchmark::State& s) {
   }
 }
 
+// Inverse dynamics, the dynamics' derivatives, the step and the regressor.
+std::vector<double> xi_ddot_of_fixture() {
+  std::vector<double> a(N);
+  ars_reference_forward_dynamics(fx().theta.data(), fx().xi.data(), fx().xi_dot.data(),
+                                 fx().u_bar.data(), a.data());
+  return a;
+}
+void ars_inverse_dynamics(benchmark::State& s) {
+  const std::vector<double> a = xi_ddot_of_fixture();
+  double tau[N];
+  for (auto _ : s) {
+    ars_reference_inverse_dynamics(fx().theta.data(), fx().xi.data(), fx().xi_dot.data(),
+                                   a.data(), tau);
+    benchmark::DoNotOptimize(tau);
+  }
+}
+void ars_inverse_dynamics_derivatives(benchmark::State& s) {
+  const std::vector<double> a = xi_ddot_of_fixture();
+  double dq[N * N], dv[N * N];
+  for (auto _ : s) {
+    ars_reference_inverse_dynamics_derivatives(fx().theta.data(), fx().xi.data(),
+                                               fx().xi_dot.data(), a.data(), dq, dv);
+    benchmark::DoNotOptimize(dq);
+    benchmark::DoNotOptimize(dv);
+  }
+}
+void ars_forward_dynamics_derivatives(benchmark::State& s) {
+  double a[N], dq[N * N], dv[N * N], B_inv[N * N];
+  for (auto _ : s) {
+    benchmark::DoNotOptimize(ars_reference_forward_dynamics_derivatives(
+        fx().theta.data(), fx().xi.data(), fx().xi_dot.data(), fx().u_bar.data(), a, dq, dv,
+        B_inv));
+    benchmark::DoNotOptimize(B_inv);
+  }
+}
+// What an MPC user of MuJoCo 2.2 has: central differences of mj_forward in qpos, qvel and
+// qfrc_applied (2 (2 nv + nv) calls; MuJoCo 2.2 has no mjd_transitionFD).
+void mujoco_forward_differences(benchmark::State& s) {
+  mjData* d = fx().d;
+  const int nv = mjm()->nv;
+  std::vector<double> J(static_cast<size_t>(nv * 3 * nv)), plus(nv);
+  const double h = 1e-6;
+  for (auto _ : s) {
+    int col = 0;
+    for (double* x : {d->qpos, d->qvel, d->qfrc_applied})
+      for (int j = 0; j < nv; ++j, ++col) {
+        const double x0 = x[j];
+        x[j] = x0 + h;
+        mj_forward(mjm(), d);
+        for (int i = 0; i < nv; ++i) plus[i] = d->qacc[i];
+        x[j] = x0 - h;
+        mj_forward(mjm(), d);
+        for (int i = 0; i < nv; ++i) J[i + nv * col] = (plus[i] - d->qacc[i]) / (2 * h);
+        x[j] = x0;
+      }
+    benchmark::DoNotOptimize(J.data());
+  }
+}
+void ars_step(benchmark::State& s) {
+  const double dt = 1e-3;
+  double xi[N], xi_dot[N];
+  for (auto _ : s) {
+    benchmark::DoNotOptimize(ars_reference_step(fx().theta.data(), fx().xi.data(),
+                                                fx().xi_dot.data(), fx().u_bar.data(), &dt, xi,
+                                                xi_dot));
+    benchmark::DoNotOptimize(xi);
+  }
+}
+void ars_step_derivatives(benchmark::State& s) {
+  const double dt = 1e-3;
+  double xi[N], xi_dot[N], A[4 * N * N], B_u[2 * N * N];
+  for (auto _ : s) {
+    benchmark::DoNotOptimize(ars_reference_step_derivatives(fx().theta.data(), fx().xi.data(),
+                                                            fx().xi_dot.data(), fx().u_bar.data(),
+                                                            &dt, xi, xi_dot, A, B_u));
+    benchmark::DoNotOptimize(A);
+  }
+}
+void ars_regressor(benchmark::State& s) {
+  const std::vector<double> a = xi_ddot_of_fixture();
+  double Y[N * ARS_REFERENCE_NUM_PARAMS];
+  for (auto _ : s) {
+    ars_reference_regressor(fx().theta.data(), fx().xi.data(), fx().xi_dot.data(), a.data(), Y);
+    benchmark::DoNotOptimize(Y);
+  }
+}
+
 BENCHMARK(ars_mass_matrix);
 BENCHMARK(mujoco_mass_matrix);
 BENCHMARK(ars_bias);
@@ -132,6 +219,13 @@ BENCHMARK(ars_coriolis_matrix);
 BENCHMARK(ars_gravity);
 BENCHMARK(ars_forward_dynamics);
 BENCHMARK(mujoco_forward);
+BENCHMARK(ars_inverse_dynamics);
+BENCHMARK(ars_inverse_dynamics_derivatives);
+BENCHMARK(ars_forward_dynamics_derivatives);
+BENCHMARK(mujoco_forward_differences);
+BENCHMARK(ars_step);
+BENCHMARK(ars_step_derivatives);
+BENCHMARK(ars_regressor);
 
 // Keeps each benchmark's CPU time per iteration (ns) for the ratio table: CPU time, not wall
 // time, so that preemption on a shared machine does not enter the ratios. With
@@ -163,6 +257,16 @@ class RatioReporter : public benchmark::ConsoleReporter {
                 ratio("mujoco_forward", "ars_forward_dynamics"));
     std::printf("  ars_coriolis_matrix / ars_coriolis          %6.2fx  [<= 4]\n",
                 ratio("ars_coriolis_matrix", "ars_coriolis"));
+    std::printf("  ars_inverse_dynamics / ars_bias             %6.2fx  [<= 1.3]\n",
+                ratio("ars_inverse_dynamics", "ars_bias"));
+    std::printf("  ars_forward_dynamics_derivatives / ars_forward_dynamics %6.2fx  [<= 4]\n",
+                ratio("ars_forward_dynamics_derivatives", "ars_forward_dynamics"));
+    std::printf("  mujoco_forward_differences / ars_forward_dynamics_derivatives %6.2fx  [>= 20]\n",
+                ratio("mujoco_forward_differences", "ars_forward_dynamics_derivatives"));
+    std::printf("  ars_step_derivatives / ars_step             %6.2fx  [<= 5]\n",
+                ratio("ars_step_derivatives", "ars_step"));
+    std::printf("  ars_regressor / ars_inverse_dynamics        %6.2fx  [<= 3]\n",
+                ratio("ars_regressor", "ars_inverse_dynamics"));
   }
 
  private:

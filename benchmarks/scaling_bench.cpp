@@ -1,11 +1,14 @@
 // How the generator scales with the arm: synthetic arms of n = 1..10 revolute joints (axes
 // alternating z, y, x, full inertias, off-axis CoMs) on the reference quadrotor body. For
-// each n: generation time, operation counts of the main kernels, source size, and the time
-// the C compiler takes on the kernels at -O2. Prints a Markdown table.
+// each n: generation time, operation counts of the main kernels (and of inverse dynamics, its
+// derivatives, the forward-dynamics derivatives and the regressor; the base parameters' count),
+// source size, and the time the C compiler takes on the kernels at -O2. Prints a Markdown
+// table.
 //
 //   build/bin/ars-bench-scaling [--max-joints N]
 #include "description/model.hpp"
 #include "emit/generate.hpp"
+#include "emit/kernels.hpp"
 
 #include <fmt/format.h>
 
@@ -65,8 +68,10 @@ int main(int argc, char** argv) {
   const fs::path dir = fs::temp_directory_path() / "ars_scaling";
   fs::create_directories(dir);
 
-  fmt::print("| n | dof | generation (ms) | B ops | C xi_dot ops | g ops | C matrix ops | forward dyn. ops | .c size (KiB) | cc -O2 (s) |\n");
-  fmt::print("|---|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print("| n | dof | generation (ms) | B ops | C xi_dot ops | g ops | C matrix ops | forward dyn. ops "
+             "| inverse dyn. ops | ID derivatives ops | FD derivatives ops | regressor ops | base params "
+             "| .c size (KiB) | cc -O2 (s) |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int n = 1; n <= max_joints; ++n) {
     const ars::gen::Model model = synthetic_arm(n);
     const ars::gen::Generated gen = ars::gen::generate(model, {model.source, dir.string()});
@@ -86,9 +91,11 @@ int main(int argc, char** argv) {
       fmt::print(stderr, "ars-bench-scaling: compiling {} failed\n", c_file.string());
       return 1;
     }
-    fmt::print("| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {:.0f} | {:.2f} |\n", n, model.dof(),
-               1e3 * gen.seconds, ops("mass_matrix"), ops("coriolis"), ops("gravity"),
-               ops("coriolis_matrix"), ops("forward_dynamics"),
+    fmt::print("| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} | {:.0f} | {:.2f} |\n",
+               n, model.dof(), 1e3 * gen.seconds, ops("mass_matrix"), ops("coriolis"), ops("gravity"),
+               ops("coriolis_matrix"), ops("forward_dynamics"), ops("inverse_dynamics"),
+               ops("inverse_dynamics_derivatives"), ops("forward_dynamics_derivatives"), ops("regressor"),
+               gen.num_base_params, ars::gen::emit::model_sizes(model, 0).num_params,
                static_cast<double>(fs::file_size(c_file)) / 1024.0, compile_s);
     std::fflush(stdout);
   }

@@ -14,6 +14,7 @@ add_library(ars_generator STATIC
   symbolic/base_parameters.cpp
   emit/c_emitter.cpp
   emit/kernels.cpp
+  emit/step_kernels.cpp
   emit/manifest.cpp
   emit/generate.cpp)
 add_library(ars::generator ALIAS ars_generator)

@@ -31,8 +31,13 @@ endif()
 ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOAT MODULE
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
+# The 7-joint arm of one whole-system URDF, for the derivative and regressor kernels' tests.
+ars_add_model(seven_joint_arm DESCRIPTION ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.yaml
+              DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.urdf)
+
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
 ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad
+                   ars::model_seven_joint_arm
                    nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # The ABI test finds each kernel's symbol by name (dlsym) to check the table against it.
 set_target_properties(ars_generated_tests PROPERTIES ENABLE_EXPORTS ON)

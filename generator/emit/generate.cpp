@@ -53,7 +53,7 @@ std::string c_args(const KernelDescriptor& k, Precision precision) {
 const char* c_return(const KernelDescriptor& k) { return k.returns_status ? "int" : "void"; }
 
 std::string symbol(const std::string& model_name, const KernelDescriptor& k, Precision precision) {
-  return "ars_" + model_name + "_" + k.name + (precision == Precision::kFloat ? "_f" : "");
+  return kernel_symbol(model_name, k.name, precision);
 }
 
 // The C signature of a model's entry point.
@@ -103,33 +103,37 @@ std::string banner(const Model& model, const GenerateOptions& opt, const char* o
 struct TableField {
   const char* decl;
   const char* doc;
-  std::function<std::string(const Model&)> value;
+  std::function<std::string(const Model&, const ModelSizes&)> value;
 };
 const std::vector<TableField>& table_fields() {
   static const std::vector<TableField> fields = {
       {"int abi_version", "ARS_KERNELS_ABI_VERSION of the generator",
-       [](const Model&) { return std::string("ARS_KERNELS_ABI_VERSION"); }},
+       [](const Model&, const ModelSizes&) { return std::string("ARS_KERNELS_ABI_VERSION"); }},
       {"int table_size", "sizeof the table's type as the model was compiled", {}},
       {"const char* name", "the model's name",
-       [](const Model& m) { return "\"" + m.name + "\""; }},
+       [](const Model& m, const ModelSizes&) { return "\"" + m.name + "\""; }},
       {"int base_kind", "ARS_BASE_*: how xi holds the base's pose",
-       [](const Model& m) { return std::string(base_kinds().at(base_kind_code(m)).macro); }},
+       [](const Model& m, const ModelSizes&) {
+         return std::string(base_kinds().at(base_kind_code(m)).macro);
+       }},
       {"int nq", "size of xi (the configuration)",
-       [](const Model& m) { return std::to_string(model_sizes(m).nq); }},
+       [](const Model&, const ModelSizes& s) { return std::to_string(s.nq); }},
       {"int nv", "size of xi_dot, u_bar and the dynamics (6 + num_joints)",
-       [](const Model& m) { return std::to_string(model_sizes(m).nv); }},
+       [](const Model&, const ModelSizes& s) { return std::to_string(s.nv); }},
       {"int dof", "degrees of freedom: nv",
-       [](const Model& m) { return std::to_string(model_sizes(m).nv); }},
+       [](const Model&, const ModelSizes& s) { return std::to_string(s.nv); }},
       {"int num_joints", "arm joints n",
-       [](const Model& m) { return std::to_string(model_sizes(m).num_joints); }},
+       [](const Model&, const ModelSizes& s) { return std::to_string(s.num_joints); }},
       {"int num_params", "size of theta",
-       [](const Model& m) { return std::to_string(model_sizes(m).num_params); }},
+       [](const Model&, const ModelSizes& s) { return std::to_string(s.num_params); }},
       {"int num_points", "points of the carried part (visual servo)",
-       [](const Model& m) { return std::to_string(model_sizes(m).num_points); }},
+       [](const Model&, const ModelSizes& s) { return std::to_string(s.num_points); }},
+      {"int num_base_params", "size of theta_b, the base parameters (NAME.json's base_parameters)",
+       [](const Model&, const ModelSizes& s) { return std::to_string(s.num_base_params); }},
       {"const char* const* joint_names", "the joints' names, num_joints of them",
-       [](const Model&) { return std::string("kJointNames"); }},
+       [](const Model&, const ModelSizes&) { return std::string("kJointNames"); }},
       {"ars_parameter_layout params", "where the parameters are in theta",
-       [](const Model& m) {
+       [](const Model& m, const ModelSizes&) {
          const ParameterLayout l = parameter_layout(m);
          return fmt::format("{{.num_bodies = {}, .body_first = {}, .body_stride = {}, "
                             ".payload_mass = {}, .gravity = {}}}",
@@ -165,7 +169,7 @@ std::string table_struct(Precision precision) {
 }
 
 // The definition of a model's table and the function that returns it.
-std::string table_definition(const Model& model, Precision precision) {
+std::string table_definition(const Model& model, const ModelSizes& sizes, Precision precision) {
   const char* type = table_type(precision);
   const char* suffix = precision == Precision::kFloat ? "_f" : "";
   std::string names;
@@ -175,7 +179,7 @@ std::string table_definition(const Model& model, Precision precision) {
   s += fmt::format("\nstatic const {} kTable = {{\n", type);
   for (const TableField& f : table_fields())
     s += fmt::format("  .{} = {},\n", field_name(f.decl),
-                     f.value ? f.value(model) : fmt::format("sizeof({})", type));
+                     f.value ? f.value(model, sizes) : fmt::format("sizeof({})", type));
   std::string absent;
   for (const KernelDescriptor& k : kernel_descriptors()) {
     if (provided(k, model) && in_precision(k, precision))
@@ -197,8 +201,8 @@ constexpr const char* kAbiHeader = R"({{BANNER}}
    the single-precision kernels of ars-gen --float), the same for every model. A model's
    NAME.h declares ars_NAME_kernels(void) returning its table (static storage, immutable).
    Arrays are flat and caller-owned, matrices column-major; inputs come first (theta, xi,
-   xi_dot, u_bar where used), then the outputs. NAME.json lists each entry point's arguments
-   with their shapes. */
+   xi_dot, u_bar, xi_ddot, dt where used), then the outputs. NAME.json lists each entry
+   point's arguments with their shapes. */
 #define ARS_KERNELS_ABI_VERSION {{ABI}}
 
 /* Base kinds (ars_kernels.base_kind): how xi holds the base's pose. */
@@ -253,6 +257,7 @@ constexpr const char* kHeader = R"({{BANNER}}
 #define ARS_{{UNAME}}_NUM_JOINTS {{JOINTS}}
 #define ARS_{{UNAME}}_NUM_PARAMS {{PARAMS}}
 #define ARS_{{UNAME}}_NUM_POINTS {{POINTS}}
+#define ARS_{{UNAME}}_NUM_BASE_PARAMS {{BASE_PARAMS}}
 
 #ifdef __cplusplus
 extern "C" {
@@ -329,13 +334,15 @@ inline constexpr int kNv = ARS_{{UNAME}}_NV;
 inline constexpr int kJoints = ARS_{{UNAME}}_NUM_JOINTS;
 inline constexpr int kParams = ARS_{{UNAME}}_NUM_PARAMS;
 inline constexpr int kPoints = ARS_{{UNAME}}_NUM_POINTS;
+inline constexpr int kBaseParams = ARS_{{UNAME}}_NUM_BASE_PARAMS;
 {{WRAPPERS}}
 }  // namespace ars::models::{{NAME}}
 )";
 
 // An extent as a C++ constant expression of NAME.hpp.
 std::string cxx_extent(const Extent& e) {
-  static const char* const kNames[] = {"1", "kNq", "kNv", "kJoints", "kParams", "kPoints"};
+  static const char* const kNames[] = {"1",       "kNq",     "kNv",        "kJoints",
+                                       "kParams", "kPoints", "kBaseParams"};
   if (e.size == Size::kOne) return std::to_string(e.scale);
   const char* name = kNames[static_cast<int>(e.size)];
   return e.scale == 1 ? std::string(name) : fmt::format("{} * {}", e.scale, name);
@@ -399,10 +406,12 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   const sym::ForwardDynamics fd = sym::forward_dynamics(sm.graph, sm.mass_matrix, sm.bias, sm.dof);
   std::vector<sym::Id> pivots = {sm.mass_matrix[0]};  // the total mass
   pivots.insert(pivots.end(), fd.pivots.begin(), fd.pivots.end());
+  // The dynamics' derivatives, the regressor and the base parameters, on the same graph.
+  const DynamicsDerivatives dd = derive_dynamics_derivatives(model, sm);
   const double derive_seconds = since(t_derive);
 
   const std::string& name = model.name;
-  const ModelSizes sizes = model_sizes(model);
+  const ModelSizes sizes = model_sizes(model, static_cast<int>(dd.base.independent.size()));
 
   // Emission, kernel by kernel, in one precision. The double instantiation is the ABI; the
   // float one (options.single_precision) has the same kernels with the suffix _f.
@@ -413,14 +422,16 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   };
   auto emit_all = [&](Precision precision) {
     Emitted em;
-    const BuildContext context{model, sm, fd, pivots, precision};
+    const BuildContext context{model, sm, fd, pivots, dd, precision};
     for (const KernelDescriptor& k : kernel_descriptors()) {
       if (!provided(k, model) || !in_precision(k, precision)) continue;
       const auto t0 = Clock::now();
       const BuiltBody body = k.build(context);
       std::string unused;
-      for (const std::string& in : k.inputs)
-        if (!body.uses[static_cast<size_t>(input_descriptor(in).input)]) unused += "  (void)" + in + ";\n";
+      for (const std::string& in : k.inputs) {
+        const InputDescriptor& d = input_descriptor(in);
+        if (d.on_graph && !body.uses[static_cast<size_t>(d.input)]) unused += "  (void)" + in + ";\n";
+      }
       const std::string doc = doc_comment(k, &sizes, "");
       const std::string sig = signature(name, k, precision);
       em.prototypes += doc + sig + ";\n\n";
@@ -435,7 +446,10 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   out.kernels = dbl.reports;
   // The derivation builds one graph that every kernel shares: it is reported on its own line.
   out.kernels.insert(out.kernels.begin(),
-                     {"(derivation: T, U, their derivatives, forward dynamics)", {}, derive_seconds});
+                     {"(derivation: T, U, their derivatives, forward dynamics, the dynamics' "
+                      "derivatives, the regressor, the base parameters)",
+                      {},
+                      derive_seconds});
 
   std::string joint_names;
   for (size_t i = 0; i < model.joints.size(); ++i) joint_names += (i ? ", " : "") + model.joints[i].name;
@@ -456,11 +470,12 @@ Generated generate(const Model& model, const GenerateOptions& options) {
                                                                    {"JOINTS", std::to_string(sizes.num_joints)},
                                                                    {"PARAMS", std::to_string(sizes.num_params)},
                                                                    {"POINTS", std::to_string(sizes.num_points)},
+                                                                   {"BASE_PARAMS", std::to_string(sizes.num_base_params)},
                                                                    {"JOINT_NAMES", joint_names},
                                                                    {"PROTOTYPES", dbl.prototypes}}))});
   out.files.push_back({name + ".c", render(kSource, with(kSource, {{"BANNER", c_banner},
                                                                    {"KERNELS", dbl.kernels_code},
-                                                                   {"TABLE", table_definition(model, Precision::kDouble)}}))});
+                                                                   {"TABLE", table_definition(model, sizes, Precision::kDouble)}}))});
   std::string wrappers;
   for (const KernelDescriptor& k : kernel_descriptors())
     if (provided(k, model)) wrappers += cxx_wrapper(name, k);
@@ -473,11 +488,12 @@ Generated generate(const Model& model, const GenerateOptions& options) {
                                                                                      {"PROTOTYPES", flt.prototypes}}))});
     out.files.push_back({name + "_float.c", render(kFloatSource, with(kFloatSource, {{"BANNER", c_banner},
                                                                                      {"KERNELS", flt.kernels_code},
-                                                                                     {"TABLE", table_definition(model, Precision::kFloat)}}))});
+                                                                                     {"TABLE", table_definition(model, sizes, Precision::kFloat)}}))});
     entries.insert(entries.end(), flt.entries.begin(), flt.entries.end());
     counted.insert(counted.end(), flt.reports.begin(), flt.reports.end());
   }
-  out.files.push_back({name + ".json", manifest_json(model, entries, counted)});
+  out.files.push_back({name + ".json", manifest_json(model, sizes, dd.base, entries, counted)});
+  out.num_base_params = sizes.num_base_params;
   out.seconds = since(t_start);
   return out;
 }

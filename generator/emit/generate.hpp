@@ -25,10 +25,12 @@ namespace ars::gen {
 
 // ARS_KERNELS_ABI_VERSION. 2: camera_pose and joint_limits appended. 3: the table type in
 // ars_kernels.h; nq, nv, the base kind, the parameter layout and the table's size in it;
-// kernels a model does not provide are NULL. Bump it when a field changes meaning, type or
+// kernels a model does not provide are NULL. 4: num_base_params in the header; inverse
+// dynamics, the dynamics' derivatives, step, step_derivatives, the regressor, the base
+// regressor and the base parameters appended; the input dt. Bump it when a field changes meaning, type or
 // position; a kernel appended to the descriptor table changes the table's size, which
 // loaders check as well.
-inline constexpr int kKernelAbiVersion = 3;
+inline constexpr int kKernelAbiVersion = 4;
 
 struct GenerateOptions {
   // How the banner names the description and the output folder in its "regenerate with"
@@ -55,6 +57,7 @@ struct Generated {
   std::vector<GeneratedFile> files;
   std::vector<KernelReport> kernels;
   double seconds = 0.0;  // the whole generation
+  int num_base_params = 0;  // the identifiable parameters found (NAME.json's base_parameters)
 };
 
 Generated generate(const Model& model, const GenerateOptions& options);

@@ -1,6 +1,7 @@
 #include "emit/kernels.hpp"
 
 #include "description/parameters.hpp"
+#include "emit/step_kernels.hpp"
 #include "emit/template.hpp"
 
 #include <fmt/format.h>
@@ -24,12 +25,16 @@ int ModelSizes::operator()(Size s) const {
       return num_params;
     case Size::kPoints:
       return num_points;
+    case Size::kBaseParams:
+      return num_base_params;
   }
   throw std::logic_error("ModelSizes: unknown size");
 }
 
 std::string Extent::text() const {
-  static const char* const kNames[] = {"1", "nq", "nv", "num_joints", "num_params", "num_points"};
+  static const char* const kNames[] = {"1",          "nq",         "nv",
+                                       "num_joints", "num_params", "num_points",
+                                       "num_base_params"};
   if (size == Size::kOne) return std::to_string(scale);
   const char* name = kNames[static_cast<int>(size)];
   return scale == 1 ? std::string(name) : fmt::format("{}*{}", scale, name);
@@ -51,8 +56,9 @@ const char* base_kind_name(const Model& model) {
   return base_kinds().at(base_kind_code(model)).name;
 }
 
-ModelSizes model_sizes(const Model& model) {
+ModelSizes model_sizes(const Model& model, int num_base_params) {
   ModelSizes s;
+  s.num_base_params = num_base_params;
   s.nq = model.nq();
   s.nv = model.dof();
   s.num_joints = static_cast<int>(model.joints.size());
@@ -78,6 +84,8 @@ const std::vector<InputDescriptor>& input_descriptors() {
     add("xi_dot", Size::kNv, sym::Input::kXiDot, "the generalised velocity");
     add("u_bar", Size::kNv, sym::Input::kUBar, "the generalised force");
     add("xi_ddot", Size::kNv, sym::Input::kXiDdot, "the generalised acceleration");
+    add("dt", Size::kOne, sym::Input::kAux, "the step's duration in s");
+    v.back().on_graph = false;
     return v;
   }();
   return inputs;
@@ -87,6 +95,28 @@ const InputDescriptor& input_descriptor(const std::string& name) {
   for (const InputDescriptor& d : input_descriptors())
     if (d.arg.name == name) return d;
   throw std::logic_error("kernel descriptors: unknown input '" + name + "'");
+}
+
+std::string kernel_symbol(const std::string& model_name, const std::string& kernel,
+                          Precision precision) {
+  return "ars_" + model_name + "_" + kernel + (precision == Precision::kFloat ? "_f" : "");
+}
+
+DynamicsDerivatives derive_dynamics_derivatives(const Model& model, sym::SymbolicModel& sm) {
+  DynamicsDerivatives d;
+  sym::Graph& g = sm.graph;
+  const int P = num_parameters(model);
+  d.dg = sym::dynamics_graph(sm, P, gravity_parameter_index(model));
+  d.id = sym::inverse_dynamics_derivatives(g, d.dg);
+  d.fd = sym::forward_dynamics_derivatives(g, d.dg, d.id);
+  d.Y = sym::regressor(g, d.dg);
+  // 2 P states stack 2 P nv >= P rows many times over; the default parameters give Y's
+  // gravity (the only parameter Y reads).
+  d.base = sym::find_base_parameters(g, d.Y, sm.nq, sm.dof, default_parameters(model), 2 * P);
+  for (int j : d.base.independent)
+    d.Y_b.insert(d.Y_b.end(), d.Y.begin() + sm.dof * j, d.Y.begin() + sm.dof * (j + 1));
+  d.theta_b = sym::base_parameter_map(g, d.base, d.dg.theta);
+  return d;
 }
 
 namespace {
@@ -124,16 +154,45 @@ constexpr const char* kForwardDynamics = R"(  {{T}} pivot[{{PIVOTS}}];
   return 0;
 )";
 
-BuiltBody forward_dynamics_body(const BuildContext& c) {
-  const KernelBody body =
-      emit_body(c.sm.graph, {{"xi_ddot", c.fd.xi_ddot, {}}, {"pivot", c.pivots, {}}}, c.precision);
+// The forward-dynamics template around the outputs (xi_ddot first) and the pivots.
+BuiltBody forward_dynamics_like(const BuildContext& c, std::vector<OutputArray> outputs,
+                                const std::vector<sym::Id>& pivots) {
+  outputs.push_back({"pivot", pivots, {}});
+  const KernelBody body = emit_body(c.sm.graph, outputs, c.precision);
   BuiltBody b = from_emitted(body);
   b.code = render(kForwardDynamics, {{"T", scalar_type(c.precision)},
                                      {"ZERO", format_literal(0.0, c.precision)},
                                      {"DOF", std::to_string(c.sm.dof)},
-                                     {"PIVOTS", std::to_string(c.pivots.size())},
+                                     {"PIVOTS", std::to_string(pivots.size())},
                                      {"BODY", body.code}});
   return b;
+}
+
+BuiltBody forward_dynamics_derivatives_body(const BuildContext& c) {
+  return forward_dynamics_like(c,
+                               {{"xi_ddot", c.dd.fd.xi_ddot, {}},
+                                {"da_dxi", c.dd.fd.da_dq, {}},
+                                {"da_dxi_dot", c.dd.fd.da_dv, {}},
+                                {"B_inv", c.dd.fd.B_inv, {}}},
+                               c.dd.fd.pivots);
+}
+
+// The step and its Jacobians call the model's forward dynamics (derivatives) kernel four
+// times (emit/step_kernels); they read every input.
+BuiltBody step_like(const BuildContext& c, bool derivatives) {
+  BuiltBody b{{}, {}, std::vector<bool>(6, true)};
+  b.code = derivatives
+               ? step_derivatives_body(
+                     kernel_symbol(c.model.name, "forward_dynamics_derivatives", c.precision),
+                     c.sm.dof, c.precision)
+               : step_body(kernel_symbol(c.model.name, "forward_dynamics", c.precision), c.sm.dof,
+                           c.precision);
+  b.counted = false;  // loops and calls: no straight-line count
+  return b;
+}
+
+BuiltBody forward_dynamics_body(const BuildContext& c) {
+  return forward_dynamics_like(c, {{"xi_ddot", c.fd.xi_ddot, {}}}, c.pivots);
 }
 
 BuiltBody default_parameters_body(const BuildContext& c) {
@@ -163,7 +222,19 @@ BuiltBody joint_limits_body(const BuildContext& c) {
 }
 
 constexpr Extent kNv{1, Size::kNv};
+constexpr Extent kNq{1, Size::kNq};
+constexpr Extent k2Nv{2, Size::kNv};
+constexpr Extent kParams{1, Size::kParams};
+constexpr Extent kBase{1, Size::kBaseParams};
 constexpr Extent k3{3, Size::kOne};
+
+// A body of straight-line code from the derivation's graph nodes.
+using DerivedOutputs = std::function<std::vector<OutputArray>(const BuildContext&)>;
+std::function<BuiltBody(const BuildContext&)> derived(DerivedOutputs outputs) {
+  return [outputs](const BuildContext& c) {
+    return from_emitted(emit_body(c.sm.graph, outputs(c), c.precision));
+  };
+}
 
 }  // namespace
 
@@ -329,6 +400,91 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
        true,
        {},
        forward_dynamics_body},
+      {"inverse_dynamics",
+       "tau = B(xi) xi_ddot + C(xi, xi_dot) xi_dot + g(xi), without forming B (the "
+       "Euler-Lagrange residual at xi_ddot, a Newton-Euler-like sweep on the graph).",
+       {"theta", "xi", "xi_dot", "xi_ddot"},
+       {{"tau", kNv}},
+       false,
+       true,
+       {},
+       derived([](const BuildContext& c) -> std::vector<OutputArray> {
+         return {{"tau", c.dd.dg.tau, {}}};
+       })},
+      {"inverse_dynamics_derivatives",
+       "d tau / d xi and d tau / d xi_dot of the inverse dynamics (d tau / d xi_ddot is B, "
+       "mass_matrix).",
+       {"theta", "xi", "xi_dot", "xi_ddot"},
+       {{"dtau_dxi", kNv, kNq}, {"dtau_dxi_dot", kNv, kNv}},
+       false,
+       true,
+       {},
+       derived([](const BuildContext& c) -> std::vector<OutputArray> {
+         return {{"dtau_dxi", c.dd.id.dtau_dq, {}}, {"dtau_dxi_dot", c.dd.id.dtau_dv, {}}};
+       })},
+      {"forward_dynamics_derivatives",
+       "xi_ddot (as forward_dynamics) and its derivatives d xi_ddot / d xi = -B^-1 d tau / d xi, "
+       "d xi_ddot / d xi_dot = -B^-1 d tau / d xi_dot at tau = u_bar, and d xi_ddot / d u_bar = "
+       "B^-1. Returns forward_dynamics' status: 0, 1 if B is not positive definite, 2 if "
+       "xi_ddot is not finite (the outputs are then unspecified).",
+       {"theta", "xi", "xi_dot", "u_bar"},
+       {{"xi_ddot", kNv}, {"da_dxi", kNv, kNq}, {"da_dxi_dot", kNv, kNv}, {"B_inv", kNv, kNv}},
+       true,
+       true,
+       {},
+       forward_dynamics_derivatives_body},
+      {"step",
+       "The simulator's discrete step: classical RK4 over dt[0] of (xi, xi_dot) with u_bar held. "
+       "Returns the first nonzero forward_dynamics status of its four stages, else 0.",
+       {"theta", "xi", "xi_dot", "u_bar", "dt"},
+       {{"xi_next", kNv}, {"xi_dot_next", kNv}},
+       true,
+       true,
+       euler_base,
+       [](const BuildContext& c) { return step_like(c, false); }},
+      {"step_derivatives",
+       "step and its Jacobians for x = (xi, xi_dot): A = d x_next / d x, B_u = d x_next / d "
+       "u_bar, propagated through the four stages (what a DDP or an MPC linearises). Returns as "
+       "step.",
+       {"theta", "xi", "xi_dot", "u_bar", "dt"},
+       {{"xi_next", kNv}, {"xi_dot_next", kNv}, {"A", k2Nv, k2Nv}, {"B_u", k2Nv, kNv}},
+       true,
+       true,
+       euler_base,
+       [](const BuildContext& c) { return step_like(c, true); }},
+      {"regressor",
+       "Y(xi, xi_dot, xi_ddot) = d tau / d theta with Y theta = tau; Y reads theta's gravity "
+       "only and its gravity column is zero.",
+       {"theta", "xi", "xi_dot", "xi_ddot"},
+       {{"Y", kNv, kParams}},
+       false,
+       true,
+       {},
+       derived([](const BuildContext& c) -> std::vector<OutputArray> {
+         return {{"Y", c.dd.Y, {}}};
+       })},
+      {"base_regressor",
+       "Y_b: the columns of Y of the independent parameters (NAME.json's base_parameters), "
+       "Y_b theta_b = Y theta = tau.",
+       {"theta", "xi", "xi_dot", "xi_ddot"},
+       {{"Y_b", kNv, kBase}},
+       false,
+       true,
+       {},
+       derived([](const BuildContext& c) -> std::vector<OutputArray> {
+         return {{"Y_b", c.dd.Y_b, {}}};
+       })},
+      {"base_parameters",
+       "theta_b, the base (identifiable) parameters: each a linear combination of theta, as "
+       "NAME.json's base_parameters name them.",
+       {"theta"},
+       {{"theta_b", kBase}},
+       false,
+       true,
+       {},
+       derived([](const BuildContext& c) -> std::vector<OutputArray> {
+         return {{"theta_b", c.dd.theta_b, {}}};
+       })},
   };
   return table;
 }

@@ -11,6 +11,8 @@
 
 #include "description/model.hpp"
 #include "emit/c_emitter.hpp"
+#include "symbolic/base_parameters.hpp"
+#include "symbolic/dynamics_derivatives.hpp"
 #include "symbolic/forward_dynamics.hpp"
 #include "symbolic/lagrangian.hpp"
 
@@ -21,10 +23,11 @@
 namespace ars::gen::emit {
 
 // The model sizes a shape can refer to.
-enum class Size { kOne, kNq, kNv, kJoints, kParams, kPoints };
+enum class Size { kOne, kNq, kNv, kJoints, kParams, kPoints, kBaseParams };
 
 struct ModelSizes {
   int nq = 0, nv = 0, num_joints = 0, num_params = 0, num_points = 0;
+  int num_base_params = 0;  // found at generation time (DynamicsDerivatives::base)
   int operator()(Size s) const;
 };
 
@@ -47,9 +50,24 @@ struct InputDescriptor {
   Arg arg;
   sym::Input input;  // the graph's variable it feeds
   std::string doc;
+  bool on_graph = true;  // false: read by the kernel's own code (dt), never a graph variable
 };
 const std::vector<InputDescriptor>& input_descriptors();
 const InputDescriptor& input_descriptor(const std::string& name);
+
+// Inverse dynamics' and forward dynamics' first derivatives, the regressor and the base
+// parameters on the model's graph (symbolic/dynamics_derivatives, symbolic/base_parameters),
+// derived once for the kernels that read them.
+struct DynamicsDerivatives {
+  sym::DynamicsGraph dg;
+  sym::InverseDynamicsDerivatives id;
+  sym::ForwardDynamicsDerivatives fd;
+  std::vector<sym::Id> Y;        // nv x num_params
+  sym::BaseParameters base;      // found at 2 num_params seeded states
+  std::vector<sym::Id> Y_b;      // nv x num_base_params: Y's independent columns
+  std::vector<sym::Id> theta_b;  // num_base_params, over theta's leaves
+};
+DynamicsDerivatives derive_dynamics_derivatives(const Model& model, sym::SymbolicModel& sm);
 
 // What a builder has at hand.
 struct BuildContext {
@@ -57,8 +75,13 @@ struct BuildContext {
   const sym::SymbolicModel& sm;
   const sym::ForwardDynamics& fd;
   const std::vector<sym::Id>& pivots;  // forward dynamics: the total mass, then fd.pivots
+  const DynamicsDerivatives& dd;
   Precision precision;
 };
+
+// The C symbol of a model's kernel: ars_<model>_<kernel>, suffix _f in single precision.
+std::string kernel_symbol(const std::string& model_name, const std::string& kernel,
+                          Precision precision);
 
 // A kernel's body: statements (two-space indented) and the operations they count.
 struct BuiltBody {
@@ -85,8 +108,9 @@ struct KernelDescriptor {
 // The table, in the order of the ABI's fields (appending keeps older fields' offsets).
 const std::vector<KernelDescriptor>& kernel_descriptors();
 
-// The model's sizes and base kind, as the table and the manifest report them.
-ModelSizes model_sizes(const Model& model);
+// The model's sizes and base kind, as the table and the manifest report them
+// (num_base_params as found by the derivation).
+ModelSizes model_sizes(const Model& model, int num_base_params);
 const char* base_kind_name(const Model& model);  // "euler_zyx"
 int base_kind_code(const Model& model);          // ARS_BASE_EULER_ZYX, ...
 

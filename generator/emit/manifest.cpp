@@ -4,7 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <cstdlib>
 
 namespace ars::gen::emit {
 
@@ -56,9 +59,9 @@ Json vec3(const Eigen::Vector3d& v) { return Json::array({v(0), v(1), v(2)}); }
 
 }  // namespace
 
-std::string manifest_json(const Model& model, const std::vector<EntryPoint>& entries,
+std::string manifest_json(const Model& model, const ModelSizes& sizes,
+                          const sym::BaseParameters& base, const std::vector<EntryPoint>& entries,
                           const std::vector<KernelReport>& kernels) {
-  const ModelSizes sizes = model_sizes(model);
   Json j;
   j["name"] = model.name;
   j["generator_version"] = ARS_VERSION;
@@ -71,6 +74,7 @@ std::string manifest_json(const Model& model, const std::vector<EntryPoint>& ent
   j["num_joints"] = sizes.num_joints;
   j["num_params"] = sizes.num_params;
   j["num_points"] = sizes.num_points;
+  j["num_base_params"] = sizes.num_base_params;
   Json coordinates = Json::array({"x", "y", "z", "roll", "pitch", "yaw"});
   for (const Joint& joint : model.joints) coordinates.push_back(joint.name);
   j["coordinates"] = coordinates;
@@ -105,6 +109,20 @@ std::string manifest_json(const Model& model, const std::vector<EntryPoint>& ent
   for (size_t i = 0; i < theta.size(); ++i)
     parameters.push_back({{"index", i}, {"name", names[i]}, {"default", theta[i]}});
   j["parameters"] = parameters;
+  // theta_b = the base_parameters kernel's output; Y_b's column k is Y's column theta_index.
+  Json base_parameters = Json::array();
+  const std::vector<std::string> base_names = base.names(names);
+  for (size_t k = 0; k < base_names.size(); ++k)
+    base_parameters.push_back(
+        {{"index", k}, {"name", base_names[k]}, {"theta_index", base.independent[k]}});
+  j["base_parameters"] = base_parameters;
+  // How they were found (symbolic/base_parameters.hpp): a column is independent when its
+  // component orthogonal to the kept ones exceeds tolerance * the largest column norm; the
+  // smallest kept one (2 digits; the dropped ones are at rounding level) shows the margin.
+  auto two_digits = [](double v) { return std::strtod(fmt::format("{:.1e}", v).c_str(), nullptr); };
+  j["base_parameter_search"] = {{"states", base.samples},
+                                {"tolerance", base.tolerance},
+                                {"smallest_kept", two_digits(base.smallest_kept)}};
   Json entry_points = Json::array();
   for (const EntryPoint& e : entries) {
     Json args = Json::array();

@@ -19,7 +19,9 @@ struct EntryPoint {
   Precision precision = Precision::kDouble;  // of every array argument
 };
 
-std::string manifest_json(const Model& model, const std::vector<EntryPoint>& entries,
+// `base`: the base parameters the derivation found (named as combinations of theta's names).
+std::string manifest_json(const Model& model, const ModelSizes& sizes,
+                          const sym::BaseParameters& base, const std::vector<EntryPoint>& entries,
                           const std::vector<KernelReport>& kernels);
 
 }  // namespace ars::gen::emit

@@ -143,3 +143,54 @@ def test_kernel_calls_release_the_gil(ars_module, tmp_path):
     probe = ars_module.load(tmp_path)
     assert "x + 1 when the GIL is held." in probe.gil_held.__doc__
     assert probe.gil_held(np.array([0.0]))[0] == 0.0  # called without the GIL
+
+
+def test_inverse_dynamics_regressor_and_base_parameters(reference, kernel_results):
+    # tau against B xi_ddot + h from the mass-matrix and bias kernels; Y theta = tau at the
+    # results' parameters (payload 0.15 kg, not the defaults); Y_b theta_b = tau.
+    theta = np.array(kernel_results["theta"])
+    r = reference.manifest["num_base_params"]
+    assert [b["index"] for b in reference.manifest["base_parameters"]] == list(range(r))
+    assert 0 < r < reference.num_params
+    rng = np.random.default_rng(14)
+    for case in kernel_results["cases"]:
+        xi, xi_dot = np.array(case["xi"]), np.array(case["xi_dot"])
+        xi_ddot = rng.uniform(-3, 3, reference.dof)
+        tau = reference.inverse_dynamics(theta, xi, xi_dot, xi_ddot)
+        expected = reference.mass_matrix(theta, xi) @ xi_ddot + reference.bias(theta, xi, xi_dot)
+        scale = max(1, abs(expected).max())
+        np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-12 * scale)
+        Y = reference.regressor(theta, xi, xi_dot, xi_ddot)
+        assert Y.shape == (reference.dof, reference.num_params)
+        np.testing.assert_allclose(Y @ theta, tau, rtol=0, atol=1e-12 * scale)
+        Y_b = reference.base_regressor(theta, xi, xi_dot, xi_ddot)
+        theta_b = reference.base_parameters(theta)
+        assert Y_b.shape == (reference.dof, r) and theta_b.shape == (r,)
+        np.testing.assert_allclose(Y_b @ theta_b, tau, rtol=0, atol=1e-10 * scale)
+
+
+def test_step_derivatives_against_central_differences(reference, kernel_results):
+    theta = np.array(kernel_results["theta"])
+    case = kernel_results["cases"][0]
+    xi, xi_dot = np.array(case["xi"]), np.array(case["xi_dot"])
+    n = reference.dof
+    # u_bar of a moderate acceleration.
+    u = reference.inverse_dynamics(theta, xi, xi_dot, np.linspace(-1, 1, n))
+    dt = np.array([1e-3])
+
+    def step(x, u):
+        return np.concatenate(reference.step(theta, x[:n], x[n:], u, dt))
+
+    x = np.concatenate([xi, xi_dot])
+    xi_next, xi_dot_next, A, B_u = reference.step_derivatives(theta, xi, xi_dot, u, dt)
+    np.testing.assert_array_equal(np.concatenate([xi_next, xi_dot_next]), step(x, u))
+    assert A.shape == (2 * n, 2 * n) and B_u.shape == (2 * n, n)
+    h = 1e-5
+    A_num = np.column_stack([(step(x + h * e, u) - step(x - h * e, u)) / (2 * h) for e in np.eye(2 * n)])
+    B_num = np.column_stack([(step(x, u + h * e) - step(x, u - h * e)) / (2 * h) for e in np.eye(n)])
+    # A - I and B_u are of order dt; second-order differences are good to ~1e-7 of them.
+    np.testing.assert_allclose(A, A_num, rtol=0, atol=1e-6 * abs(A_num - np.eye(2 * n)).max())
+    np.testing.assert_allclose(B_u, B_num, rtol=0, atol=1e-6 * abs(B_num).max())
+    # Negative masses: B is not positive definite, the step fails as forward dynamics does.
+    with pytest.raises(RuntimeError, match="ars_reference_step_derivatives returned 1"):
+        reference.step_derivatives(-theta, xi, xi_dot, u, dt)

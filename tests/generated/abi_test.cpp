@@ -64,15 +64,15 @@ constexpr int kGuard = 16;                             // entries past each outp
 
 }  // namespace
 
-TEST_CASE("generated: the kernel table is the manifest's entry points, ABI 3", "[generated][abi]") {
-  STATIC_REQUIRE(ARS_KERNELS_ABI_VERSION == 3);
+TEST_CASE("generated: the kernel table is the manifest's entry points, ABI 4", "[generated][abi]") {
+  STATIC_REQUIRE(ARS_KERNELS_ABI_VERSION == 4);
   for (const KernelApi& api : generated_models()) {
     DYNAMIC_SECTION(api.name) {
       const ars_kernels* t = api.kernels();
       REQUIRE(t != nullptr);
       const nlohmann::json manifest = read_manifest(api);
-      CHECK(t->abi_version == 3);
-      CHECK(manifest.at("kernel_abi_version") == 3);
+      CHECK(t->abi_version == 4);
+      CHECK(manifest.at("kernel_abi_version") == 4);
       CHECK(t->table_size == static_cast<int>(sizeof(ars_kernels)));
       CHECK(std::string(t->name) == api.name);
       CHECK(manifest.at("name") == api.name);

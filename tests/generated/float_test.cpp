@@ -131,3 +131,49 @@ TEST_CASE("float kernels agree with the double kernels to single precision", "[g
        << worst_fd / eps << " eps x cond(B) in " << solved << " states, B reported not positive "
        << "definite in float in " << refused);
 }
+
+TEST_CASE("float inverse dynamics, its derivatives and the regressors agree with the double ones",
+          "[generated][float][derivatives]") {
+  const Kernels k(ars::test::generated_model("z1_quad"));
+  const ars_kernels& t = k.table();
+  constexpr int N = ARS_Z1_QUAD_DOF, P = ARS_Z1_QUAD_NUM_PARAMS, r = ARS_Z1_QUAD_NUM_BASE_PARAMS;
+  const double eps = std::numeric_limits<float>::epsilon();
+  ars::test::Rng rng(14);
+  std::vector<float> theta_f(P);
+  ars_z1_quad_default_parameters_f(theta_f.data());
+  std::vector<double> th(theta_f.begin(), theta_f.end());
+  std::vector<float> theta_b_f(r);
+  std::vector<double> theta_b(r);
+  ars_z1_quad_base_parameters_f(theta_f.data(), theta_b_f.data());
+  t.base_parameters(th.data(), theta_b.data());
+  CHECK(relative_error(theta_b_f, theta_b.data(), r) < 100 * eps);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Eigen::VectorXd x0 = ars::test::random_configuration(k.model(), rng),
+                          v0 = ars::test::random_velocity(k.model(), rng),
+                          a0 = rng.uniform(N, -3.0, 3.0);
+    const std::vector<float> xi_f = to_float(x0.data(), N), xi_dot_f = to_float(v0.data(), N),
+                             xi_ddot_f = to_float(a0.data(), N);
+    const std::vector<double> xi(xi_f.begin(), xi_f.end()), xi_dot(xi_dot_f.begin(), xi_dot_f.end()),
+        xi_ddot(xi_ddot_f.begin(), xi_ddot_f.end());
+    std::vector<float> tau_f(N), dq_f(N * N), dv_f(N * N), Y_f(N * P), Yb_f(N * r);
+    std::vector<double> tau(N), dq(N * N), dv(N * N), Y(N * P), Yb(N * r);
+    ars_z1_quad_inverse_dynamics_f(theta_f.data(), xi_f.data(), xi_dot_f.data(), xi_ddot_f.data(),
+                                   tau_f.data());
+    t.inverse_dynamics(th.data(), xi.data(), xi_dot.data(), xi_ddot.data(), tau.data());
+    ars_z1_quad_inverse_dynamics_derivatives_f(theta_f.data(), xi_f.data(), xi_dot_f.data(),
+                                               xi_ddot_f.data(), dq_f.data(), dv_f.data());
+    t.inverse_dynamics_derivatives(th.data(), xi.data(), xi_dot.data(), xi_ddot.data(), dq.data(),
+                                   dv.data());
+    ars_z1_quad_regressor_f(theta_f.data(), xi_f.data(), xi_dot_f.data(), xi_ddot_f.data(),
+                            Y_f.data());
+    t.regressor(th.data(), xi.data(), xi_dot.data(), xi_ddot.data(), Y.data());
+    ars_z1_quad_base_regressor_f(theta_f.data(), xi_f.data(), xi_dot_f.data(), xi_ddot_f.data(),
+                                 Yb_f.data());
+    t.base_regressor(th.data(), xi.data(), xi_dot.data(), xi_ddot.data(), Yb.data());
+    CHECK(relative_error(tau_f, tau.data(), N) < 100 * eps);
+    CHECK(relative_error(dq_f, dq.data(), N * N) < 100 * eps);
+    CHECK(relative_error(dv_f, dv.data(), N * N) < 100 * eps);
+    CHECK(relative_error(Y_f, Y.data(), N * P) < 100 * eps);
+    CHECK(relative_error(Yb_f, Yb.data(), N * r) < 100 * eps);
+  }
+}

@@ -78,7 +78,7 @@ TEST_CASE("generate: banner and manifest say what the files are", "[generate]") 
                              "body_rotation", "ee_pose", "camera_pose", "part_points_camera",
                              "part_jacobian_camera", "euler_rate_matrix", "euler_rate_matrix_dot"})
     CHECK_THAT(json, Catch::Matchers::Contains(std::string("\"symbol\": \"ars_reference_") + symbol + "\""));
-  CHECK_THAT(json, Catch::Matchers::Contains("\"kernel_abi_version\": 3,"));
+  CHECK_THAT(json, Catch::Matchers::Contains("\"kernel_abi_version\": 4,"));
   // The visual servo's geometry: the camera 10 cm ahead, 5 cm below, sRu = diag(-1, 1, -1)
   // (column-major), and the part's four corners in the ee frame (shortest round-trip numbers).
   CHECK_THAT(json, Catch::Matchers::Contains(
@@ -105,7 +105,7 @@ TEST_CASE("generate: the table's type is the ABI header's, initialised field by 
   REQUIRE(gen.files[1].name == "reference.c");
   CHECK_THAT(h, Catch::Matchers::Contains("#include \"ars_kernels.h\""));
   CHECK(h.find("typedef struct") == std::string::npos);
-  CHECK_THAT(abi, Catch::Matchers::Contains("#define ARS_KERNELS_ABI_VERSION 3\n"));
+  CHECK_THAT(abi, Catch::Matchers::Contains("#define ARS_KERNELS_ABI_VERSION 4\n"));
   CHECK_THAT(abi, Catch::Matchers::Contains(
                       "  void (*camera_pose)(const double* xi, double* p_WS, double* R_WS);\n"));
   CHECK_THAT(abi, Catch::Matchers::Contains(
