@@ -131,11 +131,20 @@ BuiltBody from_emitted(const KernelBody& body) {
   return b;
 }
 
+// Arrays the descriptor declares as matrices get their elements commented with (row, col).
+std::vector<OutputArray> with_shapes(const BuildContext& c, std::vector<OutputArray> arrays) {
+  if (c.outputs)
+    for (OutputArray& o : arrays)
+      for (const Arg& a : *c.outputs)
+        if (a.name == o.array && a.cols.resolve(c.sizes) > 1) o.rows = a.rows.resolve(c.sizes);
+  return arrays;
+}
+
 // A body of straight-line code computing each output array from the model's graph.
 using Outputs = std::function<std::vector<OutputArray>(const sym::SymbolicModel&)>;
 std::function<BuiltBody(const BuildContext&)> graph(Outputs outputs) {
   return [outputs](const BuildContext& c) {
-    return from_emitted(emit_body(c.sm.graph, outputs(c.sm), c.precision));
+    return from_emitted(emit_body(c.sm.graph, with_shapes(c, outputs(c.sm)), c.precision));
   };
 }
 
@@ -158,7 +167,7 @@ constexpr const char* kForwardDynamics = R"(  {{T}} pivot[{{PIVOTS}}];
 BuiltBody forward_dynamics_like(const BuildContext& c, std::vector<OutputArray> outputs,
                                 const std::vector<sym::Id>& pivots) {
   outputs.push_back({"pivot", pivots, {}});
-  const KernelBody body = emit_body(c.sm.graph, outputs, c.precision);
+  const KernelBody body = emit_body(c.sm.graph, with_shapes(c, std::move(outputs)), c.precision);
   BuiltBody b = from_emitted(body);
   b.code = render(kForwardDynamics, {{"T", scalar_type(c.precision)},
                                      {"ZERO", format_literal(0.0, c.precision)},
@@ -232,7 +241,7 @@ constexpr Extent k3{3, Size::kOne};
 using DerivedOutputs = std::function<std::vector<OutputArray>(const BuildContext&)>;
 std::function<BuiltBody(const BuildContext&)> derived(DerivedOutputs outputs) {
   return [outputs](const BuildContext& c) {
-    return from_emitted(emit_body(c.sm.graph, outputs(c), c.precision));
+    return from_emitted(emit_body(c.sm.graph, with_shapes(c, outputs(c)), c.precision));
   };
 }
 

@@ -77,6 +77,8 @@ struct BuildContext {
   const std::vector<sym::Id>& pivots;  // forward dynamics: the total mass, then fd.pivots
   const DynamicsDerivatives& dd;
   Precision precision;
+  ModelSizes sizes{};
+  const std::vector<Arg>* outputs = nullptr;  // the descriptor's outputs, for their shapes
 };
 
 // The C symbol of a model's kernel: ars_<model>_<kernel>, suffix _f in single precision.
