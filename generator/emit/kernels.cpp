@@ -45,8 +45,9 @@ const std::vector<AbiBaseKind>& base_kinds() {
       {0, "euler_zyx", "ARS_BASE_EULER_ZYX",
        "xi = (x, y, z, roll, pitch, yaw, q): R_WB = Rz(yaw) Ry(pitch) Rx(roll); nq = nv = 6 + n"},
       {1, "quaternion", "ARS_BASE_QUATERNION",
-       "xi = (p_W, q_WB = (w, x, y, z), q), xi_dot = nu = (v_W, omega_B, q_dot); nq = 7 + n, "
-       "nv = 6 + n"},
+       "xi = (x, y, z, qw, qx, qy, qz, q), q_WB of unit norm (never normalised by the kernels); "
+       "xi_dot = nu = (v_W world frame, omega_B body frame, q_dot) as MuJoCo's free joint; "
+       "nq = 7 + n, nv = 6 + n"},
   };
   return kinds;
 }
@@ -102,6 +103,10 @@ std::string kernel_symbol(const std::string& model_name, const std::string& kern
   return "ars_" + model_name + "_" + kernel + (precision == Precision::kFloat ? "_f" : "");
 }
 
+namespace {
+bool euler_base(const Model& model) { return base_kind_code(model) == 0; }
+}  // namespace
+
 DynamicsDerivatives derive_dynamics_derivatives(const Model& model, sym::SymbolicModel& sm) {
   DynamicsDerivatives d;
   sym::Graph& g = sm.graph;
@@ -111,8 +116,9 @@ DynamicsDerivatives derive_dynamics_derivatives(const Model& model, sym::Symboli
   d.fd = sym::forward_dynamics_derivatives(g, d.dg, d.id);
   d.Y = sym::regressor(g, d.dg);
   // 2 P states stack 2 P nv >= P rows many times over; the default parameters give Y's
-  // gravity (the only parameter Y reads).
-  d.base = sym::find_base_parameters(g, d.Y, sm.nq, sm.dof, default_parameters(model), 2 * P);
+  // gravity (the only parameter Y reads); a quaternion base's xi[3..6] drawn on the unit sphere.
+  d.base = sym::find_base_parameters(g, d.Y, sm.nq, sm.dof, default_parameters(model), 2 * P, 1,
+                                     1e-8, euler_base(model) ? -1 : 3);
   for (int j : d.base.independent)
     d.Y_b.insert(d.Y_b.end(), d.Y.begin() + sm.dof * j, d.Y.begin() + sm.dof * (j + 1));
   d.theta_b = sym::base_parameter_map(g, d.base, d.dg.theta);
@@ -147,8 +153,6 @@ std::function<BuiltBody(const BuildContext&)> graph(Outputs outputs) {
     return from_emitted(emit_body(c.sm.graph, with_shapes(c, outputs(c.sm)), c.precision));
   };
 }
-
-bool euler_base(const Model& model) { return base_kind_code(model) == 0; }
 
 // Forward dynamics: straight-line code from symbolic/forward_dynamics (B, h, the Schur
 // complement of B11 = m I3 and its L D L^T factors on one graph), then the checks.
@@ -210,7 +214,7 @@ BuiltBody default_parameters_body(const BuildContext& c) {
   const std::vector<std::string> names = parameter_names(c.model);
   for (size_t i = 0; i < theta.size(); ++i)
     b.code += fmt::format("  theta[{}] = {}; /* {} */\n", i, format_literal(theta[i], c.precision),
-                          names[i]);
+                          comment_text(names[i]));
   return b;
 }
 
@@ -225,7 +229,7 @@ BuiltBody joint_limits_body(const BuildContext& c) {
     const Joint& joint = c.model.joints[i];
     b.code += fmt::format("  lower[{0}] = {1}; upper[{0}] = {2}; velocity[{0}] = {3}; /* {4} */\n",
                           i, limit(joint.lower), limit(joint.upper),
-                          format_literal(joint.velocity, c.precision), joint.name);
+                          format_literal(joint.velocity, c.precision), comment_text(joint.name));
   }
   return b;
 }
@@ -330,7 +334,7 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
          return {{"TU", sm.energy, {}}};
        })},
       {"body_rotation",
-       "R_WB = Rz(yaw) Ry(pitch) Rx(roll), the body's orientation.",
+       "R_WB, the body's orientation (Rz(yaw) Ry(pitch) Rx(roll), or R(q_WB)).",
        {"xi"},
        {{"R_WB", k3, k3}},
        false,

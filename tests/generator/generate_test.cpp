@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -20,6 +21,8 @@
 #include <cctype>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 using namespace ars::gen;
 
@@ -37,15 +40,33 @@ const GenerateOptions kReferenceLabels{"models/reference.yaml", "generated/refer
 
 }  // namespace
 
-TEST_CASE("generate: the committed generated/reference is what the generator produces", "[generate][stale]") {
-  const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
-  const Generated gen = generate(model, kReferenceLabels);
-  REQUIRE(gen.files.size() == 4);
-  for (const GeneratedFile& f : gen.files) {
-    const std::string committed = read_file(std::string(ARS_SOURCE_DIR "/generated/reference/") + f.name);
-    if (committed != f.contents)
-      FAIL("generated/reference/" << f.name
-                                  << " is stale: run build/bin/ars-gen models/reference.yaml --out generated/reference");
+// The committed models as generated/models.txt lists them (the build and the install rules read
+// the same list).
+static std::vector<std::string> committed_models() {
+  std::ifstream is(ARS_SOURCE_DIR "/generated/models.txt");
+  std::vector<std::string> names;
+  for (std::string line; std::getline(is, line);)
+    if (!line.empty() && line[0] != '#') names.push_back(line);
+  return names;
+}
+
+TEST_CASE("generate: every committed model in generated/ is what the generator produces", "[generate][stale]") {
+  const std::vector<std::string> names = committed_models();
+  // (The list is read, not empty: the paper's model and its quaternion twin are in it.)
+  for (const char* expected : {"reference", "reference_quat"})
+    REQUIRE(std::find(names.begin(), names.end(), expected) != names.end());
+  for (const std::string& name : names) {
+    DYNAMIC_SECTION(name) {
+      const std::string description = "models/" + name + ".yaml", dir = "generated/" + name;
+      const Model model = load_description(ARS_SOURCE_DIR "/" + description);
+      const Generated gen = generate(model, GenerateOptions{description, dir});
+      REQUIRE(gen.files.size() == 4);
+      for (const GeneratedFile& f : gen.files) {
+        const std::string committed = read_file(ARS_SOURCE_DIR "/" + dir + "/" + f.name);
+        if (committed != f.contents)
+          FAIL(dir << "/" << f.name << " is stale: run build/bin/ars-gen " << description << " --out " << dir);
+      }
+    }
   }
 }
 
