@@ -70,13 +70,18 @@ BaseParameters find_base_parameters(const Graph& g, const std::vector<Id>& Y, in
 
 BaseParameters find_base_parameters(const Graph& g, const std::vector<Id>& Y, int nq, int nv,
                                     const std::vector<double>& theta, int samples,
-                                    std::uint64_t seed, double tolerance) {
+                                    std::uint64_t seed, double tolerance, int unit_quaternion) {
   std::mt19937_64 rng(seed);
   auto uniform = [&] { return -1.5 + 3.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53); };
   std::vector<std::vector<double>> xi(samples), xi_dot(samples), xi_ddot(samples);
   std::vector<Inputs> states;
   for (int s = 0; s < samples; ++s) {
     for (int i = 0; i < nq; ++i) xi[s].push_back(uniform());
+    if (unit_quaternion >= 0) {
+      double* q = xi[s].data() + unit_quaternion;
+      const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      for (int k = 0; k < 4; ++k) q[k] /= norm;
+    }
     for (int i = 0; i < nv; ++i) xi_dot[s].push_back(uniform());
     for (int i = 0; i < nv; ++i) xi_ddot[s].push_back(uniform());
     states.push_back({theta.data(), xi[s].data(), xi_dot[s].data(), nullptr, xi_ddot[s].data()});
