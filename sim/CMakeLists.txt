@@ -1,15 +1,19 @@
 # The closed-loop simulator (plant, sensors, schedule, scenarios, outputs) and the `ars`
 # command line. sim uses runtime, never the reverse.
 add_library(ars_sim STATIC plant.cpp sensors.cpp camera.cpp model_error.cpp scenario.cpp log_schema.cpp simulation.cpp
-            metrics.cpp output.cpp criteria.cpp data_dir.cpp)
+            metrics.cpp output.cpp criteria.cpp data_dir.cpp flip.cpp)
 add_library(ars::sim ALIAS ars_sim)
 target_include_directories(ars_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 find_package(Threads REQUIRED)  # the campaign's parallel runs
-target_link_libraries(ars_sim PUBLIC ars::io ars::runtime ars::model_reference Eigen3::Eigen fmt::fmt
-                      PRIVATE Threads::Threads ${CMAKE_DL_LIBS} ars::warnings)  # dl: model_library
+target_link_libraries(ars_sim PUBLIC ars::io ars::runtime ars::model_reference ars::model_reference_quat Eigen3::Eigen
+                      fmt::fmt PRIVATE Threads::Threads ${CMAKE_DL_LIBS} ars::warnings)  # dl: model_library
 target_compile_features(ars_sim PUBLIC cxx_std_20)
 
 add_subdirectory(campaign)
 
 add_executable(ars main.cpp)
 target_link_libraries(ars PRIVATE ars::sim ars::campaign ars::tune ars::io fmt::fmt ars::warnings)  # ars tune: sim/tune
+
+# ars-flip --out DIR: the flip on the quaternion base (sim/flip.hpp), logged and plotted.
+add_executable(ars-flip flip_main.cpp)
+target_link_libraries(ars-flip PRIVATE ars::sim fmt::fmt ars::warnings)

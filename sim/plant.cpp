@@ -1,56 +1,175 @@
 #include "sim/plant.hpp"
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace ars::sim {
 
-Plant::Plant(const ars_kernels* kernels, const Eigen::VectorXd& theta)
-    : kernels_(kernels), theta_(theta) {
+namespace {
+
+// E(phi): omega_B = E phi_dot.
+Eigen::Matrix3d euler_to_body_rate(double roll, double pitch) {
+  const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch),
+               cp = std::cos(pitch);
+  Eigen::Matrix3d E;
+  E << 1, 0, -sp, 0, cr, sr * cp, 0, -sr, cr * cp;
+  return E;
+}
+
+// The angle equal to `a` modulo 2 pi nearest to `near`.
+double unwrap(double a, double near) {
+  const double two_pi = 2 * std::numbers::pi;
+  return a + two_pi * std::round((near - a) / two_pi);
+}
+
+}  // namespace
+
+Plant::Plant(const ars_kernels* kernels, const Eigen::VectorXd& theta,
+             const ars_kernels* integrate_on)
+    : kernels_(kernels),
+      model_(integrate_on ? integrate_on : kernels),
+      twin_(integrate_on != nullptr),
+      quaternion_(model_->base_kind == ARS_BASE_QUATERNION),
+      theta_(theta) {
   if (theta.size() != kernels->num_params)
     throw std::invalid_argument("Plant: theta has the wrong size");
-  const int n = kernels->dof;
-  for (Eigen::VectorXd* v : {&xi_, &xi_dot_, &a1_, &a2_, &a3_, &a4_, &xi_tmp_, &v2_,
-                             &v3_, &v4_})
-    v->setZero(n);
+  if (twin_ && (kernels->base_kind != ARS_BASE_EULER_ZYX || !quaternion_ ||
+                model_->nv != kernels->nv || model_->num_params != kernels->num_params))
+    throw std::invalid_argument(
+        "Plant: integrate_on must be the quaternion-base model of the same Euler-angle arm");
+  for (Eigen::VectorXd* v : {&xi_, &r1_, &r2_, &r3_, &r4_, &xi_tmp_, &xi_unit_})
+    v->setZero(model_->nq);
+  for (Eigen::VectorXd* v : {&xi_dot_, &a1_, &a2_, &a3_, &a4_, &v2_, &v3_, &v4_, &u_model_})
+    v->setZero(model_->nv);
+  view_xi_.setZero(kernels->nq);
+  view_xi_dot_.setZero(kernels->nv);
+  if (quaternion_) xi_[3] = 1;  // the identity attitude
 }
 
 void Plant::set_state(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot) {
-  if (xi.size() != xi_.size() || xi_dot.size() != xi_dot_.size())
+  if (xi.size() != kernels_->nq || xi_dot.size() != kernels_->nv)
     throw std::invalid_argument("Plant::set_state: wrong size");
+  drift_ = 0;
+  if (twin_) {
+    // From Euler angles and rates: q_WB of Rz Ry Rx, omega_B = E phi_dot.
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(xi[5], Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(xi[4], Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(xi[3], Eigen::Vector3d::UnitX()));
+    const int n = kernels_->num_joints;
+    xi_ << xi.head<3>(), q.w(), q.x(), q.y(), q.z(), xi.tail(n);
+    xi_dot_ = xi_dot;
+    xi_dot_.segment<3>(3) = euler_to_body_rate(xi[3], xi[4]) * xi_dot.segment<3>(3);
+    view_xi_ = xi;  // the views start where the caller put them (angles unwrapped from here)
+    update_views();
+    return;
+  }
   xi_ = xi;
   xi_dot_ = xi_dot;
+  if (quaternion_) {
+    const double norm = xi_.segment<4>(3).norm();
+    if (!(norm > 0) || !std::isfinite(norm))
+      throw std::invalid_argument("Plant::set_state: the quaternion xi(3..6) has no direction");
+    xi_.segment<4>(3) /= norm;
+  }
 }
 
-bool Plant::derivative(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot,
-                       const Eigen::VectorXd& u_bar, Eigen::VectorXd& xi_ddot) {
-  const int status = kernels_->forward_dynamics(theta_.data(), xi.data(), xi_dot.data(),
-                                                u_bar.data(), xi_ddot.data());
+void Plant::update_views() {
+  const int n = kernels_->num_joints;
+  Eigen::Matrix3d R;
+  model_->body_rotation(xi_.data(), R.data());
+  // ZYX angles of R = Rz(yaw) Ry(pitch) Rx(roll); roll and yaw continued from the last view.
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = unwrap(std::atan2(R(2, 1), R(2, 2)), view_xi_[3]);
+  const double yaw = unwrap(std::atan2(R(1, 0), R(0, 0)), view_xi_[5]);
+  view_xi_.head<3>() = xi_.head<3>();
+  view_xi_[3] = roll, view_xi_[4] = pitch, view_xi_[5] = yaw;
+  view_xi_.tail(n) = xi_.tail(n);
+  view_xi_dot_ = xi_dot_;
+  view_xi_dot_.segment<3>(3) =
+      euler_to_body_rate(roll, pitch).lu().solve(xi_dot_.segment<3>(3).eval());
+}
+
+void Plant::configuration_rate(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                               Eigen::VectorXd& rate) const {
+  if (!quaternion_) {
+    rate = nu;
+    return;
+  }
+  // p_dot = v_W; q_dot = 1/2 q (x) (0, omega_B); the joints' rates.
+  const double w = xi[3], x = xi[4], y = xi[5], z = xi[6];
+  const double a = nu[3], b = nu[4], c = nu[5];
+  rate.head<3>() = nu.head<3>();
+  rate[3] = -0.5 * (x * a + y * b + z * c);
+  rate[4] = 0.5 * (w * a + y * c - z * b);
+  rate[5] = 0.5 * (w * b + z * a - x * c);
+  rate[6] = 0.5 * (w * c + x * b - y * a);
+  rate.tail(nu.size() - 6) = nu.tail(nu.size() - 6);
+}
+
+bool Plant::derivative(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                       const Eigen::VectorXd& u_bar, Eigen::VectorXd& nu_dot) {
+  const double* x = xi.data();
+  if (quaternion_) {  // the kernels assume a unit quaternion
+    xi_unit_ = xi;
+    xi_unit_.segment<4>(3).normalize();
+    x = xi_unit_.data();
+  }
+  const int status =
+      model_->forward_dynamics(theta_.data(), x, nu.data(), u_bar.data(), nu_dot.data());
   if (status == 1) reason_ = "the mass matrix B is not positive definite";
   if (status == 2) reason_ = "the forward dynamics returned a non-finite acceleration";
   return status == 0;
 }
 
 bool Plant::acceleration(const Eigen::VectorXd& u_bar, Eigen::VectorXd& xi_ddot) {
-  return derivative(xi_, xi_dot_, u_bar, xi_ddot);
+  u_model_ = u_bar;
+  if (twin_)
+    u_model_.segment<3>(3) = euler_to_body_rate(view_xi_[3], view_xi_[4])
+                                 .transpose()
+                                 .lu()
+                                 .solve(u_bar.segment<3>(3).eval());
+  return derivative(xi_, xi_dot_, u_model_, xi_ddot);
 }
 
 bool Plant::step(const Eigen::VectorXd& u_bar, double dt, int substeps) {
   const double h = dt / substeps;
+  // The Euler model's generalised torque as the body torque it is at the step's start:
+  // u_phi = E^T tau_B.
+  u_model_ = u_bar;
+  if (twin_)
+    u_model_.segment<3>(3) = euler_to_body_rate(view_xi_[3], view_xi_[4])
+                                 .transpose()
+                                 .lu()
+                                 .solve(u_bar.segment<3>(3).eval());
   for (int k = 0; k < substeps; ++k) {
-    // Classical RK4 on (xi, xi_dot) with d/dt xi = xi_dot, d/dt xi_dot = a(xi, xi_dot).
-    if (!derivative(xi_, xi_dot_, u_bar, a1_)) return false;
-    xi_tmp_ = xi_ + 0.5 * h * xi_dot_;
+    // Classical RK4 on (xi, nu) with d/dt xi = r(xi, nu), d/dt nu = a(xi, nu).
+    configuration_rate(xi_, xi_dot_, r1_);
+    if (!derivative(xi_, xi_dot_, u_model_, a1_)) return false;
+    xi_tmp_ = xi_ + 0.5 * h * r1_;
     v2_ = xi_dot_ + 0.5 * h * a1_;
-    if (!derivative(xi_tmp_, v2_, u_bar, a2_)) return false;
-    xi_tmp_ = xi_ + 0.5 * h * v2_;
+    configuration_rate(xi_tmp_, v2_, r2_);
+    if (!derivative(xi_tmp_, v2_, u_model_, a2_)) return false;
+    xi_tmp_ = xi_ + 0.5 * h * r2_;
     v3_ = xi_dot_ + 0.5 * h * a2_;
-    if (!derivative(xi_tmp_, v3_, u_bar, a3_)) return false;
-    xi_tmp_ = xi_ + h * v3_;
+    configuration_rate(xi_tmp_, v3_, r3_);
+    if (!derivative(xi_tmp_, v3_, u_model_, a3_)) return false;
+    xi_tmp_ = xi_ + h * r3_;
     v4_ = xi_dot_ + h * a3_;
-    if (!derivative(xi_tmp_, v4_, u_bar, a4_)) return false;
-    xi_ += (h / 6.0) * (xi_dot_ + 2.0 * v2_ + 2.0 * v3_ + v4_);
+    configuration_rate(xi_tmp_, v4_, r4_);
+    if (!derivative(xi_tmp_, v4_, u_model_, a4_)) return false;
+    xi_ += (h / 6.0) * (r1_ + 2.0 * r2_ + 2.0 * r3_ + r4_);
     xi_dot_ += (h / 6.0) * (a1_ + 2.0 * a2_ + 2.0 * a3_ + a4_);
+    if (quaternion_) {
+      const double norm = xi_.segment<4>(3).norm();
+      drift_ = std::max(drift_, std::abs(norm - 1.0));
+      xi_.segment<4>(3) /= norm;
+    }
   }
+  if (twin_) update_views();
   reason_ = "";
   return true;
 }

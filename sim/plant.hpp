@@ -1,6 +1,24 @@
 // The simulated aerial manipulator: the generated forward dynamics of the TRUE parameters,
-// B xi_ddot + C xi_dot + g = u_bar, integrated by classical RK4 with the input held constant
-// over each step (zero-order hold).
+// B nu_dot + C nu + g = u_bar, integrated by classical RK4 with the input held constant over
+// each step (zero-order hold).
+//
+// Either base. Euler angles: nu = xi_dot and RK4 on (xi, xi_dot). The quaternion base
+// (xi = (p_W, q_WB, q), nu = (v_W, omega_B, q_dot)): RK4 on the embedded ODE
+// xi_dot = (v_W, 1/2 q_WB (x) (0, omega_B), q_dot), nu_dot = a(xi, nu). That quaternion rate
+// keeps |q| for any q, so the exact flow stays on the unit sphere; the kernels see each
+// stage's quaternion normalised (they assume |q| = 1), and each step ends by renormalising
+// q_WB. What the renormalisation removed is reported (quaternion_drift()): RK4's departure from
+// the sphere, O(h^5) per step.
+//
+// An Euler-angle model integrated on its quaternion twin (the constructor's `integrate_on`):
+// the state lives on the quaternion base, which has no singularity, while xi(), xi_dot(),
+// set_state() and step() keep speaking the Euler model's coordinates, for the controller, the
+// sensors and the log. The views: p_W, the ZYX angles of R_WB (pitch in [-90, 90] deg; roll
+// and yaw unwrapped to stay continuous), the Euler rates E(phi)^-1 omega_B; the input:
+// u_omega = E(phi)^-T u_phi at the start of each step, held as a body torque over the step
+// (the Euler plant held u_phi instead). Both maps are singular at pitch = +-90 deg, the
+// singularity of the Euler coordinates themselves: a controller in Euler angles cannot be
+// used there, the plant can (quaternion_state()).
 #pragma once
 
 #include "ars_kernels.h"
@@ -14,39 +32,59 @@ namespace ars::sim {
 /// The plant's state and its integrator. Buffers are allocated at construction.
 class Plant {
  public:
-  /// A plant of model `kernels` (not owned) with parameters `theta` (num_params x 1).
-  Plant(const ars_kernels* kernels, const Eigen::VectorXd& theta);
+  /// A plant of model `kernels` (not owned) with parameters `theta` (num_params x 1). With
+  /// `integrate_on` (a quaternion-base model of the same arm and parameters), integrated on
+  /// that one; throws std::invalid_argument when it does not fit.
+  Plant(const ars_kernels* kernels, const Eigen::VectorXd& theta,
+        const ars_kernels* integrate_on = nullptr);
 
-  /// Sets the state: xi, xi_dot both dof x 1.
+  /// Sets the state in `kernels`' coordinates: xi (nq x 1), xi_dot (nv x 1; for a quaternion
+  /// model nu, whose q_WB is normalised here; a zero quaternion throws std::invalid_argument).
   void set_state(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot);
-  /// Advances by `dt` seconds with `substeps` RK4 steps, holding u_bar (dof x 1).
-  /// Returns false (state left at the last good substep) when the forward dynamics fails:
-  /// B not positive definite or a non-finite acceleration; reason() then says which.
+  /// Advances by `dt` seconds with `substeps` RK4 steps, holding u_bar (nv x 1, `kernels`'
+  /// coordinates). Returns false (state left at the last good substep) when the forward
+  /// dynamics fails: B not positive definite or a non-finite acceleration; reason() says which.
   bool step(const Eigen::VectorXd& u_bar, double dt, int substeps = 1);
-  /// xi_ddot at the current state under u_bar (dof x 1); false on a kernel failure.
+  /// The acceleration at the current state under u_bar, in the integrated model's velocity
+  /// coordinates (nv x 1); false on a kernel failure.
   bool acceleration(const Eigen::VectorXd& u_bar, Eigen::VectorXd& xi_ddot);
 
-  /// The generalised coordinates xi (dof x 1).
-  const Eigen::VectorXd& xi() const { return xi_; }
-  /// Their rates xi_dot (dof x 1).
-  const Eigen::VectorXd& xi_dot() const { return xi_dot_; }
+  /// The generalised coordinates xi in `kernels`' coordinates (nq x 1).
+  const Eigen::VectorXd& xi() const { return twin_ ? view_xi_ : xi_; }
+  /// Their rates xi_dot, or for a quaternion model the velocity nu (nv x 1).
+  const Eigen::VectorXd& xi_dot() const { return twin_ ? view_xi_dot_ : xi_dot_; }
+  /// The integrated state: (xi, nu) of the quaternion twin, or xi(), xi_dot() without one.
+  const Eigen::VectorXd& state_xi() const { return xi_; }
+  const Eigen::VectorXd& state_nu() const { return xi_dot_; }
   /// The true parameters (num_params x 1).
   const Eigen::VectorXd& theta() const { return theta_; }
   /// Mutable true parameters (events: a payload attaches). Keep the size.
   Eigen::VectorXd& theta() { return theta_; }
-  /// The model.
+  /// The model whose coordinates xi(), xi_dot() and step() use.
   const ars_kernels* kernels() const { return kernels_; }
+  /// The model integrated (`integrate_on`, or kernels()).
+  const ars_kernels* integrated() const { return model_; }
   /// Why the last step failed (a static string), or "".
   const char* reason() const { return reason_; }
+  /// Quaternion base: the largest | |q_WB| - 1 | that a renormalisation removed since the last
+  /// set_state() (0 for the Euler base).
+  double quaternion_drift() const { return drift_; }
 
  private:
-  bool derivative(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot,
-                  const Eigen::VectorXd& u_bar, Eigen::VectorXd& xi_ddot);
+  bool derivative(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                  const Eigen::VectorXd& u_bar, Eigen::VectorXd& nu_dot);
+  // d/dt xi from (xi, nu): nu itself for Euler angles; the quaternion's rate for its base.
+  void configuration_rate(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                          Eigen::VectorXd& rate) const;
+  void update_views();  // the Euler views of the twin's state
 
   const ars_kernels* kernels_;
-  Eigen::VectorXd theta_, xi_, xi_dot_;
-  // RK4 stages: positions' rates are the velocities, so only accelerations are stored.
-  Eigen::VectorXd a1_, a2_, a3_, a4_, xi_tmp_, v2_, v3_, v4_;
+  const ars_kernels* model_;  // integrated
+  bool twin_, quaternion_;
+  Eigen::VectorXd theta_, xi_, xi_dot_, view_xi_, view_xi_dot_, u_model_;
+  // RK4 stages: accelerations a, configuration rates r, stage states.
+  Eigen::VectorXd a1_, a2_, a3_, a4_, r1_, r2_, r3_, r4_, xi_tmp_, xi_unit_, v2_, v3_, v4_;
+  double drift_ = 0;
   const char* reason_ = "";
 };
 
