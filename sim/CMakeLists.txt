@@ -1,7 +1,7 @@
 # The closed-loop simulator (plant, sensors, schedule, scenarios, outputs) and the `ars`
 # command line. sim uses runtime, never the reverse.
 add_library(ars_sim STATIC plant.cpp sensors.cpp camera.cpp model_error.cpp scenario.cpp log_schema.cpp simulation.cpp
-            metrics.cpp output.cpp criteria.cpp data_dir.cpp flip.cpp)
+            metrics.cpp output.cpp criteria.cpp data_dir.cpp)
 add_library(ars::sim ALIAS ars_sim)
 target_include_directories(ars_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 find_package(Threads REQUIRED)  # the campaign's parallel runs
@@ -13,7 +13,3 @@ add_subdirectory(campaign)
 
 add_executable(ars main.cpp)
 target_link_libraries(ars PRIVATE ars::sim ars::campaign ars::tune ars::io fmt::fmt ars::warnings)  # ars tune: sim/tune
-
-# ars-flip --out DIR: the flip on the quaternion base (sim/flip.hpp), logged and plotted.
-add_executable(ars-flip flip_main.cpp)
-target_link_libraries(ars-flip PRIVATE ars::sim fmt::fmt ars::warnings)

@@ -11,7 +11,7 @@ namespace {
 using S = const LogSample&;
 using O = LogSink&;
 constexpr LogIndex scalar = LogIndex::scalar, axes = LogIndex::axes, euler = LogIndex::euler,
-                   joints = LogIndex::joints, points = LogIndex::points,
+                   wxyz = LogIndex::wxyz, joints = LogIndex::joints, points = LogIndex::points,
                    point_xy = LogIndex::point_xy;
 
 // The end effector's position in W (the visual servo's paths).
@@ -61,6 +61,8 @@ const std::vector<LogEntry>& log_schema() {
      [](S s, O o) { o.put(s.measurement->phi); }},
     {"omega", "omega_{}_B", axes, "rad/s", "B", "true angular velocity, R_WB^T T(phi) phi_dot",
      false, [](S s, O o) { o.put(s.omega_B); }},
+    {"q_WB", "q_WB_{}", wxyz, "1", "W", "true attitude quaternion (the quaternion plant's state)",
+     false, [](S s, O o) { o.put(s.q_WB); }},
     {"q", "q_{}", joints, "rad", "", "true joint angles (plant)", false,
      [](S s, O o) { o.put(s.xi->tail(s.xi->size() - 6)); }},
     // The controller, eqs. (4)-(27).
@@ -142,6 +144,9 @@ Log::Log(const LogDims& dims) {
         break;
       case LogIndex::euler:
         for (const char* a : rpy) add(fmt::format(pattern, a));
+        break;
+      case LogIndex::wxyz:
+        for (const char* a : {"w", "x", "y", "z"}) add(fmt::format(pattern, a));
         break;
       case LogIndex::joints:
         for (int j = 1; j <= dims.joints; ++j) add(fmt::format(pattern, j));

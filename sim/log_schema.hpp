@@ -27,6 +27,7 @@ struct LogSample {
   const Eigen::VectorXd* xi_dot = nullptr;
   Eigen::Vector3d omega_W = Eigen::Vector3d::Zero();  ///< true angular velocity in W
   Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();  ///< ... in B
+  Eigen::Vector4d q_WB{1, 0, 0, 0};  ///< true attitude quaternion (w, x, y, z)
   const runtime::Measurement* measurement = nullptr;
   const runtime::Reference* reference = nullptr;
   const runtime::ControllerState* controller = nullptr;
@@ -74,6 +75,7 @@ enum class LogIndex {
   scalar,    ///< one column, the pattern itself
   axes,      ///< x, y, z
   euler,     ///< roll, pitch, yaw
+  wxyz,      ///< w, x, y, z (a quaternion)
   joints,    ///< 1..n
   points,    ///< 1..m
   point_xy,  ///< (1, x), (1, y), ..., (m, y)

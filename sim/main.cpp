@@ -1,9 +1,9 @@
 // The `ars` command line: closed-loop runs of scenario files, and gain-tuning jobs.
 //
-//   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--no-plots] [--quiet]
+//   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--plant-base B] [--no-plots] [--quiet]
 //   ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]  (sim/campaign/cli.hpp)
 //   ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume] [--quiet]
-//   ars reproduce --out DIR [--seeds N] [--quiet]
+//   ars reproduce --out DIR [--seeds N] [--plant-base B] [--quiet]
 //   ars tune JOB.yaml --out DIR [--quiet]          (sim/tune/cli.hpp)
 //   ars [COMMAND] --help                           (usage on stdout, exit 0)
 //
@@ -78,8 +78,17 @@ void print_run(const ars::sim::RunResult& run) {
     fmt::print("  {}\n  outputs in {}\n", run.plot_message, run.dir);
 }
 
+// --plant-base: euler_zyx (the model itself) or quaternion (its quaternion twin, sim/plant.hpp).
+void add_plant_base(CLI::App* app, std::string& base) {
+  app->add_option("--plant-base", base,
+                  "integrate the plant on this base instead of the scenario's: euler_zyx or "
+                  "quaternion (the model's quaternion twin; no singularity)")
+      ->check(CLI::IsMember({"euler_zyx", "quaternion"}))
+      ->type_name("BASE");
+}
+
 struct SimArgs {
-  std::string scenario_path, out_dir, gains_path;
+  std::string scenario_path, out_dir, gains_path, plant_base;
   bool no_integral = false, no_plots = false, quiet = false;
 };
 
@@ -94,6 +103,7 @@ CLI::App* add_sim(CLI::App& app, SimArgs& a) {
                   "replace the scenario's gains with a gains file (e.g. ars tune's gains.yaml)")
       ->type_name("FILE");
   sim->add_flag("--no-integral", a.no_integral, "zero alpha1, alpha2 and alpha_r");
+  add_plant_base(sim, a.plant_base);
   sim->add_flag("--no-plots", a.no_plots, "write no PNG plots");
   sim->add_flag("--quiet", a.quiet, "no progress on stderr");
   return sim;
@@ -113,6 +123,12 @@ int sim_command(const SimArgs& args) {
         throw ars::sim::ScenarioError(fmt::format("{}: {}", gains_path, msg));
     }
     scenario.integral = scenario.integral && integral;
+    if (!args.plant_base.empty()) {
+      scenario.plant_base = args.plant_base;
+      scenario.plant_model.clear();
+      if (std::string m = scenario.check(static_cast<int>(scenario.q0.size())); !m.empty())
+        throw ars::sim::ScenarioError(fmt::format("--plant-base: {}", m));
+    }
     const bool tty = isatty(fileno(stderr));
     auto progress = [&](double t, double duration) {
       if (quiet) return;
@@ -141,7 +157,7 @@ void print_campaign(const ars::campaign::Result& c, const std::string& dir) {
 }
 
 struct ReproduceArgs {
-  std::string out_dir;
+  std::string out_dir, plant_base;
   int seeds = 20;
   bool quiet = false;
 };
@@ -157,6 +173,7 @@ CLI::App* add_reproduce(CLI::App& app, ReproduceArgs& a) {
       ->check(ars::io::positive_integer())
       ->type_name("N")
       ->capture_default_str();
+  add_plant_base(reproduce, a.plant_base);
   reproduce->add_flag("--quiet", a.quiet, "no progress on stderr");
   return reproduce;
 }
@@ -182,8 +199,8 @@ int reproduce_command(const ReproduceArgs& args) {
           fmt::print(stderr, "ars reproduce [{}/{}] {}: {} / {} runs done\n", k + 1, list.size(),
                      e.name, done, total);
       };
-      results.push_back(
-          ars::sim::run_experiment(e, out_dir, seeds, run_progress, campaign_progress));
+      results.push_back(ars::sim::run_experiment(e, out_dir, seeds, run_progress,
+                                                 campaign_progress, args.plant_base));
       if (results.back().run) print_run(*results.back().run);
       if (results.back().campaign)
         print_campaign(*results.back().campaign, out_dir + "/" + e.name);

@@ -202,6 +202,11 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
                 {"camera_hz", s.camera_rate},
                 {"plant_substeps", s.plant_substeps},
                 {"integrator", "RK4, input held over the control period"}};
+  // The base the plant integrated on; on the quaternion base the largest correction of |q_WB|
+  // the per-step renormalisation made (sim/plant.hpp).
+  j["plant"] = {{"base", s.plant_base},
+                {"model", s.plant_name()},
+                {"quaternion_drift", sim.plant().quaternion_drift()}};
   const std::uint64_t* seeds = sim.sensors().stream_seeds();
   j["seeds"] = {{"scenario", s.seed},
                 {"noise", s.noise_seed()},

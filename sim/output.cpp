@@ -385,6 +385,7 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
                                     "attitude.png"};
   const bool grasp = !sc.events.empty();
   if (grasp) files.push_back("grasp.png");
+  if (sc.flip.enabled) files.push_back("flip.png");
   std::string events;
   for (const PayloadEvent& e : sc.events)
     events += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'gray40'\n",
@@ -458,6 +459,30 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
     gp += s + "\n";
   }
   gp += "unset multiplot\n";
+  // The flip: the plant's quaternion, the body z axis's world z (-1: upside down), the turn
+  // about the pitch axis (2 atan2(q_y, q_w) for a turn about y, continued), omega_B, thrust.
+  if (sc.flip.enabled) {
+    const LogGroup& qwb = log.group("q_WB");
+    const LogGroup& omega = log.group("omega");
+    const size_t w = qwb[0] + 1, x = qwb[1] + 1, y = qwb[2] + 1;
+    gp += out_file("flip.png") + kResetAxes + "EVERY = 1\n";
+    gp += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'gray40'\n"
+                      "set arrow from {1},graph 0 to {1},graph 1 nohead dt 2 lc rgb 'gray40'\n",
+                      sc.flip.start, sc.flip.end());
+    gp += fmt::format("set multiplot layout 3,1 title '{}: the flip ({} to {} s) on the quaternion "
+                      "plant'\n",
+                      title, sc.flip.start, sc.flip.end());
+    gp += "set ylabel 'attitude'\n";
+    gp += fmt::format("plot 'log.csv' every EVERY using 1:(${0}) with lines lw 2 title 'q_WB_w', '' "
+                      "every EVERY using 1:(${1}) with lines lw 2 title 'q_WB_y', '' every EVERY "
+                      "using 1:(1-2*(${2}**2+${1}**2)) with lines lw 2 title 'up: R_WB(z, z)'\n",
+                      w, y, x);
+    gp += "set ylabel 'omega_B [rad/s]'\n";
+    gp += plot_lines({{omega[0], "omega_x_B"}, {omega[1], "omega_y_B"}, {omega[2], "omega_z_B"}});
+    gp += "set ylabel 'input'\n";
+    gp += plot_lines({{u, "thrust u [N]"}, {gamma[1], "body torque y [N m]"}});
+    gp += "unset multiplot\nunset arrow\nEVERY = 10\n";
+  }
   // The grasp: v_z error, thrust and joint-rate errors around the first event (Fig. 3).
   // The visual servo's own plots (Figs. 4, 5).
   if (sim.servo() && sim.camera()) gp += visual_servo_plots(sim, title, events, files);

@@ -81,9 +81,11 @@ void Plant::update_views() {
   const int n = kernels_->num_joints;
   Eigen::Matrix3d R;
   model_->body_rotation(xi_.data(), R.data());
-  // ZYX angles of R = Rz(yaw) Ry(pitch) Rx(roll); roll and yaw continued from the last view.
+  // ZYX angles of R = Rz(yaw) Ry(pitch) Rx(roll); roll in (-pi, pi], yaw continued from the
+  // last view (a controller may track it through +-pi). Through pitch = +-90 deg roll and yaw
+  // jump by pi: the Euler coordinates' own discontinuity.
   const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  const double roll = unwrap(std::atan2(R(2, 1), R(2, 2)), view_xi_[3]);
+  const double roll = std::atan2(R(2, 1), R(2, 2));
   const double yaw = unwrap(std::atan2(R(1, 0), R(0, 0)), view_xi_[5]);
   view_xi_.head<3>() = xi_.head<3>();
   view_xi_[3] = roll, view_xi_[4] = pitch, view_xi_[5] = yaw;
@@ -136,7 +138,6 @@ bool Plant::acceleration(const Eigen::VectorXd& u_bar, Eigen::VectorXd& xi_ddot)
 }
 
 bool Plant::step(const Eigen::VectorXd& u_bar, double dt, int substeps) {
-  const double h = dt / substeps;
   // The Euler model's generalised torque as the body torque it is at the step's start:
   // u_phi = E^T tau_B.
   u_model_ = u_bar;
@@ -145,6 +146,17 @@ bool Plant::step(const Eigen::VectorXd& u_bar, double dt, int substeps) {
                                  .transpose()
                                  .lu()
                                  .solve(u_bar.segment<3>(3).eval());
+  return integrate(dt, substeps);
+}
+
+bool Plant::step_integrated(const Eigen::VectorXd& u, double dt, int substeps) {
+  if (u.size() != model_->nv) throw std::invalid_argument("Plant::step_integrated: wrong size");
+  u_model_ = u;
+  return integrate(dt, substeps);
+}
+
+bool Plant::integrate(double dt, int substeps) {
+  const double h = dt / substeps;
   for (int k = 0; k < substeps; ++k) {
     // Classical RK4 on (xi, nu) with d/dt xi = r(xi, nu), d/dt nu = a(xi, nu).
     configuration_rate(xi_, xi_dot_, r1_);

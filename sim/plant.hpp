@@ -13,10 +13,10 @@
 // An Euler-angle model integrated on its quaternion twin (the constructor's `integrate_on`):
 // the state lives on the quaternion base, which has no singularity, while xi(), xi_dot(),
 // set_state() and step() keep speaking the Euler model's coordinates, for the controller, the
-// sensors and the log. The views: p_W, the ZYX angles of R_WB (pitch in [-90, 90] deg; roll
-// and yaw unwrapped to stay continuous), the Euler rates E(phi)^-1 omega_B; the input:
-// u_omega = E(phi)^-T u_phi at the start of each step, held as a body torque over the step
-// (the Euler plant held u_phi instead). Both maps are singular at pitch = +-90 deg, the
+// sensors and the log. The views: p_W, the ZYX angles of R_WB (pitch in [-90, 90] deg, roll
+// in (-180, 180] deg, yaw unwrapped to stay continuous), the Euler rates E(phi)^-1 omega_B;
+// the input: u_omega = E(phi)^-T u_phi at the start of each step, held as a body torque over
+// the step (the Euler plant held u_phi instead). Both maps are singular at pitch = +-90 deg, the
 // singularity of the Euler coordinates themselves: a controller in Euler angles cannot be
 // used there, the plant can (quaternion_state()).
 #pragma once
@@ -45,6 +45,10 @@ class Plant {
   /// coordinates). Returns false (state left at the last good substep) when the forward
   /// dynamics fails: B not positive definite or a non-finite acceleration; reason() says which.
   bool step(const Eigen::VectorXd& u_bar, double dt, int substeps = 1);
+  /// As step(), with the input `u` (nv x 1) in the integrated model's coordinates (for the
+  /// quaternion base: world force, body torque, joint torques), as a manoeuvre that flies
+  /// through pitch = +-90 deg needs it (the Euler input's map is singular there).
+  bool step_integrated(const Eigen::VectorXd& u, double dt, int substeps = 1);
   /// The acceleration at the current state under u_bar, in the integrated model's velocity
   /// coordinates (nv x 1); false on a kernel failure.
   bool acceleration(const Eigen::VectorXd& u_bar, Eigen::VectorXd& xi_ddot);
@@ -77,6 +81,7 @@ class Plant {
   void configuration_rate(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
                           Eigen::VectorXd& rate) const;
   void update_views();  // the Euler views of the twin's state
+  bool integrate(double dt, int substeps);  // RK4 under u_model_
 
   const ars_kernels* kernels_;
   const ars_kernels* model_;  // integrated

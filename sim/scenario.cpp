@@ -2,6 +2,7 @@
 
 #include "io/yaml.hpp"
 #include "reference.h"
+#include "reference_quat.h"
 #include "runtime/geometry.hpp"
 #include "sim/rng.hpp"
 
@@ -58,6 +59,19 @@ std::string Scenario::check(int num_joints) const {
                          "time {} and mass {}", i, events[i].time, events[i].mass);
   if (std::string m = noise.check(); !m.empty()) return m;
   if (std::string m = gains.check(num_joints); !m.empty()) return "controller.gains." + m;
+  if (plant_base != "euler_zyx" && plant_base != "quaternion")
+    return fmt::format("plant.base: expected euler_zyx or quaternion, found '{}'", plant_base);
+  if (flip.enabled) {
+    if (plant_base != "quaternion")
+      return "flip: expected plant: {base: quaternion} (the Euler plant is singular at pitch = "
+             "90 deg), found the plant on euler_zyx";
+    const double values[] = {flip.start, flip.duration, flip.thrust, flip.turns, flip.recovery,
+                             flip.attitude_kp, flip.attitude_kd, flip.joint_kp, flip.joint_kd};
+    for (double v : values)
+      if (bad(v) || v < 0)
+        return fmt::format("flip: expected finite values >= 0, found {}", v);
+    if (flip.duration <= 0) return "flip.duration: expected a duration > 0 s, found 0";
+  }
   return {};
 }
 
@@ -75,13 +89,31 @@ std::map<std::string, const ars_kernels*>& loaded_models() {
 
 const ars_kernels* find_model(const std::string& name) {
   if (name == "reference") return ars_reference_kernels();
+  if (name == "reference_quat") return ars_reference_quat_kernels();
   const std::lock_guard<std::mutex> lock(loaded_mutex());
   auto it = loaded_models().find(name);
   return it == loaded_models().end() ? nullptr : it->second;
 }
 
+std::pair<const ars_kernels*, std::string> plant_twin(const Scenario& s) {
+  if (s.plant_base != "quaternion") return {nullptr, ""};
+  const std::string name = s.plant_name();
+  const ars_kernels* model = find_model(s.model);
+  const ars_kernels* twin = find_model(name);
+  if (!twin)
+    return {nullptr, fmt::format("expected the quaternion-base model '{}' of '{}' (known: {}), "
+                                 "found none",
+                                 name, s.model, known_models())};
+  if (!model || twin->base_kind != ARS_BASE_QUATERNION || twin->nv != model->nv ||
+      twin->num_params != model->num_params || twin->num_joints != model->num_joints)
+    return {nullptr, fmt::format("expected '{}' on the quaternion base with the arm and "
+                                 "parameters of '{}', found another model",
+                                 name, s.model)};
+  return {twin, ""};
+}
+
 std::string known_models() {
-  std::string names = "reference";
+  std::string names = "reference, reference_quat";
   const std::lock_guard<std::mutex> lock(loaded_mutex());
   for (const auto& [name, kernels] : loaded_models()) names += ", " + name;
   return names;
@@ -301,7 +333,7 @@ Scenario read_scenario(const Node& top) {
   s.file = file;
   top.require_keys({"name", "description", "model", "model_library", "duration", "seed", "rates", "controller",
                     "initial", "references", "noise", "model_error", "events", "limits",
-                    "metrics", "integral", "visual_servo"});
+                    "metrics", "integral", "visual_servo", "plant", "flip"});
   s.name = top.required("name", "a string").string("");
   s.description = top.get("description").string("");
   s.model = top.get("model").string("reference");
@@ -317,7 +349,39 @@ Scenario read_scenario(const Node& top) {
     top.get("model").expected(fmt::format("a model built into ars ({}) or one loaded with "
                                           "model_library: PATH",
                                           known_models()));
+  if (kernels->base_kind != ARS_BASE_EULER_ZYX)
+    top.get("model").expected("a model on the Euler-angle base (the paper's controller and "
+                              "sensors speak Euler angles)",
+                              "fly a quaternion model as the plant of its Euler-angle twin: "
+                              "plant: {base: quaternion}");
   const int n = kernels->num_joints;
+  if (const Node p = top.get("plant"); p.present()) {
+    p.require_keys({"base", "model"});
+    s.plant_base = p.get("base").string(s.plant_base);
+    if (s.plant_base != "euler_zyx" && s.plant_base != "quaternion")
+      p.get("base").expected("euler_zyx or quaternion");
+    s.plant_model = p.get("model").string("");
+    if (!s.plant_model.empty() && s.plant_base != "quaternion")
+      p.get("model").fail("expected no plant model with base euler_zyx (the plant is the model)");
+    if (s.plant_base == "quaternion")
+      if (std::string why = plant_twin(s).second; !why.empty())
+        (p.get("model").present() ? p.get("model") : p.get("base")).fail(why);
+  }
+  if (const Node f = top.get("flip"); f.present()) {
+    f.require_keys({"start", "duration", "thrust", "turns", "recovery", "attitude_kp",
+                    "attitude_kd", "joint_kp", "joint_kd"});
+    FlipManoeuvre& m = s.flip;
+    m.enabled = true;
+    m.start = f.get("start").at_least(m.start, 0, false, " s");
+    m.duration = f.get("duration").at_least(m.duration, 0, true, " s");
+    m.thrust = f.get("thrust").at_least(m.thrust, 0, false, "");
+    m.turns = f.get("turns").at_least(m.turns, 0, false, "");
+    m.recovery = f.get("recovery").at_least(m.recovery, 0, false, " s");
+    m.attitude_kp = f.get("attitude_kp").at_least(m.attitude_kp, 0, false, " 1/s^2");
+    m.attitude_kd = f.get("attitude_kd").at_least(m.attitude_kd, 0, false, " 1/s");
+    m.joint_kp = f.get("joint_kp").at_least(m.joint_kp, 0, false, " 1/s^2");
+    m.joint_kd = f.get("joint_kd").at_least(m.joint_kd, 0, false, " 1/s");
+  }
   s.duration = top.required("duration", "a duration in s").at_least(0, 0, true, " s");
   {
     const Node seed = top.get("seed");

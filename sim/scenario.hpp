@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ars::sim {
@@ -84,6 +85,29 @@ struct VisualServoScenario {
   double final_window = 5;        ///< s: RMS 3D error over the run's last final_window seconds
 };
 
+/// A flip about the body's pitch axis (scenario key `flip:`; needs the quaternion plant): at
+/// `start` the paper's controller hands over to feed-forward inputs a multirotor can produce,
+/// thrust along the body's z axis and body torques: +tau_y for duration/2, then -tau_y for
+/// duration/2, tau_y sized by the pitch inertia B(4, 4) for `turns` turns; then `recovery`
+/// seconds of a tilt PD on the body torques (on the true attitude); the arm is held by joint PD
+/// torques with gravity compensation throughout. Then the controller takes over again (reset on
+/// the measurement).
+struct FlipManoeuvre {
+  bool enabled = false;
+  double start = 1;           ///< s
+  double duration = 0.6;      ///< the two torque pulses together, s
+  double thrust = 0.5;        ///< thrust during the pulses, fraction of the hover thrust
+  double turns = 1;           ///< turns about the pitch axis
+  double recovery = 1.5;      ///< s of the tilt PD after the pulses
+  double attitude_kp = 40;    ///< 1/s^2: body torque per rad of tilt, per unit pitch inertia
+  double attitude_kd = 12;    ///< 1/s: ... per rad/s of omega_B
+  double joint_kp = 100;      ///< 1/s^2 (times B_jj)
+  double joint_kd = 20;       ///< 1/s (times B_jj)
+  double end() const { return start + duration + recovery; }
+  /// Whether the manoeuvre has the inputs at time t (s).
+  bool active(double t) const { return enabled && t >= start && t < end(); }
+};
+
 /// One run.
 struct Scenario {
   std::string file;         ///< where it was read from ("" when built in code)
@@ -91,6 +115,10 @@ struct Scenario {
   std::string description;  ///< what it shows
   std::string model = "reference";
   std::string model_library;   ///< the shared library the model was loaded from ("" built in)
+  /// The base the plant integrates on (`plant: {base: ...}`): "euler_zyx" (the model itself)
+  /// or "quaternion" (the model's quaternion twin `plant_model`, sim/plant.hpp: no singularity).
+  std::string plant_base = "euler_zyx";
+  std::string plant_model;     ///< the quaternion twin (default: model + "_quat")
   double duration = 50;     ///< s
   std::uint64_t seed = 1;   ///< the seed every stream derives from
   double control_rate = 1000;  ///< Hz (controller and sensors)
@@ -109,11 +137,18 @@ struct Scenario {
   MetricsOptions metrics;
   bool integral = true;  ///< false: every integral gain zeroed (the alpha = 0 comparison)
   VisualServoScenario visual_servo;
+  FlipManoeuvre flip;
 
   /// Seeds of the noise and the model error, derived from `seed`.
   std::uint64_t noise_seed() const;
   std::uint64_t model_error_seed() const;
   std::uint64_t camera_seed() const;
+  /// The model the plant integrates: `model`, or on the quaternion base plant_model (default
+  /// model + "_quat").
+  std::string plant_name() const {
+    if (plant_base != "quaternion") return model;
+    return plant_model.empty() ? model + "_quat" : plant_model;
+  }
   /// Empty when the scenario is consistent with a model of `num_joints` joints, else one line.
   std::string check(int num_joints) const;
 };
@@ -126,9 +161,13 @@ runtime::Gains load_gains(const std::string& path);
 /// Parses scenario text; `file` names it in messages.
 Scenario parse_scenario(const std::string& text, const std::string& file);
 
-/// The kernel table of a model: built into this binary ("reference"), or loaded before with
+/// The kernel table of a model: built into this binary ("reference", "reference_quat"), or loaded before with
 /// load_model_library(); nullptr if unknown. Thread-safe.
 const ars_kernels* find_model(const std::string& name);
+/// The model the plant of `s` integrates on when `s.plant_base` is "quaternion" (its
+/// plant_model, or model + "_quat"), checked to be the quaternion base of the same arm and
+/// parameters; {nullptr, ""} on the Euler base; {nullptr, why} (one clause) when it does not fit.
+std::pair<const ars_kernels*, std::string> plant_twin(const Scenario& s);
 /// The names find_model() knows, comma-separated.
 std::string known_models();
 /// Loads the generated kernels of model `name` from a shared library (ars_add_model(... MODULE),

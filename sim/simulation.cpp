@@ -4,7 +4,9 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,6 +21,14 @@ const ars_kernels* kernels_of(const Scenario& s) {
   if (std::string m = s.check(k->num_joints); !m.empty())
     throw ScenarioError(fmt::format("{}: {}", s.file.empty() ? "(scenario)" : s.file, m));
   return k;
+}
+
+// The quaternion twin the plant integrates on (plant: {base: quaternion}), or nullptr.
+const ars_kernels* plant_twin_of(const Scenario& s) {
+  auto [twin, why] = plant_twin(s);
+  if (!why.empty())
+    throw ScenarioError(fmt::format("{}: plant: {}", s.file.empty() ? "(scenario)" : s.file, why));
+  return twin;
 }
 
 Eigen::VectorXd default_theta(const ars_kernels* k) {
@@ -54,7 +64,7 @@ Simulation::Simulation(const Scenario& scenario)
       total_steps_(std::lround(scenario.duration * scenario.control_rate)),
       camera_every_(std::lround(scenario.control_rate / scenario.camera_rate)),
       theta_true0_(default_theta(kernels_)),
-      plant_(kernels_, theta_true0_),
+      plant_(kernels_, theta_true0_, plant_twin_of(scenario)),
       controller_(make_controller(scenario, kernels_, theta_true0_, factors_)),
       sensors_(kernels_, scenario.noise, scenario.noise_seed()),
       measurement_(n_),
@@ -76,6 +86,21 @@ Simulation::Simulation(const Scenario& scenario)
   plant_.set_state(xi, xi_dot);
   sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
   controller_.reset(measurement_);
+  if (scenario.flip.enabled) {
+    // The flip's scales from the integrated model at the start: the pitch inertia about the
+    // body's y axis and each joint's own inertia (the arm's hold).
+    const ars_kernels* q = plant_.integrated();
+    Eigen::MatrixXd B(q->nv, q->nv);
+    q->mass_matrix(theta_true0_.data(), plant_.state_xi().data(), B.data());
+    const double half = 0.5 * scenario.flip.duration;
+    flip_torque_ = 2 * std::numbers::pi * scenario.flip.turns * B(4, 4) / (half * half);
+    flip_pitch_inertia_ = B(4, 4);
+    flip_joint_inertia_ = B.diagonal().tail(n_);
+    flip_u_.setZero(q->nv);
+    flip_g_.setZero(q->nv);
+    flip_q_hold_ = scenario.q0;
+  }
+  flip_state_ = controller_.state();
   hold_phi_ = measurement_.phi;
   hold_q_ = measurement_.q;
   if (servo_) servo_->reset_anchor(hold_q_);  // the anchor holds the start posture first
@@ -101,7 +126,7 @@ void Simulation::define_columns() {
 }
 
 bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
-                                  const Eigen::Vector3d& omega_B) {
+                                  const Eigen::Vector3d& omega_B, bool flipping) {
   const Eigen::VectorXd& xi = plant_.xi();
   const Eigen::VectorXd& xi_dot = plant_.xi_dot();
   const DivergenceLimits& L = scenario_.limits;
@@ -111,7 +136,7 @@ bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
     cause = "the state is not finite";
   } else if (!u_bar.allFinite()) {
     cause = "the controller's command is not finite";
-  } else if (std::abs(xi(3)) > L.max_tilt || std::abs(xi(4)) > L.max_tilt) {
+  } else if (!flipping && (std::abs(xi(3)) > L.max_tilt || std::abs(xi(4)) > L.max_tilt)) {
     cause = std::abs(xi(4)) > L.max_tilt ? "|pitch| beyond the limit (T(phi) is singular at 90 deg)"
                                          : "|roll| beyond the limit";
     value = std::max(std::abs(xi(3)), std::abs(xi(4)));
@@ -196,19 +221,50 @@ bool Simulation::step() {
   // The joint position anchor at the control rate: the servo's rates plus k (q_ref - q).
   if (anchored && !warming_up) reference_ = servo_->anchor(measurement_, dt_);
 
-  // The controller (1 kHz).
-  const Eigen::VectorXd& u_bar = controller_.step(measurement_, reference_);
+  // The controller (1 kHz), or during a flip the manoeuvre's inputs (the controller resumes
+  // after it from a reset on the measurement).
+  const bool flipping = scenario_.flip.active(t);
+  const Eigen::VectorXd* u_applied = &flip_u_;
+  if (flipping) {
+    if (!flip_started_) {
+      flip_started_ = true;
+      flip_state_ = controller_.state();  // same sizes: no allocation
+      flip_q_hold_ = plant_.xi().tail(n_);
+    }
+    flip_inputs(t);
+  } else {
+    if (flip_started_ && !flip_done_) {
+      flip_done_ = true;
+      controller_.reset(measurement_);
+    }
+    u_applied = &controller_.step(measurement_, reference_);
+  }
   odometry_ += dt_ * measurement_.v_W;
-  const runtime::ControllerState& cs = controller_.state();
+  const runtime::ControllerState& cs = flipping ? flip_state_ : controller_.state();
 
-  // The true angular velocity, omega_W = T phi_dot = R_WB omega_B.
+  // The true angular velocity, omega_W = T phi_dot = R_WB omega_B (on the quaternion plant
+  // from its state: omega_B itself).
   const Eigen::VectorXd& xi = plant_.xi();
   const Eigen::VectorXd& xi_dot = plant_.xi_dot();
-  Eigen::Matrix3d R_WB, T;
-  kernels_->body_rotation(xi.data(), R_WB.data());
-  kernels_->euler_rate_matrix(xi.data(), T.data());
-  const Eigen::Vector3d omega_W = T * xi_dot.segment<3>(3);
-  const Eigen::Vector3d omega_B = R_WB.transpose() * omega_W;
+  Eigen::Matrix3d R_WB;
+  Eigen::Vector3d omega_W, omega_B;
+  Eigen::Vector4d q_WB;
+  if (plant_.integrated() != kernels_) {
+    const Eigen::VectorXd& x = plant_.state_xi();
+    plant_.integrated()->body_rotation(x.data(), R_WB.data());
+    omega_B = plant_.state_nu().segment<3>(3);
+    omega_W = R_WB * omega_B;
+    q_WB = x.segment<4>(3);
+  } else {
+    Eigen::Matrix3d T;
+    kernels_->body_rotation(xi.data(), R_WB.data());
+    kernels_->euler_rate_matrix(xi.data(), T.data());
+    omega_W = T * xi_dot.segment<3>(3);
+    omega_B = R_WB.transpose() * omega_W;
+    const Eigen::Quaterniond q(R_WB);
+    q_WB << q.w(), q.x(), q.y(), q.z();
+    if (q_WB[0] < 0) q_WB = -q_WB;
+  }
 
   // The log row at t, filled by the schema's entries (sim/log_schema.cpp).
   if (logging_ || k_ == 0) {
@@ -217,6 +273,7 @@ bool Simulation::step() {
     row.t = t;
     row.xi = &xi, row.xi_dot = &xi_dot;
     row.omega_W = omega_W, row.omega_B = omega_B;
+    row.q_WB = q_WB;
     row.measurement = &measurement_, row.reference = &reference_, row.controller = &cs;
     row.payload = plant_.theta()(kernels_->params.payload_mass);
     row.servo = servo_ ? &servo_->state() : nullptr;
@@ -225,12 +282,14 @@ bool Simulation::step() {
     log_.append(row);
   }
 
-  if (check_divergence(t, u_bar, omega_B)) {
+  if (check_divergence(t, *u_applied, omega_B, flipping)) {
     ended_ = true;
     return false;
   }
   // The plant over one control period, the input held.
-  if (!plant_.step(u_bar, dt_, scenario_.plant_substeps)) {
+  const bool stepped = flipping ? plant_.step_integrated(*u_applied, dt_, scenario_.plant_substeps)
+                                : plant_.step(*u_applied, dt_, scenario_.plant_substeps);
+  if (!stepped) {
     outcome_.diverged = true;
     outcome_.message = fmt::format("diverged at t = {:.3f} s: {}", t, plant_.reason());
     ended_ = true;
@@ -242,6 +301,39 @@ bool Simulation::step() {
     return false;
   }
   return true;
+}
+
+void Simulation::flip_inputs(double t) {
+  // Thrust along the body's z axis, body torques and joint torques, in the integrated
+  // (quaternion) model's coordinates, from the true state; g at the true parameters.
+  const FlipManoeuvre& f = scenario_.flip;
+  const ars_kernels* q = plant_.integrated();
+  const Eigen::VectorXd& x = plant_.state_xi();
+  const Eigen::VectorXd& v = plant_.state_nu();
+  Eigen::Matrix3d R;
+  q->body_rotation(x.data(), R.data());
+  q->gravity(plant_.theta().data(), x.data(), flip_g_.data());
+  const double weight = flip_g_(2);  // the whole system's m g
+  Eigen::Vector3d tau = flip_g_.segment<3>(3);
+  double thrust;
+  if (t < f.start + f.duration) {
+    thrust = f.thrust * weight;
+    tau.y() += t < f.start + 0.5 * f.duration ? flip_torque_ : -flip_torque_;
+  } else {
+    const Eigen::Vector3d up = R.transpose() * Eigen::Vector3d::UnitZ();  // world z in B
+    thrust = weight / std::max(up.z(), 0.5);
+    const Eigen::Vector3d tilt = Eigen::Vector3d::UnitZ().cross(up);
+    tau += flip_pitch_inertia_ * (f.attitude_kp * tilt - f.attitude_kd * v.segment<3>(3));
+  }
+  flip_u_.head<3>() = thrust * R.col(2);
+  flip_u_.segment<3>(3) = tau;
+  flip_u_.tail(n_) =
+      flip_g_.tail(n_) - flip_joint_inertia_.cwiseProduct(f.joint_kp * (x.tail(n_) - flip_q_hold_) +
+                                                           f.joint_kd * v.tail(n_));
+  // The log's controller columns show the inputs applied.
+  flip_state_.u = thrust;
+  flip_state_.tau.head<3>() = tau;
+  flip_state_.tau.tail(n_) = flip_u_.tail(n_);
 }
 
 Outcome Simulation::run(const std::function<void(double, double)>& progress) {

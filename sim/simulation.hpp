@@ -93,7 +93,10 @@ class Simulation {
                                                          const Eigen::VectorXd& theta_true,
                                                          std::vector<BodyError>& factors);
   void define_columns();
-  bool check_divergence(double t, const Eigen::VectorXd& u_bar, const Eigen::Vector3d& omega_B);
+  // `flipping`: no tilt bound (a flip's attitude has none).
+  bool check_divergence(double t, const Eigen::VectorXd& u_bar, const Eigen::Vector3d& omega_B,
+                        bool flipping);
+  void flip_inputs(double t);  // the manoeuvre's inputs at t into flip_u_
   void update_point_errors();
 
   Scenario scenario_;
@@ -123,6 +126,11 @@ class Simulation {
   Outcome outcome_;
   bool ended_ = false;
   bool logging_ = true;
+  // The flip (scenario.flip): its scales, inputs and the log's view of them.
+  double flip_torque_ = 0, flip_pitch_inertia_ = 0;
+  Eigen::VectorXd flip_joint_inertia_, flip_u_, flip_g_, flip_q_hold_;
+  runtime::ControllerState flip_state_;
+  bool flip_started_ = false, flip_done_ = false;
 };
 
 }  // namespace ars::sim
