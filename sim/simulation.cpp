@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -92,9 +93,14 @@ Simulation::Simulation(const Scenario& scenario)
     const ars_kernels* q = plant_.integrated();
     Eigen::MatrixXd B(q->nv, q->nv);
     q->mass_matrix(theta_true0_.data(), plant_.state_xi().data(), B.data());
+    // The body turning freely (the arm held) about its y axis: its inertia with the
+    // translation eliminated, B_yy - B_yt B_tt^-1 B_ty (the Schur complement).
+    const Eigen::Matrix3d B_tt = B.topLeftCorner<3, 3>();
+    const Eigen::Vector3d B_ty = B.block<3, 1>(0, 4);
+    const double inertia = B(4, 4) - B_ty.dot(B_tt.ldlt().solve(B_ty));
     const double half = 0.5 * scenario.flip.duration;
-    flip_torque_ = 2 * std::numbers::pi * scenario.flip.turns * B(4, 4) / (half * half);
-    flip_pitch_inertia_ = B(4, 4);
+    flip_torque_ = 2 * std::numbers::pi * scenario.flip.turns * inertia / (half * half);
+    flip_pitch_inertia_ = inertia;
     flip_joint_inertia_ = B.diagonal().tail(n_);
     flip_u_.setZero(q->nv);
     flip_g_.setZero(q->nv);

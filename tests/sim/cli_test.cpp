@@ -264,8 +264,12 @@ TEST_CASE("summary.json is JSON with the documented keys, values from the run", 
   const auto ordered = nlohmann::ordered_json::parse(slurp(d / "out" / "summary.json"));
   for (const auto& [k, v] : ordered.items()) keys.push_back(k);
   CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms", "gains",
-                                         "rates", "seeds", "noise_sd", "model_error", "outcome",
-                                         "rms_after_transient", "events", "timing"});
+                                         "rates", "plant", "seeds", "noise_sd", "model_error",
+                                         "outcome", "rms_after_transient", "events", "timing"});
+  // The plant's base (the scenario's default: the model itself, on Euler angles).
+  CHECK(j.at("plant").at("base") == "euler_zyx");
+  CHECK(j.at("plant").at("model") == "reference");
+  CHECK(j.at("plant").at("quaternion_drift") == 0.0);
   // One channel per reference, with the scenario's amplitude.
   const auto& channels = j.at("rms_after_transient").at("channels");
   REQUIRE(!channels.empty());

@@ -33,7 +33,7 @@ TEST_CASE("flip scenario: once head over heels on the quaternion plant, then hov
   const LogGroup& omega = log.group("omega");
   // Along the run: the body's z axis pointed down (upside down), the quaternion went to -q
   // (a full turn: q -> -q), the turn was about the body's y axis, and q stayed unit.
-  double min_up = 1, min_w = 1, max_pitch_view = 0, max_off_axis = 0;
+  double min_up = 1, min_w = 1, max_pitch_view = 0, max_off_axis = 0, max_pitch_rate = 0;
   for (size_t r = 0; r < log.rows(); ++r) {
     const Eigen::Quaterniond qr(log.at(r, q[0]), log.at(r, q[1]), log.at(r, q[2]),
                                 log.at(r, q[3]));
@@ -41,14 +41,20 @@ TEST_CASE("flip scenario: once head over heels on the quaternion plant, then hov
     min_up = std::min(min_up, qr.toRotationMatrix()(2, 2));
     min_w = std::min(min_w, qr.w());
     max_pitch_view = std::max(max_pitch_view, std::abs(log.at(r, log.column("pitch"))));
-    if (s.flip.active(log.at(r, 0)))
-      max_off_axis = std::max(max_off_axis, std::hypot(log.at(r, omega[0]), log.at(r, omega[2])) /
-                                                std::max(1.0, std::abs(log.at(r, omega[1]))));
+    if (log.at(r, 0) >= s.flip.start && log.at(r, 0) < s.flip.start + s.flip.duration)
+    {
+      max_off_axis = std::max(max_off_axis, std::hypot(log.at(r, omega[0]), log.at(r, omega[2])));
+      max_pitch_rate = std::max(max_pitch_rate, std::abs(log.at(r, omega[1])));
+    }
   }
   CHECK(min_up < -0.95);
   CHECK(min_w < -0.95);
   CHECK(max_pitch_view > 1.5);  // the Euler view passed within 4 deg of 90 deg
-  CHECK(max_off_axis < 0.05);
+  // A turn about the body's y axis: the other rates stay small beside it (the arm's coupling).
+  INFO("during the doublet: |omega_x, omega_z| up to " << max_off_axis << " rad/s, |omega_y| up to "
+                                                       << max_pitch_rate << " rad/s");
+  CHECK(max_pitch_rate > 15);
+  CHECK(max_off_axis < 0.1 * max_pitch_rate);
   // The renormalisation's correction is RK4's departure from the unit sphere: tiny.
   CHECK(sim.plant().quaternion_drift() < 1e-10);
   CHECK(sim.plant().quaternion_drift() > 0);

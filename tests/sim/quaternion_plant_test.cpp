@@ -47,7 +47,8 @@ Flip free_flip(const ars_kernels* k, bool quaternion, double dt) {
   const Eigen::Vector2d E0 = energy();
   const VectorXd u = VectorXd::Zero(k->nv);
   Flip f;
-  for (double t = 0; t < 2.0; t += dt) {
+  const long steps = std::lround(2.0 / dt);
+  for (long k_step = 0; k_step < steps; ++k_step) {
     if (!plant.step(u, dt)) {
       f.ok = false;
       break;
@@ -61,7 +62,7 @@ Flip free_flip(const ars_kernels* k, bool quaternion, double dt) {
     Eigen::Matrix3d R;
     k->body_rotation(plant.xi().data(), R.data());
     f.min_up = std::min(f.min_up, R(2, 2));
-    f.t_end = t + dt;
+    f.t_end = static_cast<double>(k_step + 1) * dt;
   }
   f.drift = plant.quaternion_drift();
   return f;

@@ -61,7 +61,7 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
   CHECK(error_of("name: t\nduration: 1\nreferences:\n  q_dot: [{amplitude: 1, period: 2}]\n") ==
         "x.yaml:4: references.q_dot: expected a list of 5 joint-rate references, found a list of 1");
   CHECK(error_of("name: t\nduration: 1\nmodel: z9\nreferences: {}\n") ==
-        "x.yaml:3: model: expected a model built into ars (reference) or one loaded with "
+        "x.yaml:3: model: expected a model built into ars (reference, reference_quat) or one loaded with "
         "model_library: PATH, found 'z9'");
   CHECK(error_of("duration: 1\nreferences: {}\n") ==
         "x.yaml:1: name: expected a string (required), found none");
