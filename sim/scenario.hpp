@@ -161,8 +161,8 @@ runtime::Gains load_gains(const std::string& path);
 /// Parses scenario text; `file` names it in messages.
 Scenario parse_scenario(const std::string& text, const std::string& file);
 
-/// The kernel table of a model: built into this binary ("reference", "reference_quat"), or loaded before with
-/// load_model_library(); nullptr if unknown. Thread-safe.
+/// The kernel table of a model: built into this binary ("reference", "reference_quat"), or
+/// loaded before with load_model_library(); nullptr if unknown. Thread-safe.
 const ars_kernels* find_model(const std::string& name);
 /// The model the plant of `s` integrates on when `s.plant_base` is "quaternion" (its
 /// plant_model, or model + "_quat"), checked to be the quaternion base of the same arm and

@@ -176,8 +176,8 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
       {"simulate", "ars: expected one of sim, campaign, reproduce, tune, found unknown command "
                    "'simulate'; see ars --help"},
       {"sim s.yaml --out o --bogus",
-       "ars sim: expected one of --out, --gains, --no-integral, --no-plots, --quiet, found "
-       "unknown option '--bogus'; see ars sim --help"},
+       "ars sim: expected one of --out, --gains, --no-integral, --plant-base, --no-plots, "
+       "--quiet, found unknown option '--bogus'; see ars sim --help"},
       {"sim --out o", "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
       {"sim s.yaml", "ars sim: --out: expected DIR (required), found none; see ars sim --help"},
       {"sim s.yaml --out", "ars sim: --out: expected DIR, found none; see ars sim --help"},

@@ -35,14 +35,12 @@ TEST_CASE("flip scenario: once head over heels on the quaternion plant, then hov
   // (a full turn: q -> -q), the turn was about the body's y axis, and q stayed unit.
   double min_up = 1, min_w = 1, max_pitch_view = 0, max_off_axis = 0, max_pitch_rate = 0;
   for (size_t r = 0; r < log.rows(); ++r) {
-    const Eigen::Quaterniond qr(log.at(r, q[0]), log.at(r, q[1]), log.at(r, q[2]),
-                                log.at(r, q[3]));
+    const Eigen::Quaterniond qr(log.at(r, q[0]), log.at(r, q[1]), log.at(r, q[2]), log.at(r, q[3]));
     CHECK(std::abs(qr.norm() - 1) < 1e-12);
     min_up = std::min(min_up, qr.toRotationMatrix()(2, 2));
     min_w = std::min(min_w, qr.w());
     max_pitch_view = std::max(max_pitch_view, std::abs(log.at(r, log.column("pitch"))));
-    if (log.at(r, 0) >= s.flip.start && log.at(r, 0) < s.flip.start + s.flip.duration)
-    {
+    if (log.at(r, 0) >= s.flip.start && log.at(r, 0) < s.flip.start + s.flip.duration) {
       max_off_axis = std::max(max_off_axis, std::hypot(log.at(r, omega[0]), log.at(r, omega[2])));
       max_pitch_rate = std::max(max_pitch_rate, std::abs(log.at(r, omega[1])));
     }
@@ -100,8 +98,7 @@ TEST_CASE("quaternion plant: the paper's loop flies the same on the twin as on t
 }
 
 TEST_CASE("quaternion plant: the scenario keys' errors", "[sim][quaternion][scenario]") {
-  const std::string head =
-      "name: x\nduration: 1\nreferences: {v_x: {amplitude: 0}}\n";
+  const std::string head = "name: x\nduration: 1\nreferences: {v_x: {amplitude: 0}}\n";
   CHECK_THAT(error_of(head + "plant: {base: rodrigues}\n"),
              Catch::Contains("x.yaml:4: plant.base: expected euler_zyx or quaternion, found "
                              "'rodrigues'"));
