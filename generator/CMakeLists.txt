@@ -15,6 +15,7 @@ add_library(ars_generator STATIC
   symbolic/model_checks.cpp
   emit/c_emitter.cpp
   emit/kernels.cpp
+  emit/step_kernels.cpp
   emit/manifest.cpp
   emit/generate.cpp
   emit/revision.cpp
