@@ -5,7 +5,7 @@
 // source size, and the time the C compiler takes on the kernels at -O2. Prints a Markdown
 // table.
 //
-//   build/bin/ars-bench-scaling [--max-joints N]
+//   build/bin/ars-bench-scaling [--max-joints N] [--no-compile]
 #include "description/model.hpp"
 #include "emit/generate.hpp"
 #include "emit/kernels.hpp"
@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace {
@@ -62,11 +63,18 @@ ars::gen::Model synthetic_arm(int n) {
 
 int main(int argc, char** argv) {
   int max_joints = 10;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::string(argv[i]) == "--max-joints") max_joints = std::atoi(argv[i + 1]);
+  bool compile = true;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--max-joints" && i + 1 < argc) max_joints = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--no-compile") compile = false;
+  }
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "ars_scaling";
   fs::create_directories(dir);
+  {  // the ABI header the generated sources include
+    const ars::gen::GeneratedFile abi = ars::gen::generate_abi_header(dir.string());
+    std::ofstream(dir / abi.name, std::ios::binary) << abi.contents;
+  }
 
   fmt::print("| n | dof | generation (ms) | B ops | C xi_dot ops | g ops | C matrix ops | forward dyn. ops "
              "| inverse dyn. ops | ID derivatives ops | FD derivatives ops | regressor ops | base params "
@@ -85,18 +93,19 @@ int main(int argc, char** argv) {
     const std::string cmd = fmt::format("\"{}\" -O2 -std=c99 -c \"{}\" -o \"{}\"", ARS_C_COMPILER,
                                         c_file.string(), (dir / (model.name + ".o")).string());
     const auto t0 = std::chrono::steady_clock::now();
-    const int rc = std::system(cmd.c_str());
+    const int rc = compile ? std::system(cmd.c_str()) : 0;
     const double compile_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (rc != 0) {
       fmt::print(stderr, "ars-bench-scaling: compiling {} failed\n", c_file.string());
       return 1;
     }
-    fmt::print("| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} | {:.0f} | {:.2f} |\n",
+    fmt::print("| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} | {:.0f} | {} |\n",
                n, model.dof(), 1e3 * gen.seconds, ops("mass_matrix"), ops("coriolis"), ops("gravity"),
                ops("coriolis_matrix"), ops("forward_dynamics"), ops("inverse_dynamics"),
                ops("inverse_dynamics_derivatives"), ops("forward_dynamics_derivatives"), ops("regressor"),
                gen.num_base_params, ars::gen::emit::model_sizes(model, 0).num_params,
-               static_cast<double>(fs::file_size(c_file)) / 1024.0, compile_s);
+               static_cast<double>(fs::file_size(c_file)) / 1024.0,
+               compile ? fmt::format("{:.2f}", compile_s) : std::string("-"));
     std::fflush(stdout);
   }
   return 0;
