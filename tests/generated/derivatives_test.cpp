@@ -9,7 +9,9 @@
 // another order, seen ~1e-13); finite differences (finite_difference.hpp, ~1e-13 |f|, more
 // near gimbal lock where B^-1 grows as 1/cos(pitch), hence the smaller step in xi): 1e-8.
 #include "model_kernels.hpp"
+#include "reference_quat.h"
 #include "seven_joint_arm.h"
+#include "z1_quad_quat.h"
 
 #include "description/parameters.hpp"
 #include "support/finite_difference.hpp"
@@ -264,6 +266,96 @@ TEST_CASE(
       int rank = 0;
       for (Eigen::Index i = 0; i < sv.size(); ++i) rank += sv[i] > 1e-9 * sv[0];
       CHECK(rank == r);
+    }
+  }
+}
+
+}  // namespace ars::test
+
+namespace ars::test {
+
+TEST_CASE(
+    "quaternion base: inverse dynamics, its derivatives, the forward-dynamics derivatives "
+    "and the regressors against the base's other kernels and central differences",
+    "[generated][derivatives][quaternion]") {
+  // xi = (p_W, q_WB, q), xi_dot = nu = (v_W, omega_B, q_dot). The kernels take any quaternion
+  // (they never normalise it), so d/d xi is the partial derivative in its four components and
+  // the differences step each component on its own; the states are drawn with unit q_WB.
+  for (const ars_kernels* t : {ars_reference_quat_kernels(), ars_z1_quad_quat_kernels()}) {
+    DYNAMIC_SECTION(t->name) {
+      REQUIRE(t->base_kind == ARS_BASE_QUATERNION);
+      CHECK(t->step == nullptr);  // the step integrates xi with xi_dot: Euler base only
+      CHECK(t->step_derivatives == nullptr);
+      const int nq = t->nq, nv = t->nv, P = t->num_params, r = t->num_base_params;
+      std::vector<double> theta(static_cast<size_t>(P));
+      t->default_parameters(theta.data());
+      theta[static_cast<size_t>(t->params.payload_mass)] = 0.15;
+      Rng rng(0xd0006);
+      auto tau_of = [&](const VectorXd& xi, const VectorXd& nu, const VectorXd& nu_dot) {
+        VectorXd tau(nv);
+        t->inverse_dynamics(theta.data(), xi.data(), nu.data(), nu_dot.data(), tau.data());
+        return tau;
+      };
+      auto fd_of = [&](const VectorXd& xi, const VectorXd& nu, const VectorXd& u) {
+        VectorXd a(nv);
+        REQUIRE(t->forward_dynamics(theta.data(), xi.data(), nu.data(), u.data(), a.data()) == 0);
+        return a;
+      };
+      for (int trial = 0; trial < 4; ++trial) {
+        VectorXd xi = rng.uniform(nq, -1.0, 1.0);
+        xi.segment<4>(3).normalize();
+        const VectorXd nu = rng.uniform(nv, -2.0, 2.0), nu_dot = rng.uniform(nv, -3.0, 3.0);
+        MatrixXd B(nv, nv);
+        VectorXd h(nv);
+        t->mass_matrix(theta.data(), xi.data(), B.data());
+        t->bias(theta.data(), xi.data(), nu.data(), h.data());
+        const VectorXd tau = tau_of(xi, nu, nu_dot);
+        CHECK(rel_error(tau, B * nu_dot + h) < 1e-12);
+        MatrixXd dq(nv, nq), dv(nv, nv);
+        t->inverse_dynamics_derivatives(theta.data(), xi.data(), nu.data(), nu_dot.data(),
+                                        dq.data(), dv.data());
+        CHECK(rel_error(dq, jacobian([&](const VectorXd& x) { return tau_of(x, nu, nu_dot); }, xi,
+                                     kConfigurationStep)) < kDifferenceTol);
+        CHECK(rel_error(dv, jacobian([&](const VectorXd& v) { return tau_of(xi, v, nu_dot); },
+                                     nu)) < kDifferenceTol);
+        VectorXd a(nv);
+        MatrixXd da_dq(nv, nq), da_dv(nv, nv), B_inv(nv, nv);
+        REQUIRE(t->forward_dynamics_derivatives(theta.data(), xi.data(), nu.data(), tau.data(),
+                                                a.data(), da_dq.data(), da_dv.data(),
+                                                B_inv.data()) == 0);
+        CHECK(rel_error(a, nu_dot) < 1e-9);
+        // Forward dynamics is B^-1 (u_bar - h) and tau = B nu_dot + h only on unit quaternions
+        // (off the sphere the two graphs differ), so d xi_ddot / d xi = -B^-1 d tau / d xi is the
+        // derivative along the sphere: checked along the position and joint axes and the three
+        // tangents q (x) (0, e_k) / 2 (a rotation about the body's axis k), not radially.
+        std::vector<VectorXd> directions;
+        for (int i = 0; i < nq; ++i)
+          if (i < 3 || i >= 7) directions.push_back(VectorXd::Unit(nq, i));
+        const double w = xi[3], x = xi[4], y = xi[5], z = xi[6];
+        for (const Eigen::Vector3d& e :
+             {Eigen::Vector3d::UnitX().eval(), Eigen::Vector3d::UnitY().eval(),
+              Eigen::Vector3d::UnitZ().eval()}) {
+          VectorXd d = VectorXd::Zero(nq);
+          d.segment<4>(3) << -x * e[0] - y * e[1] - z * e[2], w * e[0] + y * e[2] - z * e[1],
+              w * e[1] + z * e[0] - x * e[2], w * e[2] + x * e[1] - y * e[0];
+          directions.push_back(0.5 * d);
+        }
+        for (const VectorXd& d : directions) {
+          const VectorXd expected = directional_derivative(
+              [&](const VectorXd& xs) { return fd_of(xs, nu, tau); }, xi, d, kConfigurationStep);
+          CHECK(rel_error(da_dq * d, expected) < kDifferenceTol);
+        }
+        CHECK(rel_error(da_dv, jacobian([&](const VectorXd& v) { return fd_of(xi, v, tau); }, nu)) <
+              kDifferenceTol);
+        CHECK(rel_error(B_inv * B, MatrixXd::Identity(nv, nv)) < 1e-10);
+        MatrixXd Y(nv, P), Yb(nv, r);
+        VectorXd theta_b(r);
+        t->regressor(theta.data(), xi.data(), nu.data(), nu_dot.data(), Y.data());
+        t->base_regressor(theta.data(), xi.data(), nu.data(), nu_dot.data(), Yb.data());
+        t->base_parameters(theta.data(), theta_b.data());
+        CHECK(rel_error(Y * Eigen::Map<const VectorXd>(theta.data(), P), tau) < 1e-12);
+        CHECK(rel_error(Yb * theta_b, tau) < 1e-10);
+      }
     }
   }
 }
