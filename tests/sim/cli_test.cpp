@@ -176,8 +176,8 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
       {"simulate", "ars: expected one of sim, campaign, reproduce, tune, found unknown command "
                    "'simulate'; see ars --help"},
       {"sim s.yaml --out o --bogus",
-       "ars sim: expected one of --out, --gains, --no-integral, --no-plots, --quiet, found "
-       "unknown option '--bogus'; see ars sim --help"},
+       "ars sim: expected one of --out, --gains, --no-integral, --plant-base, --no-plots, "
+       "--quiet, found unknown option '--bogus'; see ars sim --help"},
       {"sim --out o", "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
       {"sim s.yaml", "ars sim: --out: expected DIR (required), found none; see ars sim --help"},
       {"sim s.yaml --out", "ars sim: --out: expected DIR, found none; see ars sim --help"},
@@ -264,8 +264,12 @@ TEST_CASE("summary.json is JSON with the documented keys, values from the run", 
   const auto ordered = nlohmann::ordered_json::parse(slurp(d / "out" / "summary.json"));
   for (const auto& [k, v] : ordered.items()) keys.push_back(k);
   CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms", "gains",
-                                         "rates", "seeds", "noise_sd", "model_error", "outcome",
-                                         "rms_after_transient", "events", "timing"});
+                                         "rates", "plant", "seeds", "noise_sd", "model_error",
+                                         "outcome", "rms_after_transient", "events", "timing"});
+  // The plant's base (the scenario's default: the model itself, on Euler angles).
+  CHECK(j.at("plant").at("base") == "euler_zyx");
+  CHECK(j.at("plant").at("model") == "reference");
+  CHECK(j.at("plant").at("quaternion_drift") == 0.0);
   // One channel per reference, with the scenario's amplitude.
   const auto& channels = j.at("rms_after_transient").at("channels");
   REQUIRE(!channels.empty());
