@@ -36,9 +36,15 @@ void closed_loop_50s(benchmark::State& state) {
   }
   state.counters["realtime_x"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   state.counters["us_per_step"] = benchmark::Counter(
-      simulated * 1000, benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::OneK::kIs1000);
+      simulated * 1000, benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
+      benchmark::Counter::OneK::kIs1000);
 }
-BENCHMARK(closed_loop_50s)->Arg(0)->Arg(1)->ArgName("log")->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(closed_loop_50s)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("log")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // Baseline: one controller step alone.
 void controller_step(benchmark::State& state) {

@@ -66,8 +66,7 @@ const mjModel* mjm() { return fx().oracle.model(); }
 // The same state on the quaternion base: q_WB of Rz Ry Rx, nu = (p_dot, E(phi) phi_dot, q_dot),
 // and the free joint's qpos = xi, qvel = nu, qfrc = u_bar (the same numbers as the Euler one's).
 struct QuatFixture {
-  ars::gen::Model model =
-      ars::gen::load_description(ARS_SOURCE_DIR "/models/reference_quat.yaml");
+  ars::gen::Model model = ars::gen::load_description(ARS_SOURCE_DIR "/models/reference_quat.yaml");
   std::vector<double> theta = ars::gen::default_parameters(model);
   ars::test::MujocoOracle oracle{model, theta};
   mjData* d = mj_makeData(oracle.model());
@@ -203,8 +202,8 @@ void ars_gravity(benchmark::State& s) {
 void ars_forward_dynamics(benchmark::State& s) {
   double a[N];
   for (auto _ : s) {
-    benchmark::DoNotOptimize(ars_reference_forward_dynamics(fx().theta.data(), fx().xi.data(),
-                                                            fx().xi_dot.data(), fx().u_bar.data(), a));
+    benchmark::DoNotOptimize(ars_reference_forward_dynamics(
+        fx().theta.data(), fx().xi.data(), fx().xi_dot.data(), fx().u_bar.data(), a));
     benchmark::DoNotOptimize(a);
   }
 }
@@ -226,8 +225,8 @@ void ars_inverse_dynamics(benchmark::State& s) {
   const std::vector<double> a = xi_ddot_of_fixture();
   double tau[N];
   for (auto _ : s) {
-    ars_reference_inverse_dynamics(fx().theta.data(), fx().xi.data(), fx().xi_dot.data(),
-                                   a.data(), tau);
+    ars_reference_inverse_dynamics(fx().theta.data(), fx().xi.data(), fx().xi_dot.data(), a.data(),
+                                   tau);
     benchmark::DoNotOptimize(tau);
   }
 }
@@ -277,9 +276,8 @@ void ars_step(benchmark::State& s) {
   const double dt = 1e-3;
   double xi[N], xi_dot[N];
   for (auto _ : s) {
-    benchmark::DoNotOptimize(ars_reference_step(fx().theta.data(), fx().xi.data(),
-                                                fx().xi_dot.data(), fx().u_bar.data(), &dt, xi,
-                                                xi_dot));
+    benchmark::DoNotOptimize(ars_reference_step(
+        fx().theta.data(), fx().xi.data(), fx().xi_dot.data(), fx().u_bar.data(), &dt, xi, xi_dot));
     benchmark::DoNotOptimize(xi);
   }
 }

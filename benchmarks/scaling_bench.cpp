@@ -33,7 +33,8 @@ ars::gen::Model synthetic_arm(int n) {
   m.base.inertia.mass = 1.5;
   m.base.inertia.com << 0.002, -0.001, 0.004;
   m.base.inertia.I_com << 0.015, 2e-5, -1.5e-4, 2e-5, 0.0155, 3e-5, -1.5e-4, 3e-5, 0.028;
-  const Eigen::Vector3d axes[3] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()};
+  const Eigen::Vector3d axes[3] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
+                                   Eigen::Vector3d::UnitX()};
   for (int i = 0; i < n; ++i) {
     Joint j;
     j.name = fmt::format("q{}", i + 1);
@@ -76,9 +77,11 @@ int main(int argc, char** argv) {
     std::ofstream(dir / abi.name, std::ios::binary) << abi.contents;
   }
 
-  fmt::print("| n | dof | generation (ms) | B ops | C xi_dot ops | g ops | C matrix ops | forward dyn. ops "
-             "| inverse dyn. ops | ID derivatives ops | FD derivatives ops | regressor ops | base params "
-             "| .c size (KiB) | cc -O2 (s) |\n");
+  fmt::print(
+      "| n | dof | generation (ms) | B ops | C xi_dot ops | g ops | C matrix ops | forward dyn. "
+      "ops "
+      "| inverse dyn. ops | ID derivatives ops | FD derivatives ops | regressor ops | base params "
+      "| .c size (KiB) | cc -O2 (s) |\n");
   fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int n = 1; n <= max_joints; ++n) {
     const ars::gen::Model model = synthetic_arm(n);
@@ -94,18 +97,21 @@ int main(int argc, char** argv) {
                                         c_file.string(), (dir / (model.name + ".o")).string());
     const auto t0 = std::chrono::steady_clock::now();
     const int rc = compile ? std::system(cmd.c_str()) : 0;
-    const double compile_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double compile_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (rc != 0) {
       fmt::print(stderr, "ars-bench-scaling: compiling {} failed\n", c_file.string());
       return 1;
     }
-    fmt::print("| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} | {:.0f} | {} |\n",
-               n, model.dof(), 1e3 * gen.seconds, ops("mass_matrix"), ops("coriolis"), ops("gravity"),
-               ops("coriolis_matrix"), ops("forward_dynamics"), ops("inverse_dynamics"),
-               ops("inverse_dynamics_derivatives"), ops("forward_dynamics_derivatives"), ops("regressor"),
-               gen.num_base_params, ars::gen::emit::model_sizes(model, 0).num_params,
-               static_cast<double>(fs::file_size(c_file)) / 1024.0,
-               compile ? fmt::format("{:.2f}", compile_s) : std::string("-"));
+    fmt::print(
+        "| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} | {:.0f} | {} "
+        "|\n",
+        n, model.dof(), 1e3 * gen.seconds, ops("mass_matrix"), ops("coriolis"), ops("gravity"),
+        ops("coriolis_matrix"), ops("forward_dynamics"), ops("inverse_dynamics"),
+        ops("inverse_dynamics_derivatives"), ops("forward_dynamics_derivatives"), ops("regressor"),
+        gen.num_base_params, ars::gen::emit::model_sizes(model, 0).num_params,
+        static_cast<double>(fs::file_size(c_file)) / 1024.0,
+        compile ? fmt::format("{:.2f}", compile_s) : std::string("-"));
     std::fflush(stdout);
   }
   return 0;

@@ -64,9 +64,10 @@ int parse(int argc, char** argv, Args& a) {
   }
   if (a.out.empty() == a.check.empty()) {
     fmt::print(stderr, "{}\n",
-               ars::io::usage_error(app, "", fmt::format("expected one of --out DIR, --check DIR, "
-                                                         "found {}",
-                                                         a.out.empty() ? "none" : "both")));
+               ars::io::usage_error(app, "",
+                                    fmt::format("expected one of --out DIR, --check DIR, "
+                                                "found {}",
+                                                a.out.empty() ? "none" : "both")));
     return 2;
   }
   return -1;
@@ -126,15 +127,16 @@ int main(int argc, char** argv) {
       }
       for (const std::string& name : gen.owned) {
         const bool written = std::any_of(gen.files.begin(), gen.files.end(),
-                                          [&](const auto& f) { return f.name == name; });
+                                         [&](const auto& f) { return f.name == name; });
         const std::string path = args.check + "/" + name;
         if (!written && std::filesystem::exists(std::filesystem::symlink_status(path))) {
-          fmt::print(stderr, "ars-gen: {} is stale (this generation does not write it): {}\n",
-                     path, again);
+          fmt::print(stderr, "ars-gen: {} is stale (this generation does not write it): {}\n", path,
+                     again);
           return 1;
         }
       }
-      if (!args.quiet) fmt::print("ars-gen: {} is up to date with {}\n", args.check, args.description);
+      if (!args.quiet)
+        fmt::print("ars-gen: {} is up to date with {}\n", args.check, args.description);
       return 0;
     }
     std::vector<ars::gen::OutputFile> extra;
@@ -142,8 +144,8 @@ int main(int argc, char** argv) {
     ars::gen::write_atomically(gen, args.out, extra);
     if (!args.quiet) {
       fmt::print("ars-gen {}: model '{}' ({} dof: 6 + {} joints), from {}\n",
-                 ars::gen::generator_version(),
-                 model.name, model.dof(), model.joints.size(), args.description);
+                 ars::gen::generator_version(), model.name, model.dof(), model.joints.size(),
+                 args.description);
       for (const std::string& note : model.notes) fmt::print("  note: {}\n", note);
       fmt::print("  {:<44} {:>6} {:>6} {:>5} {:>5} {:>7} {:>9}\n", "kernel", "mul", "add", "div",
                  "trig", "total", "time");

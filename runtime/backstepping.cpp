@@ -15,9 +15,10 @@ std::string ControllerOptions::check() const {
     return fmt::format("controller.min_thrust: expected a thrust > 0 N, found {}", min_thrust);
   const double orthogonality = (R_BS.transpose() * R_BS - Eigen::Matrix3d::Identity()).norm();
   if (!(orthogonality < 1e-9) || !(std::abs(R_BS.determinant() - 1) < 1e-9))
-    return fmt::format("controller.R_BS: expected a rotation matrix, found |R^T R - I| = {:.3g}, "
-                       "det = {:.6g}",
-                       orthogonality, R_BS.determinant());
+    return fmt::format(
+        "controller.R_BS: expected a rotation matrix, found |R^T R - I| = {:.3g}, "
+        "det = {:.6g}",
+        orthogonality, R_BS.determinant());
   return {};
 }
 
@@ -41,8 +42,8 @@ BacksteppingController::BacksteppingController(Model model, Gains gains, Control
   W_.setZero(r, 3);
   rhs_.setZero(r);
   v_.setZero(r);
-  for (Eigen::VectorXd* x : {&state_.eta, &state_.eta_star, &state_.eta_tilde, &state_.sigma_r,
-                             &state_.tau})
+  for (Eigen::VectorXd* x :
+       {&state_.eta, &state_.eta_star, &state_.eta_tilde, &state_.sigma_r, &state_.tau})
     x->setZero(r);
   state_.u_bar.setZero(dof);
   reset(Measurement(n_));
@@ -105,12 +106,12 @@ const Eigen::VectorXd& BacksteppingController::step(const Measurement& m, const 
   // division by the model's total mass.
   s.B11 = B_(0, 0);
   s.c1_g1 = bias_.head<3>();
-  const Eigen::Vector3d f = s.u * R_WB * e3;                                  // u R_WB e3
-  s.delta1 = m.v_W - ref.v_W;                                                 // eq. (4)
+  const Eigen::Vector3d f = s.u * R_WB * e3;                                            // u R_WB e3
+  s.delta1 = m.v_W - ref.v_W;                                                           // eq. (4)
   s.delta2 = s.delta1 + (g.alpha1 / g.k1) * s.sigma1 + (f - s.c1_g1) / (g.k1 * s.B11);  // eq. (11)
   s.F_star = g.k1 * s.B11 *
              (g.alpha1 * s.sigma1 - (g.k1 + g.k2) * s.delta2 - (g.alpha1 / g.k1) * s.delta1 -
-              g.alpha2 * s.sigma2);                                           // eq. (15)
+              g.alpha2 * s.sigma2);  // eq. (15)
 
   // R_WB^T F* = (u wy*, -u wx*, u_dot*), eq. (14): desired roll and pitch rates, thrust rate.
   const Eigen::Vector3d F_B = R_WB.transpose() * s.F_star;
@@ -135,7 +136,7 @@ const Eigen::VectorXd& BacksteppingController::step(const Measurement& m, const 
   s.eta.tail(n_) = m.q_dot;
   s.eta_star.head<3>() = R_SB * s.omega_B_star;
   s.eta_star.tail(n_) = ref.q_dot;
-  s.eta_tilde = s.eta - s.eta_star;                                           // eq. (26)
+  s.eta_tilde = s.eta - s.eta_star;  // eq. (26)
 
   // Eq. (27) without forming B^-1. Split xi into t (translation, 3) and r (Euler angles and
   // joints, 3 + n). A = [Bi_22 Bi_23; Bi_32 Bi_33] is the r block of B^-1 (the paper's second
@@ -151,15 +152,15 @@ const Eigen::VectorXd& BacksteppingController::step(const Measurement& m, const 
   // which is the paper's law exactly (tests/runtime compare it with the literal B^-1 form).
   const int r = 3 + n_;
   const Eigen::Matrix3d B_tt = B_.topLeftCorner<3, 3>();
-  W_.noalias() = B_.bottomLeftCorner(r, 3) * B_tt.inverse();               // B_rt B_tt^-1
+  W_.noalias() = B_.bottomLeftCorner(r, 3) * B_tt.inverse();  // B_rt B_tt^-1
   S_ = B_.bottomRightCorner(r, r);
-  S_.noalias() -= W_ * B_.topRightCorner(3, r);                             // A^-1
+  S_.noalias() -= W_ * B_.topRightCorner(3, r);    // A^-1
   const Eigen::Vector3d f_next = s.u * R_WB * e3;  // the thrust about to be applied
   const Eigen::Vector3d y_t = bias_.head<3>() - f_next;
 
   v_ = -gains_.inner.K_r.cwiseProduct(s.eta_tilde) - gains_.inner.alpha_r.cwiseProduct(s.sigma_r);
   rhs_.head<3>() = T_inv * R_WS * v_.head<3>() - T_inv * T_dot * T_inv * R_WS * omega_S;
-  rhs_.tail(n_) = v_.tail(n_);                                              // G v - c_r
+  rhs_.tail(n_) = v_.tail(n_);  // G v - c_r
   s.tau = bias_.tail(r);
   s.tau.noalias() -= W_ * y_t;
   s.tau.noalias() += S_ * rhs_;

@@ -5,10 +5,10 @@
 // control step never touches the heap.
 //
 // Conventions (those of the generated kernels):
-//   xi = (x, y, z, roll, pitch, yaw, q1..qn); world frame W z up; R_WB = Rz(yaw) Ry(pitch) Rx(roll);
-//   T(phi) with omega_W = T phi_dot, the angular velocity of B in W *expressed in W* (this is
-//   the paper's T: it writes phi_dot = T^-1 bRs omega, and bRs omega is the angular velocity
-//   expressed in {Rb} = W); u_bar = (u R_WB e3, Gamma, tau_a) with Gamma the generalised
+//   xi = (x, y, z, roll, pitch, yaw, q1..qn); world frame W z up; R_WB = Rz(yaw) Ry(pitch)
+//   Rx(roll); T(phi) with omega_W = T phi_dot, the angular velocity of B in W *expressed in W*
+//   (this is the paper's T: it writes phi_dot = T^-1 bRs omega, and bRs omega is the angular
+//   velocity expressed in {Rb} = W); u_bar = (u R_WB e3, Gamma, tau_a) with Gamma the generalised
 //   torque conjugate to the Euler angles.
 //
 // The sign in eq. (17). The paper writes omega = sRu uomega_u = (-wx, wy, -wz) and then
@@ -69,13 +69,13 @@ struct ControllerOptions {
 
 /// The controller's internal signals after a step, for logs and tests.
 struct ControllerState {
-  Eigen::Vector3d delta1, sigma1, delta2, sigma2;  ///< eqs. (4), (11), (12), in W, m/s and m
-  Eigen::Vector3d F_star;                          ///< eq. (15), in W, N/s
-  Eigen::Vector3d c1_g1;                           ///< c1 + g1 of eq. (6) at the measurement, N
-  double B11 = 0;                                  ///< B11 = m_total (the model's), kg
-  double u = 0;                                    ///< thrust applied over the next period, N
-  double u_dot_star = 0;                           ///< eq. (15), N/s
-  Eigen::Vector3d omega_B_star;                    ///< desired body rates (wx*, wy*, wz*), rad/s
+  Eigen::Vector3d delta1, sigma1, delta2, sigma2;     ///< eqs. (4), (11), (12), in W, m/s and m
+  Eigen::Vector3d F_star;                             ///< eq. (15), in W, N/s
+  Eigen::Vector3d c1_g1;                              ///< c1 + g1 of eq. (6) at the measurement, N
+  double B11 = 0;                                     ///< B11 = m_total (the model's), kg
+  double u = 0;                                       ///< thrust applied over the next period, N
+  double u_dot_star = 0;                              ///< eq. (15), N/s
+  Eigen::Vector3d omega_B_star;                       ///< desired body rates (wx*, wy*, wz*), rad/s
   Eigen::VectorXd eta, eta_star, eta_tilde, sigma_r;  ///< eq. (26), (omega_S, q_dot), 3 + n
   Eigen::VectorXd tau;                                ///< (Gamma, tau_a) of eq. (27), 3 + n
   Eigen::VectorXd u_bar;                              ///< the generalised input of eq. (3), 6 + n

@@ -31,12 +31,11 @@ std::string check_diagonal(const char* name, const Eigen::VectorXd& d, int size,
 
 std::string Gains::check(int num_joints) const {
   const int size = 3 + num_joints;
-  for (std::string m : {check_scalar("outer.k1", outer.k1, true),
-                        check_scalar("outer.alpha1", outer.alpha1, false),
-                        check_scalar("outer.k2", outer.k2, true),
-                        check_scalar("outer.alpha2", outer.alpha2, false),
-                        check_diagonal("inner.K_r", inner.K_r, size, num_joints, true),
-                        check_diagonal("inner.alpha_r", inner.alpha_r, size, num_joints, false)})
+  for (std::string m :
+       {check_scalar("outer.k1", outer.k1, true), check_scalar("outer.alpha1", outer.alpha1, false),
+        check_scalar("outer.k2", outer.k2, true), check_scalar("outer.alpha2", outer.alpha2, false),
+        check_diagonal("inner.K_r", inner.K_r, size, num_joints, true),
+        check_diagonal("inner.alpha_r", inner.alpha_r, size, num_joints, false)})
     if (!m.empty()) return m;
   return {};
 }

@@ -16,8 +16,8 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& r) {
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll), the ZYX convention of the generated kernels.
 inline Eigen::Matrix3d rotation_zyx(double roll, double pitch, double yaw) {
-  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch),
-               sp = std::sin(pitch), cy = std::cos(yaw), sy = std::sin(yaw);
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch),
+               cy = std::cos(yaw), sy = std::sin(yaw);
   Eigen::Matrix3d R;
   R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
       sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //

@@ -9,9 +9,10 @@ namespace ars::runtime {
 Model::Model(const ars_kernels* kernels) : kernels_(kernels) {
   if (kernels == nullptr) throw std::invalid_argument("ars::runtime::Model: kernels is null");
   if (kernels->dof != 6 + kernels->num_joints)
-    throw std::invalid_argument(fmt::format("ars::runtime::Model '{}': expected dof = 6 + joints, "
-                                            "found dof {} with {} joints",
-                                            kernels->name, kernels->dof, kernels->num_joints));
+    throw std::invalid_argument(
+        fmt::format("ars::runtime::Model '{}': expected dof = 6 + joints, "
+                    "found dof {} with {} joints",
+                    kernels->name, kernels->dof, kernels->num_joints));
   theta_.resize(kernels->num_params);
   kernels->default_parameters(theta_.data());
 }
@@ -25,14 +26,15 @@ void Model::set_theta(const Eigen::VectorXd& theta) {
     throw std::invalid_argument(fmt::format("model '{}': expected {} parameters, found {}",
                                             kernels_->name, num_params(), theta.size()));
   if (!theta.allFinite())
-    throw std::invalid_argument(fmt::format("model '{}': expected finite parameters",
-                                            kernels_->name));
+    throw std::invalid_argument(
+        fmt::format("model '{}': expected finite parameters", kernels_->name));
   theta_ = theta;
 }
 
 namespace {
 double add_bodies(double m, const ars_parameter_layout& p, const Eigen::VectorXd& theta) {
-  for (int body = 0; body < p.num_bodies; ++body) m += theta(ars_body_parameter(&p, body, ARS_BODY_M));
+  for (int body = 0; body < p.num_bodies; ++body)
+    m += theta(ars_body_parameter(&p, body, ARS_BODY_M));
   return m;
 }
 }  // namespace

@@ -17,7 +17,6 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-
 }  // namespace
 
 RunResult run_and_write(const Scenario& scenario, const std::string& dir, bool plots,

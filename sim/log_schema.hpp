@@ -27,7 +27,7 @@ struct LogSample {
   const Eigen::VectorXd* xi_dot = nullptr;
   Eigen::Vector3d omega_W = Eigen::Vector3d::Zero();  ///< true angular velocity in W
   Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();  ///< ... in B
-  Eigen::Vector4d q_WB{1, 0, 0, 0};  ///< true attitude quaternion (w, x, y, z)
+  Eigen::Vector4d q_WB{1, 0, 0, 0};                   ///< true attitude quaternion (w, x, y, z)
   const runtime::Measurement* measurement = nullptr;
   const runtime::Reference* reference = nullptr;
   const runtime::ControllerState* controller = nullptr;

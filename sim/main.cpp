@@ -1,11 +1,10 @@
 // The `ars` command line: closed-loop runs of scenario files, and gain-tuning jobs.
 //
-//   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--plant-base B] [--no-plots] [--quiet]
-//   ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]  (sim/campaign/cli.hpp)
-//   ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume] [--quiet]
-//   ars reproduce --out DIR [--seeds N] [--plant-base B] [--quiet]
-//   ars tune JOB.yaml --out DIR [--quiet]          (sim/tune/cli.hpp)
-//   ars [COMMAND] --help                           (usage on stdout, exit 0)
+//   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--plant-base B] [--no-plots]
+//   [--quiet] ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]
+//   (sim/campaign/cli.hpp) ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume]
+//   [--quiet] ars reproduce --out DIR [--seeds N] [--plant-base B] [--quiet] ars tune JOB.yaml
+//   --out DIR [--quiet]          (sim/tune/cli.hpp) ars [COMMAND] --help (usage on stdout, exit 0)
 //
 // sim writes DIR/log.csv, DIR/summary.json and DIR/*.png; campaign runs a campaign file or a
 // scenario over seeds 1..N and writes DIR/summary.json, runs.csv, journal.tsv, plots; reproduce
@@ -38,44 +37,51 @@
 namespace {
 
 void print_run(const ars::sim::RunResult& run) {
-    fmt::print("ars sim {}: {:.1f} s simulated in {:.2f} s wall ({:.0f}x real time){}\n",
-               run.scenario.name, run.outcome.end_time, run.wall_seconds, run.outcome.end_time / run.wall_seconds,
-               run.scenario.integral ? "" : ", integral terms off");
-    if (!run.summary.visual_servo)
-      fmt::print("  RMS tracking error after {} s (fraction of the reference amplitude):\n",
-                 run.scenario.metrics.transient);
-    for (const auto& c : run.summary.visual_servo ? decltype(run.summary.channels){} : run.summary.channels)
-      fmt::print("    {:8s} rms {:.3e} {:6s} amplitude {:.3g}  ({:.2f}%)\n", c.name, c.rms, c.unit,
-                 c.amplitude, 100 * c.rms_fraction);
-    for (const auto& e : run.summary.events) {
-      fmt::print("  payload {} kg at {} s: thrust {:.3f} N -> {:.3f} N (delta {:.3f} N, m g = "
-                 "{:.3f} N)\n",
-                 e.mass, e.time, e.thrust_before, e.thrust_after, e.thrust_delta, e.expected_delta);
-      for (const auto& c : e.channels)
-        fmt::print("    {:8s} worst {:+.3e} at {:.3f} s, back within {:.0f}% after {:.3f} s{}, "
-                   "mean error after {:+.3e}\n",
-                   c.name, c.worst, c.worst_time, 100 * run.scenario.metrics.tolerance, c.recovery_time,
-                   c.recovered ? "" : " (NOT recovered)", c.mean_after);
-    }
-    if (run.summary.visual_servo) {
-      const auto& v = *run.summary.visual_servo;
-      fmt::print("  visual servo from {:.2f} m (starting at t = {} s): |e| {:.3g} -> {:.3g}, 3D error "
-                 "{:.3g} m -> {:.3g} m\n",
-                 v.initial_distance, v.servo_start, v.error_norm_start, v.error_norm_end,
-                 v.error3d_start, v.error3d_end);
-      fmt::print("    below {} m after {:.2f} s; RMS 3D error over the last {} s {:.3g} m: {}\n",
-                 v.tolerance, v.time_to_tolerance, v.final_window, v.rms3d_final,
-                 v.reached ? "reached" : "NOT reached");
-      fmt::print("    W: UAV {:.3f} -> {:.3f}, arm {:.3f} -> {:.3f}; thrust [{:.2f}, {:.2f}] N; max "
-                 "tilt {:.2f} deg; joints within limits: {}\n",
-                 v.uav_weight_start, v.uav_weight_end, v.arm_weight_start, v.arm_weight_end,
-                 v.thrust_min, v.thrust_max, v.max_tilt_deg, v.joints_within_limits ? "yes" : "NO");
-      fmt::print("    total variation: thrust {:.3g} N/s, torques {:.3g} N m/s, v* {:.3g} m/s^2; "
-                 "frames with lost points {} of {}\n",
-                 v.thrust_variation, v.torque_variation, v.reference_variation,
-                 v.frames_with_lost_points, v.frames);
-    }
-    fmt::print("  {}\n  outputs in {}\n", run.plot_message, run.dir);
+  fmt::print("ars sim {}: {:.1f} s simulated in {:.2f} s wall ({:.0f}x real time){}\n",
+             run.scenario.name, run.outcome.end_time, run.wall_seconds,
+             run.outcome.end_time / run.wall_seconds,
+             run.scenario.integral ? "" : ", integral terms off");
+  if (!run.summary.visual_servo)
+    fmt::print("  RMS tracking error after {} s (fraction of the reference amplitude):\n",
+               run.scenario.metrics.transient);
+  for (const auto& c :
+       run.summary.visual_servo ? decltype(run.summary.channels){} : run.summary.channels)
+    fmt::print("    {:8s} rms {:.3e} {:6s} amplitude {:.3g}  ({:.2f}%)\n", c.name, c.rms, c.unit,
+               c.amplitude, 100 * c.rms_fraction);
+  for (const auto& e : run.summary.events) {
+    fmt::print(
+        "  payload {} kg at {} s: thrust {:.3f} N -> {:.3f} N (delta {:.3f} N, m g = "
+        "{:.3f} N)\n",
+        e.mass, e.time, e.thrust_before, e.thrust_after, e.thrust_delta, e.expected_delta);
+    for (const auto& c : e.channels)
+      fmt::print(
+          "    {:8s} worst {:+.3e} at {:.3f} s, back within {:.0f}% after {:.3f} s{}, "
+          "mean error after {:+.3e}\n",
+          c.name, c.worst, c.worst_time, 100 * run.scenario.metrics.tolerance, c.recovery_time,
+          c.recovered ? "" : " (NOT recovered)", c.mean_after);
+  }
+  if (run.summary.visual_servo) {
+    const auto& v = *run.summary.visual_servo;
+    fmt::print(
+        "  visual servo from {:.2f} m (starting at t = {} s): |e| {:.3g} -> {:.3g}, 3D error "
+        "{:.3g} m -> {:.3g} m\n",
+        v.initial_distance, v.servo_start, v.error_norm_start, v.error_norm_end, v.error3d_start,
+        v.error3d_end);
+    fmt::print("    below {} m after {:.2f} s; RMS 3D error over the last {} s {:.3g} m: {}\n",
+               v.tolerance, v.time_to_tolerance, v.final_window, v.rms3d_final,
+               v.reached ? "reached" : "NOT reached");
+    fmt::print(
+        "    W: UAV {:.3f} -> {:.3f}, arm {:.3f} -> {:.3f}; thrust [{:.2f}, {:.2f}] N; max "
+        "tilt {:.2f} deg; joints within limits: {}\n",
+        v.uav_weight_start, v.uav_weight_end, v.arm_weight_start, v.arm_weight_end, v.thrust_min,
+        v.thrust_max, v.max_tilt_deg, v.joints_within_limits ? "yes" : "NO");
+    fmt::print(
+        "    total variation: thrust {:.3g} N/s, torques {:.3g} N m/s, v* {:.3g} m/s^2; "
+        "frames with lost points {} of {}\n",
+        v.thrust_variation, v.torque_variation, v.reference_variation, v.frames_with_lost_points,
+        v.frames);
+  }
+  fmt::print("  {}\n  outputs in {}\n", run.plot_message, run.dir);
 }
 
 // --plant-base: euler_zyx (the model itself) or quaternion (its quaternion twin, sim/plant.hpp).
@@ -149,11 +155,11 @@ int sim_command(const SimArgs& args) {
   }
 }
 
-
 void print_campaign(const ars::campaign::Result& c, const std::string& dir) {
-  fmt::print("ars campaign {}: {} of {} seeds pass ({:.0f}%), {} threads, {:.1f} s wall; outputs "
-             "in {}\n",
-             c.name, c.passed, c.runs.size(), 100 * c.share, c.threads, c.wall_seconds, dir);
+  fmt::print(
+      "ars campaign {}: {} of {} seeds pass ({:.0f}%), {} threads, {:.1f} s wall; outputs "
+      "in {}\n",
+      c.name, c.passed, c.runs.size(), 100 * c.share, c.threads, c.wall_seconds, dir);
 }
 
 struct ReproduceArgs {
@@ -199,11 +205,10 @@ int reproduce_command(const ReproduceArgs& args) {
           fmt::print(stderr, "ars reproduce [{}/{}] {}: {} / {} runs done\n", k + 1, list.size(),
                      e.name, done, total);
       };
-      results.push_back(ars::sim::run_experiment(e, out_dir, seeds, run_progress,
-                                                 campaign_progress, args.plant_base));
+      results.push_back(ars::sim::run_experiment(e, out_dir, seeds, run_progress, campaign_progress,
+                                                 args.plant_base));
       if (results.back().run) print_run(*results.back().run);
-      if (results.back().campaign)
-        print_campaign(*results.back().campaign, out_dir + "/" + e.name);
+      if (results.back().campaign) print_campaign(*results.back().campaign, out_dir + "/" + e.name);
       diverged = diverged || results.back().diverged();
     }
     ars::sim::write_file_atomically(out_dir + "/REPORT.md", ars::sim::report_markdown(results));
@@ -218,9 +223,10 @@ int reproduce_command(const ReproduceArgs& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app("Closed-loop runs of scenario files, campaigns over seeds, the paper's experiments "
-               "and gain tuning.",
-               "ars");
+  CLI::App app(
+      "Closed-loop runs of scenario files, campaigns over seeds, the paper's experiments "
+      "and gain tuning.",
+      "ars");
   app.require_subcommand(1);
   SimArgs sim_args;
   ars::campaign::CampaignArgs campaign_args;

@@ -99,7 +99,8 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
     out.error_norm_end = log.at(log.rows() - 1, e_col);
     out.error3d_end = log.at(log.rows() - 1, max_col);
   }
-  out.time_to_tolerance = last_above < 0 ? 0 : (last_above < end - 1e-9 ? last_above - v.warmup : std::nan(""));
+  out.time_to_tolerance =
+      last_above < 0 ? 0 : (last_above < end - 1e-9 ? last_above - v.warmup : std::nan(""));
   out.rms3d_final = n3d ? std::sqrt(sum3d / n3d) : std::nan("");
   out.reached = !sim.outcome().diverged && out.rms3d_final < v.tolerance;
   if (c0) out.uav_weight_start = wu0 / c0, out.arm_weight_start = wa0 / c0;
@@ -139,7 +140,8 @@ Summary compute_summary(const Simulation& sim) {
     }
     cm.rms = count ? std::sqrt(sum / count) : std::nan("");
     cm.rms_fraction = ch.amplitude > 0 ? cm.rms / ch.amplitude : 0;
-    if (ch.amplitude > 0) out.worst_rms_fraction = std::max(out.worst_rms_fraction, cm.rms_fraction);
+    if (ch.amplitude > 0)
+      out.worst_rms_fraction = std::max(out.worst_rms_fraction, cm.rms_fraction);
     out.channels.push_back(cm);
   }
 
@@ -203,9 +205,12 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   j["model"] = s.model;
   j["integral_terms"] = s.integral;
   const runtime::Gains& gains = sim.controller().gains();
-  j["gains"] = {{"preset", s.gains_preset},       {"k1", gains.outer.k1},
-                {"alpha1", gains.outer.alpha1},   {"k2", gains.outer.k2},
-                {"alpha2", gains.outer.alpha2},   {"K_r", list(gains.inner.K_r)},
+  j["gains"] = {{"preset", s.gains_preset},
+                {"k1", gains.outer.k1},
+                {"alpha1", gains.outer.alpha1},
+                {"k2", gains.outer.k2},
+                {"alpha2", gains.outer.alpha2},
+                {"K_r", list(gains.inner.K_r)},
                 {"alpha_r", list(gains.inner.alpha_r)}};
   j["rates"] = {{"control_hz", s.control_rate},
                 {"camera_hz", s.camera_rate},
@@ -269,16 +274,17 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
                                 {"outside_fraction_after", c.outside_fraction},
                                 {"mean_error_before", c.mean_before}});
     const double w = s.metrics.thrust_window, lag = s.metrics.thrust_lag;
-    events.push_back({{"time_s", ev.time},
-                      {"payload_kg", ev.mass},
-                      {"tolerance_fraction", s.metrics.tolerance},
-                      {"recovery_limit_s", s.metrics.recovery_limit},
-                      {"thrust_before_N", ev.thrust_before},
-                      {"thrust_after_N", ev.thrust_after},
-                      {"thrust_delta_N", ev.thrust_delta},
-                      {"expected_delta_N", ev.expected_delta},
-                      {"thrust_windows_s", {{ev.time - w, ev.time}, {ev.time - w + lag, ev.time + lag}}},
-                      {"channels", event_channels}});
+    events.push_back(
+        {{"time_s", ev.time},
+         {"payload_kg", ev.mass},
+         {"tolerance_fraction", s.metrics.tolerance},
+         {"recovery_limit_s", s.metrics.recovery_limit},
+         {"thrust_before_N", ev.thrust_before},
+         {"thrust_after_N", ev.thrust_after},
+         {"thrust_delta_N", ev.thrust_delta},
+         {"expected_delta_N", ev.expected_delta},
+         {"thrust_windows_s", {{ev.time - w, ev.time}, {ev.time - w + lag, ev.time + lag}}},
+         {"channels", event_channels}});
   }
   j["events"] = events;
   if (summary.visual_servo) {
@@ -298,9 +304,8 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
     vj["servo_start_s"] = v.servo_start;
     vj["initial_distance_m"] = v.initial_distance;
     vj["target_points_W"] = targets;
-    vj["camera"] = {{"fx", vs.camera.fx},       {"fy", vs.camera.fy},
-                    {"cx", vs.camera.cx},       {"cy", vs.camera.cy},
-                    {"width", vs.camera.width}, {"height", vs.camera.height}};
+    vj["camera"] = {{"fx", vs.camera.fx}, {"fy", vs.camera.fy},       {"cx", vs.camera.cx},
+                    {"cy", vs.camera.cy}, {"width", vs.camera.width}, {"height", vs.camera.height}};
     vj["noise_sd"] = {{"image_normalised", vs.noise.image}, {"depth_m", vs.noise.depth}};
     vj["camera_seeds"] = {sim.camera()->image_seed(), sim.camera()->depth_seed()};
     vj["error_norm_start"] = v.error_norm_start;

@@ -15,24 +15,25 @@ namespace ars::sim {
 struct ChannelMetrics {
   std::string name, unit;
   double amplitude = 0;
-  double rms = 0;            ///< RMS(true - reference) for t >= transient
-  double rms_fraction = 0;   ///< rms / amplitude (0 when the amplitude is 0)
-  double max_abs = 0;        ///< max |true - reference| for t >= transient
+  double rms = 0;           ///< RMS(true - reference) for t >= transient
+  double rms_fraction = 0;  ///< rms / amplitude (0 when the amplitude is 0)
+  double max_abs = 0;       ///< max |true - reference| for t >= transient
 };
 
 /// One channel's response to a payload event.
 struct ChannelEventMetrics {
   std::string name;
-  double worst = 0;          ///< the signed error of largest magnitude in [t_e, t_e + recovery_limit]
-  double worst_time = 0;     ///< s
-  double recovery_time = 0;  ///< last time |error| > tolerance x amplitude, minus t_e (0: never out)
-  bool recovered = false;    ///< within tolerance from t_e + recovery_time to the end of the run
-  bool within_limit = false; ///< recovered and recovery_time <= recovery_limit
-  double mean_after = 0;     ///< mean error over [t_e + recovery_limit, end]: the lasting offset
-  double rms_after = 0;      ///< RMS error over the same window
-  bool disturbed = false;    ///< outside the band at some time in [t_e, t_e + recovery_limit]
+  double worst = 0;       ///< the signed error of largest magnitude in [t_e, t_e + recovery_limit]
+  double worst_time = 0;  ///< s
+  double recovery_time =
+      0;                   ///< last time |error| > tolerance x amplitude, minus t_e (0: never out)
+  bool recovered = false;  ///< within tolerance from t_e + recovery_time to the end of the run
+  bool within_limit = false;    ///< recovered and recovery_time <= recovery_limit
+  double mean_after = 0;        ///< mean error over [t_e + recovery_limit, end]: the lasting offset
+  double rms_after = 0;         ///< RMS error over the same window
+  bool disturbed = false;       ///< outside the band at some time in [t_e, t_e + recovery_limit]
   double outside_fraction = 0;  ///< the share of the samples in [t_e, end] outside the band
-  double mean_before = 0;    ///< mean error over [transient, t_e): the offset before the event
+  double mean_before = 0;       ///< mean error over [transient, t_e): the offset before the event
 };
 
 /// The effect of one payload event.
@@ -55,15 +56,16 @@ struct JointRange {
 /// The visual servo's run (section V.B of the paper): positioning, convergence, the weights,
 /// the ranges of Fig. 5 and the smoothness of the commands. Times are from the servo's start.
 struct VisualServoMetrics {
-  double servo_start = 0;          ///< s (after the warm-up)
-  double initial_distance = 0;     ///< |p_WB - the target's centroid| at the start, m
+  double servo_start = 0;       ///< s (after the warm-up)
+  double initial_distance = 0;  ///< |p_WB - the target's centroid| at the start, m
   double error_norm_start = 0, error_norm_end = 0;  ///< ||e||
   double error3d_start = 0, error3d_end = 0;        ///< max over the points of |p_ri - p_oi|, m
-  double tolerance = 0;            ///< m, from the scenario
-  double time_to_tolerance = 0;    ///< s from the start until the max 3D error stays below tolerance (NaN: never)
-  double final_window = 0;         ///< s
-  double rms3d_final = 0;          ///< RMS of |p_ri - p_oi| over the points and the final window, m
-  bool reached = false;            ///< rms3d_final < tolerance and the run did not diverge
+  double tolerance = 0;                             ///< m, from the scenario
+  double time_to_tolerance =
+      0;  ///< s from the start until the max 3D error stays below tolerance (NaN: never)
+  double final_window = 0;  ///< s
+  double rms3d_final = 0;   ///< RMS of |p_ri - p_oi| over the points and the final window, m
+  bool reached = false;     ///< rms3d_final < tolerance and the run did not diverge
   double uav_weight_start = 0, arm_weight_start = 0;  ///< mean W entries over the first second
   double uav_weight_end = 0, arm_weight_end = 0;      ///< ... and over the final window
   double thrust_min = 0, thrust_max = 0;              ///< N, over the servo's run
@@ -75,15 +77,15 @@ struct VisualServoMetrics {
   double torque_variation = 0;     ///< sum over joints of sum |d tau_j| / T, N m/s
   double reference_variation = 0;  ///< sum |d v*| / T (|.| of the vector), m/s^2
   long frames = 0, frames_with_lost_points = 0;
-  double max_condition = 0;        ///< of J W^1/2 over the frames
-  double saturated_share = 0;      ///< share of control steps whose command was scaled down
+  double max_condition = 0;    ///< of J W^1/2 over the frames
+  double saturated_share = 0;  ///< share of control steps whose command was scaled down
 };
 
 /// Every metric of a run.
 struct Summary {
   std::vector<ChannelMetrics> channels;
   std::vector<EventMetrics> events;
-  double worst_rms_fraction = 0;  ///< max over channels with an amplitude > 0
+  double worst_rms_fraction = 0;                   ///< max over channels with an amplitude > 0
   std::optional<VisualServoMetrics> visual_servo;  ///< for visual-servo scenarios
 };
 

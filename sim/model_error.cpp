@@ -9,8 +9,9 @@
 
 namespace ars::sim {
 
-std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta, const ars_parameter_layout& layout,
-                                          double fraction, std::uint64_t seed) {
+std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta,
+                                          const ars_parameter_layout& layout, double fraction,
+                                          std::uint64_t seed) {
   if (!(fraction >= 0 && fraction < 1))
     throw std::invalid_argument("model_error.fraction: expected a fraction in [0, 1)");
   if (theta.size() < std::max(layout.payload_mass, layout.gravity) + 1 ||

@@ -29,7 +29,8 @@ struct BodyError {
 /// about `fraction`; a scaled PD inertia stays PD and keeps its triangle inequalities.
 /// The payload mass and gravity are left alone (the controller does not know the payload;
 /// gravity is a constant of nature). `fraction` in [0, 1). Returns the factors per body.
-std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta, const ars_parameter_layout& layout,
-                                          double fraction, std::uint64_t seed);
+std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta,
+                                          const ars_parameter_layout& layout, double fraction,
+                                          std::uint64_t seed);
 
 }  // namespace ars::sim

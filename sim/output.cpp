@@ -38,17 +38,19 @@ std::string csv_text(const Simulation& sim) {
   const std::uint64_t* seeds = sim.sensors().stream_seeds();
   std::string out;
   out.reserve(log.values().size() * 12 + 4096);
-  out += fmt::format("# ars sim: scenario '{}' ({}), model '{}', duration {} s, control {} Hz, "
-                     "camera {} Hz, RK4 x {} per control period\n",
-                     s.name, s.file, s.model, s.duration, s.control_rate, s.camera_rate,
-                     s.plant_substeps);
-  out += fmt::format("# seeds: scenario {}, noise {} (streams attitude {}, angular_velocity {}, "
-                     "velocity {}, joint_angle {}, joint_rate {}), model_error {}\n",
-                     s.seed, s.noise_seed(), seeds[0], seeds[1], seeds[2], seeds[3], seeds[4],
-                     s.model_error_seed());
-  out += fmt::format("# model error fraction {}, integral terms {}; frames: W world (z up), B body, "
-                     "S camera; references held at the camera rate\n",
-                     s.model_error, s.integral ? "on" : "off");
+  out += fmt::format(
+      "# ars sim: scenario '{}' ({}), model '{}', duration {} s, control {} Hz, "
+      "camera {} Hz, RK4 x {} per control period\n",
+      s.name, s.file, s.model, s.duration, s.control_rate, s.camera_rate, s.plant_substeps);
+  out += fmt::format(
+      "# seeds: scenario {}, noise {} (streams attitude {}, angular_velocity {}, "
+      "velocity {}, joint_angle {}, joint_rate {}), model_error {}\n",
+      s.seed, s.noise_seed(), seeds[0], seeds[1], seeds[2], seeds[3], seeds[4],
+      s.model_error_seed());
+  out += fmt::format(
+      "# model error fraction {}, integral terms {}; frames: W world (z up), B body, "
+      "S camera; references held at the camera rate\n",
+      s.model_error, s.integral ? "on" : "off");
   if (sim.outcome().diverged) out += "# " + sim.outcome().message + "\n";
   const std::vector<LogColumn>& columns = log.columns();
   for (size_t c = 0; c < columns.size(); ++c) {
@@ -126,9 +128,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   auto xy_col = [&](const LogGroup& g, int i, int a) { return gcol(g, 2 * (i - 1) + a); };
   const size_t used = col("used_points");
   auto servo_only = [&](size_t c) { return fmt::format("(${}>0?${}:1/0)", used, c); };
-  auto servo_positive = [&](size_t c) {
-    return fmt::format("(${0}>0&&${1}>0?${1}:1/0)", used, c);
-  };
+  auto servo_positive = [&](size_t c) { return fmt::format("(${0}>0&&${1}>0?${1}:1/0)", used, c); };
 
   // The rows the servo ran in, and the image-plane extent of its points there (px).
   size_t first = log.rows(), last = 0, servo_rows = 0;
@@ -156,10 +156,11 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   std::string time_marks = std::string(kResetAxes) + events;
   if (t_end > 0) time_marks += fmt::format("set xrange [0:{:.6g}]\n", t_end);
   if (vs.warmup > 0)
-    time_marks += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb "
-                              "'dark-green'\nset label 'servo starts' at {0},graph 0.5 center "
-                              "rotate by 90 offset -1.5,0 tc rgb 'dark-green'\n",
-                              vs.warmup);
+    time_marks += fmt::format(
+        "set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb "
+        "'dark-green'\nset label 'servo starts' at {0},graph 0.5 center "
+        "rotate by 90 offset -1.5,0 tc rgb 'dark-green'\n",
+        vs.warmup);
   std::string gp;
   // Plots of the servo's own signals need at least two decimated rows of them (EVERY = 10);
   // gnuplot stops the script at a plot with no defined point.
@@ -172,28 +173,30 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     // The image error (28), each component, and its norm with the adaptive gain lambda.
     files.push_back("visual_error.png");
     gp += out_file("visual_error.png") + time_marks;
-    gp += fmt::format("set multiplot layout 2,1 title '{}: image error e = s_r - s_o (28) and the "
-                      "gain lambda'\n", title);
+    gp += fmt::format(
+        "set multiplot layout 2,1 title '{}: image error e = s_r - s_o (28) and the "
+        "gain lambda'\n",
+        title);
     gp += std::string(kStackMargins) +
           "set ylabel 'e_i [1] (normalised image)'\nset key top right maxrows 4\n";
     std::string s = "plot ";
     for (int i = 1; i <= m; ++i)
       for (int a = 0; a < 2; ++a)
-        s += fmt::format("{}'log.csv' every EVERY using 1:{} with lines lw 2 {} dt {} title "
-                         "'e_{}_{}'",
-                         s.size() > 5 ? ", " : "",
-                         servo_only(xy_col(e_cols, i, a)), colour(i), a + 1,
-                         i, xy[a]);
+        s += fmt::format(
+            "{}'log.csv' every EVERY using 1:{} with lines lw 2 {} dt {} title "
+            "'e_{}_{}'",
+            s.size() > 5 ? ", " : "", servo_only(xy_col(e_cols, i, a)), colour(i), a + 1, i, xy[a]);
     gp += s + "\n";
-    gp += "set key top right maxrows 2\nset logscale y\nset format y '%g'\n"
-          "set ylabel '||e|| [1] (log)'\nset ytics nomirror\nset y2tics\n"
-          "set y2label 'lambda [1/s]'\n";
+    gp +=
+        "set key top right maxrows 2\nset logscale y\nset format y '%g'\n"
+        "set ylabel '||e|| [1] (log)'\nset ytics nomirror\nset y2tics\n"
+        "set y2label 'lambda [1/s]'\n";
     gp += fmt::format("set y2range [0:{:.6g}]\n", 1.3 * lambda_max);  // headroom for the key
-    gp += fmt::format("plot 'log.csv' every EVERY using 1:{} axes x1y1 with lines lw 2 {} "
-                      "title '||e|| (left, log)', 'log.csv' every EVERY using 1:{} axes x1y2 with "
-                      "lines lw 2 {} title 'lambda (right)'\n",
-                      servo_positive(col("e_norm")), colour(1), servo_only(col("lambda")),
-                      colour(2));
+    gp += fmt::format(
+        "plot 'log.csv' every EVERY using 1:{} axes x1y1 with lines lw 2 {} "
+        "title '||e|| (left, log)', 'log.csv' every EVERY using 1:{} axes x1y2 with "
+        "lines lw 2 {} title 'lambda (right)'\n",
+        servo_positive(col("e_norm")), colour(1), servo_only(col("lambda")), colour(2));
     gp += "unset multiplot\n";
   }
 
@@ -202,14 +205,16 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   gp += out_file("error_3d.png") + time_marks;
   gp += fmt::format("set title '{}: 3D error between the part points and the target points'\n",
                     title);
-  gp += "set logscale y\nset format y '%g'\nset ylabel '|p_ri - p_oi| [m] (log)'\n"
-        "set key bottom center\n";
+  gp +=
+      "set logscale y\nset format y '%g'\nset ylabel '|p_ri - p_oi| [m] (log)'\n"
+      "set key bottom center\n";
   {
     std::string s = "plot ";
     for (int i = 1; i <= m; ++i)
-      s += fmt::format("{0}'log.csv' every EVERY using 1:(${1}>0?${1}:1/0) with lines lw 2 {2} "
-                       "title 'point {3}'",
-                       i > 1 ? ", " : "", gcol(err3d, i - 1), colour(i), i);
+      s += fmt::format(
+          "{0}'log.csv' every EVERY using 1:(${1}>0?${1}:1/0) with lines lw 2 {2} "
+          "title 'point {3}'",
+          i > 1 ? ", " : "", gcol(err3d, i - 1), colour(i), i);
     s += fmt::format(", {} with lines dt 2 lw 2 lc rgb 'red' title 'tolerance {} m'", vs.tolerance,
                      vs.tolerance);
     gp += s + "\n";
@@ -220,8 +225,10 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     // target (the paper's Fig. 4(c)); the UAV's share rho_uav on a log axis.
     files.push_back("weights.png");
     gp += out_file("weights.png") + time_marks;
-    gp += fmt::format("set multiplot layout 2,1 title '{}: the weights W of (30), UAV (solid) "
-                      "and arm (dashed)'\n", title);
+    gp += fmt::format(
+        "set multiplot layout 2,1 title '{}: the weights W of (30), UAV (solid) "
+        "and arm (dashed)'\n",
+        title);
     gp += std::string(kStackMargins) +
           "set rmargin 24\nset ylabel 'W_ii [1]'\nset yrange [0:1.05]\nset key outside right top\n";
     std::string s = "plot ";
@@ -237,37 +244,43 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     // The UAV's entries in black and greys, joint j in its colour of joints.png.
     const char* uav_colour[4] = {"#000000", "#808080", "#a0522d", "#c0c0c0"};
     if (uav_equal)
-      s += fmt::format("'log.csv' every EVERY using 1:{} with lines lw 3 lc rgb '{}' title 'UAV "
-                       "(4 equal)'",
-                       servo_only(uav_cols[0]), uav_colour[0]);
+      s += fmt::format(
+          "'log.csv' every EVERY using 1:{} with lines lw 3 lc rgb '{}' title 'UAV "
+          "(4 equal)'",
+          servo_only(uav_cols[0]), uav_colour[0]);
     for (int k = 0; k < 4 && !uav_equal; ++k)
-      s += fmt::format("{}'log.csv' every EVERY using 1:{} with lines lw 3 lc rgb '{}' "
-                       "title 'W_{}'",
-                       k ? ", " : "", servo_only(uav_cols[k]), uav_colour[k], uav[k]);
+      s += fmt::format(
+          "{}'log.csv' every EVERY using 1:{} with lines lw 3 lc rgb '{}' "
+          "title 'W_{}'",
+          k ? ", " : "", servo_only(uav_cols[k]), uav_colour[k], uav[k]);
     for (int j = 1; j <= n; ++j)
       s += fmt::format(", 'log.csv' every EVERY using 1:{} with lines lw 2 dt 2 {} title 'W_q{}'",
                        servo_only(gcol(w_q, j - 1)), colour(j), j);
     gp += s + "\n";
     gp += "set autoscale y\nset logscale y\nset format y '%g'\nset ylabel 'rho_uav [1] (log)'\n";
-    gp += fmt::format("plot 'log.csv' every EVERY using 1:{} with lines lw 2 lc rgb '#000000' "
-                      "title 'rho_uav'\n",
-                      servo_positive(col("rho_uav")));
+    gp += fmt::format(
+        "plot 'log.csv' every EVERY using 1:{} with lines lw 2 lc rgb '#000000' "
+        "title 'rho_uav'\n",
+        servo_positive(col("rho_uav")));
     gp += "unset multiplot\n";
 
     // The image plane: the target's measured points s_o and the part's pseudo-image points
     // s_r, in pixels, the v axis pointing down as in the image.
     files.push_back("image.png");
     gp += out_file("image.png") + kResetAxes;
-    gp += fmt::format("set title '{}: image-plane trajectories (target s_o solid, part s_r "
-                      "dashed)'\n", title);
+    gp += fmt::format(
+        "set title '{}: image-plane trajectories (target s_o solid, part s_r "
+        "dashed)'\n",
+        title);
     gp += "set xlabel 'u [px]'\nset ylabel 'v [px] (down)'\nset size ratio -1\n";
     const double pad = 0.04 * std::max(u_max - u_min, v_max - v_min);
     gp += fmt::format("set xrange [{:.6g}:{:.6g}]\nset yrange [{:.6g}:{:.6g}]\n", u_min - pad,
                       u_max + pad, v_max + pad, v_min - pad);
     if (K.bounded())
-      gp += fmt::format("set object 1 rectangle from 0,0 to {},{} fillstyle empty border lc rgb "
-                        "'black' lw 2 back\n",
-                        K.width, K.height);
+      gp += fmt::format(
+          "set object 1 rectangle from 0,0 to {},{} fillstyle empty border lc rgb "
+          "'black' lw 2 back\n",
+          K.width, K.height);
     auto marks = [&](const char* name, size_t r) {
       std::string b = fmt::format("${} << EOD\nu,v\n", name);
       for (size_t k = 0; k < s_cols.size(); k += 2)
@@ -282,14 +295,15 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
       for (const char* who : {"o", "r"}) {
         const LogGroup& g = who[0] == 'o' ? s_o : s_r;
         const size_t cx = xy_col(g, i, 0), cy = xy_col(g, i, 1);
-        s2 += fmt::format("{}'log.csv' every EVERY using (${}>0?{}*${}+{}:1/0):"
-                          "(${}>0?{}*${}+{}:1/0) with lines lw 2 {} dt {} title '{} {}'",
-                          s2.size() > 5 ? ", " : "", used, K.fx, cx, K.cx, used, K.fy, cy, K.cy,
-                          colour(i), who[0] == 'o' ? 1 : 2,
-                          who[0] == 'o' ? "target s_o" : "part s_r", i);
+        s2 += fmt::format(
+            "{}'log.csv' every EVERY using (${}>0?{}*${}+{}:1/0):"
+            "(${}>0?{}*${}+{}:1/0) with lines lw 2 {} dt {} title '{} {}'",
+            s2.size() > 5 ? ", " : "", used, K.fx, cx, K.cx, used, K.fy, cy, K.cy, colour(i),
+            who[0] == 'o' ? 1 : 2, who[0] == 'o' ? "target s_o" : "part s_r", i);
       }
-    s2 += ", $image_start using 1:2 with points pt 6 ps 2.5 lw 2 lc rgb 'black' title 'start', "
-          "$image_end using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'end'";
+    s2 +=
+        ", $image_start using 1:2 with points pt 6 ps 2.5 lw 2 lc rgb 'black' title 'start', "
+        "$image_end using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'end'";
     gp += s2 + "\n";
   }
 
@@ -297,8 +311,9 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
   files.push_back("paths_3d.png");
   gp += out_file("paths_3d.png") + kResetAxes;
   gp += fmt::format("set title '{}: paths in W (z up)'\n", title);
-  gp += "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset zlabel 'z_W [m]' rotate parallel\n"
-        "set view 60,30,1.1\nset view equal xyz\nset xyplane relative 0\nset key top right\n";
+  gp +=
+      "set xlabel 'x_W [m]'\nset ylabel 'y_W [m]'\nset zlabel 'z_W [m]' rotate parallel\n"
+      "set view 60,30,1.1\nset view equal xyz\nset xyplane relative 0\nset key top right\n";
   {
     const LogGroup* paths[2] = {&p_W, &p_E};
     std::string b = "$target << EOD\nx,y,z,i\n";
@@ -319,26 +334,28 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
           lo(a) = std::min(lo(a), log.at(r, (*g)[a])), hi(a) = std::max(hi(a), log.at(r, (*g)[a]));
     const double half = 0.55 * (hi - lo).maxCoeff();
     const Eigen::Vector3d mid = (lo + hi) / 2;
-    gp += fmt::format("set xrange [{:.6g}:{:.6g}]\nset yrange [{:.6g}:{:.6g}]\nset zrange "
-                      "[{:.6g}:{:.6g}]\n",
-                      mid(0) - half, mid(0) + half, mid(1) - half, mid(1) + half, mid(2) - half,
-                      mid(2) + half);
-    gp += fmt::format("splot 'log.csv' every EVERY using {}:{}:{} with lines lw 2 {} title 'UAV "
-                      "p_W', 'log.csv' every EVERY using {}:{}:{} with lines lw 2 {} title 'end "
-                      "effector p_E', $target using 1:2:3 with points pt 7 ps 1.2 lc rgb 'red' "
-                      "title 'target points', $path_start using 1:2:3 with points pt 6 ps 2.5 lw 2 "
-                      "lc rgb 'black' title 'start'\n",
-                      gcol(p_W, 0), gcol(p_W, 1), gcol(p_W, 2), colour(1), gcol(p_E, 0),
-                      gcol(p_E, 1), gcol(p_E, 2), colour(2));
+    gp += fmt::format(
+        "set xrange [{:.6g}:{:.6g}]\nset yrange [{:.6g}:{:.6g}]\nset zrange "
+        "[{:.6g}:{:.6g}]\n",
+        mid(0) - half, mid(0) + half, mid(1) - half, mid(1) + half, mid(2) - half, mid(2) + half);
+    gp += fmt::format(
+        "splot 'log.csv' every EVERY using {}:{}:{} with lines lw 2 {} title 'UAV "
+        "p_W', 'log.csv' every EVERY using {}:{}:{} with lines lw 2 {} title 'end "
+        "effector p_E', $target using 1:2:3 with points pt 7 ps 1.2 lc rgb 'red' "
+        "title 'target points', $path_start using 1:2:3 with points pt 6 ps 2.5 lw 2 "
+        "lc rgb 'black' title 'start'\n",
+        gcol(p_W, 0), gcol(p_W, 1), gcol(p_W, 2), colour(1), gcol(p_E, 0), gcol(p_E, 1),
+        gcol(p_E, 2), colour(2));
     gp += "set view noequal\nset view 60,30,1\nunset zlabel\n";
   }
 
   // The joint angles against their limits (the paper's Fig. 5 joint range).
   files.push_back("joints.png");
   gp += out_file("joints.png") + time_marks;
-  gp += fmt::format("set multiplot layout {},1 title '{}: joint angles and their limits "
-                    "(dashed)'\n",
-                    n, title);
+  gp += fmt::format(
+      "set multiplot layout {},1 title '{}: joint angles and their limits "
+      "(dashed)'\n",
+      n, title);
   gp += "set key outside right top\nset lmargin 12\nset rmargin 30\n";
   const Eigen::VectorXd& lower = sim.servo()->lower();
   const Eigen::VectorXd& upper = sim.servo()->upper();
@@ -355,13 +372,15 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
     const double margin = std::max(0.08 * (hi - lo), 1e-3);
     gp += fmt::format("set ylabel 'q_{} [deg]'\nset yrange [{:.6g}:{:.6g}]\n", j,
                       (lo - margin) * deg, (hi + margin) * deg);
-    gp += fmt::format("plot 'log.csv' every EVERY using 1:(${}*180/pi) with lines lw 2 {} title "
-                      "'q_{}'",
-                      c, colour(j), j);
+    gp += fmt::format(
+        "plot 'log.csv' every EVERY using 1:(${}*180/pi) with lines lw 2 {} title "
+        "'q_{}'",
+        c, colour(j), j);
     if (limited)
-      gp += fmt::format(", {1:.9g} with lines dt 2 lw 2 {0} title 'limits [{1:.0f}, {2:.0f}] deg', "
-                        "{2:.9g} with lines dt 2 lw 2 {0} notitle",
-                        colour(j), lower_j * deg, upper_j * deg);
+      gp += fmt::format(
+          ", {1:.9g} with lines dt 2 lw 2 {0} title 'limits [{1:.0f}, {2:.0f}] deg', "
+          "{2:.9g} with lines dt 2 lw 2 {0} notitle",
+          colour(j), lower_j * deg, upper_j * deg);
     gp += "\n";
   }
   gp += "unset multiplot\n";
@@ -392,16 +411,19 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
                           e.time);
 
   std::string gp;
-  gp += "set datafile separator ','\nset datafile commentschars '#'\nset key autotitle columnhead\n";
+  gp +=
+      "set datafile separator ','\nset datafile commentschars '#'\nset key autotitle columnhead\n";
   gp += "set terminal pngcairo noenhanced size 1400,1000 font ',11'\nset grid\nset key top right\n";
   gp += "set xlabel 't [s]'\n";
   // Whole-run plots draw every 10th control step (100 Hz: finer than the camera clock);
   // the grasp zoom draws every step.
   gp += "EVERY = 10\n";
-  const std::string title = fmt::format("{}{}", sc.name, sc.integral ? "" : " (integral terms off)");
+  const std::string title =
+      fmt::format("{}{}", sc.name, sc.integral ? "" : " (integral terms off)");
   // Velocities against their references: the paper's Fig. 2(a), (b).
   gp += out_file("velocity.png");
-  gp += fmt::format("set multiplot layout 4,1 title '{}: velocities (true) and references'\n", title);
+  gp +=
+      fmt::format("set multiplot layout 4,1 title '{}: velocities (true) and references'\n", title);
   gp += events;
   // The columns, by name, once.
   const LogGroup &v = log.group("v"), &v_meas = log.group("v_meas"), &v_ref = log.group("v_ref");
@@ -433,8 +455,7 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   gp += "set ylabel 'torque [N m]'\n";
   {
     std::vector<std::pair<size_t, std::string>> cols;
-    for (size_t k = 0; k < 3; ++k)
-      cols.push_back({gamma[k], log.columns()[gamma[k]].name});
+    for (size_t k = 0; k < 3; ++k) cols.push_back({gamma[k], log.columns()[gamma[k]].name});
     for (int j = 1; j <= n; ++j) cols.push_back({tau[j - 1], log.columns()[tau[j - 1]].name});
     gp += plot_lines(cols);
   }
@@ -466,17 +487,20 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
     const LogGroup& omega = log.group("omega");
     const size_t w = qwb[0] + 1, x = qwb[1] + 1, y = qwb[2] + 1;
     gp += out_file("flip.png") + kResetAxes + "EVERY = 1\n";
-    gp += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'gray40'\n"
-                      "set arrow from {1},graph 0 to {1},graph 1 nohead dt 2 lc rgb 'gray40'\n",
-                      sc.flip.start, sc.flip.end());
-    gp += fmt::format("set multiplot layout 3,1 title '{}: the flip ({} to {} s) on the quaternion "
-                      "plant'\n",
-                      title, sc.flip.start, sc.flip.end());
+    gp += fmt::format(
+        "set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'gray40'\n"
+        "set arrow from {1},graph 0 to {1},graph 1 nohead dt 2 lc rgb 'gray40'\n",
+        sc.flip.start, sc.flip.end());
+    gp += fmt::format(
+        "set multiplot layout 3,1 title '{}: the flip ({} to {} s) on the quaternion "
+        "plant'\n",
+        title, sc.flip.start, sc.flip.end());
     gp += "set ylabel 'attitude'\n";
-    gp += fmt::format("plot 'log.csv' every EVERY using 1:(${0}) with lines lw 2 title 'q_WB_w', '' "
-                      "every EVERY using 1:(${1}) with lines lw 2 title 'q_WB_y', '' every EVERY "
-                      "using 1:(1-2*(${2}**2+${1}**2)) with lines lw 2 title 'up: R_WB(z, z)'\n",
-                      w, y, x);
+    gp += fmt::format(
+        "plot 'log.csv' every EVERY using 1:(${0}) with lines lw 2 title 'q_WB_w', '' "
+        "every EVERY using 1:(${1}) with lines lw 2 title 'q_WB_y', '' every EVERY "
+        "using 1:(1-2*(${2}**2+${1}**2)) with lines lw 2 title 'up: R_WB(z, z)'\n",
+        w, y, x);
     gp += "set ylabel 'omega_B [rad/s]'\n";
     gp += plot_lines({{omega[0], "omega_x_B"}, {omega[1], "omega_y_B"}, {omega[2], "omega_z_B"}});
     gp += "set ylabel 'input'\n";
@@ -490,14 +514,15 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
     const PayloadEvent& e = sc.events.front();
     gp += out_file("grasp.png") + kResetAxes + events;
     gp += fmt::format("set xrange [{}:{}]\nEVERY = 1\n", std::max(0.0, e.time - 2), e.time + 8);
-    gp += fmt::format("set multiplot layout 3,1 title '{}: the grasp of {} kg at t = {} s'\n", title,
-                      e.mass, e.time);
+    gp += fmt::format("set multiplot layout 3,1 title '{}: the grasp of {} kg at t = {} s'\n",
+                      title, e.mass, e.time);
     const double tol_vz = sc.metrics.tolerance * sc.references.v_W[2].amplitude;
     gp += "set ylabel 'v_z - v_z* [m/s]'\n";
     const size_t vz = v[2] + 1, vzr = v_ref[2] + 1;
-    gp += fmt::format("plot 'log.csv' every EVERY using 1:(${}-${}) with lines lw 2 title 'v_z error', {} "
-                      "dt 2 lc rgb 'red' title 'tolerance', {} dt 2 lc rgb 'red' notitle\n",
-                      vz, vzr, tol_vz, -tol_vz);
+    gp += fmt::format(
+        "plot 'log.csv' every EVERY using 1:(${}-${}) with lines lw 2 title 'v_z error', {} "
+        "dt 2 lc rgb 'red' title 'tolerance', {} dt 2 lc rgb 'red' notitle\n",
+        vz, vzr, tol_vz, -tol_vz);
     gp += "set ylabel 'u [N]'\n";
     gp += plot_lines({{u, "thrust u"}});
     gp += "set ylabel 'qdot - qdot* [rad/s]'\n";
@@ -511,8 +536,7 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   gp += "unset output\n";
 
   write_file_atomically(dir + "/plots.gp", gp);
-  const std::string cmd =
-      fmt::format("cd '{}' && gnuplot plots.gp > .gnuplot.log 2>&1", dir);
+  const std::string cmd = fmt::format("cd '{}' && gnuplot plots.gp > .gnuplot.log 2>&1", dir);
   if (std::system(cmd.c_str()) != 0) {
     // No half-written temporaries left behind.
     for (const std::string& f : files) {

@@ -13,8 +13,7 @@ namespace {
 
 // E(phi): omega_B = E phi_dot.
 Eigen::Matrix3d euler_to_body_rate(double roll, double pitch) {
-  const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch),
-               cp = std::cos(pitch);
+  const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
   Eigen::Matrix3d E;
   E << 1, 0, -sp, 0, cr, sr * cp, 0, -sr, cr * cp;
   return E;

@@ -80,7 +80,7 @@ class Plant {
   // d/dt xi from (xi, nu): nu itself for Euler angles; the quaternion's rate for its base.
   void configuration_rate(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
                           Eigen::VectorXd& rate) const;
-  void update_views();  // the Euler views of the twin's state
+  void update_views();                      // the Euler views of the twin's state
   bool integrate(double dt, int substeps);  // RK4 under u_model_
 
   const ars_kernels* kernels_;

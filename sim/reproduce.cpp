@@ -26,8 +26,7 @@ const std::vector<ReportFigure> kServoFigures = {
 
 std::string reached(const ExperimentResult& r) {
   const campaign::Result& c = *r.campaign;
-  return fmt::format("{} of {} reach the target ({:.0f}%)", c.passed, c.runs.size(),
-                     100 * c.share);
+  return fmt::format("{} of {} reach the target ({:.0f}%)", c.passed, c.runs.size(), 100 * c.share);
 }
 
 }  // namespace
@@ -149,10 +148,11 @@ Scenario experiment_scenario(const Experiment& e) {
   return s;
 }
 
-ExperimentResult run_experiment(const Experiment& e, const std::string& out, int seeds,
-                                const std::function<void(double, double)>& run_progress,
-                                const std::function<void(std::size_t, std::size_t)>& campaign_progress,
-                                const std::string& plant_base) {
+ExperimentResult run_experiment(
+    const Experiment& e, const std::string& out, int seeds,
+    const std::function<void(double, double)>& run_progress,
+    const std::function<void(std::size_t, std::size_t)>& campaign_progress,
+    const std::string& plant_base) {
   ExperimentResult r;
   r.experiment = &e;
   r.scenario = experiment_scenario(e);
@@ -183,8 +183,9 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
       "built-in reference model. Each row sets the paper's claim (section V) beside what this "
       "run measured; every figure comes from the run's summary.json in the folder named.\n\n";
   if (!results.empty() && results.front().scenario.plant_base == "quaternion")
-    md += "The plant integrated the quaternion-base twin of the model (`--plant-base "
-          "quaternion`); the controller, the sensors and the log keep the Euler angles.\n\n";
+    md +=
+        "The plant integrated the quaternion-base twin of the model (`--plant-base "
+        "quaternion`); the controller, the sensors and the log keep the Euler angles.\n\n";
   md += "| experiment | the paper's claim | measured here | |\n|---|---|---|---|\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;

@@ -54,7 +54,7 @@ Scenario experiment_scenario(const Experiment& e);
 struct ExperimentResult {
   const Experiment* experiment = nullptr;
   Scenario scenario;
-  std::optional<RunResult> run;            ///< one run
+  std::optional<RunResult> run;              ///< one run
   std::optional<campaign::Result> campaign;  ///< a campaign
   bool diverged() const { return run && run->outcome.diverged; }
 };
@@ -62,10 +62,11 @@ struct ExperimentResult {
 /// Runs `e` into `out`/`e.name` (a campaign over `seeds` seeds). `run_progress(t, duration)`
 /// and `campaign_progress(done, total)` as in run_and_write and run_campaign (may be empty);
 /// `plant_base` ("euler_zyx" or "quaternion") replaces the scenario's plant base when given.
-ExperimentResult run_experiment(const Experiment& e, const std::string& out, int seeds,
-                                const std::function<void(double, double)>& run_progress = {},
-                                const std::function<void(std::size_t, std::size_t)>& campaign_progress = {},
-                                const std::string& plant_base = "");
+ExperimentResult run_experiment(
+    const Experiment& e, const std::string& out, int seeds,
+    const std::function<void(double, double)>& run_progress = {},
+    const std::function<void(std::size_t, std::size_t)>& campaign_progress = {},
+    const std::string& plant_base = "");
 
 /// REPORT.md of the experiments' results (in the list's order): the paper's claims beside
 /// the measured figures, judged by the criteria table, then the plots.

@@ -48,15 +48,19 @@ std::string Scenario::check(int num_joints) const {
     return fmt::format("references.q_dot: expected {} channels, found {}", num_joints,
                        references.q_dot.size());
   if (std::abs(attitude(0)) >= limits.max_tilt || std::abs(attitude(1)) >= limits.max_tilt)
-    return fmt::format("initial.attitude: expected |roll|, |pitch| < limits.max_tilt = {}, "
-                       "found ({}, {})", limits.max_tilt, attitude(0), attitude(1));
+    return fmt::format(
+        "initial.attitude: expected |roll|, |pitch| < limits.max_tilt = {}, "
+        "found ({}, {})",
+        limits.max_tilt, attitude(0), attitude(1));
   if (bad(model_error) || model_error < 0 || model_error >= 1)
     return fmt::format("model_error.fraction: expected a fraction in [0, 1), found {}",
                        model_error);
   for (size_t i = 0; i < events.size(); ++i)
     if (bad(events[i].time) || events[i].time < 0 || bad(events[i].mass) || events[i].mass < 0)
-      return fmt::format("events[{}]: expected time >= 0 s and payload_mass >= 0 kg, found "
-                         "time {} and mass {}", i, events[i].time, events[i].mass);
+      return fmt::format(
+          "events[{}]: expected time >= 0 s and payload_mass >= 0 kg, found "
+          "time {} and mass {}",
+          i, events[i].time, events[i].mass);
   if (std::string m = noise.check(); !m.empty()) return m;
   if (std::string m = gains.check(num_joints); !m.empty()) return "controller.gains." + m;
   if (plant_base != "euler_zyx" && plant_base != "quaternion")
@@ -65,11 +69,11 @@ std::string Scenario::check(int num_joints) const {
     if (plant_base != "quaternion")
       return "flip: expected plant: {base: quaternion} (the Euler plant is singular at pitch = "
              "90 deg), found the plant on euler_zyx";
-    const double values[] = {flip.start, flip.duration, flip.thrust, flip.turns, flip.recovery,
-                             flip.attitude_kp, flip.attitude_kd, flip.joint_kp, flip.joint_kd};
+    const double values[] = {flip.start,       flip.duration, flip.thrust,
+                             flip.turns,       flip.recovery, flip.attitude_kp,
+                             flip.attitude_kd, flip.joint_kp, flip.joint_kd};
     for (double v : values)
-      if (bad(v) || v < 0)
-        return fmt::format("flip: expected finite values >= 0, found {}", v);
+      if (bad(v) || v < 0) return fmt::format("flip: expected finite values >= 0, found {}", v);
     if (flip.duration <= 0) return "flip.duration: expected a duration > 0 s, found 0";
   }
   return {};
@@ -139,14 +143,15 @@ std::string load_model_library(const std::string& path, const std::string& name)
     k = table();
     if (!k || k->abi_version != ARS_KERNELS_ABI_VERSION ||
         k->table_size != static_cast<int>(sizeof(ars_kernels)))
-      return fmt::format("expected kernels of ABI version {} ({}-byte table) in '{}', found {} "
-                         "(regenerate them with this ars-gen)",
-                         ARS_KERNELS_ABI_VERSION, sizeof(ars_kernels), path,
-                         k ? fmt::format("version {} ({}-byte table)", k->abi_version, k->table_size)
-                           : std::string("none"));
+      return fmt::format(
+          "expected kernels of ABI version {} ({}-byte table) in '{}', found {} "
+          "(regenerate them with this ars-gen)",
+          ARS_KERNELS_ABI_VERSION, sizeof(ars_kernels), path,
+          k ? fmt::format("version {} ({}-byte table)", k->abi_version, k->table_size)
+            : std::string("none"));
     if (k->name == nullptr || name != k->name || k->dof != 6 + k->num_joints)
-      return fmt::format("expected the kernels of model '{}' in '{}', found model '{}'", name,
-                         path, k->name ? k->name : "");
+      return fmt::format("expected the kernels of model '{}' in '{}', found model '{}'", name, path,
+                         k->name ? k->name : "");
     return {};
   };
   if (std::string why = check(); !why.empty()) {
@@ -274,9 +279,12 @@ VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels
     g.require_keys({"law", "lambda_max", "lambda_min", "beta", "lambda_zero", "lambda_infinity",
                     "slope_zero"});
     const std::string law = g.get("law").string("paper");
-    if (law == "paper") o.gain.law = runtime::AdaptiveGain::Law::paper;
-    else if (law == "exponential") o.gain.law = runtime::AdaptiveGain::Law::exponential;
-    else g.get("law").expected("paper or exponential");
+    if (law == "paper")
+      o.gain.law = runtime::AdaptiveGain::Law::paper;
+    else if (law == "exponential")
+      o.gain.law = runtime::AdaptiveGain::Law::exponential;
+    else
+      g.get("law").expected("paper or exponential");
     o.gain.lambda_max = g.get("lambda_max").number(o.gain.lambda_max);
     o.gain.lambda_min = g.get("lambda_min").number(o.gain.lambda_min);
     o.gain.beta = g.get("beta").number(o.gain.beta);
@@ -331,9 +339,9 @@ Scenario read_scenario(const Node& top) {
   const std::string& file = top.file();
   Scenario s;
   s.file = file;
-  top.require_keys({"name", "description", "model", "model_library", "duration", "seed", "rates", "controller",
-                    "initial", "references", "noise", "model_error", "events", "limits",
-                    "metrics", "integral", "visual_servo", "plant", "flip"});
+  top.require_keys({"name", "description", "model", "model_library", "duration", "seed", "rates",
+                    "controller", "initial", "references", "noise", "model_error", "events",
+                    "limits", "metrics", "integral", "visual_servo", "plant", "flip"});
   s.name = top.required("name", "a string").string("");
   s.description = top.get("description").string("");
   s.model = top.get("model").string("reference");
@@ -346,14 +354,16 @@ Scenario read_scenario(const Node& top) {
   }
   const ars_kernels* kernels = find_model(s.model);
   if (!kernels)
-    top.get("model").expected(fmt::format("a model built into ars ({}) or one loaded with "
-                                          "model_library: PATH",
-                                          known_models()));
+    top.get("model").expected(
+        fmt::format("a model built into ars ({}) or one loaded with "
+                    "model_library: PATH",
+                    known_models()));
   if (kernels->base_kind != ARS_BASE_EULER_ZYX)
-    top.get("model").expected("a model on the Euler-angle base (the paper's controller and "
-                              "sensors speak Euler angles)",
-                              "fly a quaternion model as the plant of its Euler-angle twin: "
-                              "plant: {base: quaternion}");
+    top.get("model").expected(
+        "a model on the Euler-angle base (the paper's controller and "
+        "sensors speak Euler angles)",
+        "fly a quaternion model as the plant of its Euler-angle twin: "
+        "plant: {base: quaternion}");
   const int n = kernels->num_joints;
   if (const Node p = top.get("plant"); p.present()) {
     p.require_keys({"base", "model"});
@@ -407,8 +417,10 @@ Scenario read_scenario(const Node& top) {
     // The camera's mounting has one source, the model's description (`camera:`), through
     // the kernels' camera_pose: the controller's (17) and the visual servo read the same R_BS.
     if (c.get("camera_rpy").present())
-      c.get("camera_rpy").fail("expected no camera mounting here: it is the model's (its "
-                               "description's camera: key); remove this key");
+      c.get("camera_rpy")
+          .fail(
+              "expected no camera mounting here: it is the model's (its "
+              "description's camera: key); remove this key");
   }
   s.q0 = Eigen::VectorXd::Zero(n);
   if (const Node i = top.get("initial"); i.present()) {
@@ -420,8 +432,10 @@ Scenario read_scenario(const Node& top) {
   if (const Node v = top.get("visual_servo"); v.present()) {
     s.visual_servo = read_visual_servo(v, kernels->num_points, n);
     if (top.get("references").present())
-      top.get("references").fail("expected no velocity references with visual_servo (the servo "
-                                 "computes them), found some");
+      top.get("references")
+          .fail(
+              "expected no velocity references with visual_servo (the servo "
+              "computes them), found some");
   }
   s.references.q_dot.assign(n, Sinusoid{});
   if (!s.visual_servo.enabled) {

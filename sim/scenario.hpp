@@ -51,20 +51,21 @@ struct PayloadEvent {
 
 /// Bounds whose violation stops the run as diverged.
 struct DivergenceLimits {
-  double max_tilt = 1.3962634015954636;  ///< |roll|, |pitch| bound, rad (80 deg; T is singular at 90)
-  double max_speed = 20;                 ///< |bv|, m/s
-  double max_angular_rate = 20;          ///< |omega_B|, rad/s
-  double max_joint_rate = 30;            ///< |q_dot_i|, rad/s
-  double max_distance = 1000;            ///< |p_W| from the start, m
+  double max_tilt =
+      1.3962634015954636;        ///< |roll|, |pitch| bound, rad (80 deg; T is singular at 90)
+  double max_speed = 20;         ///< |bv|, m/s
+  double max_angular_rate = 20;  ///< |omega_B|, rad/s
+  double max_joint_rate = 30;    ///< |q_dot_i|, rad/s
+  double max_distance = 1000;    ///< |p_W| from the start, m
 };
 
 /// How summary.json measures the run.
 struct MetricsOptions {
-  double transient = 2;          ///< RMS errors are taken after this time, s
-  double tolerance = 0.02;       ///< recovered = |error| within tolerance x amplitude
-  double recovery_limit = 3;     ///< the recovery time a run must meet (pass flags), s
-  double thrust_window = 4;      ///< thrust averaged over this long before the grasp, s
-  double thrust_lag = 25;        ///< ... and over the same window this much later, s
+  double transient = 2;       ///< RMS errors are taken after this time, s
+  double tolerance = 0.02;    ///< recovered = |error| within tolerance x amplitude
+  double recovery_limit = 3;  ///< the recovery time a run must meet (pass flags), s
+  double thrust_window = 4;   ///< thrust averaged over this long before the grasp, s
+  double thrust_lag = 25;     ///< ... and over the same window this much later, s
 };
 
 /// The visual-servo part of a scenario (section IV of the paper): when enabled, the servo
@@ -72,7 +73,7 @@ struct MetricsOptions {
 /// of the target, in place of the sinusoidal references.
 struct VisualServoScenario {
   bool enabled = false;
-  Eigen::Matrix3Xd target;        ///< the target's points in W (3 x m), m
+  Eigen::Matrix3Xd target;  ///< the target's points in W (3 x m), m
   CameraIntrinsics camera;
   ImageNoise noise;
   runtime::VisualServoOptions options;
@@ -81,8 +82,8 @@ struct VisualServoScenario {
   /// that the controller's integral terms settle on the plant's hover before the servo runs
   /// (a real flight would start from a settled hover). 0: the servo starts at t = 0.
   double warmup = 0;
-  double tolerance = 1e-3;        ///< m: the 3D error under which the part has reached the target
-  double final_window = 5;        ///< s: RMS 3D error over the run's last final_window seconds
+  double tolerance = 1e-3;  ///< m: the 3D error under which the part has reached the target
+  double final_window = 5;  ///< s: RMS 3D error over the run's last final_window seconds
 };
 
 /// A flip about the body's pitch axis (scenario key `flip:`; needs the quaternion plant): at
@@ -94,15 +95,15 @@ struct VisualServoScenario {
 /// the measurement).
 struct FlipManoeuvre {
   bool enabled = false;
-  double start = 1;           ///< s
-  double duration = 0.6;      ///< the two torque pulses together, s
-  double thrust = 0.5;        ///< thrust during the pulses, fraction of the hover thrust
-  double turns = 1;           ///< turns about the pitch axis
-  double recovery = 1.5;      ///< s of the tilt PD after the pulses
-  double attitude_kp = 40;    ///< 1/s^2: body torque per rad of tilt, per unit pitch inertia
-  double attitude_kd = 12;    ///< 1/s: ... per rad/s of omega_B
-  double joint_kp = 100;      ///< 1/s^2 (times B_jj)
-  double joint_kd = 20;       ///< 1/s (times B_jj)
+  double start = 1;         ///< s
+  double duration = 0.6;    ///< the two torque pulses together, s
+  double thrust = 0.5;      ///< thrust during the pulses, fraction of the hover thrust
+  double turns = 1;         ///< turns about the pitch axis
+  double recovery = 1.5;    ///< s of the tilt PD after the pulses
+  double attitude_kp = 40;  ///< 1/s^2: body torque per rad of tilt, per unit pitch inertia
+  double attitude_kd = 12;  ///< 1/s: ... per rad/s of omega_B
+  double joint_kp = 100;    ///< 1/s^2 (times B_jj)
+  double joint_kd = 20;     ///< 1/s (times B_jj)
   double end() const { return start + duration + recovery; }
   /// Whether the manoeuvre has the inputs at time t (s).
   bool active(double t) const { return enabled && t >= start && t < end(); }
@@ -114,21 +115,21 @@ struct Scenario {
   std::string name;         ///< short name
   std::string description;  ///< what it shows
   std::string model = "reference";
-  std::string model_library;   ///< the shared library the model was loaded from ("" built in)
+  std::string model_library;  ///< the shared library the model was loaded from ("" built in)
   /// The base the plant integrates on (`plant: {base: ...}`): "euler_zyx" (the model itself)
   /// or "quaternion" (the model's quaternion twin `plant_model`, sim/plant.hpp: no singularity).
   std::string plant_base = "euler_zyx";
   std::string plant_model;     ///< the quaternion twin (default: model + "_quat")
-  double duration = 50;     ///< s
-  std::uint64_t seed = 1;   ///< the seed every stream derives from
+  double duration = 50;        ///< s
+  std::uint64_t seed = 1;      ///< the seed every stream derives from
   double control_rate = 1000;  ///< Hz (controller and sensors)
   double camera_rate = 25;     ///< Hz (references sampled, zero-order hold)
   int plant_substeps = 1;      ///< RK4 steps per control period
   runtime::Gains gains = runtime::Gains::paper_velocity_control();
   std::string gains_preset = "paper_velocity_control";
-  double min_thrust = 0.1;                                  ///< N
-  Eigen::Vector3d position{0, 0, 0}, attitude{0, 0, 0};     ///< initial p_W (m), phi (rad)
-  Eigen::VectorXd q0;                                       ///< initial joints, rad
+  double min_thrust = 0.1;                               ///< N
+  Eigen::Vector3d position{0, 0, 0}, attitude{0, 0, 0};  ///< initial p_W (m), phi (rad)
+  Eigen::VectorXd q0;                                    ///< initial joints, rad
   References references;
   SensorNoise noise;
   double model_error = 0;  ///< fraction (0.3 = 30%)

@@ -33,8 +33,7 @@ class Sensors {
 
   /// The measurement of the true state (xi, xi_dot): phi = xi(3..5), omega_B =
   /// R_WB^T T(phi) phi_dot, v_W = xi_dot(0..2), q, q_dot, each plus its noise. No allocation.
-  void sample(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot,
-              runtime::Measurement& out);
+  void sample(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot, runtime::Measurement& out);
 
   /// The seed of each stream, in the order attitude, angular_velocity, velocity, joint_angle,
   /// joint_rate.

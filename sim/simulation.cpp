@@ -17,8 +17,9 @@ namespace {
 
 const ars_kernels* kernels_of(const Scenario& s) {
   const ars_kernels* k = find_model(s.model);
-  if (!k) throw ScenarioError(fmt::format("{}: model: expected one of {}, found '{}'", s.file,
-                                          known_models(), s.model));
+  if (!k)
+    throw ScenarioError(
+        fmt::format("{}: model: expected one of {}, found '{}'", s.file, known_models(), s.model));
   if (std::string m = s.check(k->num_joints); !m.empty())
     throw ScenarioError(fmt::format("{}: {}", s.file.empty() ? "(scenario)" : s.file, m));
   return k;
@@ -122,13 +123,12 @@ void Simulation::define_columns() {
   const char* axes[3] = {"x", "y", "z"};
   const References& r = scenario_.references;
   for (int k = 0; k < 3; ++k)
-    channels_.push_back(
-        {fmt::format("v_{}", axes[k]), "m/s", v_ref[k], v[k], r.v_W[k].amplitude});
+    channels_.push_back({fmt::format("v_{}", axes[k]), "m/s", v_ref[k], v[k], r.v_W[k].amplitude});
   channels_.push_back({"omega_z", "rad/s", log_.column("omega_ref_z_W"), log_.column("omega_z_W"),
                        r.omega_z.amplitude});
   for (int j = 0; j < n_; ++j)
-    channels_.push_back({fmt::format("qdot_{}", j + 1), "rad/s", qdot_ref[j], qdot[j],
-                         r.q_dot[j].amplitude});
+    channels_.push_back(
+        {fmt::format("qdot_{}", j + 1), "rad/s", qdot_ref[j], qdot[j], r.q_dot[j].amplitude});
 }
 
 bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
@@ -166,10 +166,11 @@ bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
   vs << xi_dot.transpose().format(fmt_vec);
   outcome_.diverged = true;
   outcome_.message =
-      bound > 0 ? fmt::format("diverged at t = {:.3f} s: {} ({:.4g} > {:.4g}); xi = {}, xi_dot = {}",
-                              t, cause, value, bound, xs.str(), vs.str())
-                : fmt::format("diverged at t = {:.3f} s: {}; xi = {}, xi_dot = {}", t, cause,
-                              xs.str(), vs.str());
+      bound > 0
+          ? fmt::format("diverged at t = {:.3f} s: {} ({:.4g} > {:.4g}); xi = {}, xi_dot = {}", t,
+                        cause, value, bound, xs.str(), vs.str())
+          : fmt::format("diverged at t = {:.3f} s: {}; xi = {}, xi_dot = {}", t, cause, xs.str(),
+                        vs.str());
   return true;
 }
 
@@ -208,8 +209,10 @@ bool Simulation::step() {
     // joint position anchor on, the joints hold the start posture through it instead).
     reference_.v_W = -odometry_;
     reference_.omega_z_W = -(measurement_.phi(2) - hold_phi_(2));
-    if (anchored) reference_.q_dot = servo_->anchor(measurement_, dt_).q_dot;
-    else reference_.q_dot = -(measurement_.q - hold_q_);
+    if (anchored)
+      reference_.q_dot = servo_->anchor(measurement_, dt_).q_dot;
+    else
+      reference_.q_dot = -(measurement_.q - hold_q_);
   } else if (k_ % camera_every_ == 0 || (servo_ && !servo_started_)) {
     if (servo_) {
       servo_started_ = true;
@@ -335,7 +338,7 @@ void Simulation::flip_inputs(double t) {
   flip_u_.segment<3>(3) = tau;
   flip_u_.tail(n_) =
       flip_g_.tail(n_) - flip_joint_inertia_.cwiseProduct(f.joint_kp * (x.tail(n_) - flip_q_hold_) +
-                                                           f.joint_kd * v.tail(n_));
+                                                          f.joint_kd * v.tail(n_));
   // The log's controller columns show the inputs applied.
   flip_state_.u = thrust;
   flip_state_.tau.head<3>() = tau;

@@ -24,8 +24,8 @@ namespace ars::sim {
 
 /// A tracked channel: its reference and true-value columns and its amplitude.
 struct Channel {
-  std::string name;  ///< e.g. "v_z"
-  std::string unit;  ///< e.g. "m/s"
+  std::string name;                              ///< e.g. "v_z"
+  std::string unit;                              ///< e.g. "m/s"
   size_t reference_column = 0, true_column = 0;  ///< the log's columns
   double amplitude = 0;  ///< the reference's amplitude (the scale of the 2% criteria)
 };

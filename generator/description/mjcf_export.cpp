@@ -76,9 +76,9 @@ MassProperties from_block(const double* block, const std::string& body) {
         fmt::format("to_mjcf: body '{}': expected a mass >= 0, found {}", body, props.mass));
   if (props.mass == 0.0) {
     if (!mc.isZero(0.0))
-      throw std::invalid_argument(fmt::format(
-          "to_mjcf: body '{}': zero mass with a non-zero first moment ({}, {}, {})", body,
-          mc.x(), mc.y(), mc.z()));
+      throw std::invalid_argument(
+          fmt::format("to_mjcf: body '{}': zero mass with a non-zero first moment ({}, {}, {})",
+                      body, mc.x(), mc.y(), mc.z()));
     props.I_com = I_o;
     return props;
   }
@@ -116,12 +116,23 @@ std::string xml_escape(const std::string& text) {
   std::string out;
   for (char ch : text) {
     switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += ch;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += ch;
     }
   }
   return out;
@@ -137,10 +148,10 @@ std::string inertial_element(const MassProperties& props, const std::string& bod
   Eigen::Vector3d principal = eig.eigenvalues();
   if (props.I_com.isZero(0.0)) principal.setConstant(kPointMassInertia * props.mass);
   if (principal.minCoeff() < 0.0)
-    throw std::invalid_argument(fmt::format(
-        "to_mjcf: body '{}': inertia about the CoM is not positive semidefinite "
-        "(eigenvalues {}, {}, {})",
-        body, principal.x(), principal.y(), principal.z()));
+    throw std::invalid_argument(
+        fmt::format("to_mjcf: body '{}': inertia about the CoM is not positive semidefinite "
+                    "(eigenvalues {}, {}, {})",
+                    body, principal.x(), principal.y(), principal.z()));
   return fmt::format(R"(<inertial pos="{}" quat="{}" mass="{}" diaginertia="{}"/>)",
                      vec3(props.com), quat(V), number(props.mass), vec3(principal));
 }
@@ -185,12 +196,13 @@ std::string to_mjcf(const Model& model, const std::vector<double>& theta_in) {
     joints[0] = {{b + "_free", false, Eigen::Vector3d::Zero(), true}};
   else
     joints[0] = {{b + "_x", true, Eigen::Vector3d::UnitX()},
-               {b + "_y", true, Eigen::Vector3d::UnitY()},
-               {b + "_z", true, Eigen::Vector3d::UnitZ()},
-               {b + "_yaw", false, Eigen::Vector3d::UnitZ()},
-               {b + "_pitch", false, Eigen::Vector3d::UnitY()},
-               {b + "_roll", false, Eigen::Vector3d::UnitX()}};
-  for (int i = 0; i <= n; ++i) props[i] = from_block(theta.data() + body_parameter_index(model, i), names[i]);
+                 {b + "_y", true, Eigen::Vector3d::UnitY()},
+                 {b + "_z", true, Eigen::Vector3d::UnitZ()},
+                 {b + "_yaw", false, Eigen::Vector3d::UnitZ()},
+                 {b + "_pitch", false, Eigen::Vector3d::UnitY()},
+                 {b + "_roll", false, Eigen::Vector3d::UnitX()}};
+  for (int i = 0; i <= n; ++i)
+    props[i] = from_block(theta.data() + body_parameter_index(model, i), names[i]);
 
   // The payload, exactly, into the last link.
   const double payload = theta[payload_parameter_index(model)];
@@ -198,8 +210,7 @@ std::string to_mjcf(const Model& model, const std::vector<double>& theta_in) {
     throw std::invalid_argument(
         fmt::format("to_mjcf: expected a payload mass >= 0, found {}", payload));
   if (payload > 0.0)
-    add_point_mass(props[n], payload,
-                   model.X_tip_ee.R * model.payload_point_ee + model.X_tip_ee.p);
+    add_point_mass(props[n], payload, model.X_tip_ee.R * model.payload_point_ee + model.X_tip_ee.p);
 
   std::string xml = fmt::format(
       "<mujoco model=\"{}\">\n"
@@ -257,8 +268,8 @@ std::string to_mjcf(const Model& model, const std::vector<double>& theta_in) {
                              xml_escape(joint.name));
         else
           xml += fmt::format("{}  <joint name=\"{}\" type=\"{}\" pos=\"{}\" axis=\"{}\"/>\n",
-                           indent, xml_escape(joint.name), joint.slide ? "slide" : "hinge",
-                           vec3(L.p), vec3(L.R * joint.axis));
+                             indent, xml_escape(joint.name), joint.slide ? "slide" : "hinge",
+                             vec3(L.p), vec3(L.R * joint.axis));
     }
     xml += indent + "  " + inertial_element(p, names[last]) + "\n";
     indent += "  ";

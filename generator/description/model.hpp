@@ -26,9 +26,9 @@ struct Pose {
 
 // Mass properties of one rigid body, expressed in the body's own frame.
 struct Inertia {
-  double mass = 0.0;                                            // kg
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();                // m, in the body frame
-  Eigen::Matrix3d I_com = Eigen::Matrix3d::Zero();              // kg m^2, about the CoM, body axes
+  double mass = 0.0;                                // kg
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();    // m, in the body frame
+  Eigen::Matrix3d I_com = Eigen::Matrix3d::Zero();  // kg m^2, about the CoM, body axes
 };
 
 struct Body {
@@ -71,8 +71,8 @@ struct Model {
   std::vector<Joint> joints;  // n >= 1, in chain order from the body to the tip
   std::vector<Body> links;    // n, links[i] is moved by joints[i]
 
-  Pose X_base_camera;       // camera frame {Rs} in the body frame {Ru}
-  Pose X_tip_ee;            // end-effector frame in the frame of the last link
+  Pose X_base_camera;                           // camera frame {Rs} in the body frame {Ru}
+  Pose X_tip_ee;                                // end-effector frame in the frame of the last link
   std::vector<Eigen::Vector3d> part_points_ee;  // the carried part's points, in the ee frame
 
   // The payload slot: a point mass at payload_point_ee (ee frame). Its mass is a run-time

@@ -81,8 +81,8 @@ struct UrdfLink {
 struct UrdfJoint {
   std::string name, type, parent, child;
   int line = 0;
-  Pose origin;                                       // child link frame in the parent's
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();   // URDF's default axis
+  Pose origin;                                      // child link frame in the parent's
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // URDF's default axis
   std::optional<double> lower, upper, velocity, effort;
   bool has_limit = false;
   std::string mimic;  // the <mimic joint="..."> it follows, or ""
@@ -207,8 +207,8 @@ class UrdfReader {
     Eigen::Matrix3d I;
     I << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
     const Pose X_link_inertial = origin(inertial, where);
-    link.inertia = transform_inertia(X_link_inertial, Inertia{link.inertia.mass,
-                                                              Eigen::Vector3d::Zero(), I});
+    link.inertia =
+        transform_inertia(X_link_inertial, Inertia{link.inertia.mass, Eigen::Vector3d::Zero(), I});
     if (const std::string p = inertia_problem(link.inertia); !p.empty())
       fail(tensor->GetLineNum(), fmt::format("{}: inertial: {}", where, p));
     return link;
@@ -232,8 +232,8 @@ class UrdfReader {
     for (const char* role : {"parent", "child"}) {
       const XMLElement* r = e->FirstChildElement(role);
       if (!r)
-        fail(joint.line, fmt::format("{}: expected a <{} link=\"...\"/> element, found none",
-                                     where, role));
+        fail(joint.line,
+             fmt::format("{}: expected a <{} link=\"...\"/> element, found none", where, role));
       (std::string(role) == "parent" ? joint.parent : joint.child) = attribute(r, "link", where);
     }
     joint.origin = origin(e, where);
@@ -293,10 +293,10 @@ class Reduction {
   std::vector<UrdfLink> links_;
   std::vector<UrdfJoint> joints_;
   std::map<std::string, int> link_index_;
-  std::map<std::string, int> parent_joint_;            // child link -> the joint above it
-  std::map<std::string, std::vector<int>> children_;   // parent link -> joints below it
-  std::set<int> on_path_;                              // joints from root to tip
-  std::set<std::string> visited_;                      // links lumped somewhere
+  std::map<std::string, int> parent_joint_;           // child link -> the joint above it
+  std::map<std::string, std::vector<int>> children_;  // parent link -> joints below it
+  std::set<int> on_path_;                             // joints from root to tip
+  std::set<std::string> visited_;                     // links lumped somewhere
 };
 
 void Reduction::index_tree() {
@@ -319,10 +319,10 @@ void Reduction::index_tree() {
                                            where, it->second));
     for (const std::string* name : {&joint.parent, &joint.child})
       if (!link_index_.count(*name))
-        reader_.fail(joint.line, fmt::format("{}: expected {} link '{}' to be a <link> of the "
-                                             "file, found no such link",
-                                             where, name == &joint.parent ? "parent" : "child",
-                                             *name));
+        reader_.fail(joint.line,
+                     fmt::format("{}: expected {} link '{}' to be a <link> of the "
+                                 "file, found no such link",
+                                 where, name == &joint.parent ? "parent" : "child", *name));
     if (joint.parent == joint.child)
       reader_.fail(joint.line, fmt::format("{}: expected a tree, found a loop (link '{}' is its "
                                            "own parent)",
@@ -353,8 +353,7 @@ void Reduction::index_tree() {
 
 std::string Reduction::link_list() const {
   std::string list;
-  for (size_t i = 0; i < links_.size() && i < 20; ++i)
-    list += (i ? ", " : "") + links_[i].name;
+  for (size_t i = 0; i < links_.size() && i < 20; ++i) list += (i ? ", " : "") + links_[i].name;
   if (links_.size() > 20) list += ", ...";
   return list;
 }
@@ -374,18 +373,17 @@ void Reduction::lump_branch(int j, const Pose& X_body_parent, Inertia& body,
     chain.notes.push_back(fmt::format("fixed joint '{}': link '{}' ({:.6g} kg) merged into '{}'",
                                       joint.name, child.name, child.inertia.mass, body_name));
   else
-    chain.notes.push_back(fmt::format("{} joint '{}' frozen at q = 0{}: link '{}' ({:.6g} kg) "
-                                      "lumped into '{}'",
-                                      joint.type, joint.name,
-                                      joint.mimic.empty() ? "" : " (its <mimic> ignored)",
-                                      child.name, child.inertia.mass, body_name));
+    chain.notes.push_back(
+        fmt::format("{} joint '{}' frozen at q = 0{}: link '{}' ({:.6g} kg) "
+                    "lumped into '{}'",
+                    joint.type, joint.name, joint.mimic.empty() ? "" : " (its <mimic> ignored)",
+                    child.name, child.inertia.mass, body_name));
 
   // At q = 0 every joint is its origin transform.
   const Pose X_body_child = X_body_parent * joint.origin;
   body = combine_inertias(body, transform_inertia(X_body_child, child.inertia));
   visited_.insert(child.name);
-  for (int below : children_[child.name])
-    lump_branch(below, X_body_child, body, body_name, chain);
+  for (int below : children_[child.name]) lump_branch(below, X_body_child, body, body_name, chain);
 }
 
 // A revolute or continuous joint of the chain, its frame in the chain body's frame.
@@ -425,9 +423,10 @@ Joint Reduction::chain_joint(const UrdfJoint& j, const Pose& X_body_parent,
                                        where, joint.lower, joint.upper));
   }
   if (!j.mimic.empty())
-    chain.notes.push_back(fmt::format("joint '{}': <mimic joint=\"{}\"> ignored, '{}' is an "
-                                      "independent coordinate of the model",
-                                      j.name, j.mimic, j.name));
+    chain.notes.push_back(
+        fmt::format("joint '{}': <mimic joint=\"{}\"> ignored, '{}' is an "
+                    "independent coordinate of the model",
+                    j.name, j.mimic, j.name));
   return joint;
 }
 
@@ -436,15 +435,17 @@ UrdfChain Reduction::chain(const std::string& root_link, const std::string& tip_
   using Role = std::pair<const char*, const std::string*>;
   for (const auto& [role, name] : {Role{"root_link", &root_link}, Role{"tip_link", &tip_link}})
     if (!link_index_.count(*name))
-      reader_.fail(fmt::format("{}: expected the name of a <link> of the file, found '{}' "
-                               "(links: {})",
-                               role, *name, link_list()));
+      reader_.fail(
+          fmt::format("{}: expected the name of a <link> of the file, found '{}' "
+                      "(links: {})",
+                      role, *name, link_list()));
   std::vector<int> path;
   for (std::string at = tip_link; at != root_link;) {
     if (!parent_joint_.count(at))
-      reader_.fail(fmt::format("tip_link: expected a link below root_link '{}', found '{}', "
-                               "which is not in the subtree of '{}'",
-                               root_link, tip_link, root_link));
+      reader_.fail(
+          fmt::format("tip_link: expected a link below root_link '{}', found '{}', "
+                      "which is not in the subtree of '{}'",
+                      root_link, tip_link, root_link));
     const int j = parent_joint_.at(at);
     path.insert(path.begin(), j);
     at = joints_[j].parent;
@@ -461,8 +462,8 @@ UrdfChain Reduction::chain(const std::string& root_link, const std::string& tip_
   std::string at = root_link;
   size_t next = 0;
   while (true) {
-    body->inertia = combine_inertias(body->inertia,
-                                     transform_inertia(X_body_link, link(at).inertia));
+    body->inertia =
+        combine_inertias(body->inertia, transform_inertia(X_body_link, link(at).inertia));
     visited_.insert(at);
     for (int j : children_[at])
       if (!on_path_.count(j)) lump_branch(j, X_body_link, body->inertia, body->name, chain);
@@ -470,9 +471,10 @@ UrdfChain Reduction::chain(const std::string& root_link, const std::string& tip_
 
     const UrdfJoint& j = joints_[path[next++]];
     if (j.type == "fixed") {
-      chain.notes.push_back(fmt::format("fixed joint '{}' on the chain: link '{}' ({:.6g} kg) "
-                                        "merged into '{}'",
-                                        j.name, j.child, link(j.child).inertia.mass, body->name));
+      chain.notes.push_back(
+          fmt::format("fixed joint '{}' on the chain: link '{}' ({:.6g} kg) "
+                      "merged into '{}'",
+                      j.name, j.child, link(j.child).inertia.mass, body->name));
       X_body_link = X_body_link * j.origin;
     } else {
       chain.joints.push_back(chain_joint(j, X_body_link, chain));
@@ -483,10 +485,10 @@ UrdfChain Reduction::chain(const std::string& root_link, const std::string& tip_
     at = j.child;
   }
   if (chain.joints.empty())
-    reader_.fail(fmt::format("expected at least one revolute or continuous joint between "
-                             "root_link '{}' and tip_link '{}', found {}",
-                             root_link, tip_link,
-                             path.empty() ? "the same link" : "only fixed joints"));
+    reader_.fail(
+        fmt::format("expected at least one revolute or continuous joint between "
+                    "root_link '{}' and tip_link '{}', found {}",
+                    root_link, tip_link, path.empty() ? "the same link" : "only fixed joints"));
   chain.X_last_tip = X_body_link;
 
   // Links outside root_link's subtree are not part of the system.
@@ -513,15 +515,16 @@ UrdfChain load_urdf_chain(const std::string& path, const std::string& root_link,
     // ErrorStr() is "Error=NAME ErrorID=.. (0x..) Line number=N[: detail]": keep the detail.
     const std::string full = doc.ErrorStr() ? doc.ErrorStr() : "";
     const size_t colon = full.find(": ");
-    const std::string detail = colon == std::string::npos ? "" : " (" + full.substr(colon + 2) + ")";
+    const std::string detail =
+        colon == std::string::npos ? "" : " (" + full.substr(colon + 2) + ")";
     reader.fail(doc.ErrorLineNum(),
                 fmt::format("expected well-formed XML, found {}{}", doc.ErrorName(), detail));
   }
   const XMLElement* robot = doc.RootElement();
   if (!robot || std::string(robot->Name()) != "robot")
-    reader.fail(robot ? robot->GetLineNum() : 1,
-                fmt::format("expected a <robot> root element, found <{}>",
-                            robot ? robot->Name() : ""));
+    reader.fail(
+        robot ? robot->GetLineNum() : 1,
+        fmt::format("expected a <robot> root element, found <{}>", robot ? robot->Name() : ""));
 
   // Links and joints; every other element (material, gazebo, transmission, ...) is ignored.
   std::vector<UrdfLink> links;

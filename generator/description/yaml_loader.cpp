@@ -129,9 +129,8 @@ class Reader {
     const Pose X_link_inertial = pose(map.get("origin"));
     const double m = mass(map.required("mass", "a mass in kg"));
     const Value tensor_value = map.required("inertia", "an inertia {ixx, iyy, izz, ...}");
-    const Inertia inertia =
-        transform_inertia(X_link_inertial, Inertia{m, Eigen::Vector3d::Zero(),
-                                                   tensor(tensor_value)});
+    const Inertia inertia = transform_inertia(
+        X_link_inertial, Inertia{m, Eigen::Vector3d::Zero(), tensor(tensor_value)});
     check_inertia(tensor_value, inertia);
     return inertia;
   }
@@ -175,9 +174,10 @@ class Reader {
       joint.velocity = lim.get("velocity").number(0);
       joint.effort = lim.get("effort").number(0);
       if (joint.lower > joint.upper)
-        lim.value().fail(fmt::format("expected lower <= upper, found lower {:.6g} > upper "
-                                      "{:.6g}",
-                                      joint.lower, joint.upper));
+        lim.value().fail(
+            fmt::format("expected lower <= upper, found lower {:.6g} > upper "
+                        "{:.6g}",
+                        joint.lower, joint.upper));
     } else {
       joint.lower = -kInf;
       joint.upper = kInf;
@@ -189,9 +189,10 @@ class Reader {
       }
     }
     if (joint.velocity < 0 || joint.effort < 0)
-      limit.fail(fmt::format("expected velocity and effort >= 0, found velocity {:.6g}, effort "
-                              "{:.6g}",
-                              joint.velocity, joint.effort));
+      limit.fail(
+          fmt::format("expected velocity and effort >= 0, found velocity {:.6g}, effort "
+                      "{:.6g}",
+                      joint.velocity, joint.effort));
 
     // The link it moves: massless without an inertial.
     const Map link(*this, map.required("link", "a link {name, inertial}"), {"name", "inertial"});
@@ -233,8 +234,7 @@ Model load_file(const std::string& path, int depth);
 
 // `extends: other.yaml` (relative to this file): that description's model under this file's
 // name and base, so that one arm flies with both parameterisations from one source.
-Model load_extension(const Map& top, const std::string& path,
-                     const std::string& text, int depth) {
+Model load_extension(const Map& top, const std::string& path, const std::string& text, int depth) {
   for (const char* key : {"gravity", "body", "camera", "arm", "end_effector", "part_points",
                           "payload", "urdf", "base_link", "tip_link"})
     if (top.has(key))
@@ -242,11 +242,11 @@ Model load_extension(const Map& top, const std::string& path,
           fmt::format("expected only name: and base: beside extends:, found {}:", key));
   const Value extends = top.get("extends");
   if (depth > 0)
-    extends.fail("expected a description without extends: (one level only), found extends: in "
-                 "an extended description");
+    extends.fail(
+        "expected a description without extends: (one level only), found extends: in "
+        "an extended description");
   Model model = load_file(resolve(path, extends.string()), depth + 1);
-  model.notes.push_back(fmt::format("extends '{}' (model '{}')", extends.string(),
-                                    model.name));
+  model.notes.push_back(fmt::format("extends '{}' (model '{}')", extends.string(), model.name));
   model.source = path;
   model.source_hash = sha256_hex(text + model.source_hash);
   return model;
@@ -292,18 +292,21 @@ Model load_file(const std::string& path, int depth) {
   }
   const Value gravity = top.get("gravity");
   model.gravity = gravity.number(9.81);
-  if (model.gravity < 0) gravity.fail(fmt::format("expected a number >= 0 (m/s^2 along "
-                                                          "-z), found {:.6g}",
-                                                          model.gravity));
+  if (model.gravity < 0)
+    gravity.fail(
+        fmt::format("expected a number >= 0 (m/s^2 along "
+                    "-z), found {:.6g}",
+                    model.gravity));
 
   Pose X_last_tip;  // the tip link in the last moving link (URDF forms)
   if (top.has("urdf")) {
     // Whole-system form: the URDF's base_link is the multirotor, the chain below it the arm.
     for (const char* absent : {"body", "arm"})
       if (top.has(absent))
-        top.get(absent).fail(fmt::format("expected no {}: in the whole-system form (a top-level urdf: "
-                                "describes the body and the arm), found one",
-                                absent));
+        top.get(absent).fail(
+            fmt::format("expected no {}: in the whole-system form (a top-level urdf: "
+                        "describes the body and the arm), found one",
+                        absent));
     const std::string base_link =
         top.required("base_link", "the URDF link of the multirotor body").string();
     const std::string tip_link = top.required("tip_link", "the URDF tip link").string();
@@ -312,16 +315,18 @@ Model load_file(const std::string& path, int depth) {
     model.joints = std::move(chain.joints);
     model.links = std::move(chain.links);
     model.notes = std::move(chain.notes);
-    model.notes.push_back(fmt::format("base_link '{}' ({:.6g} kg with its attachments) is the "
-                                      "multirotor body 'base'",
-                                      base_link, chain.root.inertia.mass));
+    model.notes.push_back(
+        fmt::format("base_link '{}' ({:.6g} kg with its attachments) is the "
+                    "multirotor body 'base'",
+                    base_link, chain.root.inertia.mass));
     X_last_tip = chain.X_last_tip;
   } else {
     for (const char* only_whole : {"base_link", "tip_link"})
       if (top.has(only_whole))
-        top.get(only_whole).fail(fmt::format("expected {}: only beside a top-level urdf: (the whole-system "
-                                "form), found it without one",
-                                only_whole));
+        top.get(only_whole)
+            .fail(fmt::format("expected {}: only beside a top-level urdf: (the whole-system "
+                              "form), found it without one",
+                              only_whole));
 
     // The multirotor body.
     model.base.inertia = reader.body(top.required("body", "the multirotor body {mass, inertia}"));
@@ -333,18 +338,21 @@ Model load_file(const std::string& path, int depth) {
     if (arm.has("joints")) {
       for (const char* urdf_key : {"urdf", "root_link", "tip_link"})
         if (arm.has(urdf_key))
-          arm.get(urdf_key).fail(fmt::format("expected either joints: or urdf: in arm, found {}: beside "
-                                  "joints:",
-                                  urdf_key));
+          arm.get(urdf_key).fail(
+              fmt::format("expected either joints: or urdf: in arm, found {}: beside "
+                          "joints:",
+                          urdf_key));
       const std::vector<Value> joints = arm.get("joints").items();
-      if (joints.empty()) arm.get("joints").fail("expected at least one joint, found an empty list");
+      if (joints.empty())
+        arm.get("joints").fail("expected at least one joint, found an empty list");
       std::set<std::string> names = {model.base.name};
       for (const Value& j : joints) {
         auto [joint, link] = reader.joint(j);
         if (!names.insert(link.name).second)
-          j.fail(fmt::format("expected a link name used once (including 'base'), found "
-                                     "'{}' twice",
-                                     link.name));
+          j.fail(
+              fmt::format("expected a link name used once (including 'base'), found "
+                          "'{}' twice",
+                          link.name));
         model.joints.push_back(std::move(joint));
         model.links.push_back(std::move(link));
       }
@@ -355,18 +363,20 @@ Model load_file(const std::string& path, int depth) {
       UrdfChain chain = urdf_chain(reader, arm.get("urdf"), root_link, tip_link, hashed);
 
       // The root link (with its attachments) is rigid on the body: lump it in at the mount.
-      model.base.inertia = combine_inertias(model.base.inertia,
-                                            transform_inertia(X_body_mount, chain.root.inertia));
+      model.base.inertia =
+          combine_inertias(model.base.inertia, transform_inertia(X_body_mount, chain.root.inertia));
       model.notes = std::move(chain.notes);
-      model.notes.push_back(fmt::format("root link '{}' ({:.6g} kg with its attachments) lumped "
-                                        "into the body through arm.mount",
-                                        root_link, chain.root.inertia.mass));
+      model.notes.push_back(
+          fmt::format("root link '{}' ({:.6g} kg with its attachments) lumped "
+                      "into the body through arm.mount",
+                      root_link, chain.root.inertia.mass));
       model.joints = std::move(chain.joints);
       model.links = std::move(chain.links);
       X_last_tip = chain.X_last_tip;
     } else {
-      arm.value().fail("expected joints: (inline) or urdf: with root_link: and tip_link:, found "
-                       "neither");
+      arm.value().fail(
+          "expected joints: (inline) or urdf: with root_link: and tip_link:, found "
+          "neither");
     }
     // The first joint's frame is given in the mount frame.
     model.joints.front().X_parent_joint = X_body_mount * model.joints.front().X_parent_joint;
@@ -378,7 +388,8 @@ Model load_file(const std::string& path, int depth) {
   if (const Value points = top.get("part_points"); points.present()) {
     const std::vector<Value> items = points.items();
     if (items.empty()) points.fail("expected at least one point [x, y, z], found none");
-    for (const Value& p : items) model.part_points_ee.push_back(reader.position(p, Eigen::Vector3d::Zero()));
+    for (const Value& p : items)
+      model.part_points_ee.push_back(reader.position(p, Eigen::Vector3d::Zero()));
   } else {
     model.part_points_ee = {Eigen::Vector3d::Zero()};
   }

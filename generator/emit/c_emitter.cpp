@@ -30,9 +30,10 @@ std::string format_double(double v) {
 std::string format_literal(double v, Precision precision) {
   if (precision == Precision::kDouble) return format_double(v);
   if (!(std::abs(v) <= std::numeric_limits<float>::max()))
-    throw std::range_error(fmt::format("expected constants within the float range (|x| <= {:g}), "
-                                       "found {:g}",
-                                       std::numeric_limits<float>::max(), v));
+    throw std::range_error(
+        fmt::format("expected constants within the float range (|x| <= {:g}), "
+                    "found {:g}",
+                    std::numeric_limits<float>::max(), v));
   std::string s = fmt::format("{}", static_cast<float>(v));  // shortest round-trip form
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s + "f";
@@ -96,13 +97,17 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
         h = mix(h, bits);
         break;
       }
-      case Op::kVar: h = mix(mix(h, static_cast<std::uint64_t>(n.input)), static_cast<std::uint64_t>(n.index)); break;
+      case Op::kVar:
+        h = mix(mix(h, static_cast<std::uint64_t>(n.input)), static_cast<std::uint64_t>(n.index));
+        break;
       default: {
-        std::uint64_t ha = hash[static_cast<size_t>(n.a)], hb = n.b >= 0 ? hash[static_cast<size_t>(n.b)] : 0;
+        std::uint64_t ha = hash[static_cast<size_t>(n.a)],
+                      hb = n.b >= 0 ? hash[static_cast<size_t>(n.b)] : 0;
         if ((n.op == Op::kAdd || n.op == Op::kMul) && hb < ha) std::swap(ha, hb);
         h = mix(mix(h, ha), hb);
-        depth[static_cast<size_t>(i)] = 1 + std::max(depth[static_cast<size_t>(n.a)],
-                                                     n.b >= 0 ? depth[static_cast<size_t>(n.b)] : 0);
+        depth[static_cast<size_t>(i)] =
+            1 + std::max(depth[static_cast<size_t>(n.a)],
+                         n.b >= 0 ? depth[static_cast<size_t>(n.b)] : 0);
       }
     }
     hash[static_cast<size_t>(i)] = h;
@@ -136,14 +141,17 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
         const Node& n = g.node(x);
         // A difference folded into its negation is emitted by the negation.
         Id a = n.a, b = n.b;
-        if (n.op == Op::kNeg && folded[static_cast<size_t>(a)]) a = g.node(n.a).a, b = g.node(n.a).b;
+        if (n.op == Op::kNeg && folded[static_cast<size_t>(a)])
+          a = g.node(n.a).a, b = g.node(n.a).b;
         if (!expanded) {
           stack.back().second = 1;
           Id first = a, second = b;
           if (second >= 0 && before(second, first)) std::swap(first, second);
           // Pushed in reverse: `first` is visited first.
-          if (second >= 0 && is_op(second) && !placed[static_cast<size_t>(second)]) stack.push_back({second, 0});
-          if (first >= 0 && is_op(first) && !placed[static_cast<size_t>(first)]) stack.push_back({first, 0});
+          if (second >= 0 && is_op(second) && !placed[static_cast<size_t>(second)])
+            stack.push_back({second, 0});
+          if (first >= 0 && is_op(first) && !placed[static_cast<size_t>(first)])
+            stack.push_back({first, 0});
           continue;
         }
         stack.pop_back();
@@ -162,7 +170,8 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       const std::string literal = format_literal(n.value, precision);
       name[static_cast<size_t>(i)] = n.value < 0 ? fmt::format("({})", literal) : literal;
     } else if (n.op == Op::kVar) {
-      if (n.input == Input::kAux) throw std::logic_error("emit: a placeholder reached the emitted code");
+      if (n.input == Input::kAux)
+        throw std::logic_error("emit: a placeholder reached the emitted code");
       static const char* const kArrays[] = {"theta", "xi", "xi_dot", "u_bar", "xi_ddot"};
       bool* const used[] = {&body.uses_theta, &body.uses_xi, &body.uses_xi_dot, &body.uses_u_bar,
                             &body.uses_xi_ddot};
@@ -185,10 +194,18 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       std::swap(a, b);
     std::string rhs;
     switch (n.op) {
-      case Op::kAdd: rhs = fmt::format("{} + {}", text(a), text(b)), ++body.ops.add; break;
-      case Op::kSub: rhs = fmt::format("{} - {}", text(a), text(b)), ++body.ops.add; break;
-      case Op::kMul: rhs = fmt::format("{} * {}", text(a), text(b)), ++body.ops.mul; break;
-      case Op::kDiv: rhs = fmt::format("{} / {}", text(a), text(b)), ++body.ops.div; break;
+      case Op::kAdd:
+        rhs = fmt::format("{} + {}", text(a), text(b)), ++body.ops.add;
+        break;
+      case Op::kSub:
+        rhs = fmt::format("{} - {}", text(a), text(b)), ++body.ops.add;
+        break;
+      case Op::kMul:
+        rhs = fmt::format("{} * {}", text(a), text(b)), ++body.ops.mul;
+        break;
+      case Op::kDiv:
+        rhs = fmt::format("{} / {}", text(a), text(b)), ++body.ops.div;
+        break;
       case Op::kNeg:
         if (folded[static_cast<size_t>(a)]) {
           const Node& d = g.node(a);
@@ -198,9 +215,14 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
         }
         ++body.ops.add;
         break;
-      case Op::kSin: rhs = fmt::format("{}({})", sin_name, text(a)), ++body.ops.trig; break;
-      case Op::kCos: rhs = fmt::format("{}({})", cos_name, text(a)), ++body.ops.trig; break;
-      default: break;
+      case Op::kSin:
+        rhs = fmt::format("{}({})", sin_name, text(a)), ++body.ops.trig;
+        break;
+      case Op::kCos:
+        rhs = fmt::format("{}({})", cos_name, text(a)), ++body.ops.trig;
+        break;
+      default:
+        break;
     }
     name[static_cast<size_t>(i)] = fmt::format("t{}", next++);
     body.code += fmt::format("  const {} {} = {};\n", type, name[static_cast<size_t>(i)], rhs);
@@ -209,9 +231,9 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     for (size_t i = 0; i < o.ids.size(); ++i)
       if (o.skip.empty() || !o.skip[i]) {
         if (o.rows > 0)
-          body.code += fmt::format("  {}[{}] = {}; /* ({}, {}) */\n", o.array, i, text(o.ids[i]),
-                                   i % static_cast<size_t>(o.rows),
-                                   i / static_cast<size_t>(o.rows));
+          body.code +=
+              fmt::format("  {}[{}] = {}; /* ({}, {}) */\n", o.array, i, text(o.ids[i]),
+                          i % static_cast<size_t>(o.rows), i / static_cast<size_t>(o.rows));
         else
           body.code += fmt::format("  {}[{}] = {};\n", o.array, i, text(o.ids[i]));
       }
@@ -224,8 +246,8 @@ std::string comment_text(const std::string& text) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
     const size_t n = utf8_sequence_length(text, i);
     const char prev = i > 0 ? text[i - 1] : '\0';
-    const bool breaks = (c == '/' && prev == '*') || (c == '*' && prev == '/') ||
-                        (c == '?' && prev == '?');
+    const bool breaks =
+        (c == '/' && prev == '*') || (c == '*' && prev == '/') || (c == '?' && prev == '?');
     if (n == 0 || c < 0x20 || c == 0x7f || c == '\\' || breaks) {
       out += fmt::format("\\x{:02x}", c);
       ++i;

@@ -29,7 +29,7 @@ struct OutputArray {
 };
 
 struct KernelBody {
-  std::string code;     // statements, each line indented by two spaces
+  std::string code;  // statements, each line indented by two spaces
   OpCount ops;
   bool uses_theta = false, uses_xi = false, uses_xi_dot = false, uses_u_bar = false,
        uses_xi_ddot = false;

@@ -27,8 +27,8 @@ namespace ars::gen {
 // ars_kernels.h; nq, nv, the base kind, the parameter layout and the table's size in it;
 // kernels a model does not provide are NULL. 4: num_base_params in the header; inverse
 // dynamics, the dynamics' derivatives, step, step_derivatives, the regressor, the base
-// regressor and the base parameters appended; the input dt. Bump it when a field changes meaning, type or
-// position; a kernel appended to the descriptor table changes the table's size, which
+// regressor and the base parameters appended; the input dt. Bump it when a field changes meaning,
+// type or position; a kernel appended to the descriptor table changes the table's size, which
 // loaders check as well.
 inline constexpr int kKernelAbiVersion = 4;
 
@@ -60,7 +60,7 @@ struct KernelReport {
 };
 
 struct GeneratedFile {
-  std::string name;      // file name, no folder
+  std::string name;  // file name, no folder
   std::string contents;
 };
 
@@ -71,7 +71,7 @@ struct Generated {
   std::vector<std::string> owned;
   std::vector<std::string> warnings;  // e.g. the mass-matrix problem under allow_singular
   std::vector<KernelReport> kernels;
-  double seconds = 0.0;  // the whole generation
+  double seconds = 0.0;     // the whole generation
   int num_base_params = 0;  // the identifiable parameters found (NAME.json's base_parameters)
 };
 

@@ -32,9 +32,8 @@ int ModelSizes::operator()(Size s) const {
 }
 
 std::string Extent::text() const {
-  static const char* const kNames[] = {"1",          "nq",         "nv",
-                                       "num_joints", "num_params", "num_points",
-                                       "num_base_params"};
+  static const char* const kNames[] = {
+      "1", "nq", "nv", "num_joints", "num_params", "num_points", "num_base_params"};
   if (size == Size::kOne) return std::to_string(scale);
   const char* name = kNames[static_cast<int>(size)];
   return scale == 1 ? std::string(name) : fmt::format("{}*{}", scale, name);

@@ -79,9 +79,12 @@ bool match_rotation(const Graph& g, const Node& y, Rotation* r) {
 Id rotation_angle_derivative(Graph& g, const Rotation& r) {
   const Id c = g.cos(r.t), s = g.sin(r.t);
   switch (r.kind) {
-    case 1: return g.sub(g.mul(c, r.B), g.mul(s, r.A));
-    case 2: return g.neg(g.add(g.mul(s, r.A), g.mul(c, r.B)));
-    default: return g.add(g.mul(c, r.A), g.mul(s, r.B));
+    case 1:
+      return g.sub(g.mul(c, r.B), g.mul(s, r.A));
+    case 2:
+      return g.neg(g.add(g.mul(s, r.A), g.mul(c, r.B)));
+    default:
+      return g.add(g.mul(c, r.A), g.mul(s, r.B));
   }
 }
 
@@ -94,9 +97,12 @@ Id rotation_derivative(Graph& g, const Node& y, const std::vector<Id>& dot) {
   auto d = [&](Id x) { return dot[static_cast<size_t>(x)]; };
   const Id along_t = g.mul(d(r.t), rotation_angle_derivative(g, r));
   switch (r.kind) {
-    case 1: return g.add(g.add(g.mul(c, d(r.A)), g.mul(s, d(r.B))), along_t);
-    case 2: return g.add(g.sub(g.mul(c, d(r.A)), g.mul(s, d(r.B))), along_t);
-    default: return g.add(g.sub(g.mul(s, d(r.A)), g.mul(c, d(r.B))), along_t);
+    case 1:
+      return g.add(g.add(g.mul(c, d(r.A)), g.mul(s, d(r.B))), along_t);
+    case 2:
+      return g.add(g.sub(g.mul(c, d(r.A)), g.mul(s, d(r.B))), along_t);
+    default:
+      return g.add(g.sub(g.mul(s, d(r.A)), g.mul(c, d(r.B))), along_t);
   }
 }
 
@@ -159,7 +165,8 @@ std::vector<Id> forward_derivative(Graph& g, const std::vector<Id>& outputs,
     auto d = [&](Id x) { return dot[static_cast<size_t>(x)]; };
     Id r = g.zero();
     switch (n.op) {
-      case Op::kConst: break;
+      case Op::kConst:
+        break;
       case Op::kVar: {
         auto it = seeds.find(i);
         if (it != seeds.end()) r = it->second;
@@ -170,13 +177,21 @@ std::vector<Id> forward_derivative(Graph& g, const std::vector<Id>& outputs,
         r = rotation_derivative(g, n, dot);
         if (r < 0) r = n.op == Op::kAdd ? g.add(d(n.a), d(n.b)) : g.sub(d(n.a), d(n.b));
         break;
-      case Op::kMul: r = g.add(g.mul(d(n.a), n.b), g.mul(n.a, d(n.b))); break;
+      case Op::kMul:
+        r = g.add(g.mul(d(n.a), n.b), g.mul(n.a, d(n.b)));
+        break;
       case Op::kDiv:  // (a/b)' = (a' - (a/b) b') / b
         r = g.div(g.sub(d(n.a), g.mul(i, d(n.b))), n.b);
         break;
-      case Op::kNeg: r = g.neg(d(n.a)); break;
-      case Op::kSin: r = g.mul(g.cos(n.a), d(n.a)); break;
-      case Op::kCos: r = g.neg(g.mul(g.sin(n.a), d(n.a))); break;
+      case Op::kNeg:
+        r = g.neg(d(n.a));
+        break;
+      case Op::kSin:
+        r = g.mul(g.cos(n.a), d(n.a));
+        break;
+      case Op::kCos:
+        r = g.neg(g.mul(g.sin(n.a), d(n.a)));
+        break;
     }
     dot[static_cast<size_t>(i)] = r;
   }
@@ -233,7 +248,8 @@ std::vector<Id> gradient(Graph& g, const std::vector<std::pair<Id, Id>>& seeds,
     }
     switch (n.op) {
       case Op::kConst:
-      case Op::kVar: break;
+      case Op::kVar:
+        break;
       case Op::kAdd:
         accumulate(n.a, w);
         accumulate(n.b, w);
@@ -250,9 +266,15 @@ std::vector<Id> gradient(Graph& g, const std::vector<std::pair<Id, Id>>& seeds,
         if (is_act(n.a)) accumulate(n.a, g.div(w, n.b));
         if (is_act(n.b)) accumulate(n.b, g.neg(g.div(g.mul(w, i), n.b)));
         break;
-      case Op::kNeg: accumulate(n.a, g.neg(w)); break;
-      case Op::kSin: accumulate(n.a, g.mul(w, g.cos(n.a))); break;
-      case Op::kCos: accumulate(n.a, g.neg(g.mul(w, g.sin(n.a)))); break;
+      case Op::kNeg:
+        accumulate(n.a, g.neg(w));
+        break;
+      case Op::kSin:
+        accumulate(n.a, g.mul(w, g.cos(n.a)));
+        break;
+      case Op::kCos:
+        accumulate(n.a, g.neg(g.mul(w, g.sin(n.a))));
+        break;
     }
   }
   std::vector<Id> out;

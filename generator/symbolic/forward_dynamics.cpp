@@ -80,7 +80,8 @@ std::vector<Id> solve(Graph& g, const StructuredFactor& f, const std::vector<Id>
   return x;
 }
 
-ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h, int N) {
+ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h,
+                                 int N) {
   const StructuredFactor f = factorise(g, B, N);
   std::vector<Id> r(static_cast<size_t>(N));
   for (int i = 0; i < N; ++i) r[i] = g.sub(g.variable(Input::kUBar, i), h[i]);

@@ -27,10 +27,12 @@ std::vector<Id> solve(Graph& g, const StructuredFactor& f, const std::vector<Id>
 
 struct ForwardDynamics {
   std::vector<Id> xi_ddot;  // dof
-  std::vector<Id> pivots;   // dof - 3: the LDL^T pivots of the Schur complement (> 0 iff B > 0, given m > 0)
+  std::vector<Id>
+      pivots;  // dof - 3: the LDL^T pivots of the Schur complement (> 0 iff B > 0, given m > 0)
 };
 
 // B and h (dof) are nodes of g; u_bar becomes the graph input Input::kUBar.
-ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h, int dof);
+ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h,
+                                 int dof);
 
 }  // namespace ars::gen::sym

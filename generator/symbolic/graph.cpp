@@ -18,9 +18,7 @@ std::uint64_t bits_of(double v) {
 
 size_t Graph::KeyHash::operator()(const Key& k) const {
   std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&h](std::uint64_t v) {
-    h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-  };
+  auto mix = [&h](std::uint64_t v) { h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2); };
   mix(static_cast<std::uint64_t>(k.op));
   mix(static_cast<std::uint64_t>(k.input));
   mix(static_cast<std::uint64_t>(static_cast<std::uint32_t>(k.a)));
@@ -218,25 +216,41 @@ std::vector<double> evaluate(const Graph& g, const std::vector<Id>& outputs, con
     auto B = [&] { return v[static_cast<size_t>(n.b)]; };
     double& r = v[static_cast<size_t>(i)];
     switch (n.op) {
-      case Op::kConst: r = n.value; break;
+      case Op::kConst:
+        r = n.value;
+        break;
       case Op::kVar: {
-        const double* src = n.input == Input::kTheta  ? in.theta
-                            : n.input == Input::kXi   ? in.xi
-                            : n.input == Input::kXiDot ? in.xi_dot
-                            : n.input == Input::kUBar  ? in.u_bar
+        const double* src = n.input == Input::kTheta    ? in.theta
+                            : n.input == Input::kXi     ? in.xi
+                            : n.input == Input::kXiDot  ? in.xi_dot
+                            : n.input == Input::kUBar   ? in.u_bar
                             : n.input == Input::kXiDdot ? in.xi_ddot
-                                                       : nullptr;
+                                                        : nullptr;
         if (!src) throw std::logic_error("sym::evaluate: an input array is missing");
         r = src[n.index];
         break;
       }
-      case Op::kAdd: r = A() + B(); break;
-      case Op::kSub: r = A() - B(); break;
-      case Op::kMul: r = A() * B(); break;
-      case Op::kDiv: r = A() / B(); break;
-      case Op::kNeg: r = -A(); break;
-      case Op::kSin: r = std::sin(A()); break;
-      case Op::kCos: r = std::cos(A()); break;
+      case Op::kAdd:
+        r = A() + B();
+        break;
+      case Op::kSub:
+        r = A() - B();
+        break;
+      case Op::kMul:
+        r = A() * B();
+        break;
+      case Op::kDiv:
+        r = A() / B();
+        break;
+      case Op::kNeg:
+        r = -A();
+        break;
+      case Op::kSin:
+        r = std::sin(A());
+        break;
+      case Op::kCos:
+        r = std::cos(A());
+        break;
     }
   }
   std::vector<double> out;
@@ -261,14 +275,29 @@ std::vector<Id> substitute(Graph& g, const std::vector<Id>& outputs,
     Id r = i;
     switch (n.op) {
       case Op::kConst:
-      case Op::kVar: break;
-      case Op::kAdd: r = g.add(A(), B()); break;
-      case Op::kSub: r = g.sub(A(), B()); break;
-      case Op::kMul: r = g.mul(A(), B()); break;
-      case Op::kDiv: r = g.div(A(), B()); break;
-      case Op::kNeg: r = g.neg(A()); break;
-      case Op::kSin: r = g.sin(A()); break;
-      case Op::kCos: r = g.cos(A()); break;
+      case Op::kVar:
+        break;
+      case Op::kAdd:
+        r = g.add(A(), B());
+        break;
+      case Op::kSub:
+        r = g.sub(A(), B());
+        break;
+      case Op::kMul:
+        r = g.mul(A(), B());
+        break;
+      case Op::kDiv:
+        r = g.div(A(), B());
+        break;
+      case Op::kNeg:
+        r = g.neg(A());
+        break;
+      case Op::kSin:
+        r = g.sin(A());
+        break;
+      case Op::kCos:
+        r = g.cos(A());
+        break;
     }
     image[static_cast<size_t>(i)] = r;
   }

@@ -25,10 +25,10 @@ enum class Input : std::uint8_t { kTheta, kXi, kXiDot, kUBar, kXiDdot, kAux };
 
 struct Node {
   Op op;
-  Input input;    // kVar only
-  Id a = -1;      // first operand (or -1)
-  Id b = -1;      // second operand (or -1)
-  int index = 0;  // kVar: entry of the input array
+  Input input;         // kVar only
+  Id a = -1;           // first operand (or -1)
+  Id b = -1;           // second operand (or -1)
+  int index = 0;       // kVar: entry of the input array
   double value = 0.0;  // kConst
 };
 
@@ -52,9 +52,7 @@ class Graph {
   const Node& node(Id id) const { return nodes_[static_cast<size_t>(id)]; }
   size_t size() const { return nodes_.size(); }
   bool is_constant(Id id) const { return node(id).op == Op::kConst; }
-  bool is_constant(Id id, double value) const {
-    return is_constant(id) && node(id).value == value;
-  }
+  bool is_constant(Id id, double value) const { return is_constant(id) && node(id).value == value; }
 
  private:
   struct Key {

@@ -182,7 +182,9 @@ class Deriver {
  private:
   Expr k(double v) const { return Expr(g_, g_->constant(v)); }
   Expr var(Input in, int i) const { return Expr(g_, g_->variable(in, i)); }
-  Vec3 k3(const Eigen::Vector3d& v) const { return {{k(snap(v(0))), k(snap(v(1))), k(snap(v(2)))}}; }
+  Vec3 k3(const Eigen::Vector3d& v) const {
+    return {{k(snap(v(0))), k(snap(v(1))), k(snap(v(2)))}};
+  }
   Mat3 k33(const Eigen::Matrix3d& R) const {
     Mat3 M;
     for (int r = 0; r < 3; ++r)
@@ -200,8 +202,10 @@ class Deriver {
     };
     for (int b = 0; b <= n_; ++b) bodies_.push_back(block(b));
     const Expr mp = var(Input::kTheta, payload_parameter_index(model_));
-    const Eigen::Vector3d r = (model_.X_tip_ee.R * model_.payload_point_ee + model_.X_tip_ee.p)
-                                  .unaryExpr([](double x) { return snap(x); });
+    const Eigen::Vector3d r =
+        (model_.X_tip_ee.R * model_.payload_point_ee + model_.X_tip_ee.p).unaryExpr([](double x) {
+          return snap(x);
+        });
     const Eigen::Matrix3d S = r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
     BodyParams& last = bodies_.back();
     last.m = last.m + mp;
@@ -296,9 +300,9 @@ class Deriver {
   // T_b = 1/2 m |v|^2 + v.(w x h) + 1/2 w.I w, with v, w the body's velocities in its frame.
   Expr body_kinetic(const BodyParams& p, const Vec3& v, const Vec3& w) const {
     const Expr half = k(0.5);
-    const Expr wIw = p.I.xx * (w[0] * w[0]) + p.I.yy * (w[1] * w[1]) + p.I.zz * (w[2] * w[2]) +
-                     k(2.0) * (p.I.xy * (w[0] * w[1]) + p.I.xz * (w[0] * w[2]) +
-                               p.I.yz * (w[1] * w[2]));
+    const Expr wIw =
+        p.I.xx * (w[0] * w[0]) + p.I.yy * (w[1] * w[1]) + p.I.zz * (w[2] * w[2]) +
+        k(2.0) * (p.I.xy * (w[0] * w[1]) + p.I.xz * (w[0] * w[2]) + p.I.yz * (w[1] * w[2]));
     return half * (p.m * dot(v, v) + wIw) + dot(v, cross(w, p.h));
   }
 
@@ -384,8 +388,8 @@ class Deriver {
     const Vec3 up = up_in_body();  // R_WB^T e_z
     Vec3 a = lifted ? gravity_ * up : Vec3{{k(0), k(0), k(0)}};
     if (accelerating)
-      a = a + world_to_body({{var(Input::kXiDdot, 0), var(Input::kXiDdot, 1),
-                              var(Input::kXiDdot, 2)}});
+      a = a +
+          world_to_body({{var(Input::kXiDdot, 0), var(Input::kXiDdot, 1), var(Input::kXiDdot, 2)}});
     std::vector<std::pair<Id, Id>> seeds;
     for (size_t bi = 0; bi < body_velocities_.size(); ++bi) {
       const BodyVelocity& b = body_velocities_[bi];
@@ -463,8 +467,7 @@ class Deriver {
     const Vec3 wL = cross(w, L);
     for (int a = 0; a < 3; ++a)
       out_.residual[3 + a] = (Expr(g_, p_dot[3 + a]) - XT[a] + wL[a]).id();
-    for (int j = 0; j < n_; ++j)
-      out_.residual[6 + j] = g_->sub(p_dot[6 + j], grad[N_ + J0_ + j]);
+    for (int j = 0; j < n_; ++j) out_.residual[6 + j] = g_->sub(p_dot[6 + j], grad[N_ + J0_ + j]);
   }
 
   // ---- g for the quaternion base: g = grav * B e_z -----------------------------------------
@@ -612,8 +615,9 @@ class Deriver {
     const std::vector<Id> B_dot = forward_derivative(*g_, out_.mass_matrix, along_xi_dot);
     std::vector<Id> D(static_cast<size_t>(N_ * N_), g_->zero());
     for (int j = 3; j < N_; ++j) {
-      const std::vector<Id> col = j < 6 ? momentum_derivative_in_angle(j)
-                                        : forward_derivative(*g_, out_.momentum, {{xi_[j].id(), g_->one()}});
+      const std::vector<Id> col =
+          j < 6 ? momentum_derivative_in_angle(j)
+                : forward_derivative(*g_, out_.momentum, {{xi_[j].id(), g_->one()}});
       for (int i = 0; i < N_; ++i) D[static_cast<size_t>(i + N_ * j)] = col[i];
     }
     const Id half = g_->constant(0.5);
@@ -738,9 +742,9 @@ class Deriver {
     Vec3 v, w;  // the body's twist in its own frame
   };
   std::vector<BodyVelocity> body_velocities_;
-  Vec3 base_v_, base_w_;              // v_B, w_B: the body's velocity in its frame
-  Vec3 system_L_, system_P_;          // the system's momentum in the body frame
-  BodyParams composite_;              // the whole system as one body, in the body frame
+  Vec3 base_v_, base_w_;                   // v_B, w_B: the body's velocity in its frame
+  Vec3 system_L_, system_P_;               // the system's momentum in the body frame
+  BodyParams composite_;                   // the whole system as one body, in the body frame
   std::vector<Vec3> joint_L0_, joint_P0_;  // each joint's unit-motion momentum, body frame
   Expr roll_s_, roll_c_, pitch_s_, pitch_c_, yaw_s_, yaw_c_;
 };

@@ -44,34 +44,34 @@ namespace ars::gen::sym {
 
 struct SymbolicModel {
   Graph graph;
-  int n = 0;        // arm joints
-  int dof = 0;      // 6 + n: the velocity's size (xi_dot, or nu for the quaternion base)
-  int nq = 0;       // the configuration's size: dof, or dof + 1 for the quaternion base
+  int n = 0;    // arm joints
+  int dof = 0;  // 6 + n: the velocity's size (xi_dot, or nu for the quaternion base)
+  int nq = 0;   // the configuration's size: dof, or dof + 1 for the quaternion base
   BaseKind base = BaseKind::kEulerZyx;
-  int points = 0;   // part points m
+  int points = 0;  // part points m
 
   // Every matrix column-major.
-  std::vector<Id> mass_matrix;        // dof x dof, B(xi), both triangles
-  std::vector<Id> coriolis;           // dof, C(xi, xi_dot) xi_dot
-  std::vector<Id> coriolis_matrix;    // dof x dof, Christoffel C(xi, xi_dot)
-  std::vector<Id> gravity;            // dof, g(xi)
-  std::vector<Id> bias;               // dof, C xi_dot + g
-  std::vector<Id> inverse_dynamics;   // dof, B xi_ddot + C xi_dot + g (reads Input::kXiDdot)
-  std::vector<Id> energy;             // 2: kinetic T, potential U
-  std::vector<Id> body_rotation;      // 3 x 3, R_WB
-  std::vector<Id> ee_position;        // 3, p_WE in the world frame
-  std::vector<Id> ee_rotation;        // 3 x 3, R_WE
-  std::vector<Id> camera_position;    // 3, p_WS: the camera frame {Rs} in the world frame
-  std::vector<Id> camera_rotation;    // 3 x 3, R_WS
-  std::vector<Id> part_points;        // 3 x m, p_S of each point of the part, camera frame
-  std::vector<Id> part_jacobian;      // (3m) x n, d p_S / d q
-  std::vector<Id> euler_rate;         // 3 x 3, T(phi): omega_W = T (roll, pitch, yaw)_dot
-  std::vector<Id> euler_rate_dot;     // 3 x 3, d/dt T(phi)
+  std::vector<Id> mass_matrix;       // dof x dof, B(xi), both triangles
+  std::vector<Id> coriolis;          // dof, C(xi, xi_dot) xi_dot
+  std::vector<Id> coriolis_matrix;   // dof x dof, Christoffel C(xi, xi_dot)
+  std::vector<Id> gravity;           // dof, g(xi)
+  std::vector<Id> bias;              // dof, C xi_dot + g
+  std::vector<Id> inverse_dynamics;  // dof, B xi_ddot + C xi_dot + g (reads Input::kXiDdot)
+  std::vector<Id> energy;            // 2: kinetic T, potential U
+  std::vector<Id> body_rotation;     // 3 x 3, R_WB
+  std::vector<Id> ee_position;       // 3, p_WE in the world frame
+  std::vector<Id> ee_rotation;       // 3 x 3, R_WE
+  std::vector<Id> camera_position;   // 3, p_WS: the camera frame {Rs} in the world frame
+  std::vector<Id> camera_rotation;   // 3 x 3, R_WS
+  std::vector<Id> part_points;       // 3 x m, p_S of each point of the part, camera frame
+  std::vector<Id> part_jacobian;     // (3m) x n, d p_S / d q
+  std::vector<Id> euler_rate;        // 3 x 3, T(phi): omega_W = T (roll, pitch, yaw)_dot
+  std::vector<Id> euler_rate_dot;    // 3 x 3, d/dt T(phi)
 
   // Not emitted; kept for the generator's self-checks.
-  Id kinetic = -1;                    // T
-  std::vector<Id> momentum;           // dof, p = dT/dxi_dot
-  std::vector<Id> residual;           // dof, C xi_dot as d/dt p - dT/dxi (forward over reverse)
+  Id kinetic = -1;           // T
+  std::vector<Id> momentum;  // dof, p = dT/dxi_dot
+  std::vector<Id> residual;  // dof, C xi_dot as d/dt p - dT/dxi (forward over reverse)
 };
 
 // Derives the model. Geometry (joint origins and axes, frames, points) becomes constants of

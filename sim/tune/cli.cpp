@@ -65,14 +65,15 @@ int tune_command(const TuneArgs& args) {
     const ars::tune::JobResult r = ars::tune::run_job(job, quiet || !root ? nullptr : stderr);
     if (!root) return r.bound_holds ? 0 : 3;
     const std::string files = ars::tune::write_outputs(r, out_dir);
-    fmt::print("ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "
-               "diverged with the tuned gains); (38) with "
-               "margin {:.3g}: {} (slacks {:.4f}, {:.4f}, {:.4f}); Ipopt {} after {} iterations; "
-               "job wall time {:.1f} s\n  outputs in {}: {}\n",
-               job.name, r.held_out_start, r.held_out_tuned, -100 * r.reduction, r.held_out.size(),
-               r.held_out_diverged_tuned, r.constraints.margin, r.bound_holds ? "holds" : "VIOLATED", r.tuning.slacks[0],
-               r.tuning.slacks[1], r.tuning.slacks[2], r.tuning.status, r.tuning.iterations, r.wall,
-               out_dir, files);
+    fmt::print(
+        "ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "
+        "diverged with the tuned gains); (38) with "
+        "margin {:.3g}: {} (slacks {:.4f}, {:.4f}, {:.4f}); Ipopt {} after {} iterations; "
+        "job wall time {:.1f} s\n  outputs in {}: {}\n",
+        job.name, r.held_out_start, r.held_out_tuned, -100 * r.reduction, r.held_out.size(),
+        r.held_out_diverged_tuned, r.constraints.margin, r.bound_holds ? "holds" : "VIOLATED",
+        r.tuning.slacks[0], r.tuning.slacks[1], r.tuning.slacks[2], r.tuning.status,
+        r.tuning.iterations, r.wall, out_dir, files);
     return r.bound_holds ? 0 : 3;
   } catch (const ars::tune::InfeasibleError& e) {
     if (campaign::rank() != 0) return 4;

@@ -14,52 +14,83 @@ namespace ars::tune {
 
 std::string GainVariable::name() const {
   switch (kind) {
-    case Kind::k1: return "k1";
-    case Kind::alpha1: return "alpha1";
-    case Kind::k2: return "k2";
-    case Kind::alpha2: return "alpha2";
-    case Kind::K_r: return fmt::format("K_r[{}]", index);
-    case Kind::alpha_r: return fmt::format("alpha_r[{}]", index);
+    case Kind::k1:
+      return "k1";
+    case Kind::alpha1:
+      return "alpha1";
+    case Kind::k2:
+      return "k2";
+    case Kind::alpha2:
+      return "alpha2";
+    case Kind::K_r:
+      return fmt::format("K_r[{}]", index);
+    case Kind::alpha_r:
+      return fmt::format("alpha_r[{}]", index);
   }
   return "?";
 }
 
 double GainVariable::get(const runtime::Gains& g) const {
   switch (kind) {
-    case Kind::k1: return g.outer.k1;
-    case Kind::alpha1: return g.outer.alpha1;
-    case Kind::k2: return g.outer.k2;
-    case Kind::alpha2: return g.outer.alpha2;
-    case Kind::K_r: return g.inner.K_r(index);
-    case Kind::alpha_r: return g.inner.alpha_r(index);
+    case Kind::k1:
+      return g.outer.k1;
+    case Kind::alpha1:
+      return g.outer.alpha1;
+    case Kind::k2:
+      return g.outer.k2;
+    case Kind::alpha2:
+      return g.outer.alpha2;
+    case Kind::K_r:
+      return g.inner.K_r(index);
+    case Kind::alpha_r:
+      return g.inner.alpha_r(index);
   }
   return 0;
 }
 
 void GainVariable::set(runtime::Gains& g, double value) const {
   switch (kind) {
-    case Kind::k1: g.outer.k1 = value; break;
-    case Kind::alpha1: g.outer.alpha1 = value; break;
-    case Kind::k2: g.outer.k2 = value; break;
-    case Kind::alpha2: g.outer.alpha2 = value; break;
-    case Kind::K_r: g.inner.K_r(index) = value; break;
-    case Kind::alpha_r: g.inner.alpha_r(index) = value; break;
+    case Kind::k1:
+      g.outer.k1 = value;
+      break;
+    case Kind::alpha1:
+      g.outer.alpha1 = value;
+      break;
+    case Kind::k2:
+      g.outer.k2 = value;
+      break;
+    case Kind::alpha2:
+      g.outer.alpha2 = value;
+      break;
+    case Kind::K_r:
+      g.inner.K_r(index) = value;
+      break;
+    case Kind::alpha_r:
+      g.inner.alpha_r(index) = value;
+      break;
   }
 }
 
 std::optional<GainVariable> GainVariable::parse(const std::string& name) {
   GainVariable v;
-  if (name == "k1") v.kind = Kind::k1;
-  else if (name == "alpha1") v.kind = Kind::alpha1;
-  else if (name == "k2") v.kind = Kind::k2;
-  else if (name == "alpha2") v.kind = Kind::alpha2;
+  if (name == "k1")
+    v.kind = Kind::k1;
+  else if (name == "alpha1")
+    v.kind = Kind::alpha1;
+  else if (name == "k2")
+    v.kind = Kind::k2;
+  else if (name == "alpha2")
+    v.kind = Kind::alpha2;
   else {
     const size_t open = name.find('[');
     if (open == std::string::npos || name.back() != ']') return std::nullopt;
     const std::string base = name.substr(0, open);
-    if (base == "K_r") v.kind = Kind::K_r;
-    else if (base == "alpha_r") v.kind = Kind::alpha_r;
-    else return std::nullopt;
+    if (base == "K_r")
+      v.kind = Kind::K_r;
+    else if (base == "alpha_r")
+      v.kind = Kind::alpha_r;
+    else
+      return std::nullopt;
     const std::string digits = name.substr(open + 1, name.size() - open - 2);
     int index = -1;
     const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
@@ -88,7 +119,8 @@ struct Node : io::NodeOf<Node> {
   }
   std::vector<std::uint64_t> seeds() const {
     std::vector<std::uint64_t> out;
-    for (const Node& s : items()) out.push_back(static_cast<std::uint64_t>(s.integer(0, 0, 1L << 53)));
+    for (const Node& s : items())
+      out.push_back(static_cast<std::uint64_t>(s.integer(0, 0, 1L << 53)));
     if (out.empty()) expected("a non-empty list of integer seeds");
     return out;
   }
@@ -123,8 +155,9 @@ Job read_job(const Node& top) {
   const sim::Scenario& first = job.scenarios.front();
   for (const sim::Scenario& sc : job.scenarios)
     if (sc.model != first.model)
-      top.get("scenarios").fail(fmt::format("expected scenarios of one model, found '{}' and '{}'",
-                                            first.model, sc.model));
+      top.get("scenarios")
+          .fail(fmt::format("expected scenarios of one model, found '{}' and '{}'", first.model,
+                            sc.model));
   job.start = first.gains;
   const int n = static_cast<int>(first.q0.size());
 
@@ -142,8 +175,10 @@ Job read_job(const Node& top) {
     for (std::uint64_t s : job.held_out_seeds)
       for (std::uint64_t t : job.training_seeds)
         if (s == t)
-          seeds.fail(fmt::format("expected seeds the training never sees, found {} in "
-                                 "training.seeds too", s));
+          seeds.fail(
+              fmt::format("expected seeds the training never sees, found {} in "
+                          "training.seeds too",
+                          s));
   }
   if (const Node c = top.get("cost"); c.present()) {
     c.require_keys({"transient"});
@@ -158,8 +193,10 @@ Job read_job(const Node& top) {
       const Node item = entry;
       std::optional<GainVariable> var = GainVariable::parse(name);
       if (!var)
-        item.fail(fmt::format("expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found "
-                              "'{}'", name));
+        item.fail(
+            fmt::format("expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found "
+                        "'{}'",
+                        name));
       if ((var->kind == GainVariable::Kind::K_r || var->kind == GainVariable::Kind::alpha_r) &&
           var->index >= 3 + n)
         item.fail(fmt::format("expected an index in [0, {}] (3 + {} joints), found {}", 2 + n, n,
@@ -170,15 +207,18 @@ Job read_job(const Node& top) {
       var->lower = b[0].number();
       var->upper = b[1].number();
       if (!(var->lower > 0) || !(var->upper >= var->lower))
-        item.fail(fmt::format("expected bounds 0 < lower <= upper (the tuner works on log(gain)), "
-                              "found [{}, {}]", var->lower, var->upper));
+        item.fail(
+            fmt::format("expected bounds 0 < lower <= upper (the tuner works on log(gain)), "
+                        "found [{}, {}]",
+                        var->lower, var->upper));
       job.variables.push_back(*var);
     }
   }
   if (const Node s = top.get("stability"); s.present()) {
     s.require_keys({"margin", "samples", "seed", "attitudes", "payload_masses"});
     job.margin = s.get("margin").in_range(job.margin, 0, 0.99, "a margin in [0, 0.99]");
-    job.workspace_samples = static_cast<int>(s.get("samples").integer(job.workspace_samples, 0, 10000000));
+    job.workspace_samples =
+        static_cast<int>(s.get("samples").integer(job.workspace_samples, 0, 10000000));
     job.workspace_seed = static_cast<std::uint64_t>(s.get("seed").integer(1, 0, 1L << 53));
     if (const Node a = s.get("attitudes"); a.present()) {
       job.attitudes.clear();
@@ -204,23 +244,29 @@ Job read_job(const Node& top) {
     IpoptOptions& o = job.ipopt;
     o.max_iter = static_cast<int>(i.get("max_iter").integer(o.max_iter, 0, 100000));
     o.tol = i.get("tol").in_range(o.tol, 1e-12, 1, "a tolerance in [1e-12, 1]");
-    o.acceptable_tol = i.get("acceptable_tol").in_range(o.acceptable_tol, 1e-12, 1e3, "a tolerance in [1e-12, 1e3]");
-    o.acceptable_iter = static_cast<int>(i.get("acceptable_iter").integer(o.acceptable_iter, 0, 1000));
-    o.acceptable_obj_change_tol = i.get("acceptable_obj_change_tol")
-                                      .in_range(o.acceptable_obj_change_tol, 0, 1e20, "a tolerance >= 0");
+    o.acceptable_tol = i.get("acceptable_tol")
+                           .in_range(o.acceptable_tol, 1e-12, 1e3, "a tolerance in [1e-12, 1e3]");
+    o.acceptable_iter =
+        static_cast<int>(i.get("acceptable_iter").integer(o.acceptable_iter, 0, 1000));
+    o.acceptable_obj_change_tol =
+        i.get("acceptable_obj_change_tol")
+            .in_range(o.acceptable_obj_change_tol, 0, 1e20, "a tolerance >= 0");
     o.print_level = static_cast<int>(i.get("print_level").integer(o.print_level, 0, 12));
-    o.limited_memory_max_history =
-        static_cast<int>(i.get("limited_memory_max_history").integer(o.limited_memory_max_history, 1, 100));
+    o.limited_memory_max_history = static_cast<int>(
+        i.get("limited_memory_max_history").integer(o.limited_memory_max_history, 1, 100));
     o.plateau_iter = static_cast<int>(i.get("plateau_iter").integer(o.plateau_iter, 0, 1000));
-    o.plateau_tol = i.get("plateau_tol").in_range(o.plateau_tol, 0, 1, "a relative change in [0, 1]");
-    o.max_wall_time = i.get("max_wall_time").in_range(o.max_wall_time, 1, 1e6, "a time in [1, 1e6] s");
+    o.plateau_tol =
+        i.get("plateau_tol").in_range(o.plateau_tol, 0, 1, "a relative change in [0, 1]");
+    o.max_wall_time =
+        i.get("max_wall_time").in_range(o.max_wall_time, 1, 1e6, "a time in [1, 1e6] s");
   }
   if (const Node g = top.get("gradient"); g.present()) {
     g.require_keys({"scheme", "step", "threads"});
     const std::string scheme = g.get("scheme").string("central");
     if (scheme != "central" && scheme != "forward") g.get("scheme").expected("central or forward");
     job.gradient.central = scheme == "central";
-    job.gradient.step = g.get("step").in_range(job.gradient.step, 1e-8, 0.1, "a step in [1e-8, 0.1] (log gain)");
+    job.gradient.step =
+        g.get("step").in_range(job.gradient.step, 1e-8, 0.1, "a step in [1e-8, 0.1] (log gain)");
     job.gradient.threads = static_cast<int>(g.get("threads").integer(job.gradient.threads, 1, 256));
   }
   // Every varied gain's starting value exists (inner diagonals sized for the model).

@@ -28,9 +28,9 @@ class JobError : public io::InputError {
 struct GainVariable {
   enum class Kind { k1, alpha1, k2, alpha2, K_r, alpha_r };
   Kind kind = Kind::k1;
-  int index = 0;       ///< entry of K_r / alpha_r (0-based), unused for outer gains
-  double lower = 0;    ///< > 0 (the optimiser works on log(gain))
-  double upper = 0;    ///< >= lower
+  int index = 0;     ///< entry of K_r / alpha_r (0-based), unused for outer gains
+  double lower = 0;  ///< > 0 (the optimiser works on log(gain))
+  double upper = 0;  ///< >= lower
 
   /// "k1", "K_r[3]", ...
   std::string name() const;
@@ -53,9 +53,9 @@ struct IpoptOptions {
   /// by less than this fraction, the solve ends as Solved_To_Acceptable_Level (the plateau a
   /// finite-difference gradient reaches). Default 1e20: off, as in Ipopt.
   double acceptable_obj_change_tol = 1e20;
-  int print_level = 5;           ///< Ipopt's iteration log (0 silences it)
+  int print_level = 5;  ///< Ipopt's iteration log (0 silences it)
   int limited_memory_max_history = 6;
-  double max_wall_time = 480;    ///< s; the tuner stops Ipopt between iterations past it
+  double max_wall_time = 480;  ///< s; the tuner stops Ipopt between iterations past it
   /// The tuner's own plateau stop (0: off): Ipopt is stopped between iterations when the best
   /// cost that holds (38) with the margin improved by less than plateau_tol (relative) over the
   /// last plateau_iter iterations.
@@ -65,26 +65,26 @@ struct IpoptOptions {
 
 /// How the objective's gradient is approximated.
 struct GradientOptions {
-  bool central = true;    ///< central differences (2 runs per variable) or forward (1)
-  double step = 1e-3;     ///< step in log(gain), i.e. a relative change of the gain
-  int threads = 2;        ///< simulations run in parallel (std::thread)
+  bool central = true;  ///< central differences (2 runs per variable) or forward (1)
+  double step = 1e-3;   ///< step in log(gain), i.e. a relative change of the gain
+  int threads = 2;      ///< simulations run in parallel (std::thread)
 };
 
 /// Everything a tuning run needs.
 struct Job {
-  std::string file;          ///< where it was read from
+  std::string file;  ///< where it was read from
   std::string name, description;
   std::vector<sim::Scenario> scenarios;     ///< the training and evaluation scenarios
   std::vector<std::string> scenario_files;  ///< their paths as resolved
   std::vector<std::uint64_t> training_seeds;
   std::vector<std::uint64_t> held_out_seeds;
-  double training_duration = 0;   ///< s; 0 = the scenarios' own duration
-  double cost_transient = -1;     ///< s; < 0 = each scenario's metrics.transient
+  double training_duration = 0;  ///< s; 0 = the scenarios' own duration
+  double cost_transient = -1;    ///< s; < 0 = each scenario's metrics.transient
   std::vector<GainVariable> variables;
-  runtime::Gains start;           ///< the starting point (the first scenario's gains)
+  runtime::Gains start;  ///< the starting point (the first scenario's gains)
 
   // Stability bound (38).
-  double margin = 0.1;            ///< each form must hold as value <= 1 - margin
+  double margin = 0.1;  ///< each form must hold as value <= 1 - margin
   int workspace_samples = 4096;
   std::uint64_t workspace_seed = 1;
   std::vector<Eigen::Vector3d> attitudes{Eigen::Vector3d::Zero()};

@@ -25,13 +25,13 @@ namespace ars::tune {
 
 /// The tracking cost of one run.
 struct RunCost {
-  double cost = 0;                     ///< J_run (NaN when the run diverged)
+  double cost = 0;  ///< J_run (NaN when the run diverged)
   bool diverged = false;
-  std::string message;                 ///< the divergence message
-  std::vector<std::string> channels;   ///< names of the channels with an amplitude
-  std::vector<double> channel_costs;   ///< mean ((y - y*) / A)^2 per channel, t >= t0
-  double end_time = 0;                 ///< s
-  double wall = 0;                     ///< s, the simulation's wall time
+  std::string message;                ///< the divergence message
+  std::vector<std::string> channels;  ///< names of the channels with an amplitude
+  std::vector<double> channel_costs;  ///< mean ((y - y*) / A)^2 per channel, t >= t0
+  double end_time = 0;                ///< s
+  double wall = 0;                    ///< s, the simulation's wall time
 };
 
 /// J_run of a finished run from its log, with the transient `t0` (s) left out.

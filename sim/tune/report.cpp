@@ -42,7 +42,8 @@ std::string cell(const std::string& text) {
 
 std::string vec_text(const Eigen::VectorXd& v, int digits = 3) {
   std::string s;
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += fmt::format("{}{:.{}f}", i ? ", " : "", v(i), digits);
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    s += fmt::format("{}{:.{}f}", i ? ", " : "", v(i), digits);
   return s;
 }
 
@@ -99,7 +100,9 @@ std::string tuned_scenario_text(const std::string& text, const std::string& file
     const std::string placeholder = std::string(static_cast<size_t>(column), ' ') + "{}\n";
     const size_t at = body.find(placeholder);
     out = body;
-    if (at != std::string::npos) out.replace(at, placeholder.size(), std::string(static_cast<size_t>(column), ' ') + map + "\n");
+    if (at != std::string::npos)
+      out.replace(at, placeholder.size(),
+                  std::string(static_cast<size_t>(column), ' ') + map + "\n");
   } else {
     // No gains in the file: re-emit the document with controller.gains set (comments lost).
     YAML::Node copy = YAML::Clone(root);
@@ -118,8 +121,10 @@ std::string tuned_scenario_text(const std::string& text, const std::string& file
   if (s.gains.outer.k1 != g.outer.k1 || s.gains.outer.alpha1 != g.outer.alpha1 ||
       s.gains.outer.k2 != g.outer.k2 || s.gains.outer.alpha2 != g.outer.alpha2 ||
       s.gains.inner.K_r != g.inner.K_r || s.gains.inner.alpha_r != g.inner.alpha_r)
-    throw std::runtime_error(fmt::format("{}: the tuned copy does not read back with the tuned "
-                                         "gains", file));
+    throw std::runtime_error(
+        fmt::format("{}: the tuned copy does not read back with the tuned "
+                    "gains",
+                    file));
   return out;
 }
 
@@ -146,39 +151,44 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
   const runtime::Gains& g1 = r.tuning.gains;
   std::string s;
   s += fmt::format("# Gain tuning: {}\n\n{}\n\n", job.name, job.description);
-  s += fmt::format("Job `{}`; scenarios {}; training seeds {}{}; held-out seeds {} (full "
-                   "duration).\n\n",
-                   job.file, fmt::join(job.scenario_files, ", "), fmt::join(job.training_seeds, ", "),
-                   job.training_duration > 0 ? fmt::format(" (runs shortened to {} s)", job.training_duration) : "",
-                   fmt::join(job.held_out_seeds, ", "));
+  s += fmt::format(
+      "Job `{}`; scenarios {}; training seeds {}{}; held-out seeds {} (full "
+      "duration).\n\n",
+      job.file, fmt::join(job.scenario_files, ", "), fmt::join(job.training_seeds, ", "),
+      job.training_duration > 0 ? fmt::format(" (runs shortened to {} s)", job.training_duration)
+                                : "",
+      fmt::join(job.held_out_seeds, ", "));
 
   s += "## Result\n\n";
   s += fmt::format("| | start gains ({}) | tuned gains |\n|---|---|---|\n",
-                   job.scenarios.front().gains_preset.empty() ? "the scenario's" : job.scenarios.front().gains_preset);
+                   job.scenarios.front().gains_preset.empty() ? "the scenario's"
+                                                              : job.scenarios.front().gains_preset);
   double train0 = 0, train1 = 0;
   for (size_t i = 0; i < r.training_start.size(); ++i)
     train0 += r.training_start[i].cost / r.training_start.size(),
         train1 += r.training_tuned[i].cost / r.training_tuned.size();
   s += fmt::format("| training cost (mean J over {} runs) | {:.5e} | {:.5e} ({}) |\n",
                    r.training_start.size(), train0, train1, pct(train1 / train0 - 1));
-  s += fmt::format("| **held-out cost** (mean J over {} runs, never seen by the tuning) | {:.5e} | "
-                   "{:.5e} (**{}**) |\n",
-                   r.held_out.size(), r.held_out_start, r.held_out_tuned, pct(-r.reduction));
+  s += fmt::format(
+      "| **held-out cost** (mean J over {} runs, never seen by the tuning) | {:.5e} | "
+      "{:.5e} (**{}**) |\n",
+      r.held_out.size(), r.held_out_start, r.held_out_tuned, pct(-r.reduction));
   const auto s0 = c.slacks(g0.outer), s1 = c.slacks(g1.outer);
-  s += fmt::format("| smallest slack of (38) (margin {:.3g}) | {:.4f} | {:.4f} |\n",
-                   c.margin, *std::min_element(s0.begin(), s0.end()),
-                   *std::min_element(s1.begin(), s1.end()));
+  s +=
+      fmt::format("| smallest slack of (38) (margin {:.3g}) | {:.4f} | {:.4f} |\n", c.margin,
+                  *std::min_element(s0.begin(), s0.end()), *std::min_element(s1.begin(), s1.end()));
   s += fmt::format("| held-out runs that diverged | {} | {} |\n", r.held_out_diverged_start,
                    r.held_out_diverged_tuned);
-  s += fmt::format("\nHeld-out reduction **{:.1f}%** (target >= 20%); every form of (38) holds "
-                   "with the margin at the tuned gains: **{}**. Ipopt: {} after {} iterations, {} "
-                   "cost evaluations ({} simulations in all); wall time: job {:.1f} s (bound + "
-                   "tuning {:.1f} s + held-out evaluation {:.1f} s) on {} threads.\n\n",
-                   100 * r.reduction, r.bound_holds ? "yes" : "NO", r.tuning.status,
-                   r.tuning.iterations, r.tuning.cost_evaluations,
-                   r.tuning.cost_evaluations * static_cast<long>(r.training_start.size()) +
-                       2 * static_cast<long>(r.held_out.size()),
-                   r.wall, r.tuning_wall, r.held_out_wall, job.gradient.threads);
+  s += fmt::format(
+      "\nHeld-out reduction **{:.1f}%** (target >= 20%); every form of (38) holds "
+      "with the margin at the tuned gains: **{}**. Ipopt: {} after {} iterations, {} "
+      "cost evaluations ({} simulations in all); wall time: job {:.1f} s (bound + "
+      "tuning {:.1f} s + held-out evaluation {:.1f} s) on {} threads.\n\n",
+      100 * r.reduction, r.bound_holds ? "yes" : "NO", r.tuning.status, r.tuning.iterations,
+      r.tuning.cost_evaluations,
+      r.tuning.cost_evaluations * static_cast<long>(r.training_start.size()) +
+          2 * static_cast<long>(r.held_out.size()),
+      r.wall, r.tuning_wall, r.held_out_wall, job.gradient.threads);
   s += "J is the mean over the tracked channels of the mean squared error normalised by the "
        "channel's reference amplitude, after the transient (docs/tuning.md).\n\n";
 
@@ -189,22 +199,25 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
   s += fmt::format("\nAll tuned gains (`gains.yaml`): `{}`\n\n", gains_yaml_map(g1));
 
   s += "## The stability bound (38)\n\n";
-  s += fmt::format("Over the workspace ({}): worst beta = (1/u)|B12 A^+|_2 = **{:.6g} s^2** at q = "
-                   "({}) rad, attitude ({}) rad, payload {} kg; worst k = |B11|_2/|B12|_2 = "
-                   "**{:.6g} 1/m** at q = ({}), payload {} kg; hover thrust u = |B11|_2 g in "
-                   "[{:.4g}, {:.4g}] N. A is the 3x3 matrix of (33), A = -[R_WB e3]x T(phi); "
-                   "|.| the spectral norm.\n\n",
-                   w.sampling, w.beta, vec_text(w.q_beta), vec_text(w.rpy_beta), w.payload_beta,
-                   w.k, vec_text(w.q_k), w.payload_k, w.u_min, w.u_max);
-  s += fmt::format("With margin m = {:.3g} each form must satisfy value <= 1 - m, i.e. alpha1 <= "
-                   "{:.5g}, k1(k1+k2)+alpha1 <= {:.5g} (38b) and <= {:.5g} (condensed).\n\n",
-                   c.margin, c.limit_a(), c.limit_b(), c.limit_condensed());
+  s += fmt::format(
+      "Over the workspace ({}): worst beta = (1/u)|B12 A^+|_2 = **{:.6g} s^2** at q = "
+      "({}) rad, attitude ({}) rad, payload {} kg; worst k = |B11|_2/|B12|_2 = "
+      "**{:.6g} 1/m** at q = ({}), payload {} kg; hover thrust u = |B11|_2 g in "
+      "[{:.4g}, {:.4g}] N. A is the 3x3 matrix of (33), A = -[R_WB e3]x T(phi); "
+      "|.| the spectral norm.\n\n",
+      w.sampling, w.beta, vec_text(w.q_beta), vec_text(w.rpy_beta), w.payload_beta, w.k,
+      vec_text(w.q_k), w.payload_k, w.u_min, w.u_max);
+  s += fmt::format(
+      "With margin m = {:.3g} each form must satisfy value <= 1 - m, i.e. alpha1 <= "
+      "{:.5g}, k1(k1+k2)+alpha1 <= {:.5g} (38b) and <= {:.5g} (condensed).\n\n",
+      c.margin, c.limit_a(), c.limit_b(), c.limit_condensed());
   s += "| form | value, start | slack, start | value, tuned | slack, tuned | holds with margin |\n"
        "|---|---|---|---|---|---|\n";
   const auto v0 = c.values(g0.outer), v1 = c.values(g1.outer);
   for (int i = 0; i < StabilityConstraints::kCount; ++i)
-    s += fmt::format("| {} | {:.5g} | {:.5f} | {:.5g} | {:.5f} | {} |\n", cell(StabilityConstraints::name(i)),
-                     v0[i], s0[i], v1[i], s1[i], s1[i] >= c.margin ? "yes" : "NO");
+    s += fmt::format("| {} | {:.5g} | {:.5f} | {:.5g} | {:.5f} | {} |\n",
+                     cell(StabilityConstraints::name(i)), v0[i], s0[i], v1[i], s1[i],
+                     s1[i] >= c.margin ? "yes" : "NO");
   s += fmt::format("\nk1(k1+k2)+alpha1: start {:.5g}, tuned {:.5g} (> 0 required).\n\n",
                    gain_combination(g0.outer), gain_combination(g1.outer));
 
@@ -221,7 +234,8 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
     for (size_t ch = 0; ch < f.start.channels.size(); ++ch) {
       double a = 0, b = 0;
       for (const HeldOutRun& h : r.held_out)
-        a += h.start.channel_costs[ch] / r.held_out.size(), b += h.tuned.channel_costs[ch] / r.held_out.size();
+        a += h.start.channel_costs[ch] / r.held_out.size(),
+            b += h.tuned.channel_costs[ch] / r.held_out.size();
       s += fmt::format("| {} | {:.4e} ({:.2f}%) | {:.4e} ({:.2f}%) |\n", f.start.channels[ch], a,
                        100 * std::sqrt(a), b, 100 * std::sqrt(b));
     }
@@ -232,14 +246,14 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
     s += fmt::format("| {} seed {} ({} s) | {:.5e} | {:.5e} |\n", runs[i].name, runs[i].seed,
                      runs[i].duration, r.training_start[i].cost, r.training_tuned[i].cost);
 
-  s += fmt::format("\n## Optimiser\n\nIpopt {} (TNLP), limited-memory Hessian (history {}), "
-                   "objective gradient by {} differences in log(gain) with step {:g}, {} "
-                   "simulations in parallel; tol {:g}, acceptable_tol {:g}, max_iter {}. Status "
-                   "{}, {} iterations; history in `history.csv`.\n\n",
-                   "3.11", job.ipopt.limited_memory_max_history,
-                   job.gradient.central ? "central" : "forward", job.gradient.step,
-                   job.gradient.threads, job.ipopt.tol, job.ipopt.acceptable_tol,
-                   job.ipopt.max_iter, r.tuning.status, r.tuning.iterations);
+  s += fmt::format(
+      "\n## Optimiser\n\nIpopt {} (TNLP), limited-memory Hessian (history {}), "
+      "objective gradient by {} differences in log(gain) with step {:g}, {} "
+      "simulations in parallel; tol {:g}, acceptable_tol {:g}, max_iter {}. Status "
+      "{}, {} iterations; history in `history.csv`.\n\n",
+      "3.11", job.ipopt.limited_memory_max_history, job.gradient.central ? "central" : "forward",
+      job.gradient.step, job.gradient.threads, job.ipopt.tol, job.ipopt.acceptable_tol,
+      job.ipopt.max_iter, r.tuning.status, r.tuning.iterations);
   s += "## Plots\n\n" + plots + "\n\n";
   s += "![cost](cost.png)\n\n![slack](slack.png)\n\n![convergence](convergence.png)\n\n"
        "![gains](gains.png)\n";
@@ -256,16 +270,18 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
   // Costs per held-out run.
   std::string cost = "# run start tuned\n";
   for (const HeldOutRun& h : r.held_out)
-    cost += fmt::format("\"held-out s{}{}\" {:.9g} {:.9g}\n", h.seed,
-                        r.job.scenarios.size() > 1 ? " " + h.scenario : "", h.start.cost, h.tuned.cost);
+    cost +=
+        fmt::format("\"held-out s{}{}\" {:.9g} {:.9g}\n", h.seed,
+                    r.job.scenarios.size() > 1 ? " " + h.scenario : "", h.start.cost, h.tuned.cost);
   const std::vector<sim::Scenario> runs = training_runs(r.job);
   for (size_t i = 0; i < r.training_start.size(); ++i)
     cost += fmt::format("\"train s{}{}\" {:.9g} {:.9g}\n", runs[i].seed,
-                        r.job.scenarios.size() > 1 ? " " + runs[i].name : "", r.training_start[i].cost,
-                        r.training_tuned[i].cost);
+                        r.job.scenarios.size() > 1 ? " " + runs[i].name : "",
+                        r.training_start[i].cost, r.training_tuned[i].cost);
   sim::write_file_atomically(tmp + "/cost.dat", cost);
   // Slack per form.
-  const auto s0 = r.constraints.slacks(r.job.start.outer), s1 = r.constraints.slacks(r.tuning.gains.outer);
+  const auto s0 = r.constraints.slacks(r.job.start.outer),
+             s1 = r.constraints.slacks(r.tuning.gains.outer);
   std::string slack = "# form start tuned\n";
   const char* names[3] = {"38a", "38b", "condensed"};
   for (int i = 0; i < 3; ++i) slack += fmt::format("{} {:.9g} {:.9g}\n", names[i], s0[i], s1[i]);
@@ -275,30 +291,41 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
   for (const GainVariable& v : r.job.variables)
     gains += fmt::format("\"{}\" {:.9g}\n", v.name(), v.get(r.tuning.gains) / v.get(r.job.start));
   sim::write_file_atomically(tmp + "/gains.dat", gains);
-  sim::write_file_atomically(tmp + "/history.csv", fmt::format("#{}", history_csv(r)));  // header as a comment
+  sim::write_file_atomically(tmp + "/history.csv",
+                             fmt::format("#{}", history_csv(r)));  // header as a comment
 
   std::string gp = "set terminal pngcairo noenhanced size 1100,600 font ',11'\nset grid ytics\n";
-  gp += "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n";
+  gp +=
+      "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 "
+      "border -1\n";
   gp += "set xtics rotate by -30\nset key top right\n";
-  gp += fmt::format("set output 'cost.png'\nset title '{}: tracking cost J per run, start vs tuned "
-                    "gains (held-out: full duration)'\nset ylabel 'J'\nset logscale y\n"
-                    "plot 'cost.dat' using 2:xtic(1) title 'start (paper)', '' using 3 title 'tuned'\n"
-                    "unset logscale y\n", r.job.name);
-  gp += fmt::format("set output 'slack.png'\nset title 'slack 1 - value of each form of (38); "
-                    "margin {:.3g}'\nset ylabel 'slack'\nset yrange [0:1.05]\n"
-                    "plot 'slack.dat' using 2:xtic(1) title 'start (paper)', '' using 3 title "
-                    "'tuned', {:.9g} with lines lw 2 dt 2 lc rgb 'red' title 'margin'\nset yrange [*:*]\n",
-                    r.constraints.margin, r.constraints.margin);
-  gp += "set output 'gains.png'\nset title 'tuned / start gain'\nset ylabel 'ratio'\nset logscale y\n"
-        "plot 'gains.dat' using 2:xtic(1) title 'tuned / start', 1 with lines dt 2 lc rgb 'black' notitle\n"
-        "unset logscale y\n";
-  gp += "set output 'convergence.png'\nset style data linespoints\nunset xtics\nset xtics\n"
-        "set datafile separator ','\nset title 'convergence: cost (left) and smallest slack of (38) (right)'\n"
-        "set xlabel 'Ipopt iteration'\nset ylabel 'J / J(start)'\nset y2label 'smallest slack'\n"
-        "set y2tics\nset ytics nomirror\nset logscale y\nset y2range [0:1]\n"
-        "plot 'history.csv' using 1:3 axes x1y1 lw 2 title 'J / J(start) (log)', '' using 1:" +
-        std::to_string(11 + r.job.variables.size()) + " axes x1y2 lw 2 title 'smallest slack', " +
-        fmt::format("{:.9g}", r.constraints.margin) + " axes x1y2 with lines dt 2 lc rgb 'red' title 'margin'\n";
+  gp += fmt::format(
+      "set output 'cost.png'\nset title '{}: tracking cost J per run, start vs tuned "
+      "gains (held-out: full duration)'\nset ylabel 'J'\nset logscale y\n"
+      "plot 'cost.dat' using 2:xtic(1) title 'start (paper)', '' using 3 title 'tuned'\n"
+      "unset logscale y\n",
+      r.job.name);
+  gp += fmt::format(
+      "set output 'slack.png'\nset title 'slack 1 - value of each form of (38); "
+      "margin {:.3g}'\nset ylabel 'slack'\nset yrange [0:1.05]\n"
+      "plot 'slack.dat' using 2:xtic(1) title 'start (paper)', '' using 3 title "
+      "'tuned', {:.9g} with lines lw 2 dt 2 lc rgb 'red' title 'margin'\nset yrange [*:*]\n",
+      r.constraints.margin, r.constraints.margin);
+  gp +=
+      "set output 'gains.png'\nset title 'tuned / start gain'\nset ylabel 'ratio'\nset logscale y\n"
+      "plot 'gains.dat' using 2:xtic(1) title 'tuned / start', 1 with lines dt 2 lc rgb 'black' "
+      "notitle\n"
+      "unset logscale y\n";
+  gp +=
+      "set output 'convergence.png'\nset style data linespoints\nunset xtics\nset xtics\n"
+      "set datafile separator ','\nset title 'convergence: cost (left) and smallest slack of (38) "
+      "(right)'\n"
+      "set xlabel 'Ipopt iteration'\nset ylabel 'J / J(start)'\nset y2label 'smallest slack'\n"
+      "set y2tics\nset ytics nomirror\nset logscale y\nset y2range [0:1]\n"
+      "plot 'history.csv' using 1:3 axes x1y1 lw 2 title 'J / J(start) (log)', '' using 1:" +
+      std::to_string(11 + r.job.variables.size()) + " axes x1y2 lw 2 title 'smallest slack', " +
+      fmt::format("{:.9g}", r.constraints.margin) +
+      " axes x1y2 with lines dt 2 lc rgb 'red' title 'margin'\n";
   gp += "unset output\n";
   sim::write_file_atomically(tmp + "/plots.gp", gp);
   const std::string cmd = fmt::format("cd '{}' && gnuplot plots.gp > gnuplot.log 2>&1", tmp);
@@ -338,8 +365,8 @@ std::string write_outputs(const JobResult& r, const std::string& dir) {
         "{}); everything else is unchanged. Run it with: build/bin/ars sim {}/{} --out DIR",
         r.job.scenario_files[i], r.job.name, r.job.file, dir, name);
     sim::write_file_atomically(
-        dir + "/" + name,
-        tuned_scenario_text(read_text(r.job.scenario_files[i]), dir + "/" + name, r.tuning.gains, header));
+        dir + "/" + name, tuned_scenario_text(read_text(r.job.scenario_files[i]), dir + "/" + name,
+                                              r.tuning.gains, header));
     files.push_back(name);
   }
   sim::write_file_atomically(dir + "/history.csv", history_csv(r));

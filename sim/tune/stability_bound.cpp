@@ -44,8 +44,10 @@ double spectral_norm(const Eigen::MatrixXd& M) {
 
 BoundTerms bound_terms(const Eigen::MatrixXd& B, const Eigen::Matrix3d& A, double g) {
   if (B.rows() < 6 || B.cols() != B.rows())
-    throw std::invalid_argument(fmt::format("bound_terms: expected a square B of size >= 6, found "
-                                            "{}x{}", B.rows(), B.cols()));
+    throw std::invalid_argument(
+        fmt::format("bound_terms: expected a square B of size >= 6, found "
+                    "{}x{}",
+                    B.rows(), B.cols()));
   const Eigen::Matrix3d B11 = B.block<3, 3>(0, 0);
   const Eigen::Matrix3d B12 = B.block<3, 3>(0, 3);
   BoundTerms t;
@@ -112,7 +114,8 @@ WorkspaceBound evaluate_workspace(const ars_kernels* kernels, const Eigen::Vecto
     if (lo(j) == hi(j)) levels[j] = {lo(j)};
     grid *= static_cast<long>(levels[j].size());
   }
-  if (grid > 1000000) throw std::invalid_argument("evaluate_workspace: too many joints for the grid");
+  if (grid > 1000000)
+    throw std::invalid_argument("evaluate_workspace: too many joints for the grid");
   for (long cell = 0; cell < grid; ++cell) {
     Eigen::VectorXd q(n);
     long rest = cell;
@@ -153,7 +156,8 @@ WorkspaceBound evaluate_workspace(const ars_kernels* kernels, const Eigen::Vecto
         const BoundTerms t = bound_terms(B, A, w.g);
         ++w.configurations;
         w.u_min = std::min(w.u_min, t.u), w.u_max = std::max(w.u_max, t.u);
-        if (t.beta > w.beta) w.beta = t.beta, w.q_beta = q, w.rpy_beta = rpy, w.payload_beta = payload;
+        if (t.beta > w.beta)
+          w.beta = t.beta, w.q_beta = q, w.rpy_beta = rpy, w.payload_beta = payload;
         if (t.k < w.k) w.k = t.k, w.q_k = q, w.rpy_k = rpy, w.payload_k = payload;
       }
     }

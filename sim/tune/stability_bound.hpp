@@ -4,9 +4,9 @@
 // How this file reads the paper (docs/tuning.md, "The bound (38)"):
 //
 //  * A is the 3x3 matrix of eq. (33), F_dot = u A phi_b_ddot + eps3, NOT the A of eq. (25).
-//    With F = d/dt (u R_WB e3) = R_WB (u wy, -u wx, u_dot) (eq. (14)) and omega_B = R_WB^T T phi_dot,
-//    the only term of F_dot in phi_b_ddot is u R_WB (omega_B_dot x e3) with
-//    omega_B_dot = R_WB^T T phi_b_ddot + (terms in phi_b_dot), hence
+//    With F = d/dt (u R_WB e3) = R_WB (u wy, -u wx, u_dot) (eq. (14)) and omega_B = R_WB^T T
+//    phi_dot, the only term of F_dot in phi_b_ddot is u R_WB (omega_B_dot x e3) with omega_B_dot =
+//    R_WB^T T phi_b_ddot + (terms in phi_b_dot), hence
 //        A = -R_WB [e3]x R_WB^T T(phi) = -[R_WB e3]x T(phi),
 //    everything else (u_dot, products of rates) is in eps3. At hover (phi = 0) A = -[e3]x, rank 2,
 //    and its pseudo-inverse is A^+ = A^T = [e3]x (A is a partial isometry there).
@@ -48,11 +48,11 @@ double spectral_norm(const Eigen::MatrixXd& M);
 
 /// The configuration-dependent terms of (38) at one configuration.
 struct BoundTerms {
-  double u = 0;             ///< hover thrust |B11|_2 g, N
-  double B12_norm = 0;      ///< |B12|_2, kg m
-  double B12_Aplus = 0;     ///< |B12 A^+|_2, kg m
-  double beta = 0;          ///< (1/u) |B12 A^+|_2, s^2 (the factor of (38a), (38b))
-  double k = 0;             ///< |B11|_2 / |B12|_2, 1/m (the paper's k)
+  double u = 0;          ///< hover thrust |B11|_2 g, N
+  double B12_norm = 0;   ///< |B12|_2, kg m
+  double B12_Aplus = 0;  ///< |B12 A^+|_2, kg m
+  double beta = 0;       ///< (1/u) |B12 A^+|_2, s^2 (the factor of (38a), (38b))
+  double k = 0;          ///< |B11|_2 / |B12|_2, 1/m (the paper's k)
 };
 
 /// The terms of (38) from a mass matrix and the A of (33).
@@ -72,9 +72,9 @@ std::vector<JointRange> joint_ranges(const ars_kernels* kernels);
 
 /// How the workspace is sampled.
 struct WorkspaceOptions {
-  std::vector<JointRange> joints;      ///< one per joint (joint_ranges of the model)
-  int samples = 4096;                  ///< uniform draws inside the joint box (fixed seed)
-  std::uint64_t seed = 1;              ///< seed of the draws (ars::sim::Rng)
+  std::vector<JointRange> joints;  ///< one per joint (joint_ranges of the model)
+  int samples = 4096;              ///< uniform draws inside the joint box (fixed seed)
+  std::uint64_t seed = 1;          ///< seed of the draws (ars::sim::Rng)
   /// UAV attitudes (roll, pitch, yaw), rad: the paper's derivation is at hover, (0, 0, 0).
   std::vector<Eigen::Vector3d> attitudes{Eigen::Vector3d::Zero()};
   /// Payload masses at the end effector, kg (0 and the grasped masses of the scenarios).
@@ -88,15 +88,15 @@ struct WorkspaceOptions {
 
 /// The worst case of (38)'s terms over the sampled workspace.
 struct WorkspaceBound {
-  double beta = 0;           ///< max (1/u)|B12 A^+|_2
-  double k = 0;              ///< min |B11|_2 / |B12|_2
-  double g = 0;              ///< gravity of the model, m/s^2
+  double beta = 0;              ///< max (1/u)|B12 A^+|_2
+  double k = 0;                 ///< min |B11|_2 / |B12|_2
+  double g = 0;                 ///< gravity of the model, m/s^2
   double u_min = 0, u_max = 0;  ///< range of the hover thrust over the payloads, N
   Eigen::VectorXd q_beta, q_k;  ///< the configurations attaining them
   Eigen::Vector3d rpy_beta = Eigen::Vector3d::Zero(), rpy_k = Eigen::Vector3d::Zero();
   double payload_beta = 0, payload_k = 0;  ///< payload masses attaining them, kg
-  long configurations = 0;   ///< number of (q, attitude, payload) points evaluated
-  std::string sampling;      ///< one line saying how the workspace was sampled
+  long configurations = 0;                 ///< number of (q, attitude, payload) points evaluated
+  std::string sampling;                    ///< one line saying how the workspace was sampled
 };
 
 /// Evaluates bound_terms() at: a grid over the joint box (each joint at its lower and upper

@@ -43,22 +43,38 @@ runtime::Gains clipped_start(const TuningProblem& p) {
 
 const char* status_text(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option: return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    default: return "Ipopt_Internal_Error";
+    case Ipopt::Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates:
+      return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed:
+      return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition:
+      return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option:
+      return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    default:
+      return "Ipopt_Internal_Error";
   }
 }
 
@@ -66,8 +82,13 @@ const char* status_text(Ipopt::ApplicationReturnStatus s) {
 class TuningTnlp : public Ipopt::TNLP {
  public:
   TuningTnlp(const TuningProblem& p, TuningResult& result, std::FILE* progress, double f0)
-      : p_(p), forms_(active_forms(p.variables)), outer_(outer_positions(p.variables)),
-        result_(result), progress_(progress), f0_(f0), start_(std::chrono::steady_clock::now()) {
+      : p_(p),
+        forms_(active_forms(p.variables)),
+        outer_(outer_positions(p.variables)),
+        result_(result),
+        progress_(progress),
+        f0_(f0),
+        start_(std::chrono::steady_clock::now()) {
     base_ = clipped_start(p);
   }
 
@@ -111,8 +132,7 @@ class TuningTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool,
-                   Ipopt::Number* grad_f) override {
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
     // Ipopt asks twice at the starting point (its gradient-based scaling, then iteration 0).
     if (grad_x_.size() == static_cast<size_t>(n) && std::equal(x, x + n, grad_x_.begin())) {
       std::copy(grad_.begin(), grad_.end(), grad_f);
@@ -162,9 +182,12 @@ class TuningTnlp : public Ipopt::TNLP {
     for (Ipopt::Index i = 0; i < n; ++i) {
       if (central && std::isfinite(plus[i]) && std::isfinite(minus[i]))
         grad_f[i] = (plus[i] - minus[i]) / (2 * h);
-      else if (std::isfinite(plus[i]) && std::isfinite(f)) grad_f[i] = (plus[i] - f) / h;
-      else if (std::isfinite(minus[i]) && std::isfinite(f)) grad_f[i] = (f - minus[i]) / h;
-      else return false;
+      else if (std::isfinite(plus[i]) && std::isfinite(f))
+        grad_f[i] = (plus[i] - f) / h;
+      else if (std::isfinite(minus[i]) && std::isfinite(f))
+        grad_f[i] = (f - minus[i]) / h;
+      else
+        return false;
     }
     grad_x_.assign(x, x + n);
     grad_.assign(grad_f, grad_f + n);
@@ -233,21 +256,25 @@ class TuningTnlp : public Ipopt::TNLP {
     if (progress_) {
       std::fflush(stdout);  // Ipopt's own line for this iteration first
       std::string gains;
-      for (const GainVariable& v : p_.variables) gains += fmt::format(" {}={:.4g}", v.name(), v.get(r.gains));
+      for (const GainVariable& v : p_.variables)
+        gains += fmt::format(" {}={:.4g}", v.name(), v.get(r.gains));
       const double min_slack = *std::min_element(r.slacks.begin(), r.slacks.end());
-      fmt::print(progress_, "ars-tune iter {:3d}: cost {:.5e} ({:+.1f}% vs start), min slack of "
+      fmt::print(progress_,
+                 "ars-tune iter {:3d}: cost {:.5e} ({:+.1f}% vs start), min slack of "
                  "(38) {:.3f} (margin {:.3g}), {} evaluations, {:.1f} s{}:{}\n",
                  r.iteration, r.cost, 100 * (r.cost / f0_ - 1), min_slack, p_.constraints.margin,
-                 r.cost_evaluations, r.wall, mode == Ipopt::RestorationPhaseMode ? " (restoration)" : "",
-                 gains);
+                 r.cost_evaluations, r.wall,
+                 mode == Ipopt::RestorationPhaseMode ? " (restoration)" : "", gains);
       std::fflush(progress_);
     }
     if (mode == Ipopt::RestorationPhaseMode) {
       // Every iterate is feasible for the bound constraints; a restoration phase means the line
       // search failed, i.e. the step reached the finite differences' noise floor.
       if (progress_)
-        fmt::print(progress_, "ars-tune: stopping: Ipopt entered its restoration phase (the line "
-                   "search failed at the finite differences' noise floor); keeping the best point\n");
+        fmt::print(
+            progress_,
+            "ars-tune: stopping: Ipopt entered its restoration phase (the line "
+            "search failed at the finite differences' noise floor); keeping the best point\n");
       return false;
     }
     best_history_.push_back(best_cost_);
@@ -256,7 +283,8 @@ class TuningTnlp : public Ipopt::TNLP {
       const double before = best_history_[best_history_.size() - 1 - window];
       if (std::isfinite(best_cost_) && before - best_cost_ <= p_.ipopt.plateau_tol * best_cost_) {
         if (progress_)
-          fmt::print(progress_, "ars-tune: stopping: the best cost holding (38) improved by {:.3g}% "
+          fmt::print(progress_,
+                     "ars-tune: stopping: the best cost holding (38) improved by {:.3g}% "
                      "over the last {} iterations (plateau_tol {:.3g}%)\n",
                      100 * (before - best_cost_) / best_cost_, window, 100 * p_.ipopt.plateau_tol);
         return false;
@@ -328,7 +356,6 @@ class TuningTnlp : public Ipopt::TNLP {
   }
 
  private:
-
   const TuningProblem& p_;
   std::vector<int> forms_;
   std::array<int, 3> outer_;
@@ -370,18 +397,18 @@ std::string infeasibility(const TuningProblem& p) {
   for (int i = 0; i < StabilityConstraints::kCount; ++i) {
     if (values[i] <= 1 - c.margin) continue;
     const std::string what =
-        i == 0 ? fmt::format("alpha1 = {:.6g} > its limit (1 - margin) / beta = {:.6g}",
-                             best.outer.alpha1, c.limit_a())
+        i == 0   ? fmt::format("alpha1 = {:.6g} > its limit (1 - margin) / beta = {:.6g}",
+                               best.outer.alpha1, c.limit_a())
         : i == 1 ? fmt::format("k1(k1+k2)+alpha1 = {:.6g} > its limit (1 - margin) / beta = {:.6g}",
                                combo, c.limit_b())
                  : fmt::format("k1(k1+k2)+alpha1 = {:.6g} > its limit (1 - margin) 2 k g = {:.6g}",
                                combo, c.limit_condensed());
-    return fmt::format("stability form {} cannot be met with margin {:.3g}: at the smallest gains "
-                       "the bounds allow ({}) the form's value is {:.6g} > 1 - margin = {:.6g}, "
-                       "i.e. {} (beta = (1/u)|B12 A^+| = {:.6g} s^2, k = {:.6g} 1/m); lower the "
-                       "bounds of vary.k1/k2/alpha1 or the margin",
-                       StabilityConstraints::name(i), c.margin, at, values[i], 1 - c.margin, what,
-                       c.beta, c.k);
+    return fmt::format(
+        "stability form {} cannot be met with margin {:.3g}: at the smallest gains "
+        "the bounds allow ({}) the form's value is {:.6g} > 1 - margin = {:.6g}, "
+        "i.e. {} (beta = (1/u)|B12 A^+| = {:.6g} s^2, k = {:.6g} 1/m); lower the "
+        "bounds of vary.k1/k2/alpha1 or the margin",
+        StabilityConstraints::name(i), c.margin, at, values[i], 1 - c.margin, what, c.beta, c.k);
   }
   return {};
 }
@@ -396,9 +423,10 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   const runtime::Gains g0 = clipped_start(p);
   result.start_cost = p.cost({g0})[0];
   if (!std::isfinite(result.start_cost) || result.start_cost <= 0)
-    throw std::runtime_error(fmt::format("solve: the starting gains give no usable cost ({}): a "
-                                         "training run diverged or tracks perfectly",
-                                         result.start_cost));
+    throw std::runtime_error(
+        fmt::format("solve: the starting gains give no usable cost ({}): a "
+                    "training run diverged or tracks perfectly",
+                    result.start_cost));
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
@@ -418,9 +446,11 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
     throw std::runtime_error("solve: Ipopt failed to initialise");
 
   Ipopt::SmartPtr<TuningTnlp> tnlp = new TuningTnlp(p, result, progress, result.start_cost);
-  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+  const Ipopt::ApplicationReturnStatus status =
+      app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   result.status = status_text(status);
-  result.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  result.converged =
+      status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
   result.iterations = result.history.empty() ? 0 : result.history.back().iteration;
   result.cost_evaluations = tnlp->evaluations() + 1;
   if (tnlp->final_x().empty()) result.gains = g0, result.cost = result.start_cost;
@@ -429,7 +459,7 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   // crosses the margin (bisection in log(gain) on the analytic constraints) is evaluated too.
   // (When Ipopt is stopped between iterations it may not report a final point: the last
   // iterate seen by intermediate_callback stands in.)
-  const runtime::Gains last = !tnlp->final_x().empty() ? result.gains
+  const runtime::Gains last = !tnlp->final_x().empty()  ? result.gains
                               : !result.history.empty() ? result.history.back().gains
                                                         : g0;
   if (!p.constraints.hold(last.outer) && std::isfinite(tnlp->best_cost())) {
@@ -450,9 +480,11 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
       const double c = p.cost({g})[0];
       ++result.cost_evaluations;
       if (progress)
-        fmt::print(progress, "ars-tune: the last iterate breaks the margin of (38); on the margin "
+        fmt::print(progress,
+                   "ars-tune: the last iterate breaks the margin of (38); on the margin "
                    "between it and the best feasible point (t = {:.4f}) the cost is {:.6e} (best "
-                   "feasible so far {:.6e})\n", lo, c, tnlp->best_cost());
+                   "feasible so far {:.6e})\n",
+                   lo, c, tnlp->best_cost());
       tnlp->offer_best(g, c);
     }
   }
@@ -460,7 +492,8 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   // unless Ipopt stopped after a worse trial point).
   if (tnlp->best_cost() < result.cost || !std::isfinite(result.cost) ||
       !p.constraints.hold(result.gains.outer)) {
-    if (std::isfinite(tnlp->best_cost())) result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
+    if (std::isfinite(tnlp->best_cost()))
+      result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
   }
   // Never a point that breaks the margin when the start holds it.
   if (!p.constraints.hold(result.gains.outer) && p.constraints.hold(g0.outer))
@@ -471,10 +504,11 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
     int worst = 0;
     for (int i = 1; i < StabilityConstraints::kCount; ++i)
       if (result.slacks[i] < result.slacks[worst]) worst = i;
-    throw InfeasibleError(fmt::format("Ipopt: {}: stability form {} cannot be met with margin "
-                                      "{:.3g} (slack {:.4g} at the last iterate)",
-                                      result.status, StabilityConstraints::name(worst),
-                                      p.constraints.margin, result.slacks[worst]));
+    throw InfeasibleError(
+        fmt::format("Ipopt: {}: stability form {} cannot be met with margin "
+                    "{:.3g} (slack {:.4g} at the last iterate)",
+                    result.status, StabilityConstraints::name(worst), p.constraints.margin,
+                    result.slacks[worst]));
   }
   return result;
 }

@@ -36,9 +36,9 @@ class InfeasibleError : public std::runtime_error {
 /// The problem Ipopt solves.
 struct TuningProblem {
   std::vector<GainVariable> variables;  ///< what varies, with bounds
-  runtime::Gains start;                 ///< fixed gains, and the starting values (clipped to bounds)
-  StabilityConstraints constraints;     ///< (38) with its margin
-  BatchCost cost;                       ///< J for a batch of candidates (NaN: failed)
+  runtime::Gains start;              ///< fixed gains, and the starting values (clipped to bounds)
+  StabilityConstraints constraints;  ///< (38) with its margin
+  BatchCost cost;                    ///< J for a batch of candidates (NaN: failed)
   GradientOptions gradient;
   IpoptOptions ipopt;
 };
@@ -46,25 +46,25 @@ struct TuningProblem {
 /// One Ipopt iteration, as intermediate_callback saw it.
 struct IterationRecord {
   int iteration = 0;
-  double cost = 0;          ///< J at the iterate (unscaled)
+  double cost = 0;  ///< J at the iterate (unscaled)
   double inf_pr = 0, inf_du = 0, mu = 0, alpha_pr = 0;
-  runtime::Gains gains;     ///< the iterate
+  runtime::Gains gains;                                       ///< the iterate
   std::array<double, StabilityConstraints::kCount> slacks{};  ///< 1 - value of each form
-  double wall = 0;          ///< s since the solve started
+  double wall = 0;                                            ///< s since the solve started
   long cost_evaluations = 0;  ///< candidates evaluated so far (each = one batch entry)
 };
 
 /// The outcome of a solve.
 struct TuningResult {
-  runtime::Gains gains;      ///< the final iterate
-  double cost = 0;           ///< J at it
-  double start_cost = 0;     ///< J at the starting point
-  std::string status;        ///< Ipopt's return status, in words
-  bool converged = false;    ///< Solve_Succeeded or Solved_To_Acceptable_Level
+  runtime::Gains gains;    ///< the final iterate
+  double cost = 0;         ///< J at it
+  double start_cost = 0;   ///< J at the starting point
+  std::string status;      ///< Ipopt's return status, in words
+  bool converged = false;  ///< Solve_Succeeded or Solved_To_Acceptable_Level
   int iterations = 0;
   std::vector<IterationRecord> history;
   std::array<double, StabilityConstraints::kCount> slacks{};
-  double wall = 0;           ///< s
+  double wall = 0;  ///< s
   long cost_evaluations = 0;
 };
 

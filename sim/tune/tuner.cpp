@@ -19,7 +19,8 @@ double since(std::chrono::steady_clock::time_point t0) {
 WorkspaceBound job_workspace(const Job& job) {
   const sim::Scenario& first = job.scenarios.front();
   const ars_kernels* kernels = sim::find_model(first.model);
-  if (!kernels) throw JobError(fmt::format("{}: model '{}' is not built in", job.file, first.model));
+  if (!kernels)
+    throw JobError(fmt::format("{}: model '{}' is not built in", job.file, first.model));
   Eigen::VectorXd theta(kernels->num_params);
   kernels->default_parameters(theta.data());
 
@@ -83,9 +84,9 @@ JobResult run_job(const Job& job, std::FILE* progress) {
                "ars-tune {}: bound (38) over the workspace: beta = (1/u)|B12 A^+| <= {:.5g} s^2, "
                "k = |B11|/|B12| >= {:.5g} 1/m; with margin {:.3g}: alpha1 <= {:.5g}, "
                "k1(k1+k2)+alpha1 <= {:.5g} (38b) and <= {:.5g} (condensed)\n  {}\n",
-               job.name, out.workspace.beta, out.workspace.k, job.margin,
-               out.constraints.limit_a(), out.constraints.limit_b(),
-               out.constraints.limit_condensed(), out.workspace.sampling);
+               job.name, out.workspace.beta, out.workspace.k, job.margin, out.constraints.limit_a(),
+               out.constraints.limit_b(), out.constraints.limit_condensed(),
+               out.workspace.sampling);
 
   // The tuning on the training runs.
   const TrackingObjective objective(training_runs(job), job.cost_transient, job.gradient.threads);
@@ -114,15 +115,18 @@ JobResult run_job(const Job& job, std::FILE* progress) {
     all.push_back(a), all.push_back(b);
   }
   if (progress)
-    fmt::print(progress, "ars-tune {}: evaluating {} held-out runs (full duration) at the start "
-               "and the tuned gains\n", job.name, held.size());
+    fmt::print(progress,
+               "ars-tune {}: evaluating {} held-out runs (full duration) at the start "
+               "and the tuned gains\n",
+               job.name, held.size());
   const std::vector<RunCost> costs = simulate_costs(all, job.cost_transient, job.gradient.threads);
   for (size_t i = 0; i < held.size(); ++i) {
     HeldOutRun h;
     h.scenario = held[i].name;
     h.seed = held[i].seed;
     h.start = costs[2 * i], h.tuned = costs[2 * i + 1];
-    out.held_out_diverged_start += h.start.diverged, out.held_out_diverged_tuned += h.tuned.diverged;
+    out.held_out_diverged_start += h.start.diverged,
+        out.held_out_diverged_tuned += h.tuned.diverged;
     out.held_out_start += h.start.cost / static_cast<double>(held.size());
     out.held_out_tuned += h.tuned.cost / static_cast<double>(held.size());
     out.held_out.push_back(h);

@@ -16,7 +16,7 @@ namespace ars::tune {
 
 /// One held-out run with the starting (paper) gains and with the tuned gains.
 struct HeldOutRun {
-  std::string scenario;   ///< the scenario's name
+  std::string scenario;  ///< the scenario's name
   std::uint64_t seed = 0;
   RunCost start, tuned;
 };
@@ -30,11 +30,11 @@ struct JobResult {
   std::vector<RunCost> training_start, training_tuned;  ///< per training run
   std::vector<HeldOutRun> held_out;
   double held_out_start = 0, held_out_tuned = 0;  ///< mean J over the held-out runs
-  double reduction = 0;   ///< 1 - tuned / start on the held-out runs
+  double reduction = 0;                           ///< 1 - tuned / start on the held-out runs
   int held_out_diverged_start = 0, held_out_diverged_tuned = 0;  ///< runs that diverged
   bool bound_holds = false;  ///< every form of (38) with the margin, at the tuned gains
-  double wall = 0;        ///< s, the whole job (bound, tuning, held-out evaluation)
-  double tuning_wall = 0; ///< s, the Ipopt solve alone
+  double wall = 0;           ///< s, the whole job (bound, tuning, held-out evaluation)
+  double tuning_wall = 0;    ///< s, the Ipopt solve alone
   double held_out_wall = 0;
 };
 

@@ -306,12 +306,13 @@ TEST_CASE("a build without MPI started as several processes refuses with one lin
   if (!mpiexec.empty()) {
     INFO(r.err);
     CHECK(r.status == 0);  // --help: parsed before any MPI start
-    WARN("built with MPI: the refusal of a build without MPI is checked by that build "
-         "(.ci/run builds one)");
+    WARN(
+        "built with MPI: the refusal of a build without MPI is checked by that build "
+        "(.ci/run builds one)");
     return;
   }
-  const Result bad = run("OMPI_COMM_WORLD_SIZE=2 " + kArs + " campaign " +
-                             (d / "c.yaml").string() + " --out " + (d / "out").string(),
+  const Result bad = run("OMPI_COMM_WORLD_SIZE=2 " + kArs + " campaign " + (d / "c.yaml").string() +
+                             " --out " + (d / "out").string(),
                          d);
   INFO(bad.err);
   CHECK(bad.status == 2);
@@ -320,10 +321,9 @@ TEST_CASE("a build without MPI started as several processes refuses with one lin
                           Catch::Matchers::Contains("started as one of 2 processes"));
   CHECK_FALSE(fs::exists(d / "out"));
   // One process with the same variable unset runs as usual.
-  const Result good =
-      run(kArs + " campaign " + (d / "c.yaml").string() + " --out " + (d / "out").string() +
-              " --quiet",
-          d);
+  const Result good = run(
+      kArs + " campaign " + (d / "c.yaml").string() + " --out " + (d / "out").string() + " --quiet",
+      d);
   INFO(good.err);
   CHECK(good.status == 0);
   CHECK(fs::exists(d / "out" / "runs.csv"));

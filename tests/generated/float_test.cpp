@@ -48,7 +48,8 @@ TEST_CASE("float kernels agree with the double kernels to single precision", "[g
   const std::vector<double> theta = k.default_parameters();
   std::vector<float> theta_f(P);
   ars_z1_quad_default_parameters_f(theta_f.data());
-  for (int i = 0; i < P; ++i) CHECK(theta_f[static_cast<size_t>(i)] == static_cast<float>(theta[i]));
+  for (int i = 0; i < P; ++i)
+    CHECK(theta_f[static_cast<size_t>(i)] == static_cast<float>(theta[i]));
 
   double worst_kernel = 0, worst_fd = 0;
   int solved = 0, refused = 0;
@@ -56,9 +57,11 @@ TEST_CASE("float kernels agree with the double kernels to single precision", "[g
     if (s.singular) continue;  // forward dynamics is undefined there
     INFO(s.name);
     // The same inputs in both precisions: the double kernels see the float-rounded values.
-    const std::vector<float> xi_f = to_float(s.xi.data(), N), xi_dot_f = to_float(s.xi_dot.data(), N);
+    const std::vector<float> xi_f = to_float(s.xi.data(), N),
+                             xi_dot_f = to_float(s.xi_dot.data(), N);
     Eigen::VectorXd xi(N), xi_dot(N);
-    for (int i = 0; i < N; ++i) xi[i] = xi_f[static_cast<size_t>(i)], xi_dot[i] = xi_dot_f[static_cast<size_t>(i)];
+    for (int i = 0; i < N; ++i)
+      xi[i] = xi_f[static_cast<size_t>(i)], xi_dot[i] = xi_dot_f[static_cast<size_t>(i)];
     std::vector<double> th(theta.begin(), theta.end());
     for (int i = 0; i < P; ++i) th[static_cast<size_t>(i)] = theta_f[static_cast<size_t>(i)];
 
@@ -128,8 +131,9 @@ TEST_CASE("float kernels agree with the double kernels to single precision", "[g
   CHECK(solved >= 20);  // every random state and the well-conditioned special ones
   // Recorded for the README: the largest errors seen, in float epsilons.
   WARN("float kernels: worst relative error " << worst_kernel / eps << " eps; forward dynamics "
-       << worst_fd / eps << " eps x cond(B) in " << solved << " states, B reported not positive "
-       << "definite in float in " << refused);
+                                              << worst_fd / eps << " eps x cond(B) in " << solved
+                                              << " states, B reported not positive "
+                                              << "definite in float in " << refused);
 }
 
 TEST_CASE("float inverse dynamics, its derivatives and the regressors agree with the double ones",
@@ -153,8 +157,8 @@ TEST_CASE("float inverse dynamics, its derivatives and the regressors agree with
                           a0 = rng.uniform(N, -3.0, 3.0);
     const std::vector<float> xi_f = to_float(x0.data(), N), xi_dot_f = to_float(v0.data(), N),
                              xi_ddot_f = to_float(a0.data(), N);
-    const std::vector<double> xi(xi_f.begin(), xi_f.end()), xi_dot(xi_dot_f.begin(), xi_dot_f.end()),
-        xi_ddot(xi_ddot_f.begin(), xi_ddot_f.end());
+    const std::vector<double> xi(xi_f.begin(), xi_f.end()),
+        xi_dot(xi_dot_f.begin(), xi_dot_f.end()), xi_ddot(xi_ddot_f.begin(), xi_ddot_f.end());
     std::vector<float> tau_f(N), dq_f(N * N), dv_f(N * N), Y_f(N * P), Yb_f(N * r);
     std::vector<double> tau(N), dq(N * N), dv(N * N), Y(N * P), Yb(N * r);
     ars_z1_quad_inverse_dynamics_f(theta_f.data(), xi_f.data(), xi_dot_f.data(), xi_ddot_f.data(),

@@ -24,15 +24,13 @@ namespace {
 constexpr double kMujocoTol = 1e-10;
 constexpr int kRandomStates = 10;
 
-void check_against_mujoco(const Kernels& k, const std::vector<double>& theta,
-                          std::uint64_t seed) {
+void check_against_mujoco(const Kernels& k, const std::vector<double>& theta, std::uint64_t seed) {
   MujocoOracle mujoco(k.model(), theta);
   for (const TestState& s : test_states(k.model(), seed, kRandomStates)) {
-    INFO("state: " << s.name << "\nxi = " << s.xi.transpose() << "\nxi_dot = "
-                   << s.xi_dot.transpose());
+    INFO("state: " << s.name << "\nxi = " << s.xi.transpose()
+                   << "\nxi_dot = " << s.xi_dot.transpose());
     CHECK_THAT(k.mass_matrix(theta, s.xi), IsApproxRel(mujoco.mass_matrix(s.xi), kMujocoTol));
-    CHECK_THAT(k.bias(theta, s.xi, s.xi_dot),
-               IsApproxRel(mujoco.bias(s.xi, s.xi_dot), kMujocoTol));
+    CHECK_THAT(k.bias(theta, s.xi, s.xi_dot), IsApproxRel(mujoco.bias(s.xi, s.xi_dot), kMujocoTol));
     CHECK_THAT(Eigen::MatrixXd(k.coriolis(theta, s.xi, s.xi_dot) + k.gravity(theta, s.xi)),
                IsApproxRel(mujoco.bias(s.xi, s.xi_dot), kMujocoTol));
     CHECK_THAT(k.gravity(theta, s.xi), IsApproxRel(mujoco.gravity(s.xi), kMujocoTol));

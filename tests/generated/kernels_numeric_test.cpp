@@ -44,8 +44,8 @@ constexpr int kRandomStates = 8;
 Eigen::MatrixXd mass_matrix_dot(const Kernels& k, const std::vector<double>& theta,
                                 const TestState& s) {
   const double h = kStep / std::max(1.0, s.xi_dot.lpNorm<Eigen::Infinity>());
-  return directional_derivative(
-      [&](const Eigen::VectorXd& x) { return k.mass_matrix(theta, x); }, s.xi, s.xi_dot, h);
+  return directional_derivative([&](const Eigen::VectorXd& x) { return k.mass_matrix(theta, x); },
+                                s.xi, s.xi_dot, h);
 }
 
 }  // namespace
@@ -61,9 +61,9 @@ TEST_CASE("generated: sizes and default parameters match the description", "[gen
       // The defaults are printed with %.17g and round-trip: equal up to the last bit or so.
       const std::vector<double> generated = k.default_parameters();
       const std::vector<double> expected = gen::default_parameters(model);
-      CHECK_THAT(Eigen::Map<const Eigen::VectorXd>(generated.data(), generated.size()).eval(),
-                 IsApproxRel(Eigen::Map<const Eigen::VectorXd>(expected.data(), expected.size()),
-                             1e-15));
+      CHECK_THAT(
+          Eigen::Map<const Eigen::VectorXd>(generated.data(), generated.size()).eval(),
+          IsApproxRel(Eigen::Map<const Eigen::VectorXd>(expected.data(), expected.size()), 1e-15));
     }
   }
 }
@@ -112,8 +112,8 @@ TEST_CASE("generated: C xi_dot is the Euler-Lagrange residual of the free motion
       const std::vector<double> theta = k.default_parameters();
       const NumericDynamics oracle(k.model(), theta);
       for (const TestState& s : test_states(k.model(), 0xb0003, kRandomStates)) {
-        INFO("state: " << s.name << "\nxi = " << s.xi.transpose() << "\nxi_dot = "
-                       << s.xi_dot.transpose());
+        INFO("state: " << s.name << "\nxi = " << s.xi.transpose()
+                       << "\nxi_dot = " << s.xi_dot.transpose());
         CHECK_THAT(k.coriolis(theta, s.xi, s.xi_dot),
                    IsApproxRel(oracle.coriolis(s.xi, s.xi_dot), kDifferenceTol,
                                oracle.kinetic_energy(s.xi, s.xi_dot)));
@@ -166,8 +166,8 @@ TEST_CASE("generated: the payload is a point mass at the ee payload point",
         const Eigen::MatrixXd dB = k.mass_matrix(with, s.xi) - k.mass_matrix(without, s.xi);
         const Eigen::VectorXd dg = k.gravity(with, s.xi) - k.gravity(without, s.xi);
         CHECK_THAT(dB, IsApproxRel(m_p * J_p.transpose() * J_p, kDifferenceTol));
-        CHECK_THAT(dg, IsApproxRel(m_p * g0 * J_p.transpose() * Eigen::Vector3d::UnitZ(),
-                                   kDifferenceTol));
+        CHECK_THAT(
+            dg, IsApproxRel(m_p * g0 * J_p.transpose() * Eigen::Vector3d::UnitZ(), kDifferenceTol));
       }
     }
   }
@@ -194,8 +194,8 @@ TEST_CASE("generated: the Christoffel C matrix", "[generated][numeric]") {
       const Kernels k(api);
       const std::vector<double> theta = k.default_parameters();
       for (const TestState& s : test_states(k.model(), 0xb0008, kRandomStates)) {
-        INFO("state: " << s.name << "\nxi = " << s.xi.transpose() << "\nxi_dot = "
-                       << s.xi_dot.transpose());
+        INFO("state: " << s.name << "\nxi = " << s.xi.transpose()
+                       << "\nxi_dot = " << s.xi_dot.transpose());
         const Eigen::MatrixXd C = k.coriolis_matrix(theta, s.xi, s.xi_dot);
         const Eigen::MatrixXd B_dot = mass_matrix_dot(k, theta, s);
         // C xi_dot from the matrix equals the coriolis kernel.
@@ -216,9 +216,9 @@ TEST_CASE("generated: bias = coriolis + gravity", "[generated]") {
       const std::vector<double> theta = k.default_parameters();
       for (const TestState& s : test_states(k.model(), 0xb0009, kRandomStates)) {
         INFO("state: " << s.name);
-        CHECK_THAT(k.bias(theta, s.xi, s.xi_dot),
-                   IsApproxRel(k.coriolis(theta, s.xi, s.xi_dot) + k.gravity(theta, s.xi),
-                               kExactTol));
+        CHECK_THAT(
+            k.bias(theta, s.xi, s.xi_dot),
+            IsApproxRel(k.coriolis(theta, s.xi, s.xi_dot) + k.gravity(theta, s.xi), kExactTol));
       }
     }
   }

@@ -102,10 +102,12 @@ TEST_CASE("generated: the part points are the ee pose's points seen from the cam
         INFO("state: " << s.name << "\nxi = " << s.xi.transpose());
         const Eigen::Matrix4d X_WS = k.camera_pose(s.xi), X_WE = k.ee_pose(s.xi);
         const Eigen::Matrix3d R_WS = X_WS.topLeftCorner<3, 3>(), R_WE = X_WE.topLeftCorner<3, 3>();
-        const Eigen::Vector3d p_WS = X_WS.topRightCorner<3, 1>(), p_WE = X_WE.topRightCorner<3, 1>();
+        const Eigen::Vector3d p_WS = X_WS.topRightCorner<3, 1>(),
+                              p_WE = X_WE.topRightCorner<3, 1>();
         Eigen::Matrix3Xd expected(3, r.size());
         for (size_t i = 0; i < r.size(); ++i)
-          expected.col(static_cast<Eigen::Index>(i)) = R_WS.transpose() * (p_WE + R_WE * r[i] - p_WS);
+          expected.col(static_cast<Eigen::Index>(i)) =
+              R_WS.transpose() * (p_WE + R_WE * r[i] - p_WS);
         // Positions of up to ~4 m enter the difference p_WE - p_WS, whose size is ~0.5 m: the
         // rounding of p is amplified ~10 times relative to the points.
         CHECK_THAT(Eigen::MatrixXd(k.part_points_camera(s.xi)), IsApproxRel(expected, 1e-11));
@@ -190,8 +192,8 @@ TEST_CASE("generated: T_dot is the time derivative of T", "[generated][kinematic
     DYNAMIC_SECTION(api.name) {
       const Kernels k(api);
       for (const TestState& s : test_states(k.model(), 0xd0006, kRandomStates)) {
-        INFO("state: " << s.name << "\nxi = " << s.xi.transpose() << "\nxi_dot = "
-                       << s.xi_dot.transpose());
+        INFO("state: " << s.name << "\nxi = " << s.xi.transpose()
+                       << "\nxi_dot = " << s.xi_dot.transpose());
         const double h = kStep / std::max(1.0, s.xi_dot.lpNorm<Eigen::Infinity>());
         const Eigen::Matrix3d T_dot = directional_derivative(
             [&](const Eigen::VectorXd& x) { return k.euler_rate_matrix(x); }, s.xi, s.xi_dot, h);

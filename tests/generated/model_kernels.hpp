@@ -41,7 +41,8 @@ class Kernels {
   const gen::Model& model() const {
     static std::map<std::string, gen::Model> cache;
     auto it = cache.find(api_.name);
-    if (it == cache.end()) it = cache.emplace(api_.name, gen::load_description(api_.description)).first;
+    if (it == cache.end())
+      it = cache.emplace(api_.name, gen::load_description(api_.description)).first;
     return it->second;
   }
 
@@ -84,7 +85,7 @@ class Kernels {
                        Eigen::VectorXd& xi_ddot) const {
     xi_ddot.resize(dof());
     return t_->forward_dynamics(theta.data(), xi.data(), xi_dot.data(), u_bar.data(),
-                                 xi_ddot.data());
+                                xi_ddot.data());
   }
   // X_WE as a 4x4 homogeneous transform.
   Eigen::Matrix4d ee_pose(const Eigen::VectorXd& xi) const {

@@ -66,9 +66,8 @@ TEST_CASE("MJCF export: massless bodies MuJoCo cannot represent are refused", "[
   SECTION("a massless multirotor body is refused: it would need more than 6 joints") {
     gen::Model model = three_link_dummy_model();
     model.base.inertia = gen::Inertia{};
-    CHECK_THROWS_WITH(gen::to_mjcf(model),
-                      Catch::Contains("body 'turret' would carry 7 joints") &&
-                          Catch::Contains("at most 6 per body"));
+    CHECK_THROWS_WITH(gen::to_mjcf(model), Catch::Contains("body 'turret' would carry 7 joints") &&
+                                               Catch::Contains("at most 6 per body"));
   }
   SECTION("theta of the wrong size is refused") {
     CHECK_THROWS_WITH(gen::to_mjcf(two_link_model(), std::vector<double>(3)),
@@ -94,8 +93,8 @@ TEST_CASE("numeric oracle: the Euler rate matrix is the rotation's derivative",
   for (int k = 0; k < 8; ++k) {
     const Eigen::Vector3d phi(rng.uniform(-3, 3), rng.uniform(-1.5, 1.5), rng.uniform(-3, 3));
     const Eigen::Vector3d phi_dot = rng.uniform(3, -2, 2);
-    const Eigen::Matrix3d R_dot = derivative(
-        [&](double t) { return Eigen::Matrix3d(euler_rotation(phi + t * phi_dot)); });
+    const Eigen::Matrix3d R_dot =
+        derivative([&](double t) { return Eigen::Matrix3d(euler_rotation(phi + t * phi_dot)); });
     const Eigen::Vector3d omega = vee(R_dot * euler_rotation(phi).transpose());
     CHECK_THAT(Eigen::MatrixXd(euler_rate_matrix(phi) * phi_dot), IsApproxRel(omega, 1e-10));
   }
@@ -158,8 +157,8 @@ void check_oracles_agree(const gen::Model& model, std::uint64_t seed) {
   NumericDynamics numeric(model);
   MujocoOracle mujoco(model);
   for (const TestState& s : test_states(model, seed, kRandomStates)) {
-    INFO("state: " << s.name << "\nxi = " << s.xi.transpose() << "\nxi_dot = "
-                   << s.xi_dot.transpose());
+    INFO("state: " << s.name << "\nxi = " << s.xi.transpose()
+                   << "\nxi_dot = " << s.xi_dot.transpose());
     CHECK_THAT(numeric.mass_matrix(s.xi), IsApproxRel(mujoco.mass_matrix(s.xi), kMassMatrixTol));
     CHECK_THAT(numeric.gravity(s.xi), IsApproxRel(mujoco.gravity(s.xi), kGravityTol));
     CHECK_THAT(numeric.bias(s.xi, s.xi_dot), IsApproxRel(mujoco.bias(s.xi, s.xi_dot), kBiasTol));

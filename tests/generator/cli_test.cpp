@@ -40,7 +40,9 @@ fs::path fresh_dir(const std::string& name) {
 
 TEST_CASE("cli: ars-gen writes the four files of a model", "[cli]") {
   const fs::path out = fresh_dir("ars_cli_ok");
-  const Run r = ars_gen(std::string(ARS_SOURCE_DIR) + "/models/reference.yaml --out " + out.string() + " --quiet", "ok");
+  const Run r = ars_gen(
+      std::string(ARS_SOURCE_DIR) + "/models/reference.yaml --out " + out.string() + " --quiet",
+      "ok");
   CHECK(r.status == 0);
   CHECK(r.err.empty());
   for (const char* f : {"reference.h", "reference.c", "reference.hpp", "reference.json"})
@@ -65,7 +67,8 @@ TEST_CASE("cli: a bad description is one line on stderr, a non-zero exit, no out
                          "      type: revolute\n"
                          "      axis: [0, 0, 1]\n"
                          "      limit: {lower: -1, upper: 1}\n"
-                         "      link: {name: l1, inertial: {mass: 0.1, inertia: {ixx: 1e-4, iyy: 1e-4, izz: 1e-4}}}\n";
+                         "      link: {name: l1, inertial: {mass: 0.1, inertia: {ixx: 1e-4, iyy: "
+                         "1e-4, izz: 1e-4}}}\n";
   const fs::path out = dir / "out";
   const Run r = ars_gen(yaml.string() + " --out " + out.string(), "bad");
   CHECK(r.status != 0);
@@ -84,9 +87,10 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK_FALSE(fs::exists(out));
   r = ars_gen("--bogus", "bogus");
   CHECK(r.status == 2);
-  CHECK(r.err == "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, "
-                 "--allow-singular, --abi, --version, found unknown option '--bogus'; see ars-gen "
-                 "--help\n");
+  CHECK(r.err ==
+        "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, "
+        "--allow-singular, --abi, --version, found unknown option '--bogus'; see ars-gen "
+        "--help\n");
   r = ars_gen("--version", "version");
   CHECK(r.status == 0);
   CHECK(r.out == ars::gen::generator_version() + "\n");
@@ -97,10 +101,12 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   const std::string yaml = std::string(ARS_SOURCE_DIR) + "/models/reference.yaml";
   r = ars_gen(yaml, "neither");
   CHECK(r.status == 2);
-  CHECK(r.err == "ars-gen: expected one of --out DIR, --check DIR, found none; see ars-gen --help\n");
+  CHECK(r.err ==
+        "ars-gen: expected one of --out DIR, --check DIR, found none; see ars-gen --help\n");
   r = ars_gen(yaml + " --out " + out.string() + " --check " + out.string(), "both");
   CHECK(r.status == 2);
-  CHECK(r.err == "ars-gen: expected one of --out DIR, --check DIR, found both; see ars-gen --help\n");
+  CHECK(r.err ==
+        "ars-gen: expected one of --out DIR, --check DIR, found both; see ars-gen --help\n");
   r = ars_gen(yaml + " --mjcf", "no_value");
   CHECK(r.status == 2);
   CHECK(r.err == "ars-gen: --mjcf: expected FILE.xml, found none; see ars-gen --help\n");
@@ -112,8 +118,8 @@ TEST_CASE("cli: ars-gen --help prints its usage on stdout and exits 0", "[cli]")
   const fs::path out_file = kScratch / "help.stdout";
   for (const char* flag : {"--help", "-h"}) {
     INFO(flag);
-    const std::string cmd = std::string("\"") + ARS_GEN_EXE + "\" " + flag + " >\"" +
-                            out_file.string() + "\" 2>&1";
+    const std::string cmd =
+        std::string("\"") + ARS_GEN_EXE + "\" " + flag + " >\"" + out_file.string() + "\" 2>&1";
     CHECK(std::system(cmd.c_str()) == 0);
     std::ifstream is(out_file);
     std::stringstream usage;
@@ -147,7 +153,8 @@ TEST_CASE("cli: ars-gen --abi DIR writes the ABI header, without a description",
   const fs::path out = fresh_dir("ars_cli_abi");
   const Run r = ars_gen("--abi " + out.string(), "abi");
   CHECK(r.status == 0);
-  std::ifstream written(out / "ars_kernels.h"), committed(ARS_SOURCE_DIR "/generated/abi/ars_kernels.h");
+  std::ifstream written(out / "ars_kernels.h"),
+      committed(ARS_SOURCE_DIR "/generated/abi/ars_kernels.h");
   std::stringstream a, b;
   a << written.rdbuf();
   b << committed.rdbuf();

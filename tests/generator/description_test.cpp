@@ -153,7 +153,7 @@ TEST_CASE("the URDF arm form lumps the root link into the body through the mount
   CHECK(m.base.inertia.mass == Approx(4.0).epsilon(kTol));
   CHECK((m.base.inertia.com - Eigen::Vector3d(0, -0.025, -0.2)).norm() < kTol);
   Eigen::Matrix3d expected;
-  expected << 0.01 + 0.88 / 3 + 0.75 * 65 / 900, 0, 0,  //
+  expected << 0.01 + 0.88 / 3 + 0.75 * 65 / 900, 0, 0,                        //
       0, 0.01 + 0.21 + 0.5 / 3 + 0.75 * 64 / 900, -0.1 / 3 - 0.75 * 4 / 450,  //
       0, -0.1 / 3 - 0.75 * 4 / 450, 0.02 + 0.33 + 0.02 / 3 + 0.75 / 900;
   CHECK((m.base.inertia.I_com - expected).cwiseAbs().maxCoeff() < kTol);
@@ -183,8 +183,8 @@ TEST_CASE("the minimal whole-system YAML loads with the documented defaults", "[
   // Body and arm from the URDF (urdf_test.cpp checks the lumping itself).
   CHECK(m.base.inertia.mass == Approx(1.32).epsilon(kTol));
   CHECK(m.joints.size() == 3);
-  CHECK(total_mass(m) == Approx(1.2 + 4 * 0.03 + 0.1 + 0.15 + 0.08 + 0.02 + 0.01 + 0.005)
-                             .epsilon(kTol));
+  CHECK(total_mass(m) ==
+        Approx(1.2 + 4 * 0.03 + 0.1 + 0.15 + 0.08 + 0.02 + 0.01 + 0.005).epsilon(kTol));
 
   // Defaults: gravity 9.81; camera at the body origin with rpy [0, pi, 0]; ee = the tip link
   // (here the tool, yawed 90 deg at z 0.12 in the forearm); one part point at the ee origin;
@@ -202,8 +202,9 @@ TEST_CASE("the minimal whole-system YAML loads with the documented defaults", "[
   CHECK(m.payload_point_ee == Eigen::Vector3d::Zero());
   CHECK(m.source_hash ==
         sha256_hex(read(data("aerial_manipulator.yaml")) + read(data("aerial_manipulator.urdf"))));
-  CHECK(m.notes.back() == "base_link 'body' (1.32 kg with its attachments) is the multirotor "
-                          "body 'base'");
+  CHECK(m.notes.back() ==
+        "base_link 'body' (1.32 kg with its attachments) is the multirotor "
+        "body 'base'");
 }
 
 // ---- the shipped models -----------------------------------------------------------------
@@ -339,81 +340,108 @@ TEST_CASE("numbers may be written with pi, products and quotients", "[descriptio
 
 // ---- rejected descriptions --------------------------------------------------------------
 
-TEST_CASE("bad YAML descriptions throw a DescriptionError naming file, line, key, expected "
-          "and found",
-          "[description][errors]") {
+TEST_CASE(
+    "bad YAML descriptions throw a DescriptionError naming file, line, key, expected "
+    "and found",
+    "[description][errors]") {
   struct Case {
     const char* name;
     std::string text;
     std::vector<std::string> expected;  // after "<path>:"
   };
   const Case cases[] = {
-      {"malformed.yaml", replaced(kTiny, "[0, 0, 1]", "[0, 0, 1"),
+      {"malformed.yaml",
+       replaced(kTiny, "[0, 0, 1]", "[0, 0, 1"),
        {"10: expected valid YAML, found a syntax error: end of sequence flow not found"}},
-      {"missing_name.yaml", replaced(kTiny, "name: tiny\n", ""),
+      {"missing_name.yaml",
+       replaced(kTiny, "name: tiny\n", ""),
        {"1: name: expected a model name (a C identifier) (required), found none"}},
-      {"bad_name.yaml", replaced(kTiny, "name: tiny", "name: my-arm"),
+      {"bad_name.yaml",
+       replaced(kTiny, "name: tiny", "name: my-arm"),
        {"1: name: expected a C identifier", "found 'my-arm'"}},
-      {"missing_mass.yaml", replaced(kTiny, "  mass: 1.0\n", ""),
+      {"missing_mass.yaml",
+       replaced(kTiny, "  mass: 1.0\n", ""),
        {"3: body.mass: expected a mass in kg (required), found none"}},
-      {"unknown_key.yaml", replaced(kTiny, "  mass: 1.0\n", "  mass: 1.0\n  comm: [0, 0, 0]\n"),
+      {"unknown_key.yaml",
+       replaced(kTiny, "  mass: 1.0\n", "  mass: 1.0\n  comm: [0, 0, 0]\n"),
        {"4: body: expected one of mass, com, inertia, found unknown key 'comm'"}},
-      {"unknown_top_key.yaml", kTiny + "gravty: 9.8\n",
+      {"unknown_top_key.yaml",
+       kTiny + "gravty: 9.8\n",
        {"16: (top level): expected one of name, gravity, body,", "found unknown key 'gravty'"}},
-      {"duplicate_key.yaml", kTiny + "name: again\n",
+      {"duplicate_key.yaml",
+       kTiny + "name: again\n",
        {"16: name: expected each key once, found it twice"}},
-      {"wrong_type.yaml", replaced(kTiny, "mass: 1.0", "mass: [1, 2]"),
+      {"wrong_type.yaml",
+       replaced(kTiny, "mass: 1.0", "mass: [1, 2]"),
        {"3: body.mass: expected a number, found a list of 2"}},
-      {"bad_number.yaml", replaced(kTiny, "mass: 1.0", "mass: 1.5kg"),
+      {"bad_number.yaml",
+       replaced(kTiny, "mass: 1.0", "mass: 1.5kg"),
        {"3: body.mass: expected a finite number", "found '1.5kg'"}},
-      {"short_vector.yaml", replaced(kTiny, "[0, 0, 1]", "[0, 1]"),
+      {"short_vector.yaml",
+       replaced(kTiny, "[0, 0, 1]", "[0, 1]"),
        {"9: arm.joints[0].axis: expected a list of 3 numbers [x, y, z], found a list of 2"}},
-      {"unknown_joint_type.yaml", replaced(kTiny, "type: revolute", "type: revolut"),
+      {"unknown_joint_type.yaml",
+       replaced(kTiny, "type: revolute", "type: revolut"),
        {"8: arm.joints[0].type: expected revolute or continuous, found 'revolut'"}},
-      {"prismatic.yaml", replaced(kTiny, "type: revolute", "type: prismatic"),
+      {"prismatic.yaml",
+       replaced(kTiny, "type: revolute", "type: prismatic"),
        {"8: arm.joints[0].type: expected revolute or continuous, found 'prismatic'",
         "not supported inline"}},
-      {"missing_limit.yaml", replaced(kTiny, "      limit: {lower: -1, upper: 1}\n", ""),
+      {"missing_limit.yaml",
+       replaced(kTiny, "      limit: {lower: -1, upper: 1}\n", ""),
        {"7: arm.joints[0].limit: expected a limit {lower, upper, velocity, effort} (required)"}},
-      {"inverted_limit.yaml", replaced(kTiny, "{lower: -1, upper: 1}", "{lower: 1, upper: -1}"),
+      {"inverted_limit.yaml",
+       replaced(kTiny, "{lower: -1, upper: 1}", "{lower: 1, upper: -1}"),
        {"10: arm.joints[0].limit: expected lower <= upper, found lower 1 > upper -1"}},
       {"continuous_lower.yaml",
        replaced(replaced(kTiny, "type: revolute", "type: continuous"), "{lower: -1, upper: 1}",
                 "{lower: -1, velocity: 2}"),
        {"10: arm.joints[0].limit: expected one of velocity, effort, found unknown key 'lower'; a "
         "continuous joint has no lower/upper"}},
-      {"zero_axis.yaml", replaced(kTiny, "[0, 0, 1]", "[0, 0, 0]"),
+      {"zero_axis.yaml",
+       replaced(kTiny, "[0, 0, 1]", "[0, 0, 0]"),
        {"9: arm.joints[0].axis: expected a nonzero axis, found [0, 0, 0]"}},
-      {"negative_mass.yaml", replaced(kTiny, "mass: 0.1", "mass: -0.2"),
+      {"negative_mass.yaml",
+       replaced(kTiny, "mass: 0.1", "mass: -0.2"),
        {"14: arm.joints[0].link.inertial.mass: expected a mass >= 0, found -0.2"}},
-      {"not_pd.yaml", replaced(kTiny, "{ixx: 0.01, iyy: 0.01, izz: 0.02}",
-                               "{ixx: -1e-4, iyy: 2e-3, izz: 3e-3}"),
+      {"not_pd.yaml",
+       replaced(kTiny, "{ixx: 0.01, iyy: 0.01, izz: 0.02}", "{ixx: -1e-4, iyy: 2e-3, izz: 3e-3}"),
        {"4: body.inertia: expected a positive definite inertia, found eigenvalues -0.0001, "
         "0.002, 0.003"}},
-      {"triangle.yaml", replaced(kTiny, "{ixx: 1e-4, iyy: 1e-4, izz: 1e-4}",
-                                 "{ixx: 1e-4, iyy: 1e-4, izz: 3e-4}"),
+      {"triangle.yaml",
+       replaced(kTiny, "{ixx: 1e-4, iyy: 1e-4, izz: 1e-4}", "{ixx: 1e-4, iyy: 1e-4, izz: 3e-4}"),
        {"15: arm.joints[0].link.inertial.inertia: expected principal moments with I1 + I2 >= "
         "I3 (triangle inequality), found 0.0001 + 0.0001 < 0.0003"}},
-      {"massless_inertia.yaml", replaced(kTiny, "mass: 0.1", "mass: 0"),
+      {"massless_inertia.yaml",
+       replaced(kTiny, "mass: 0.1", "mass: 0"),
        {"15: arm.joints[0].link.inertial.inertia: expected zero inertia for a body of mass 0"}},
-      {"massless_body.yaml", replaced(kTiny, "  mass: 1.0\n  inertia: {ixx: 0.01, iyy: 0.01, izz: 0.02}",
-                                      "  mass: 0\n  inertia: {ixx: 0, iyy: 0, izz: 0}"),
+      {"massless_body.yaml",
+       replaced(kTiny, "  mass: 1.0\n  inertia: {ixx: 0.01, iyy: 0.01, izz: 0.02}",
+                "  mass: 0\n  inertia: {ixx: 0, iyy: 0, izz: 0}"),
        {" body 'base': expected a mass > 0 for the multirotor body, found 0"}},
-      {"no_joints.yaml", replaced(kTiny, kTiny.substr(kTiny.find("  joints:")), "  joints: []\n"),
+      {"no_joints.yaml",
+       replaced(kTiny, kTiny.substr(kTiny.find("  joints:")), "  joints: []\n"),
        {"6: arm.joints: expected at least one joint, found an empty list"}},
-      {"both_arm_forms.yaml", kTiny + "  urdf: arm.urdf\n",
+      {"both_arm_forms.yaml",
+       kTiny + "  urdf: arm.urdf\n",
        {"16: arm.urdf: expected either joints: or urdf: in arm, found urdf: beside joints:"}},
-      {"whole_with_body.yaml", "name: x\nurdf: a.urdf\nbase_link: a\ntip_link: b\nbody: {mass: 1}\n",
+      {"whole_with_body.yaml",
+       "name: x\nurdf: a.urdf\nbase_link: a\ntip_link: b\nbody: {mass: 1}\n",
        {"5: body: expected no body: in the whole-system form", "found one"}},
-      {"tip_without_urdf.yaml", kTiny + "tip_link: link1\n",
+      {"tip_without_urdf.yaml",
+       kTiny + "tip_link: link1\n",
        {"16: tip_link: expected tip_link: only beside a top-level urdf:"}},
-      {"missing_urdf.yaml", "name: x\nurdf: nowhere.urdf\nbase_link: a\ntip_link: b\n",
+      {"missing_urdf.yaml",
+       "name: x\nurdf: nowhere.urdf\nbase_link: a\ntip_link: b\n",
        {"2: urdf: expected a readable URDF file, found none at", "nowhere.urdf"}},
-      {"bad_payload.yaml", kTiny + "payload: {mass: -0.15}\n",
+      {"bad_payload.yaml",
+       kTiny + "payload: {mass: -0.15}\n",
        {"16: payload.mass: expected a mass >= 0, found -0.15"}},
-      {"empty.yaml", "# nothing but a comment\n",
+      {"empty.yaml",
+       "# nothing but a comment\n",
        {"1: (top level): expected a map, found nothing"}},
-      {"empty_part.yaml", kTiny + "part_points: []\n",
+      {"empty_part.yaml",
+       kTiny + "part_points: []\n",
        {"16: part_points: expected at least one point [x, y, z], found none"}},
   };
   for (const Case& c : cases) {
@@ -436,8 +464,9 @@ TEST_CASE("URDF errors inside a description name the URDF and its line", "[descr
   // The same URDF, but the arm starting above the body: the tip is not below the root.
   const std::string yaml2 = write_temp(
       "tip_above.yaml", "name: x\nurdf: " + urdf + "\nbase_link: shoulder\ntip_link: body\n");
-  REQUIRE_THROWS_WITH(load_description(yaml2),
-                      Contains("tip_link: expected a link below root_link 'shoulder', found 'body'"));
+  REQUIRE_THROWS_WITH(
+      load_description(yaml2),
+      Contains("tip_link: expected a link below root_link 'shoulder', found 'body'"));
   REQUIRE_THROWS_WITH(load_description("/nonexistent/model.yaml"),
                       Contains("/nonexistent/model.yaml: expected a readable description file"));
 }
@@ -494,7 +523,8 @@ TEST_CASE("validate rejects every unphysical or malformed model with FILE: KEY: 
       {"duplicate joint", [](Model& m) { m.joints[1].name = "q1"; },
        "joint 'q1': expected a unique joint name, found it twice"},
       {"not orthonormal", [](Model& m) { m.joints[1].X_parent_joint.R(0, 0) = 1.1; },
-       "joint 'q2': origin: expected a rotation (orthonormal, det +1), found max|R^T R - I| = 0.21"},
+       "joint 'q2': origin: expected a rotation (orthonormal, det +1), found max|R^T R - I| = "
+       "0.21"},
       {"reflection", [](Model& m) { m.joints[0].X_parent_joint.R = diag(1, 1, -1); },
        "joint 'q1': origin: expected a rotation (orthonormal, det +1), found max|R^T R - I| = 0, "
        "det -1"},
@@ -505,7 +535,8 @@ TEST_CASE("validate rejects every unphysical or malformed model with FILE: KEY: 
       {"inverted limits", [](Model& m) { m.joints[0].lower = 1, m.joints[0].upper = -1; },
        "joint 'q1': limit: expected lower <= upper, found lower 1 > upper -1"},
       {"infinite revolute limit", [&](Model& m) { m.joints[0].upper = inf; },
-       "joint 'q1': limit: expected finite limits for a revolute joint, found [-1.5707963267948966, inf]"},
+       "joint 'q1': limit: expected finite limits for a revolute joint, found "
+       "[-1.5707963267948966, inf]"},
       {"negative effort", [](Model& m) { m.joints[0].effort = -1; },
        "joint 'q1': limit: expected finite velocity and effort >= 0"},
       {"camera", [&](Model& m) { m.X_base_camera.p.y() = nan; },

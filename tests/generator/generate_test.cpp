@@ -50,7 +50,8 @@ static std::vector<std::string> committed_models() {
   return names;
 }
 
-TEST_CASE("generate: every committed model in generated/ is what the generator produces", "[generate][stale]") {
+TEST_CASE("generate: every committed model in generated/ is what the generator produces",
+          "[generate][stale]") {
   const std::vector<std::string> names = committed_models();
   // (The list is read, not empty: the paper's model and its quaternion twin are in it.)
   for (const char* expected : {"reference", "reference_quat"})
@@ -64,13 +65,15 @@ TEST_CASE("generate: every committed model in generated/ is what the generator p
       for (const GeneratedFile& f : gen.files) {
         const std::string committed = read_file(ARS_SOURCE_DIR "/" + dir + "/" + f.name);
         if (committed != f.contents)
-          FAIL(dir << "/" << f.name << " is stale: run build/bin/ars-gen " << description << " --out " << dir);
+          FAIL(dir << "/" << f.name << " is stale: run build/bin/ars-gen " << description
+                   << " --out " << dir);
       }
     }
   }
 }
 
-TEST_CASE("generate: the committed ABI header is what the generator produces", "[generate][stale]") {
+TEST_CASE("generate: the committed ABI header is what the generator produces",
+          "[generate][stale]") {
   const GeneratedFile abi = generate_abi_header("generated/abi");
   REQUIRE(abi.name == "ars_kernels.h");
   if (read_file(ARS_SOURCE_DIR "/generated/abi/ars_kernels.h") != abi.contents)
@@ -93,20 +96,25 @@ TEST_CASE("generate: banner and manifest say what the files are", "[generate]") 
     INFO(f.name);
     CHECK_THAT(f.contents, Catch::Matchers::Contains("DO NOT EDIT"));
     CHECK_THAT(f.contents, Catch::Matchers::Contains(model.source_hash));
-    CHECK_THAT(f.contents, Catch::Matchers::Contains("build/bin/ars-gen models/reference.yaml --out generated/reference"));
+    CHECK_THAT(f.contents,
+               Catch::Matchers::Contains(
+                   "build/bin/ars-gen models/reference.yaml --out generated/reference"));
   }
   const std::string& json = gen.files[3].contents;
   CHECK_THAT(json, Catch::Matchers::Contains("\"dof\": 11"));
-  CHECK_THAT(json, Catch::Matchers::Contains("\"coordinates\": [\"x\", \"y\", \"z\", \"roll\", \"pitch\", \"yaw\""));
+  CHECK_THAT(json, Catch::Matchers::Contains(
+                       "\"coordinates\": [\"x\", \"y\", \"z\", \"roll\", \"pitch\", \"yaw\""));
   CHECK_THAT(json, Catch::Matchers::Contains("Rz(yaw) Ry(pitch) Rx(roll)"));
-  CHECK_THAT(json, Catch::Matchers::Contains("\"description_sha256\": \"" + model.source_hash + "\""));
+  CHECK_THAT(json,
+             Catch::Matchers::Contains("\"description_sha256\": \"" + model.source_hash + "\""));
   for (const std::string& name : parameter_names(model))
     CHECK_THAT(json, Catch::Matchers::Contains("\"name\": \"" + name + "\""));
-  for (const char* symbol : {"default_parameters", "joint_limits", "mass_matrix", "coriolis",
-                             "coriolis_matrix", "gravity", "bias", "forward_dynamics", "energy",
-                             "body_rotation", "ee_pose", "camera_pose", "part_points_camera",
-                             "part_jacobian_camera", "euler_rate_matrix", "euler_rate_matrix_dot"})
-    CHECK_THAT(json, Catch::Matchers::Contains(std::string("\"symbol\": \"ars_reference_") + symbol + "\""));
+  for (const char* symbol :
+       {"default_parameters", "joint_limits", "mass_matrix", "coriolis", "coriolis_matrix",
+        "gravity", "bias", "forward_dynamics", "energy", "body_rotation", "ee_pose", "camera_pose",
+        "part_points_camera", "part_jacobian_camera", "euler_rate_matrix", "euler_rate_matrix_dot"})
+    CHECK_THAT(json, Catch::Matchers::Contains(std::string("\"symbol\": \"ars_reference_") +
+                                               symbol + "\""));
   CHECK_THAT(json, Catch::Matchers::Contains("\"kernel_abi_version\": 4,"));
   // The visual servo's geometry: the camera 10 cm ahead, 5 cm below, sRu = diag(-1, 1, -1)
   // (column-major), and the part's four corners in the ee frame (shortest round-trip numbers).
@@ -114,14 +122,14 @@ TEST_CASE("generate: banner and manifest say what the files are", "[generate]") 
                        "\"camera\": {\"frame\": \"{Rs} in the body frame\", "
                        "\"p_BS\": [0.1, 0.0, -0.05], "
                        "\"R_BS\": [-1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0]},"));
-  CHECK_THAT(json, Catch::Matchers::Contains(
-                       "\"part_points_ee\": [[0.1, 0.1, 0.0], "
-                       "[-0.1, 0.1, 0.0], "
-                       "[-0.1, -0.1, 0.0], "
-                       "[0.1, -0.1, 0.0]],"));
+  CHECK_THAT(json, Catch::Matchers::Contains("\"part_points_ee\": [[0.1, 0.1, 0.0], "
+                                             "[-0.1, 0.1, 0.0], "
+                                             "[-0.1, -0.1, 0.0], "
+                                             "[0.1, -0.1, 0.0]],"));
 }
 
-TEST_CASE("generate: the table's type is the ABI header's, initialised field by field", "[generate]") {
+TEST_CASE("generate: the table's type is the ABI header's, initialised field by field",
+          "[generate]") {
   // NAME.h declares no table type of its own: it includes ars_kernels.h, whose fields come
   // from the descriptor table; NAME.c names each field it sets, so an order change cannot
   // point a field at a sibling.
@@ -140,10 +148,12 @@ TEST_CASE("generate: the table's type is the ABI header's, initialised field by 
   CHECK_THAT(abi, Catch::Matchers::Contains(
                       "  void (*joint_limits)(double* lower, double* upper, double* velocity);\n"));
   CHECK_THAT(abi, Catch::Matchers::Contains("} ars_kernels;"));
-  CHECK_THAT(h, Catch::Matchers::Contains(
-                    "void ars_reference_camera_pose(const double* xi, double* p_WS, double* R_WS);"));
-  CHECK_THAT(h, Catch::Matchers::Contains(
-                    "void ars_reference_joint_limits(double* lower, double* upper, double* velocity);"));
+  CHECK_THAT(h,
+             Catch::Matchers::Contains(
+                 "void ars_reference_camera_pose(const double* xi, double* p_WS, double* R_WS);"));
+  CHECK_THAT(
+      h, Catch::Matchers::Contains(
+             "void ars_reference_joint_limits(double* lower, double* upper, double* velocity);"));
   CHECK_THAT(c, Catch::Matchers::Contains("  .camera_pose = ars_reference_camera_pose,\n"));
   CHECK_THAT(c, Catch::Matchers::Contains("  .joint_limits = ars_reference_joint_limits,\n"));
   CHECK_THAT(c, Catch::Matchers::Contains("  .table_size = sizeof(ars_kernels),\n"));
@@ -164,12 +174,14 @@ TEST_CASE("generate: joint limits print round-trip, continuous joints as HUGE_VA
   const Model model = load_description(ARS_SOURCE_DIR "/tests/generator/data/inline_arm.yaml");
   const Generated gen = generate(model, {"inline_arm.yaml", "out"});
   REQUIRE(gen.files[1].name == "two_link.c");
-  CHECK_THAT(gen.files[1].contents,
-             Catch::Matchers::Contains(
-                 "void ars_two_link_joint_limits(double* lower, double* upper, double* velocity) {\n"
-                 "  lower[0] = -1.5707963267948966; upper[0] = 1.5707963267948966; velocity[0] = 2.0; /* q1 */\n"
-                 "  lower[1] = -HUGE_VAL; upper[1] = HUGE_VAL; velocity[1] = 0.0; /* q2 */\n"
-                 "}\n"));
+  CHECK_THAT(
+      gen.files[1].contents,
+      Catch::Matchers::Contains(
+          "void ars_two_link_joint_limits(double* lower, double* upper, double* velocity) {\n"
+          "  lower[0] = -1.5707963267948966; upper[0] = 1.5707963267948966; velocity[0] = 2.0; /* "
+          "q1 */\n"
+          "  lower[1] = -HUGE_VAL; upper[1] = HUGE_VAL; velocity[1] = 0.0; /* q2 */\n"
+          "}\n"));
   CHECK_THAT(gen.files[3].contents,
              Catch::Matchers::Contains("{\"name\": \"q2\", \"lower\": null, \"upper\": null"));
 }
@@ -215,7 +227,8 @@ std::uint64_t bits(double v) {
 // The number of significant digits of a literal such as "-1.25e-05" or "0.0031".
 int significant_digits(const std::string& s) {
   std::string digits;
-  for (char ch : s.substr(0, s.find_first_of("eE"))) if (std::isdigit(static_cast<unsigned char>(ch))) digits += ch;
+  for (char ch : s.substr(0, s.find_first_of("eE")))
+    if (std::isdigit(static_cast<unsigned char>(ch))) digits += ch;
   const size_t first = digits.find_first_not_of('0');
   if (first == std::string::npos) return 1;
   digits = digits.substr(first);
@@ -262,9 +275,12 @@ TEST_CASE("emit: constants are the shortest literal that parses back bit for bit
   CHECK(checked > 19000);
 }
 
-TEST_CASE("generate: every emitted constant is the graph's value bit for bit (the kernels' "
-          "values do not depend on how constants are printed)", "[generate][emit]") {
-  for (const char* path : {ARS_SOURCE_DIR "/models/reference.yaml", ARS_SOURCE_DIR "/models/z1_quad.yaml"}) {
+TEST_CASE(
+    "generate: every emitted constant is the graph's value bit for bit (the kernels' "
+    "values do not depend on how constants are printed)",
+    "[generate][emit]") {
+  for (const char* path :
+       {ARS_SOURCE_DIR "/models/reference.yaml", ARS_SOURCE_DIR "/models/z1_quad.yaml"}) {
     INFO(path);
     const Model model = load_description(path);
     const sym::SymbolicModel sm = sym::derive(model);
@@ -347,7 +363,8 @@ TEST_CASE("emit: float literals round-trip to the float nearest the value", "[em
   CHECK(emit::format_literal(0.1, emit::Precision::kDouble) == emit::format_double(0.1));
 }
 
-TEST_CASE("generate: --float adds the single-precision files and nothing else changes", "[generate][float]") {
+TEST_CASE("generate: --float adds the single-precision files and nothing else changes",
+          "[generate][float]") {
   const Model model = load_description(ARS_SOURCE_DIR "/models/reference.yaml");
   GenerateOptions options = kReferenceLabels;
   options.single_precision = true;
@@ -368,8 +385,8 @@ TEST_CASE("generate: --float adds the single-precision files and nothing else ch
   for (const std::string& f : {h, c})
     CHECK_THAT(f, Catch::Matchers::Contains("--out generated/reference --float"));
   // Every kernel but the constant joint limits, in float, and no double left in the code.
-  for (const char* k : {"default_parameters", "mass_matrix", "coriolis", "coriolis_matrix", "gravity",
-                        "bias", "forward_dynamics", "energy", "body_rotation", "ee_pose",
+  for (const char* k : {"default_parameters", "mass_matrix", "coriolis", "coriolis_matrix",
+                        "gravity", "bias", "forward_dynamics", "energy", "body_rotation", "ee_pose",
                         "camera_pose", "part_points_camera", "part_jacobian_camera",
                         "euler_rate_matrix", "euler_rate_matrix_dot"}) {
     const std::string symbol = std::string("ars_reference_") + k + "_f(";
@@ -381,13 +398,17 @@ TEST_CASE("generate: --float adds the single-precision files and nothing else ch
   CHECK(c.find("sin(") == std::string::npos);
   CHECK(c.find("cos(") == std::string::npos);
   CHECK_THAT(file(with_float, "reference.json"),
-             Catch::Matchers::Contains("\"symbol\": \"ars_reference_mass_matrix_f\", \"scalar\": \"float\""));
+             Catch::Matchers::Contains(
+                 "\"symbol\": \"ars_reference_mass_matrix_f\", \"scalar\": \"float\""));
   const Generated again = generate(model, options);
-  for (size_t i = 0; i < again.files.size(); ++i) CHECK(again.files[i].contents == with_float.files[i].contents);
+  for (size_t i = 0; i < again.files.size(); ++i)
+    CHECK(again.files[i].contents == with_float.files[i].contents);
 }
 
 TEST_CASE("emit: a template with a missing or unused substitution is an error", "[emit]") {
   CHECK(emit::render("a {{X}} b", {{"X", "1"}}) == "a 1 b");
-  CHECK_THROWS_WITH(emit::render("a {{X}} {{Y}}", {{"X", "1"}}), Catch::Matchers::Contains("{{Y}}"));
-  CHECK_THROWS_WITH(emit::render("a {{X}}", {{"X", "1"}, {"Z", "2"}}), Catch::Matchers::Contains("'Z' is unused"));
+  CHECK_THROWS_WITH(emit::render("a {{X}} {{Y}}", {{"X", "1"}}),
+                    Catch::Matchers::Contains("{{Y}}"));
+  CHECK_THROWS_WITH(emit::render("a {{X}}", {{"X", "1"}, {"Z", "2"}}),
+                    Catch::Matchers::Contains("'Z' is unused"));
 }

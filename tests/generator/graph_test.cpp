@@ -47,25 +47,35 @@ namespace {
 Id random_expression(Graph& g, std::mt19937_64& rng, int depth) {
   std::uniform_int_distribution<int> pick(0, depth <= 0 ? 1 : 8);
   switch (pick(rng)) {
-    case 0: return g.variable(Input::kXi, std::uniform_int_distribution<int>(0, 2)(rng));
-    case 1: return g.constant(std::uniform_real_distribution<double>(-2.0, 2.0)(rng));
-    case 2: return g.add(random_expression(g, rng, depth - 1), random_expression(g, rng, depth - 1));
-    case 3: return g.sub(random_expression(g, rng, depth - 1), random_expression(g, rng, depth - 1));
+    case 0:
+      return g.variable(Input::kXi, std::uniform_int_distribution<int>(0, 2)(rng));
+    case 1:
+      return g.constant(std::uniform_real_distribution<double>(-2.0, 2.0)(rng));
+    case 2:
+      return g.add(random_expression(g, rng, depth - 1), random_expression(g, rng, depth - 1));
+    case 3:
+      return g.sub(random_expression(g, rng, depth - 1), random_expression(g, rng, depth - 1));
     case 4:
-    case 5: return g.mul(random_expression(g, rng, depth - 1), random_expression(g, rng, depth - 1));
-    case 6: return g.neg(random_expression(g, rng, depth - 1));
-    case 7: return g.sin(random_expression(g, rng, depth - 1));
-    default: return g.cos(random_expression(g, rng, depth - 1));
+    case 5:
+      return g.mul(random_expression(g, rng, depth - 1), random_expression(g, rng, depth - 1));
+    case 6:
+      return g.neg(random_expression(g, rng, depth - 1));
+    case 7:
+      return g.sin(random_expression(g, rng, depth - 1));
+    default:
+      return g.cos(random_expression(g, rng, depth - 1));
   }
 }
 }  // namespace
 
-TEST_CASE("graph: forward and reverse derivatives equal central differences", "[graph][derivatives]") {
+TEST_CASE("graph: forward and reverse derivatives equal central differences",
+          "[graph][derivatives]") {
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 40; ++trial) {
     Graph g;
     const Id f = random_expression(g, rng, 6);
-    std::vector<Id> vars = {g.variable(Input::kXi, 0), g.variable(Input::kXi, 1), g.variable(Input::kXi, 2)};
+    std::vector<Id> vars = {g.variable(Input::kXi, 0), g.variable(Input::kXi, 1),
+                            g.variable(Input::kXi, 2)};
     const std::vector<Id> grad = gradient(g, f, vars);
     double x[3] = {0.3, -0.7, 1.1};
     const double h = 1e-6;  // central differences: error O(h^2) ~ 1e-12 times the 3rd derivative
@@ -74,7 +84,8 @@ TEST_CASE("graph: forward and reverse derivatives equal central differences", "[
       double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]};
       xp[k] += h, xm[k] -= h;
       const double fd = (evaluate(g, {f}, {nullptr, xp, nullptr})[0] -
-                         evaluate(g, {f}, {nullptr, xm, nullptr})[0]) / (2 * h);
+                         evaluate(g, {f}, {nullptr, xm, nullptr})[0]) /
+                        (2 * h);
       const double fwd = evaluate(g, {dir[0]}, {nullptr, x, nullptr})[0];
       const double rev = evaluate(g, {grad[k]}, {nullptr, x, nullptr})[0];
       INFO("trial " << trial << ", variable " << k);
@@ -84,7 +95,8 @@ TEST_CASE("graph: forward and reverse derivatives equal central differences", "[
   }
 }
 
-TEST_CASE("graph: a seeded reverse sweep equals the chain rule through the seeded nodes", "[graph][derivatives]") {
+TEST_CASE("graph: a seeded reverse sweep equals the chain rule through the seeded nodes",
+          "[graph][derivatives]") {
   // f = F(y1, y2) with y1 = sin(x0) x1, y2 = x0 + x1 and dF/dy = (y2, y1), i.e. F = y1 y2.
   Graph g;
   const Id x0 = g.variable(Input::kXi, 0), x1 = g.variable(Input::kXi, 1);

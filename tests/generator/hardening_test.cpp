@@ -132,10 +132,10 @@ std::string compile_and_list(const fs::path& dir, const std::string& name) {
                   "}\n");
   const std::string includes =
       " -I" + shq(dir) + " -I" + shq(fs::path(ARS_SOURCE_DIR) / "generated/abi");
-  const CommandResult c = run_command(std::string(ARS_CC) + " -std=c11 -O0 -Wall -Wextra -Werror" +
-                                          includes + " " + shq(dir / (name + ".c")) + " " +
-                                          shq(prog) + " -lm -o " + shq(dir / "list"),
-                                      capture);
+  const CommandResult c =
+      run_command(std::string(ARS_CC) + " -std=c11 -O0 -Wall -Wextra -Werror" + includes + " " +
+                      shq(dir / (name + ".c")) + " " + shq(prog) + " -lm -o " + shq(dir / "list"),
+                  capture);
   INFO(c.err);
   REQUIRE(c.status == 0);
   const fs::path hpp_user = dir / "use_hpp.cpp";
@@ -448,19 +448,17 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
   // are not replaced either.
   const fs::path massless =
       write(dir / "massless.yaml", tiny({{"M2", "0"}, {"I2", "{ixx: 0, iyy: 0, izz: 0}"}}));
-  r = ars_gen(shq(massless) + " --out " + shq(out) + " --allow-singular --mjcf " +
-                  shq(dir / "m.xml"),
-              dir);
+  r = ars_gen(
+      shq(massless) + " --out " + shq(out) + " --allow-singular --mjcf " + shq(dir / "m.xml"), dir);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains("to_mjcf"));
   CHECK(snapshot(out) == current);
   CHECK_FALSE(fs::exists(dir / "m.xml"));
 
   // A good --mjcf is written with the kernels; no temporary file is left anywhere.
-  REQUIRE(ars_gen(shq(v1) + " --out " + shq(out) + " --mjcf " + shq(dir / "m.xml") +
-                      " --quiet",
-                  dir)
-              .status == 0);
+  REQUIRE(
+      ars_gen(shq(v1) + " --out " + shq(out) + " --mjcf " + shq(dir / "m.xml") + " --quiet", dir)
+          .status == 0);
   CHECK_THAT(slurp(dir / "m.xml"), Contains("<mujoco model=\"tiny\">"));
   for (const fs::path& d : {out, dir})
     for (const auto& e : fs::directory_iterator(d)) {
@@ -482,8 +480,8 @@ TEST_CASE("hardening 7: --check does not depend on how the paths are spelled", "
         std::string("models//reference.yaml --check generated/../generated/reference"),
         root + "/models/reference.yaml --check " + root + "/generated/reference"}) {
     INFO(args);
-    const CommandResult r = run_command(
-        "cd " + shq(root) + " && " + shq(ARS_GEN_EXE) + " " + args + " --quiet", dir);
+    const CommandResult r =
+        run_command("cd " + shq(root) + " && " + shq(ARS_GEN_EXE) + " " + args + " --quiet", dir);
     CHECK(r.status == 0);
     CHECK(r.err.empty());
     CHECK(r.out.empty());  // --quiet: nothing on stdout either

@@ -119,8 +119,10 @@ TEST_CASE("lagrangian: the structure of B that the physics dictates", "[lagrangi
   // B11 = m_total I3, structurally (one node on the diagonal, exact zeros off it).
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      if (i == j) CHECK(B(i, j) == B(0, 0));
-      else CHECK(g.is_constant(B(i, j), 0.0));
+      if (i == j)
+        CHECK(B(i, j) == B(0, 0));
+      else
+        CHECK(g.is_constant(B(i, j), 0.0));
     }
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < N; ++j) {
@@ -132,7 +134,8 @@ TEST_CASE("lagrangian: the structure of B that the physics dictates", "[lagrangi
     }
 }
 
-TEST_CASE("lagrangian: the reference kernels stay within their operation budgets", "[lagrangian][ops]") {
+TEST_CASE("lagrangian: the reference kernels stay within their operation budgets",
+          "[lagrangian][ops]") {
   // Operation counts are a deterministic property of the derivation, not a timing.
   sym::SymbolicModel sm = sym::derive(reference());
   const emit::OpCount B = emit::emit_body(sm.graph, {{"B", sm.mass_matrix, {}}}).ops;
@@ -144,7 +147,8 @@ TEST_CASE("lagrangian: the reference kernels stay within their operation budgets
   CHECK(g.total() <= 250);
 }
 
-TEST_CASE("lagrangian: g is gravity times B's vertical column, and the bias uses it", "[lagrangian]") {
+TEST_CASE("lagrangian: g is gravity times B's vertical column, and the bias uses it",
+          "[lagrangian]") {
   // U is the work of lifting every mass, so dU/dxi = grav * B e_z: the identity that lets the
   // bias kernel get gravity from the residual with xi_ddot = grav e_z.
   sym::SymbolicModel sm = sym::derive(reference());
@@ -176,8 +180,12 @@ TEST_CASE("lagrangian: the camera pose is X_WB X_BS, and the part points are see
   Model model = reference();
   model.X_base_camera = {rotation(0.3, -0.7, 1.1), Eigen::Vector3d(0.12, -0.04, -0.06)};
   sym::SymbolicModel sm = sym::derive(model);
-  auto matrix = [](const std::vector<double>& v) { return Eigen::Map<const Eigen::Matrix3d>(v.data()).eval(); };
-  auto vector = [](const std::vector<double>& v) { return Eigen::Map<const Eigen::Vector3d>(v.data()).eval(); };
+  auto matrix = [](const std::vector<double>& v) {
+    return Eigen::Map<const Eigen::Matrix3d>(v.data()).eval();
+  };
+  auto vector = [](const std::vector<double>& v) {
+    return Eigen::Map<const Eigen::Vector3d>(v.data()).eval();
+  };
   std::mt19937_64 rng(15);
   for (int trial = 0; trial < 10; ++trial) {
     const State s = random_state(model, rng);
@@ -193,7 +201,8 @@ TEST_CASE("lagrangian: the camera pose is X_WB X_BS, and the part points are see
     const Eigen::Vector3d p_WE = vector(sym::evaluate(sm.graph, sm.ee_position, s.inputs()));
     const std::vector<double> p_S = sym::evaluate(sm.graph, sm.part_points, s.inputs());
     for (size_t i = 0; i < model.part_points_ee.size(); ++i) {
-      const Eigen::Vector3d expected = R_WS.transpose() * (p_WE + R_WE * model.part_points_ee[i] - p_WS);
+      const Eigen::Vector3d expected =
+          R_WS.transpose() * (p_WE + R_WE * model.part_points_ee[i] - p_WS);
       CHECK((Eigen::Map<const Eigen::Vector3d>(p_S.data() + 3 * i) - expected).norm() <= 1e-13);
     }
   }

@@ -49,12 +49,12 @@ std::string write_urdf(const std::string& name, const std::vector<std::string>& 
 
 // One-line URDF elements.
 std::string urdf_link(const std::string& name, const std::string& mass = "1",
-                 const std::string& diag = "ixx=\"0.1\" iyy=\"0.1\" izz=\"0.1\"") {
+                      const std::string& diag = "ixx=\"0.1\" iyy=\"0.1\" izz=\"0.1\"") {
   return "<link name=\"" + name + "\"><inertial><mass value=\"" + mass + "\"/><inertia " + diag +
          " ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>";
 }
 std::string urdf_joint(const std::string& name, const std::string& type, const std::string& parent,
-                  const std::string& child, const std::string& extra = "") {
+                       const std::string& child, const std::string& extra = "") {
   return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent +
          "\"/><child link=\"" + child + "\"/><axis xyz=\"0 0 1\"/>" +
          "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>" + extra + "</joint>";
@@ -94,12 +94,13 @@ TEST_CASE("a fixed child is lumped with the exact combined mass, CoM and inertia
   // CoM, mu = m1 m2 / (m1 + m2) = 2/3:  |r|^2 = 0.26, so mu * [[0.26, 0, 0], [0, 0.25, -0.05],
   // [0, -0.05, 0.01]] on top of diag(0.1, 0.2, 0.3) + diag(0.02, 0.01, 0.03).
   Eigen::Matrix3d expected;
-  expected << 0.12 + 0.26 * 2 / 3, 0, 0,  //
+  expected << 0.12 + 0.26 * 2 / 3, 0, 0,      //
       0, 0.21 + 0.25 * 2 / 3, -0.05 * 2 / 3,  //
       0, -0.05 * 2 / 3, 0.33 + 0.01 * 2 / 3;
   CHECK((root.I_com - expected).cwiseAbs().maxCoeff() < kTol);
-  CHECK(has_note(chain.notes, "fixed joint 'bolt' on the chain: link 'block' (1 kg) merged into "
-                              "'carrier'"));
+  CHECK(has_note(chain.notes,
+                 "fixed joint 'bolt' on the chain: link 'block' (1 kg) merged into "
+                 "'carrier'"));
 }
 
 TEST_CASE("fixed joints before a moving joint compose into its frame", "[urdf]") {
@@ -133,8 +134,9 @@ TEST_CASE("a movable side branch is frozen at q = 0 and lumped into its chain bo
   CHECK((lever.com - Eigen::Vector3d(0, 0, 0.1 / 0.75)).norm() < kTol);
   const Eigen::Vector3d expected_diag(0.005 + 0.01 / 6, 0.007 + 0.01 / 6, 0.003);
   CHECK((lever.I_com - Eigen::Matrix3d(expected_diag.asDiagonal())).cwiseAbs().maxCoeff() < kTol);
-  CHECK(has_note(chain.notes, "revolute joint 'flap_hinge' frozen at q = 0: link 'flap' "
-                              "(0.25 kg) lumped into 'lever'"));
+  CHECK(has_note(chain.notes,
+                 "revolute joint 'flap_hinge' frozen at q = 0: link 'flap' "
+                 "(0.25 kg) lumped into 'lever'"));
 
   // The massless tcp below the tip is a side branch too, and changes nothing.
   CHECK(has_note(chain.notes, "fixed joint 'tcp_joint': link 'tcp' (0 kg) merged into 'lever'"));
@@ -161,7 +163,8 @@ TEST_CASE("rpy is fixed-axis roll-pitch-yaw, exact at multiples of pi/2", "[urdf
   CHECK((rotation_from_rpy(rpy) - expected).cwiseAbs().maxCoeff() < 1e-15);
 
   // pi about y is the paper's camera sRu = diag(-1, 1, -1), with exact zeros.
-  CHECK(rotation_from_rpy({0, std::numbers::pi, 0}) == Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix());
+  CHECK(rotation_from_rpy({0, std::numbers::pi, 0}) ==
+        Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix());
   Eigen::Matrix3d yaw90;
   yaw90 << 0, -1, 0, 1, 0, 0, 0, 0, 1;
   CHECK(rotation_from_rpy({0, 0, std::numbers::pi / 2}) == yaw90);
@@ -170,11 +173,13 @@ TEST_CASE("rpy is fixed-axis roll-pitch-yaw, exact at multiples of pi/2", "[urdf
 TEST_CASE("combining inertias preserves mass, first and second moments", "[urdf]") {
   // Two arbitrary bodies, one moved by an arbitrary pose: the combination must have the
   // summed mass, the summed first moment, and the summed inertia about the frame origin.
-  const Inertia a{0.7, {0.1, -0.2, 0.05}, (Eigen::Matrix3d() << 0.02, 0.001, -0.002, 0.001,
-                                           0.03, 0.0005, -0.002, 0.0005, 0.04)
-                                              .finished()};
-  const Inertia b_local{0.3, {0.0, 0.02, 0.1},
-                        Eigen::Vector3d(0.001, 0.002, 0.0025).asDiagonal().toDenseMatrix()};
+  const Inertia a{
+      0.7,
+      {0.1, -0.2, 0.05},
+      (Eigen::Matrix3d() << 0.02, 0.001, -0.002, 0.001, 0.03, 0.0005, -0.002, 0.0005, 0.04)
+          .finished()};
+  const Inertia b_local{
+      0.3, {0.0, 0.02, 0.1}, Eigen::Vector3d(0.001, 0.002, 0.0025).asDiagonal().toDenseMatrix()};
   const Pose X{rotation_from_rpy({0.4, -0.2, 1.1}), {0.3, 0.1, -0.2}};
   const Inertia b = transform_inertia(X, b_local);
 
@@ -188,8 +193,8 @@ TEST_CASE("combining inertias preserves mass, first and second moments", "[urdf]
   const Inertia c = combine_inertias(a, b);
   CHECK(c.mass == Approx(1.0).epsilon(kTol));
   CHECK((c.mass * c.com - (a.mass * a.com + b.mass * b.com)).norm() < kTol);
-  const Eigen::Matrix3d I_o = about_origin(a.mass, a.com, a.I_com) +
-                              about_origin(b.mass, b.com, b.I_com);
+  const Eigen::Matrix3d I_o =
+      about_origin(a.mass, a.com, a.I_com) + about_origin(b.mass, b.com, b.I_com);
   CHECK((about_origin(c.mass, c.com, c.I_com) - I_o).cwiseAbs().maxCoeff() < kTol);
 
   // A massless, inertia-free dummy changes nothing.
@@ -209,8 +214,8 @@ TEST_CASE("the Unitree Z1 chain: six joints, their axes and limits, all mass acc
   const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
                                    Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitY(),
                                    Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX()};
-  const Eigen::Vector3d origins[6] = {{0, 0, 0.0585}, {0, 0, 0.045}, {-0.35, 0, 0},
-                                      {0.218, 0, 0.057}, {0.07, 0, 0}, {0.0492, 0, 0}};
+  const Eigen::Vector3d origins[6] = {{0, 0, 0.0585},    {0, 0, 0.045}, {-0.35, 0, 0},
+                                      {0.218, 0, 0.057}, {0.07, 0, 0},  {0.0492, 0, 0}};
   for (int i = 0; i < 6; ++i) {
     INFO("joint " << i + 1);
     CHECK(chain.joints[i].name == "joint" + std::to_string(i + 1));
@@ -248,18 +253,20 @@ TEST_CASE("the Unitree Z1 chain: six joints, their axes and limits, all mass acc
 
   // link06's CoM by hand: stator frame at x 0.051, mover frame at x 0.051 + 0.049.
   const Eigen::Vector3d c6(0.0241569, -0.00017355, -0.00143876);
-  const Eigen::Vector3d c_stator = Eigen::Vector3d(0.051, 0, 0) +
-                                   Eigen::Vector3d(0.04764427, -0.00035819, -0.00249162);
-  const Eigen::Vector3d c_mover = Eigen::Vector3d(0.1, 0, 0) +
-                                  Eigen::Vector3d(0.01320633, 0.00476708, 0.00380534);
-  const Eigen::Vector3d com = (0.28875807 * c6 + 0.52603655 * c_stator + 0.27621302 * c_mover) /
-                              (0.28875807 + gripper);
+  const Eigen::Vector3d c_stator =
+      Eigen::Vector3d(0.051, 0, 0) + Eigen::Vector3d(0.04764427, -0.00035819, -0.00249162);
+  const Eigen::Vector3d c_mover =
+      Eigen::Vector3d(0.1, 0, 0) + Eigen::Vector3d(0.01320633, 0.00476708, 0.00380534);
+  const Eigen::Vector3d com =
+      (0.28875807 * c6 + 0.52603655 * c_stator + 0.27621302 * c_mover) / (0.28875807 + gripper);
   CHECK((chain.links[5].inertia.com - com).norm() < kTol);
 
-  CHECK(has_note(chain.notes, "fixed joint 'gripperStator': link 'gripperStator' (0.526037 kg) "
-                              "merged into 'link06'"));
-  CHECK(has_note(chain.notes, "revolute joint 'jointGripper' frozen at q = 0: link "
-                              "'gripperMover' (0.276213 kg) lumped into 'link06'"));
+  CHECK(has_note(chain.notes,
+                 "fixed joint 'gripperStator': link 'gripperStator' (0.526037 kg) "
+                 "merged into 'link06'"));
+  CHECK(has_note(chain.notes,
+                 "revolute joint 'jointGripper' frozen at q = 0: link "
+                 "'gripperMover' (0.276213 kg) lumped into 'link06'"));
   CHECK(chain.notes.size() == 2);  // `world` above link00 is massless: no note
   CHECK(chain.X_last_tip.p.norm() == 0);
 }
@@ -296,11 +303,12 @@ TEST_CASE("a whole aerial manipulator URDF: rotors lumped, axes normalised, bran
   // The arm: mount (pi roll at z -0.05) composed into the first joint; axes normalised.
   REQUIRE(chain.joints.size() == 3);
   CHECK((chain.joints[0].X_parent_joint.p - Eigen::Vector3d(0, 0, -0.07)).norm() < kTol);
-  CHECK(chain.joints[0].X_parent_joint.R == Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix());
+  CHECK(chain.joints[0].X_parent_joint.R ==
+        Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix());
   CHECK((chain.joints[1].X_parent_joint.R - rot_x(std::numbers::pi / 2)).cwiseAbs().maxCoeff() <
         kTol);
-  CHECK(chain.joints[1].axis == Eigen::Vector3d::UnitY());                           // "0 3 0"
-  CHECK((chain.joints[2].axis - Eigen::Vector3d(0.6, 0.8, 0)).norm() < 1e-15);       // "3 4 0"
+  CHECK(chain.joints[1].axis == Eigen::Vector3d::UnitY());                      // "0 3 0"
+  CHECK((chain.joints[2].axis - Eigen::Vector3d(0.6, 0.8, 0)).norm() < 1e-15);  // "3 4 0"
   CHECK(chain.joints[2].type == JointType::kContinuous);
   CHECK(chain.joints[2].lower == -std::numeric_limits<double>::infinity());
   CHECK(chain.joints[2].upper == std::numeric_limits<double>::infinity());
@@ -313,10 +321,12 @@ TEST_CASE("a whole aerial manipulator URDF: rotors lumped, axes normalised, bran
   for (const char* rotor : {"rotor_fl", "rotor_fr", "rotor_rl", "rotor_rr"})
     CHECK(has_note(chain.notes, std::string("link '") + rotor + "' (0.03 kg) merged into 'body'"));
   CHECK(has_note(chain.notes, "link 'imu_link' (0 kg) merged into 'body'"));
-  CHECK(has_note(chain.notes, "revolute joint 'finger_joint' frozen at q = 0 (its <mimic> "
-                              "ignored): link 'finger' (0.01 kg) lumped into 'forearm'"));
-  CHECK(has_note(chain.notes, "fixed joint 'fingertip_joint': link 'fingertip' (0.005 kg) merged "
-                              "into 'forearm'"));
+  CHECK(has_note(chain.notes,
+                 "revolute joint 'finger_joint' frozen at q = 0 (its <mimic> "
+                 "ignored): link 'finger' (0.01 kg) lumped into 'forearm'"));
+  CHECK(has_note(chain.notes,
+                 "fixed joint 'fingertip_joint': link 'fingertip' (0.005 kg) merged "
+                 "into 'forearm'"));
 }
 
 TEST_CASE("a mimic joint on the chain is kept as an independent joint, with a note", "[urdf]") {
@@ -328,9 +338,10 @@ TEST_CASE("a mimic joint on the chain is kept as an independent joint, with a no
   CHECK(has_note(chain.notes, "joint 'j': <mimic joint=\"other\"> ignored"));
 }
 
-TEST_CASE("malformed or unsupported URDFs throw a DescriptionError naming file, line, "
-          "expected and found",
-          "[urdf][errors]") {
+TEST_CASE(
+    "malformed or unsupported URDFs throw a DescriptionError naming file, line, "
+    "expected and found",
+    "[urdf][errors]") {
   struct Case {
     const char* name;
     std::vector<std::string> lines;
@@ -340,82 +351,125 @@ TEST_CASE("malformed or unsupported URDFs throw a DescriptionError naming file, 
   const Case cases[] = {
       {"malformed.urdf",
        {urdf_link("a"), "<link name=\"b\">", urdf_joint("j", "revolute", "a", "b")},
-       "a", "b", {"expected well-formed XML, found XML_ERROR_MISMATCHED_ELEMENT"}},
+       "a",
+       "b",
+       {"expected well-formed XML, found XML_ERROR_MISMATCHED_ELEMENT"}},
       {"unknown_type.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_joint("j", "revolve", "a", "b")},
-       "a", "b", {":5: joint 'j': expected a joint type", "found 'revolve'"}},
+       "a",
+       "b",
+       {":5: joint 'j': expected a joint type", "found 'revolve'"}},
       {"prismatic_chain.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_joint("slide", "prismatic", "a", "b")},
-       "a", "b", {":5: joint 'slide': expected a revolute, continuous or fixed joint on the chain",
-                  "found a prismatic joint (not supported)"}},
+       "a",
+       "b",
+       {":5: joint 'slide': expected a revolute, continuous or fixed joint on the chain",
+        "found a prismatic joint (not supported)"}},
       {"floating_branch.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_link("c"), urdf_joint("j", "revolute", "a", "b"),
         urdf_joint("free", "floating", "a", "c")},
-       "a", "b", {":7: joint 'free'", "found a floating joint (not supported)"}},
+       "a",
+       "b",
+       {":7: joint 'free'", "found a floating joint (not supported)"}},
       {"missing_attribute.urdf",
-       {urdf_link("a"), urdf_link("b"), "<joint name=\"j\"><parent link=\"a\"/><child link=\"b\"/></joint>"},
-       "a", "b", {":5: joint 'j': expected attribute type=\"...\" on <joint>, found none"}},
+       {urdf_link("a"), urdf_link("b"),
+        "<joint name=\"j\"><parent link=\"a\"/><child link=\"b\"/></joint>"},
+       "a",
+       "b",
+       {":5: joint 'j': expected attribute type=\"...\" on <joint>, found none"}},
       {"missing_child.urdf",
        {urdf_link("a"), "<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/></joint>"},
-       "a", "a", {":4: joint 'j': expected a <child link=\"...\"/> element, found none"}},
+       "a",
+       "a",
+       {":4: joint 'j': expected a <child link=\"...\"/> element, found none"}},
       {"unknown_root.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_joint("j", "revolute", "a", "b")},
-       "base", "b", {"root_link: expected the name of a <link> of the file, found 'base'",
-                     "(links: a, b)"}},
+       "base",
+       "b",
+       {"root_link: expected the name of a <link> of the file, found 'base'", "(links: a, b)"}},
       {"unknown_tip.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_joint("j", "revolute", "a", "b")},
-       "a", "tool", {"tip_link: expected the name of a <link> of the file, found 'tool'"}},
+       "a",
+       "tool",
+       {"tip_link: expected the name of a <link> of the file, found 'tool'"}},
       {"tip_not_below.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_link("c"), urdf_joint("j", "revolute", "a", "b"),
         urdf_joint("k", "revolute", "a", "c")},
-       "b", "c", {"tip_link: expected a link below root_link 'b', found 'c'"}},
+       "b",
+       "c",
+       {"tip_link: expected a link below root_link 'b', found 'c'"}},
       {"tip_is_root.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_joint("j", "revolute", "a", "b")},
-       "a", "a", {"expected at least one revolute or continuous joint", "found the same link"}},
+       "a",
+       "a",
+       {"expected at least one revolute or continuous joint", "found the same link"}},
       {"only_fixed.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_joint("j", "fixed", "a", "b")},
-       "a", "b", {"expected at least one revolute or continuous joint", "found only fixed joints"}},
+       "a",
+       "b",
+       {"expected at least one revolute or continuous joint", "found only fixed joints"}},
       {"two_parents.urdf",
        {urdf_link("a"), urdf_link("b"), urdf_link("c"), urdf_joint("j", "revolute", "a", "c"),
         urdf_joint("k", "revolute", "b", "c")},
-       "a", "c", {":7: joint 'k': expected a tree, found a loop: link 'c' has two parents"}},
+       "a",
+       "c",
+       {":7: joint 'k': expected a tree, found a loop: link 'c' has two parents"}},
       {"cycle.urdf",
-       {urdf_link("a"), urdf_link("b"), urdf_joint("j", "revolute", "a", "b"), urdf_joint("k", "revolute", "b", "a")},
-       "a", "b", {"expected a tree, found a loop", "is its own ancestor"}},
+       {urdf_link("a"), urdf_link("b"), urdf_joint("j", "revolute", "a", "b"),
+        urdf_joint("k", "revolute", "b", "a")},
+       "a",
+       "b",
+       {"expected a tree, found a loop", "is its own ancestor"}},
       {"undefined_link.urdf",
        {urdf_link("a"), urdf_joint("j", "revolute", "a", "ghost")},
-       "a", "ghost", {":4: joint 'j': expected child link 'ghost' to be a <link> of the file, "
-                      "found no such link"}},
+       "a",
+       "ghost",
+       {":4: joint 'j': expected child link 'ghost' to be a <link> of the file, "
+        "found no such link"}},
       {"duplicate_link.urdf",
        {urdf_link("a"), urdf_link("a")},
-       "a", "a", {":4: link 'a': expected a unique link name", "(first at line 3)"}},
+       "a",
+       "a",
+       {":4: link 'a': expected a unique link name", "(first at line 3)"}},
       {"negative_mass.urdf",
        {urdf_link("a"), urdf_link("b", "-1"), urdf_joint("j", "revolute", "a", "b")},
-       "a", "b", {":4: link 'b': inertial.mass: expected a mass >= 0, found -1"}},
+       "a",
+       "b",
+       {":4: link 'b': inertial.mass: expected a mass >= 0, found -1"}},
       {"bad_number.urdf",
        {urdf_link("a"), urdf_link("b"),
         "<joint name=\"j\" type=\"revolute\"><origin xyz=\"0 0 abc\"/><parent link=\"a\"/>"
         "<child link=\"b\"/><limit effort=\"1\" velocity=\"1\"/></joint>"},
-       "a", "b", {":5: joint 'j': <origin xyz>: expected 3 finite numbers, found '0 0 abc'"}},
+       "a",
+       "b",
+       {":5: joint 'j': <origin xyz>: expected 3 finite numbers, found '0 0 abc'"}},
       {"not_pd.urdf",
        {urdf_link("a"), urdf_link("b", "1", "ixx=\"-0.0001\" iyy=\"0.002\" izz=\"0.003\""),
         urdf_joint("j", "revolute", "a", "b")},
-       "a", "b", {":4: link 'b': inertial: expected a positive definite inertia, found "
-                  "eigenvalues -0.0001, 0.002, 0.003"}},
+       "a",
+       "b",
+       {":4: link 'b': inertial: expected a positive definite inertia, found "
+        "eigenvalues -0.0001, 0.002, 0.003"}},
       {"triangle.urdf",
        {urdf_link("a"), urdf_link("b", "1", "ixx=\"0.001\" iyy=\"0.001\" izz=\"0.003\""),
         urdf_joint("j", "revolute", "a", "b")},
-       "a", "b", {":4: link 'b': inertial: expected principal moments with I1 + I2 >= I3",
-                  "found 0.001 + 0.001 < 0.003"}},
+       "a",
+       "b",
+       {":4: link 'b': inertial: expected principal moments with I1 + I2 >= I3",
+        "found 0.001 + 0.001 < 0.003"}},
       {"no_limit.urdf",
        {urdf_link("a"), urdf_link("b"),
         "<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>"},
-       "a", "b", {":5: joint 'j': expected a <limit> element (required for revolute joints)"}},
+       "a",
+       "b",
+       {":5: joint 'j': expected a <limit> element (required for revolute joints)"}},
       {"zero_axis.urdf",
        {urdf_link("a"), urdf_link("b"),
         "<joint name=\"j\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/>"
         "<axis xyz=\"0 0 0\"/></joint>"},
-       "a", "b", {":5: joint 'j': axis: expected a nonzero axis, found '0 0 0'"}},
+       "a",
+       "b",
+       {":5: joint 'j': axis: expected a nonzero axis, found '0 0 0'"}},
   };
   for (const Case& c : cases) {
     INFO(c.name);
@@ -426,7 +480,8 @@ TEST_CASE("malformed or unsupported URDFs throw a DescriptionError naming file, 
   }
 }
 
-TEST_CASE("malformed XML is reported at tinyxml2's line, a missing file as such", "[urdf][errors]") {
+TEST_CASE("malformed XML is reported at tinyxml2's line, a missing file as such",
+          "[urdf][errors]") {
   // The <link name="b"> opened on line 4 is never closed: tinyxml2 reports the line of the
   // element left open.
   const std::string path = write_urdf("mismatch.urdf", {urdf_link("a"), "<link name=\"b\">",

@@ -20,7 +20,10 @@ TEST_CASE("10000 control steps allocate nothing", "[backstepping][allocation]") 
   c.reset(m);
   // The counter works: a deliberate allocation is seen.
   counting = true;
-  { auto* p = new double[4]; delete[] p; }
+  {
+    auto* p = new double[4];
+    delete[] p;
+  }
   counting = false;
   REQUIRE(allocations == 1);
   allocations = 0;

@@ -55,7 +55,8 @@ Measurement measure(const RandomState& s) {
 
 }  // namespace
 
-TEST_CASE("T is the world-frame Euler-rate matrix: [omega_W]x = R_dot R^T", "[backstepping][frames]") {
+TEST_CASE("T is the world-frame Euler-rate matrix: [omega_W]x = R_dot R^T",
+          "[backstepping][frames]") {
   // Central differences of R_WB along xi_dot: O(h^2) = 1e-10 with h = 1e-5.
   std::mt19937 rng(7);
   for (int trial = 0; trial < 20; ++trial) {
@@ -214,7 +215,8 @@ TEST_CASE("eq. (15): R_WB^T F* = (u wy*, -u wx*, u_dot*) and the yaw reference i
   const Eigen::Vector3d delta2 = delta1 + (f - st.c1_g1) / (g.outer.k1 * mass);
   CHECK((st.delta2 - delta2).norm() < 1e-12);
   const Eigen::Vector3d F_star =
-      g.outer.k1 * mass * (-(g.outer.k1 + g.outer.k2) * delta2 - (g.outer.alpha1 / g.outer.k1) * delta1);
+      g.outer.k1 * mass *
+      (-(g.outer.k1 + g.outer.k2) * delta2 - (g.outer.alpha1 / g.outer.k1) * delta1);
   CHECK((st.F_star - F_star).norm() < 1e-10);
 }
 

@@ -59,7 +59,8 @@ Eigen::Matrix3Xd part_in_world(const Eigen::VectorXd& xi) {
 }
 
 // The error (28) at a state, from the kernels' part points and an ideal camera.
-Eigen::VectorXd error_at(VisualServo& vs, const Eigen::Matrix3Xd& target, const Eigen::VectorXd& xi) {
+Eigen::VectorXd error_at(VisualServo& vs, const Eigen::Matrix3Xd& target,
+                         const Eigen::VectorXd& xi) {
   vs.compute_error(observe(target, xi), xi.tail(5));
   return vs.state().e;
 }
@@ -191,8 +192,8 @@ TEST_CASE("near the goal J W J^T is singular and the damped inverse stays bounde
   vs.weighted_pseudo_inverse(Eigen::VectorXd::Ones(9));
   const Eigen::VectorXd& sv = vs.state().singular_values;
   INFO("singular values " << sv.transpose());
-  CHECK(sv(5) > 1e-3);             // six directions are well defined
-  CHECK(sv(6) < 1e-9 * sv(0));     // the other two are not
+  CHECK(sv(5) > 1e-3);          // six directions are well defined
+  CHECK(sv(6) < 1e-9 * sv(0));  // the other two are not
   CHECK(vs.state().condition > 1e9);
   CHECK(vs.state().J_pinv.allFinite());
   CHECK(vs.state().J_pinv.norm() < 1e3);
@@ -231,8 +232,8 @@ TEST_CASE("W: the UAV's weights fall and the arm's rise as the error shrinks",
     target.row(0).array() += d;
     vs.update(observe(target, xi), m);
     const double uav = vs.state().W.tail(4).mean(), arm = vs.state().W.head(5).maxCoeff();
-    INFO("offset " << d << " m: |e| = " << vs.state().error_norm << ", W_uav " << uav
-                   << ", W_arm " << arm);
+    INFO("offset " << d << " m: |e| = " << vs.state().error_norm << ", W_uav " << uav << ", W_arm "
+                   << arm);
     CHECK(uav > previous_uav);
     CHECK(arm < previous_arm);
     previous_uav = uav, previous_arm = arm;
@@ -322,7 +323,8 @@ TEST_CASE("a target with too few visible points stops the servo and says so",
   CHECK(r.q_dot.norm() == 0);
 }
 
-TEST_CASE("the secondary task of (30) moves in the null space of J only", "[visual_servo][null_space]") {
+TEST_CASE("the secondary task of (30) moves in the null space of J only",
+          "[visual_servo][null_space]") {
   // Exact weighted inverse (no damping, no bounds): adding the rest-posture task changes the
   // command by (I - J+ J) xibar_dot_N, which J maps to zero, so the error dynamics are the same.
   auto make = [](double k) {

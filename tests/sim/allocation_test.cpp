@@ -37,7 +37,8 @@ TEST_CASE("5000 closed-loop steps (with noise, model error, an event, the log) a
 TEST_CASE("the visual-servo loop (camera frames, servo updates, 1 kHz control) allocates nothing",
           "[simulation][allocation][visual_servo]") {
   for (bool fast : {false, true}) {
-    ars::sim::Scenario s = ars::sim::load_scenario(ARS_SOURCE_DIR "/scenarios/fig5_visual_servo_robust.yaml");
+    ars::sim::Scenario s =
+        ars::sim::load_scenario(ARS_SOURCE_DIR "/scenarios/fig5_visual_servo_robust.yaml");
     s.duration = 8;  // 3 s of warm-up, then 5 s of servo: 125 camera frames
     s.visual_servo.warmup = 3;
     s.visual_servo.options.fast_compensation = fast;

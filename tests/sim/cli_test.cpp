@@ -33,9 +33,11 @@ void write(const fs::path& p, const std::string& text) { std::ofstream(p) << tex
 
 TEST_CASE("ars sim writes the log, the summary and says what it did", "[cli]") {
   const fs::path d = fresh("ok");
-  write(d / "s.yaml", "name: short\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n");
-  const Result r = run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() +
-                           " --no-plots --quiet", d);
+  write(d / "s.yaml",
+        "name: short\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n");
+  const Result r = run(
+      "sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() + " --no-plots --quiet",
+      d);
   CHECK(r.status == 0);
   CHECK_THAT(r.out, Catch::Contains("ars sim short: 0.5 s simulated"));
   const std::string csv = slurp(d / "out" / "log.csv");
@@ -60,11 +62,14 @@ TEST_CASE("a bad scenario file is one line on stderr and exit status 2", "[cli]"
 
 TEST_CASE("a diverging run exits 3 and keeps its log", "[cli]") {
   const fs::path d = fresh("diverge");
-  write(d / "s.yaml", "name: d\nduration: 5\nreferences:\n  v_x: {offset: 4}\nlimits: {max_tilt: 0.2}\n");
-  const Result r = run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() +
-                           " --no-plots --quiet", d);
+  write(d / "s.yaml",
+        "name: d\nduration: 5\nreferences:\n  v_x: {offset: 4}\nlimits: {max_tilt: 0.2}\n");
+  const Result r = run(
+      "sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() + " --no-plots --quiet",
+      d);
   CHECK(r.status == 3);
-  CHECK_THAT(r.err, Catch::Contains("diverged at t = ") && Catch::Contains("|pitch| beyond the limit"));
+  CHECK_THAT(r.err,
+             Catch::Contains("diverged at t = ") && Catch::Contains("|pitch| beyond the limit"));
   CHECK_THAT(slurp(d / "out" / "log.csv"), Catch::Contains("# diverged at t = "));
   CHECK_THAT(slurp(d / "out" / "summary.json"), Catch::Contains("\"diverged\": true"));
 }
@@ -125,13 +130,15 @@ TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and ex
                               d);
   INFO(velocity.err);
   CHECK(velocity.status == 0);
-  CHECK_THAT(velocity.out, Catch::Contains("criterion: not diverged and worst_rms_fraction < 0.02"));
+  CHECK_THAT(velocity.out,
+             Catch::Contains("criterion: not diverged and worst_rms_fraction < 0.02"));
   CHECK_THAT(slurp(d / "v" / "runs.csv"), Catch::Contains(",worst_rms_fraction,rms_v_x,"));
 
   const Result seeds = run("campaign " + (d / "short.yaml").string() + " --seeds zero --out x", d);
   CHECK(seeds.status == 2);
-  CHECK(seeds.err == "ars campaign: --seeds: expected a positive integer (at most 100000), found "
-                     "'zero'; see ars campaign --help\n");
+  CHECK(seeds.err ==
+        "ars campaign: --seeds: expected a positive integer (at most 100000), found "
+        "'zero'; see ars campaign --help\n");
 
   const Result reproduce = run("reproduce", d);
   CHECK(reproduce.status == 2);
@@ -171,14 +178,17 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
     std::string args, err;
   };
   const Case cases[] = {
-      {"", "ars: expected a command (one of sim, campaign, reproduce, tune), found none; see ars "
-           "--help"},
-      {"simulate", "ars: expected one of sim, campaign, reproduce, tune, found unknown command "
-                   "'simulate'; see ars --help"},
+      {"",
+       "ars: expected a command (one of sim, campaign, reproduce, tune), found none; see ars "
+       "--help"},
+      {"simulate",
+       "ars: expected one of sim, campaign, reproduce, tune, found unknown command "
+       "'simulate'; see ars --help"},
       {"sim s.yaml --out o --bogus",
        "ars sim: expected one of --out, --gains, --no-integral, --plant-base, --no-plots, "
        "--quiet, found unknown option '--bogus'; see ars sim --help"},
-      {"sim --out o", "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
+      {"sim --out o",
+       "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
       {"sim s.yaml", "ars sim: --out: expected DIR (required), found none; see ars sim --help"},
       {"sim s.yaml --out", "ars sim: --out: expected DIR, found none; see ars sim --help"},
       {"sim a.yaml b.yaml --out o",
@@ -205,25 +215,29 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
 TEST_CASE("ars-tune is ars tune: the same usage and errors", "[cli]") {
   const fs::path d = fresh("ars-tune");
   const std::string tune = ARS_BINARY_DIR "/bin/ars-tune";
-  const int help = std::system((tune + " --help >" + (d / "stdout").string() + " 2>" +
-                                (d / "stderr").string()).c_str());
+  const int help = std::system(
+      (tune + " --help >" + (d / "stdout").string() + " 2>" + (d / "stderr").string()).c_str());
   CHECK(WIFEXITED(help));
   CHECK(WEXITSTATUS(help) == 0);
   CHECK_THAT(slurp(d / "stdout"), Catch::Contains("Usage: ars-tune [OPTIONS] JOB") &&
                                       Catch::Contains("--out DIR") && Catch::Contains("--quiet"));
   const int bad = std::system((tune + " j.yaml --out o --bogus >" + (d / "stdout").string() +
-                               " 2>" + (d / "stderr").string()).c_str());
+                               " 2>" + (d / "stderr").string())
+                                  .c_str());
   CHECK(WIFEXITED(bad));
   CHECK(WEXITSTATUS(bad) == 2);
-  CHECK(slurp(d / "stderr") == "ars-tune: expected one of --out, --quiet, found unknown option "
-                               "'--bogus'; see ars-tune --help\n");
+  CHECK(slurp(d / "stderr") ==
+        "ars-tune: expected one of --out, --quiet, found unknown option "
+        "'--bogus'; see ars-tune --help\n");
 }
 
 TEST_CASE("options keep their spellings: --out=DIR and --out DIR alike", "[cli]") {
   const fs::path d = fresh("equals");
-  write(d / "s.yaml", "name: eq\nduration: 0.1\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n");
-  const Result r = run("sim " + (d / "s.yaml").string() + " --out=" + (d / "out").string() +
-                           " --no-plots --quiet", d);
+  write(d / "s.yaml",
+        "name: eq\nduration: 0.1\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n");
+  const Result r = run(
+      "sim " + (d / "s.yaml").string() + " --out=" + (d / "out").string() + " --no-plots --quiet",
+      d);
   CHECK(r.status == 0);
   CHECK(fs::exists(d / "out" / "summary.json"));
 }
@@ -231,10 +245,12 @@ TEST_CASE("options keep their spellings: --out=DIR and --out DIR alike", "[cli]"
 TEST_CASE("summary.json is JSON with the documented keys, values from the run", "[cli][json]") {
   const fs::path d = fresh("json");
   // A name with quotes and a backslash: written escaped, read back the same.
-  write(d / "s.yaml", "name: 'q\"uo\\te'\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n"
-                      "controller: {gains: {preset: paper_velocity_control}}\n");
+  write(d / "s.yaml",
+        "name: 'q\"uo\\te'\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n"
+        "controller: {gains: {preset: paper_velocity_control}}\n");
   REQUIRE(run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() +
-                  " --no-plots --quiet", d)
+                  " --no-plots --quiet",
+              d)
               .status == 0);
   const nlohmann::json j = nlohmann::json::parse(slurp(d / "out" / "summary.json"));
   CHECK(j.at("scenario") == "q\"uo\\te");

@@ -34,7 +34,8 @@ TEST_CASE("perturbed bodies stay physical and every parameter moves by about the
     const auto I = [&](int field) { return t(at(b, field)); };
     I_o << I(ARS_BODY_IXX), I(ARS_BODY_IXY), I(ARS_BODY_IXZ), I(ARS_BODY_IXY), I(ARS_BODY_IYY),
         I(ARS_BODY_IYZ), I(ARS_BODY_IXZ), I(ARS_BODY_IYZ), I(ARS_BODY_IZZ);
-    const Eigen::Matrix3d I_c = I_o - m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    const Eigen::Matrix3d I_c =
+        I_o - m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
     const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I_c).eigenvalues();
     CHECK(ev.minCoeff() > 0);
     CHECK(ev(0) + ev(1) >= ev(2) * (1 - 1e-12));  // triangle inequality of principal moments

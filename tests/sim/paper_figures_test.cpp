@@ -50,11 +50,13 @@ const ChannelEventMetrics& channel(const Run& r, const std::string& name) {
 }
 }  // namespace
 
-TEST_CASE("Fig. 2: after 2 s every channel's RMS error is below 2% of its amplitude", "[paper][fig2]") {
+TEST_CASE("Fig. 2: after 2 s every channel's RMS error is below 2% of its amplitude",
+          "[paper][fig2]") {
   REQUIRE_FALSE(fig2().outcome.diverged);
   REQUIRE(fig2().summary.channels.size() == 9);
   for (const ChannelMetrics& c : fig2().summary.channels) {
-    INFO(c.name << ": rms " << c.rms << " " << c.unit << ", " << 100 * c.rms_fraction << "% of " << c.amplitude);
+    INFO(c.name << ": rms " << c.rms << " " << c.unit << ", " << 100 * c.rms_fraction << "% of "
+                << c.amplitude);
     CHECK(c.amplitude > 0);
   }
   check_criterion("fig2.tracking", fig2().scenario, fig2().summary);
@@ -71,7 +73,8 @@ TEST_CASE("Fig. 3: v_z dips at the grasp and the thrust settles m g higher", "[p
   check_criterion("fig3.no_offset", fig3().scenario, fig3().summary);
 }
 
-TEST_CASE("Fig. 3: v_z is back within 2% of its amplitude within 3 s", "[paper][fig3][!shouldfail]") {
+TEST_CASE("Fig. 3: v_z is back within 2% of its amplitude within 3 s",
+          "[paper][fig3][!shouldfail]") {
   // Measured: 4.9 s. The outer loop's slowest pole with the paper's gains is -0.65 1/s
   // (s^4 + 13 s^3 + 49 s^2 + 65 s + 25); on the exact model the same step of weight needs 1.9 s
   // to re-enter the band, and the controller's mass (30% error: 1.57 kg for 2.19 kg) scales its
@@ -128,7 +131,8 @@ TEST_CASE("Fig. 3 without the integral terms: a lasting offset", "[paper][fig3]"
   REQUIRE_FALSE(fig3_no_integral().outcome.diverged);
   const ChannelEventMetrics& with = channel(fig3(), "v_z");
   const ChannelEventMetrics& without = channel(fig3_no_integral(), "v_z");
-  INFO("mean v_z error after the grasp: with " << with.mean_after << ", without " << without.mean_after);
+  INFO("mean v_z error after the grasp: with " << with.mean_after << ", without "
+                                               << without.mean_after);
   // alpha = 0 leaves delta1 = -(g/k1)(m_true/m_model - 1) ~ -1.3 m/s: beyond 100 times the 2%
   // band, and not recovered.
   check_criterion("fig3_no_integral.offset", fig3_no_integral().scenario,

@@ -58,10 +58,12 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
   CHECK(error_of("name: t\nduration: 1\nreferences:\n  v_z: {amplitude: 0.3, period: fast}\n") ==
         "x.yaml:4: references.v_z.period: expected a finite number, found 'fast'; write a "
         "decimal, pi, or a product/quotient like -5*pi/6");
-  CHECK(error_of("name: t\nduration: 1\nreferences:\n  q_dot: [{amplitude: 1, period: 2}]\n") ==
-        "x.yaml:4: references.q_dot: expected a list of 5 joint-rate references, found a list of 1");
+  CHECK(
+      error_of("name: t\nduration: 1\nreferences:\n  q_dot: [{amplitude: 1, period: 2}]\n") ==
+      "x.yaml:4: references.q_dot: expected a list of 5 joint-rate references, found a list of 1");
   CHECK(error_of("name: t\nduration: 1\nmodel: z9\nreferences: {}\n") ==
-        "x.yaml:3: model: expected a model built into ars (reference, reference_quat) or one loaded with "
+        "x.yaml:3: model: expected a model built into ars (reference, reference_quat) or one "
+        "loaded with "
         "model_library: PATH, found 'z9'");
   CHECK(error_of("duration: 1\nreferences: {}\n") ==
         "x.yaml:1: name: expected a string (required), found none");
@@ -70,7 +72,8 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
   CHECK(error_of(std::string(kMinimal) + "controller: {gains: {preset: fast}}\n") ==
         "x.yaml:5: controller.gains.preset: expected one of paper_velocity_control, "
         "paper_visual_servo, found 'fast'");
-  CHECK(error_of(std::string(kMinimal) + "controller: {gains: {preset: paper_velocity_control, K_r: [1, 2]}}\n") ==
+  CHECK(error_of(std::string(kMinimal) +
+                 "controller: {gains: {preset: paper_velocity_control, K_r: [1, 2]}}\n") ==
         "x.yaml: controller.gains.inner.K_r: expected 8 entries (3 + 5 joints), found 2");
   CHECK(error_of(std::string(kMinimal) + "controller: {camera_rpy: [0, pi, 0]}\n") ==
         "x.yaml:5: controller.camera_rpy: expected no camera mounting here: it is the model's "
@@ -79,8 +82,9 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
         "x.yaml:5: noise.velocity: expected a value >= 0 m/s, found -0.1");
   CHECK(error_of(std::string(kMinimal) + "model_error: {fraction: 1.5}\n") ==
         "x.yaml:5: model_error.fraction: expected a fraction in [0, 1), found '1.5'");
-  CHECK_THAT(error_of("name: [\n"), Catch::StartsWith("x.yaml:") &&
-                                        Catch::Contains("expected valid YAML, found a syntax error"));
+  CHECK_THAT(
+      error_of("name: [\n"),
+      Catch::StartsWith("x.yaml:") && Catch::Contains("expected valid YAML, found a syntax error"));
   CHECK_THROWS_WITH(load_scenario("/nonexistent.yaml"),
                     "/nonexistent.yaml: expected a readable scenario file, found none");
 }
@@ -104,7 +108,8 @@ TEST_CASE("a gains file (what ars tune writes) loads, and its errors name file, 
   CHECK(g.check(5).empty());
 
   const fs::path bad = dir / "bad_gains.yaml";
-  std::ofstream(bad) << "k1: 4.5\nalpha1: 2\nk2: 11\nalpha2: 3.5\nK_r: [1, 2]\nalpha_r: [0]\nkp: 3\n";
+  std::ofstream(bad)
+      << "k1: 4.5\nalpha1: 2\nk2: 11\nalpha2: 3.5\nK_r: [1, 2]\nalpha_r: [0]\nkp: 3\n";
   try {
     load_gains(bad.string());
     FAIL("a gains file with an unknown key loaded");

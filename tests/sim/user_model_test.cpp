@@ -20,8 +20,12 @@ namespace {
 // joints, the arm bent inside every limit.
 std::string z1_hover(const std::string& library, const std::string& model = "z1_quad") {
   return "name: z1_hover\n"
-         "model: " + model + "\n"
-         "model_library: " + library + "\n"
+         "model: " +
+         model +
+         "\n"
+         "model_library: " +
+         library +
+         "\n"
          "duration: 3\n"
          "controller:\n"
          "  gains: {k1: 3, alpha1: 5, k2: 10, alpha2: 5,\n"
@@ -35,7 +39,8 @@ std::string z1_hover(const std::string& library, const std::string& model = "z1_
 
 }  // namespace
 
-TEST_CASE("a scenario flies a user's model loaded from its shared library", "[scenario][user_model]") {
+TEST_CASE("a scenario flies a user's model loaded from its shared library",
+          "[scenario][user_model]") {
   const Scenario s = parse_scenario(z1_hover(ARS_Z1_QUAD_MODULE), "tests/x.yaml");
   const ars_kernels* k = find_model("z1_quad");
   REQUIRE(k != nullptr);
@@ -52,7 +57,8 @@ TEST_CASE("a scenario flies a user's model loaded from its shared library", "[sc
   Eigen::VectorXd theta(k->num_params);
   k->default_parameters(theta.data());
   double mass = 0;
-  for (int b = 0; b < k->params.num_bodies; ++b) mass += theta(ars_body_parameter(&k->params, b, ARS_BODY_M));
+  for (int b = 0; b < k->params.num_bodies; ++b)
+    mass += theta(ars_body_parameter(&k->params, b, ARS_BODY_M));
   CHECK(mass > 8);
   CHECK(sim.controller().state().u == Approx(mass * 9.81).epsilon(0.02));
   const Log& log = sim.log();
@@ -71,7 +77,8 @@ TEST_CASE("model_library errors are one line naming file, line, key, expectation
   // The library is there but is another model's: its table has another name.
   CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "my_arm"), "tests/x.yaml") ==
         "tests/x.yaml:3: model_library: expected the symbol ars_my_arm_kernels (the kernels of "
-        "model 'my_arm') in '" + std::string(ARS_Z1_QUAD_MODULE) + "', found none");
+        "model 'my_arm') in '" +
+            std::string(ARS_Z1_QUAD_MODULE) + "', found none");
   CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "reference"), "tests/x.yaml") ==
         "tests/x.yaml:3: model_library: expected a model name other than the built-in 'reference'");
   // A file that is not a shared library at all.
@@ -81,5 +88,6 @@ TEST_CASE("model_library errors are one line naming file, line, key, expectation
   std::ofstream(text_file) << "not ELF\n";
   CHECK_THAT(error_of(z1_hover(text_file), "tests/x.yaml"),
              Catch::Matchers::StartsWith("tests/x.yaml:3: model_library: expected a shared library "
-                                         "of generated kernels, found '" + text_file + "' ("));
+                                         "of generated kernels, found '" +
+                                         text_file + "' ("));
 }

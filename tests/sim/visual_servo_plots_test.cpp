@@ -60,7 +60,7 @@ std::vector<std::string> datablock(const std::string& script, const std::string&
 
 const char* const kGeneral[] = {"velocity.png", "joint_rates.png", "thrust.png", "attitude.png"};
 const char* const kServo[] = {"visual_error.png", "error_3d.png", "weights.png",
-                              "image.png",        "paths_3d.png",  "joints.png"};
+                              "image.png",        "paths_3d.png", "joints.png"};
 
 }  // namespace
 

@@ -57,8 +57,10 @@ TEST_CASE("Fig. 4: from about 5 m the part reaches the target within 1 mm in 50 
   check_criterion("fig4.joints_and_view", s, summary);
 }
 
-TEST_CASE("Fig. 5: thrust, attitude and joints stay in the paper's ranges under noise and 30% "
-          "model error", "[visual_servo][paper]") {
+TEST_CASE(
+    "Fig. 5: thrust, attitude and joints stay in the paper's ranges under noise and 30% "
+    "model error",
+    "[visual_servo][paper]") {
   const Scenario s = fig5();
   Outcome o;
   const Summary summary = run_summary(s, &o);
@@ -112,9 +114,9 @@ TEST_CASE("a campaign runs the seeds in parallel and counts the runs that reach 
   s.duration = 4;
   s.visual_servo.tolerance = 4.4;  // after 4 s some seeds are inside this, none is at 1 mm
   // A folder of this process's own (test binaries of two builds may run at the same time).
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("ars_campaign_test_" + std::to_string(::getpid())))
-                              .string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("ars_campaign_test_" + std::to_string(::getpid())))
+          .string();
   const ars::campaign::Result c = run_campaign(s, 3, 2, dir);
   REQUIRE(c.runs.size() == 3);
   CHECK(c.threads == 2);
@@ -142,7 +144,8 @@ TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo
   const std::string head = "name: v\nduration: 1\nvisual_servo:\n";
   const std::string square = "  target: {square: {center: [0, 0, 0], side: 0.2}}\n";
   CHECK(error_of(head + square) == "(no error)");
-  CHECK(error_of(head + "  target: {points: [[0, 0, 0]], square: {center: [0, 0, 0], side: 0.2}}\n") ==
+  CHECK(error_of(head +
+                 "  target: {points: [[0, 0, 0]], square: {center: [0, 0, 0], side: 0.2}}\n") ==
         "v.yaml:4: visual_servo.target: expected exactly one of points (a list of [x, y, z] in W) "
         "or square, found a map");
   CHECK(error_of(head + "  target: {points: [[0, 0, 0], [1, 0, 0]]}\n") ==
@@ -165,9 +168,10 @@ TEST_CASE("the visual_servo part of a scenario: one-line errors", "[visual_servo
         "computes them), found some");
 }
 
-TEST_CASE("the campaign's diagnosis scenario is Fig. 5 under the paper's law (no joint position "
-          "anchor) with only the joints' alpha_r changed",
-          "[visual_servo][scenario]") {
+TEST_CASE(
+    "the campaign's diagnosis scenario is Fig. 5 under the paper's law (no joint position "
+    "anchor) with only the joints' alpha_r changed",
+    "[visual_servo][scenario]") {
   const Scenario a = fig5();
   const Scenario b = load_scenario(ARS_SOURCE_DIR "/scenarios/fig5_stiff_joints.yaml");
   CHECK(a.visual_servo.options.position_anchor == 10);
@@ -214,7 +218,8 @@ TEST_CASE("the joint position anchor holds the arm's posture under 30% model err
     return worst;
   };
   const double off = worst_sag(0), on = worst_sag(10);
-  INFO("largest joint deviation from the start posture: off " << off << " rad, on " << on << " rad");
+  INFO("largest joint deviation from the start posture: off " << off << " rad, on " << on
+                                                              << " rad");
   CHECK(off > 0.3);
   CHECK(on < 0.1);
 }
@@ -232,8 +237,8 @@ TEST_CASE("the joint position anchor: Fig. 5 seeds the paper's law loses reach t
     s.visual_servo.options.position_anchor = 10;
     Outcome o;
     const VisualServoMetrics on = run(s, &o);
-    INFO("seed " << seed << ": RMS 3D error over the last 5 s, off " << off.rms3d_final
-                 << " m, on " << on.rms3d_final << " m");
+    INFO("seed " << seed << ": RMS 3D error over the last 5 s, off " << off.rms3d_final << " m, on "
+                 << on.rms3d_final << " m");
     CHECK_FALSE(off.reached);
     CHECK(off.rms3d_final > 0.5);
     REQUIRE_FALSE(o.diverged);

@@ -61,11 +61,10 @@ gen::Model two_link_model() {
       revolute("shoulder", pose(rpy(0.1, -0.2, 0.3), {0.05, 0.02, -0.1}), {0, 0, 1}, -2.6, 2.6),
       revolute("elbow", pose(rpy(std::numbers::pi / 2, 0.0, 0.2), {0.22, 0.0, 0.01}),
                {0.3, 0.9, 0.1}, -1.5, 2.0)};
-  model.links = {
-      {"upper_arm", make_inertia(0.35, {0.1, 0.01, -0.005}, {2e-4, 2.6e-3, 2.7e-3},
-                                 rpy(0.2, 0.1, -0.1))},
-      {"forearm", make_inertia(0.22, {0.08, -0.004, 0.01}, {1.1e-4, 1.3e-3, 1.35e-3},
-                               rpy(-0.3, 0.15, 0.25))}};
+  model.links = {{"upper_arm", make_inertia(0.35, {0.1, 0.01, -0.005}, {2e-4, 2.6e-3, 2.7e-3},
+                                            rpy(0.2, 0.1, -0.1))},
+                 {"forearm", make_inertia(0.22, {0.08, -0.004, 0.01}, {1.1e-4, 1.3e-3, 1.35e-3},
+                                          rpy(-0.3, 0.15, 0.25))}};
   model.X_base_camera = downward_camera();
   model.X_tip_ee = pose(rpy(0.0, 0.3, -0.1), {0.18, 0.0, 0.005});
   add_part(model);
@@ -79,19 +78,18 @@ gen::Model three_link_dummy_model() {
   model.name = "three_link_dummy";
   model.source = "tests/support/hand_models.cpp";
   model.gravity = 9.80665;
-  model.base = {"frame", make_inertia(2.1, {-0.01, 0.015, 0.03}, {0.03, 0.032, 0.05},
-                                      rpy(-0.1, 0.07, 1.1))};
+  model.base = {"frame",
+                make_inertia(2.1, {-0.01, 0.015, 0.03}, {0.03, 0.032, 0.05}, rpy(-0.1, 0.07, 1.1))};
   model.joints = {
       revolute("yaw_joint", pose(rpy(0.0, std::numbers::pi, 0.0), {0.0, 0.03, -0.08}), {0, 0, 1},
                -3.0, 3.0),
       revolute("pitch_joint", pose(rpy(0.15, 0.0, 0.0), {0.0, 0.0, 0.04}), {0, 1, 0}, -1.2, 1.7),
-      revolute("wrist_joint", pose(rpy(0.0, -0.4, 0.25), {0.25, -0.01, 0.02}),
-               {0.1, -0.2, 0.97}, -2.0, 2.0)};
-  model.links = {{"turret", make_inertia(0.3, {0.0, 0.01, 0.02}, {4e-4, 5e-4, 6e-4},
-                                         rpy(0.1, 0.0, 0.3))},
-                 {"dummy", gen::Inertia{}},
-                 {"hand", make_inertia(0.25, {0.04, 0.002, -0.01}, {2e-4, 7e-4, 8e-4},
-                                       rpy(0.0, 0.2, -0.2))}};
+      revolute("wrist_joint", pose(rpy(0.0, -0.4, 0.25), {0.25, -0.01, 0.02}), {0.1, -0.2, 0.97},
+               -2.0, 2.0)};
+  model.links = {
+      {"turret", make_inertia(0.3, {0.0, 0.01, 0.02}, {4e-4, 5e-4, 6e-4}, rpy(0.1, 0.0, 0.3))},
+      {"dummy", gen::Inertia{}},
+      {"hand", make_inertia(0.25, {0.04, 0.002, -0.01}, {2e-4, 7e-4, 8e-4}, rpy(0.0, 0.2, -0.2))}};
   model.X_base_camera = downward_camera();
   model.X_tip_ee = pose(rpy(0.1, 0.0, 0.0), {0.09, 0.0, 0.0});
   add_part(model);

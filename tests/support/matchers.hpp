@@ -51,7 +51,8 @@ class IsSymmetricMatcher : public Catch::MatcherBase<Eigen::MatrixXd> {
   std::string describe() const override {
     std::ostringstream out;
     out << "is symmetric to " << tol_ << " relative; A - A^T =\n"
-        << to_string(asym_) << "\n" << worst_entry(asym_);
+        << to_string(asym_) << "\n"
+        << worst_entry(asym_);
     return out.str();
   }
 
@@ -75,9 +76,10 @@ class IsSkewSymmetricMatcher : public Catch::MatcherBase<Eigen::MatrixXd> {
   }
   std::string describe() const override {
     std::ostringstream out;
-    out << "is skew-symmetric to " << tol_ << " relative (||A|| = " << norm_ << ", ||A + A^T|| = "
-        << sym_.norm() << "); A + A^T =\n"
-        << to_string(sym_) << "\n" << worst_entry(sym_);
+    out << "is skew-symmetric to " << tol_ << " relative (||A|| = " << norm_
+        << ", ||A + A^T|| = " << sym_.norm() << "); A + A^T =\n"
+        << to_string(sym_) << "\n"
+        << worst_entry(sym_);
     return out.str();
   }
 
@@ -97,10 +99,9 @@ class IsPositiveDefiniteMatcher : public Catch::MatcherBase<Eigen::MatrixXd> {
   bool match(const Eigen::MatrixXd& A) const override {
     if (A.rows() != A.cols() || A.size() == 0) return false;
     const Eigen::MatrixXd S = 0.5 * (A + A.transpose());
-    eigenvalues_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly)
-                       .eigenvalues();
-    return Eigen::LLT<Eigen::MatrixXd>(S).info() == Eigen::Success &&
-           eigenvalues_.minCoeff() > 0.0;
+    eigenvalues_ =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues();
+    return Eigen::LLT<Eigen::MatrixXd>(S).info() == Eigen::Success && eigenvalues_.minCoeff() > 0.0;
   }
   std::string describe() const override {
     return "is positive definite; eigenvalues:\n" + to_string(eigenvalues_.transpose());
@@ -119,8 +120,8 @@ class IsPositiveSemidefiniteMatcher : public Catch::MatcherBase<Eigen::MatrixXd>
   bool match(const Eigen::MatrixXd& A) const override {
     if (A.rows() != A.cols() || A.size() == 0) return false;
     const Eigen::MatrixXd S = 0.5 * (A + A.transpose());
-    eigenvalues_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly)
-                       .eigenvalues();
+    eigenvalues_ =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues();
     return eigenvalues_.minCoeff() >= -tol_ * S.norm();
   }
   std::string describe() const override {
@@ -159,10 +160,12 @@ class IsApproxRelMatcher : public Catch::MatcherBase<Eigen::MatrixXd> {
       out << "has the size " << expected_.rows() << "x" << expected_.cols() << " of the expected";
       return out.str();
     }
-    out << "\n" << to_string(actual_) << "\nis within " << rel_tol_ << " relative (found "
-        << relative_ << ") of\n"
+    out << "\n"
+        << to_string(actual_) << "\nis within " << rel_tol_ << " relative (found " << relative_
+        << ") of\n"
         << to_string(expected_) << "\ndifference =\n"
-        << to_string(diff_) << "\n" << worst_entry(diff_);
+        << to_string(diff_) << "\n"
+        << worst_entry(diff_);
     return out.str();
   }
   double relative_error() const { return relative_; }

@@ -32,9 +32,9 @@ MujocoOracle::MujocoOracle(const gen::Model& model, const std::vector<double>& t
                              "': " + error + "\n" + xml_);
   if (m_->nq != nq() || m_->nv != dof()) {
     mj_deleteModel(m_);
-    throw std::runtime_error("MujocoOracle: expected nq = " + std::to_string(nq()) + ", nv = " +
-                             std::to_string(dof()) + ", found nq = " + std::to_string(m_->nq) +
-                             ", nv = " + std::to_string(m_->nv));
+    throw std::runtime_error(
+        "MujocoOracle: expected nq = " + std::to_string(nq()) + ", nv = " + std::to_string(dof()) +
+        ", found nq = " + std::to_string(m_->nq) + ", nv = " + std::to_string(m_->nv));
   }
   d_ = mj_makeData(m_);
 }

@@ -51,7 +51,7 @@ class MujocoOracle {
   void set_state(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot);
 
   std::string xml_;
-  std::vector<int> map_;  // map_[i]: MuJoCo's qpos index of xi[i] (and qvel's, Euler base)
+  std::vector<int> map_;   // map_[i]: MuJoCo's qpos index of xi[i] (and qvel's, Euler base)
   std::vector<int> vmap_;  // vmap_[i]: MuJoCo's qvel index of xi_dot[i] (or nu[i])
   int nv_ = 0;
   mjModel_* m_ = nullptr;

@@ -122,10 +122,11 @@ NumericDynamics::NumericDynamics(const gen::Model& model, const std::vector<doub
   const std::vector<double> theta = theta_in.empty() ? gen::default_parameters(model) : theta_in;
   if (static_cast<int>(theta.size()) != gen::num_parameters(model))
     throw std::invalid_argument("NumericDynamics: expected " +
-                                std::to_string(gen::num_parameters(model)) +
-                                " parameters, found " + std::to_string(theta.size()));
+                                std::to_string(gen::num_parameters(model)) + " parameters, found " +
+                                std::to_string(theta.size()));
   for (int b = 0; b <= n_; ++b)
-    bodies_.push_back(rigid_body_from_parameters(theta.data() + gen::body_parameter_index(model, b)));
+    bodies_.push_back(
+        rigid_body_from_parameters(theta.data() + gen::body_parameter_index(model, b)));
   payload_mass_ = theta[gen::payload_parameter_index(model)];
   gravity_ = theta[gen::gravity_parameter_index(model)];
 }

@@ -67,9 +67,9 @@ class NumericDynamics {
 
   // Kinematics. xi: 6+n.
   std::vector<Eigen::Matrix4d> body_transforms(const Eigen::VectorXd& xi) const;  // X_W,b
-  Eigen::Matrix4d ee_transform(const Eigen::VectorXd& xi) const;                    // X_W,E
-  Eigen::Matrix4d camera_transform(const Eigen::VectorXd& xi) const;                // X_W,S
-  Eigen::Vector3d payload_point_world(const Eigen::VectorXd& xi) const;             // p_W
+  Eigen::Matrix4d ee_transform(const Eigen::VectorXd& xi) const;                  // X_W,E
+  Eigen::Matrix4d camera_transform(const Eigen::VectorXd& xi) const;              // X_W,S
+  Eigen::Vector3d payload_point_world(const Eigen::VectorXd& xi) const;           // p_W
   // The part points in the camera frame {Rs}: 3 x m, column k = point k.
   Eigen::Matrix3Xd part_points_camera(const Eigen::VectorXd& xi) const;
 

@@ -20,10 +20,13 @@ const std::string kScenario = ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.ya
 
 std::string job(const std::string& extra, const std::string& vary = "{k1: [1, 10]}") {
   return "name: t\n"
-         "scenarios: [" + kScenario + "]\n"
+         "scenarios: [" +
+         kScenario +
+         "]\n"
          "training: {seeds: [1, 2]}\n"
          "held_out: {seeds: [3]}\n"
-         "vary: " + vary + "\n" + extra;
+         "vary: " +
+         vary + "\n" + extra;
 }
 
 std::string error_of(const std::string& text) {
@@ -50,8 +53,7 @@ TEST_CASE("the shipped tuning job loads", "[job]") {
   CHECK(j.variables[0].name() == "k1");
   CHECK(j.start.outer.k1 == 3);  // the paper's velocity-control gains
   // The workspace's joint box is the model's own limits (its kernel table), q1..q5.
-  const std::vector<JointRange> joints =
-      joint_ranges(ars::sim::find_model(j.scenarios[0].model));
+  const std::vector<JointRange> joints = joint_ranges(ars::sim::find_model(j.scenarios[0].model));
   REQUIRE(joints.size() == 5);
   CHECK(joints[0].name == "q1");
   CHECK(joints[1].upper == Approx(M_PI / 3));
@@ -72,8 +74,9 @@ TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
   CHECK(error_of(job("bogus: 1\n")) ==
         "j.yaml:6: (top level): expected one of name, description, scenarios, training, "
         "held_out, cost, vary, stability, ipopt, gradient, found unknown key 'bogus'");
-  CHECK(error_of(job("", "{k3: [1, 2]}")) ==
-        "j.yaml:5: vary.k3: expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found 'k3'");
+  CHECK(
+      error_of(job("", "{k3: [1, 2]}")) ==
+      "j.yaml:5: vary.k3: expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found 'k3'");
   // Block style (in a flow map a bracketed name needs quotes: {"K_r[8]": [1, 2]}).
   CHECK(error_of(job("", "\n  k1: [1, 2]\n  K_r[8]: [1, 2]")) ==
         "j.yaml:7: vary.K_r[8]: expected an index in [0, 7] (3 + 5 joints), found 8");
@@ -107,7 +110,7 @@ TEST_CASE("the tuned scenario copy keeps the file and reads back with the tuned 
   g.inner.alpha_r(7) = 12345.678901234567;
   const std::string out = tuned_scenario_text(text.str(), "x_tuned.yaml", g, "tuned copy\nline 2");
   CHECK(out.rfind("# tuned copy\n# line 2\n", 0) == 0);
-  CHECK_THAT(out, Contains("# The paper's Fig. 3"));         // comments kept
+  CHECK_THAT(out, Contains("# The paper's Fig. 3"));          // comments kept
   CHECK_THAT(out, Contains("model_error: {fraction: 0.3}"));  // the rest unchanged
   CHECK_THAT(out, Contains("k1: 3.141592653589793"));
   const ars::sim::Scenario s = ars::sim::parse_scenario(out, "x_tuned.yaml");
@@ -118,7 +121,8 @@ TEST_CASE("the tuned scenario copy keeps the file and reads back with the tuned 
   const std::string block =
       "name: b\nduration: 1\ncontroller:\n  gains:\n    preset: paper_velocity_control\n"
       "    k1: 4\n  min_thrust: 0.1\nreferences:\n  v_x: {amplitude: 0.5, period: 25}\n";
-  const ars::sim::Scenario b = ars::sim::parse_scenario(tuned_scenario_text(block, "b.yaml", g, "h"), "b.yaml");
+  const ars::sim::Scenario b =
+      ars::sim::parse_scenario(tuned_scenario_text(block, "b.yaml", g, "h"), "b.yaml");
   CHECK(b.gains.outer.k1 == g.outer.k1);
   CHECK(b.min_thrust == 0.1);
 }

@@ -14,7 +14,8 @@ namespace {
 
 // The Fig. 3 scenario shortened to 3 s (no grasp), transient 1 s: a 3000-step run.
 ars::sim::Scenario short_fig3(std::uint64_t seed) {
-  ars::sim::Scenario s = ars::sim::load_scenario(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
+  ars::sim::Scenario s =
+      ars::sim::load_scenario(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
   s.duration = 3;
   s.seed = seed;
   s.metrics.transient = 1;

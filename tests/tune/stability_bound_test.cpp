@@ -41,7 +41,8 @@ TEST_CASE("bound terms of a hand-built B at hover", "[stability]") {
   B.topLeftCorner<3, 3>() = m * Eigen::Matrix3d::Identity();
   B.block<3, 3>(0, 3) = Eigen::Vector3d(a, b, c).asDiagonal();
   B.block<3, 3>(3, 0) = B.block<3, 3>(0, 3).transpose();
-  const Eigen::Matrix3d A = thrust_rate_matrix(Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity());
+  const Eigen::Matrix3d A =
+      thrust_rate_matrix(Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity());
   Eigen::Matrix3d A_hand;
   A_hand << 0, 1, 0, -1, 0, 0, 0, 0, 0;
   CHECK((A - A_hand).norm() == 0);
@@ -84,7 +85,8 @@ TEST_CASE("the reference model at hover: |B12 A^+| = |B12| = |s|, s the first mo
   const Eigen::Vector3d s(B12(1, 2), B12(2, 0), B12(0, 1));
   REQUIRE((B12 + skew(s)).norm() < 1e-14);  // B12 is exactly -[s]x at hover
   const double m = B(0, 0), g = theta(ARS_REFERENCE_NUM_PARAMS - 1);
-  const Eigen::Matrix3d A = thrust_rate_matrix(Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity());
+  const Eigen::Matrix3d A =
+      thrust_rate_matrix(Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity());
   const BoundTerms t = bound_terms(B, A, g);
   CHECK_THAT(t.B12_Aplus, WithinRel(s.norm(), 1e-12));
   CHECK_THAT(t.B12_norm, WithinRel(s.norm(), 1e-12));
@@ -115,7 +117,8 @@ TEST_CASE("A of (33) is the phi_ddot term of d^2/dt^2 (u R_WB e3)", "[stability]
   CHECK((F_ddot - predicted).norm() < 1e-5 * predicted.norm());
 }
 
-TEST_CASE("the workspace's worst case covers its samples, the grasp and the corners", "[stability]") {
+TEST_CASE("the workspace's worst case covers its samples, the grasp and the corners",
+          "[stability]") {
   WorkspaceOptions o;
   o.joints = joint_ranges(ars_reference_kernels());
   REQUIRE(o.joints.size() == 5);

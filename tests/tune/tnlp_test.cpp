@@ -20,11 +20,13 @@ namespace {
 // the objectives below are analytic).
 std::string job_text(const std::string& vary, double margin) {
   return "name: t\n"
-         "scenarios: [" ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml]\n"
+         "scenarios: [" ARS_SOURCE_DIR
+         "/scenarios/fig3_velocity_robust.yaml]\n"
          "training: {seeds: [1]}\n"
          "held_out: {seeds: [2]}\n"
-         "vary: " + vary + "\n" +
-         "stability: {margin: " + std::to_string(margin) + "}\n"
+         "vary: " +
+         vary + "\n" + "stability: {margin: " + std::to_string(margin) +
+         "}\n"
          "ipopt: {print_level: 0, max_iter: 200, tol: 1e-8, acceptable_tol: 1e-8}\n"
          "gradient: {scheme: central, step: 1e-5, threads: 1}\n";
 }
@@ -56,11 +58,13 @@ TEST_CASE("Ipopt finds a known interior optimum through the TNLP", "[tnlp]") {
   // J = 1 + (k1 - 4)^2 + (k2 - 12)^2 / 4 + (alpha2 - 2)^2, minimum 1 at (4, 12, 2); the bound
   // (beta = 1e-4: k1(k1+k2)+alpha1 <= 9000) is far from it. Central differences of a quadratic
   // are exact up to round-off, so Ipopt reaches tol 1e-8: 1e-5 relative on the gains is loose.
-  const Job job = parse_job(job_text("{k1: [0.5, 20], k2: [1, 100], alpha2: [0.1, 50]}", 0.1), "t.yaml");
+  const Job job =
+      parse_job(job_text("{k1: [0.5, 20], k2: [1, 100], alpha2: [0.1, 50]}", 0.1), "t.yaml");
   const TuningProblem p = problem_of(job, 1e-4, 100, each([](const ars::runtime::Gains& g) {
-    return 1 + std::pow(g.outer.k1 - 4, 2) + std::pow(g.outer.k2 - 12, 2) / 4 +
-           std::pow(g.outer.alpha2 - 2, 2);
-  }));
+                                       return 1 + std::pow(g.outer.k1 - 4, 2) +
+                                              std::pow(g.outer.k2 - 12, 2) / 4 +
+                                              std::pow(g.outer.alpha2 - 2, 2);
+                                     }));
   const TuningResult r = solve(p, nullptr);
   CHECK(r.converged);
   CHECK_THAT(r.gains.outer.k1, WithinRel(4.0, 1e-5));
@@ -78,9 +82,8 @@ TEST_CASE("a job whose optimum sits on the bound (38) ends on the bound", "[tnlp
   // beta = 1/500 and margin 0.1 caps k1 (k1 + 10) + 5 <= 450, i.e.
   // k1 <= (-10 + sqrt(100 + 4 * 445)) / 2 = 16.680..., below the box's 30.
   const Job job = parse_job(job_text("{k1: [0.5, 30]}", 0.1), "t.yaml");
-  const TuningProblem p = problem_of(job, 1.0 / 500, 100, each([](const ars::runtime::Gains& g) {
-    return 1 / g.outer.k1;
-  }));
+  const TuningProblem p = problem_of(
+      job, 1.0 / 500, 100, each([](const ars::runtime::Gains& g) { return 1 / g.outer.k1; }));
   const TuningResult r = solve(p, nullptr);
   CHECK(r.converged);
   const double k1_max = (-10 + std::sqrt(100 + 4 * 445.0)) / 2;
@@ -95,9 +98,8 @@ TEST_CASE("a job whose optimum sits on the bound (38) ends on the bound", "[tnlp
 TEST_CASE("bounds that contradict (38) end with a report naming the form", "[tnlp]") {
   // k1 >= 20: k1 (k1 + 10) + 5 >= 605 > (1 - 0.1) * 500 = 450, whatever the optimiser does.
   const Job job = parse_job(job_text("{k1: [20, 30], k2: [5, 20]}", 0.1), "t.yaml");
-  const TuningProblem p = problem_of(job, 1.0 / 500, 100, each([](const ars::runtime::Gains& g) {
-    return 1 / g.outer.k1;
-  }));
+  const TuningProblem p = problem_of(
+      job, 1.0 / 500, 100, each([](const ars::runtime::Gains& g) { return 1 / g.outer.k1; }));
   const std::string m = infeasibility(p);
   CHECK_THAT(m, Contains("stability form 38b: [k1(k1+k2)+alpha1] (1/u)|B12 A^+| < 1 cannot be met "
                          "with margin 0.1"));
@@ -114,8 +116,8 @@ TEST_CASE("a diverging trial point is an evaluation error, not a result", "[tnlp
   // close to it.
   const Job job = parse_job(job_text("{k1: [0.5, 30]}", 0.1), "t.yaml");
   TuningProblem p = problem_of(job, 1e-5, 1e5, each([](const ars::runtime::Gains& g) {
-    return g.outer.k1 > 8 ? std::nan("") : 1 / g.outer.k1;
-  }));
+                                 return g.outer.k1 > 8 ? std::nan("") : 1 / g.outer.k1;
+                               }));
   p.ipopt.max_iter = 60;
   const TuningResult r = solve(p, nullptr);
   CHECK(r.gains.outer.k1 <= 8);

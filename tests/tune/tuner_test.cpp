@@ -24,16 +24,15 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   const std::string from = "duration: 50", to = "duration: 1.5";
   text.replace(text.find(from), from.size(), to);
   std::ofstream(dir / "short.yaml") << text;
-  std::ofstream(dir / "job.yaml")
-      << "name: short\n"
-         "scenarios: [short.yaml]\n"
-         "training: {seeds: [11, 13]}\n"
-         "held_out: {seeds: [101]}\n"
-         "cost: {transient: 0.5}\n"
-         "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
-         "stability: {margin: 0.1, samples: 16}\n"
-         "ipopt: {max_iter: 3, print_level: 0}\n"
-         "gradient: {scheme: forward, threads: 2}\n";
+  std::ofstream(dir / "job.yaml") << "name: short\n"
+                                     "scenarios: [short.yaml]\n"
+                                     "training: {seeds: [11, 13]}\n"
+                                     "held_out: {seeds: [101]}\n"
+                                     "cost: {transient: 0.5}\n"
+                                     "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
+                                     "stability: {margin: 0.1, samples: 16}\n"
+                                     "ipopt: {max_iter: 3, print_level: 0}\n"
+                                     "gradient: {scheme: forward, threads: 2}\n";
   const Job job = load_job((dir / "job.yaml").string());
   const JobResult r = run_job(job, nullptr);
   CHECK(r.bound_holds);
@@ -49,7 +48,8 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
 
   const std::string files = write_outputs(r, (dir / "out").string());
   CHECK_THAT(files, Contains("gains.yaml"));
-  for (const char* f : {"gains.yaml", "fig3_velocity_robust_tuned.yaml", "report.md", "history.csv"})
+  for (const char* f :
+       {"gains.yaml", "fig3_velocity_robust_tuned.yaml", "report.md", "history.csv"})
     CHECK(fs::exists(dir / "out" / f));
   const ars::sim::Scenario tuned =
       ars::sim::load_scenario((dir / "out" / "fig3_velocity_robust_tuned.yaml").string());
