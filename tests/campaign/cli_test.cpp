@@ -178,9 +178,7 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   }
   const fs::path d = fresh("tune_mpi");
   // A 1.5 s copy of Fig. 3, two training seeds, two Ipopt iterations of a forward stencil.
-  std::string text = slurp(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
-  text.replace(text.find("duration: 50"), 12, "duration: 1.5");
-  std::ofstream(d / "short.yaml") << text;
+  ars::test::write_short_scenario(d / "short.yaml", "fig3_velocity_robust", "1.5");
   std::ofstream(d / "job.yaml") << "name: short\n"
                                    "scenarios: [short.yaml]\n"
                                    "training: {seeds: [11, 13]}\n"

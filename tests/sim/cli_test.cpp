@@ -77,12 +77,7 @@ TEST_CASE("a diverging run exits 3 and keeps its log", "[cli]") {
 TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and exit 2", "[cli]") {
   const fs::path d = fresh("campaign");
   // A short Fig. 4 run over 2 seeds.
-  std::ifstream in(ARS_SOURCE_DIR "/scenarios/fig4_visual_servo_ideal.yaml");
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string s = text.str();
-  s.replace(s.find("duration: 50"), 12, "duration: 2");
-  write(d / "short.yaml", s);
+  ars::test::write_short_scenario(d / "short.yaml", "fig4_visual_servo_ideal", "2");
   const Result ok = run("campaign " + (d / "short.yaml").string() + " --seeds 2 --jobs 2 --out " +
                             (d / "out").string() + " --quiet",
                         d);
@@ -118,13 +113,7 @@ TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and ex
   CHECK_THAT(ok.out, Catch::Contains(std::to_string(passed) + " of 2 runs pass"));
 
   // A velocity scenario runs too, judged by its worst channel's RMS error.
-  std::ifstream vin(ARS_SOURCE_DIR "/scenarios/fig2_velocity_ideal.yaml");
-  std::ostringstream vtext;
-  vtext << vin.rdbuf();
-  std::string v = vtext.str();
-  v.replace(v.find("duration: "), v.find('\n', v.find("duration: ")) - v.find("duration: "),
-            "duration: 3");
-  write(d / "velocity.yaml", v);
+  ars::test::write_short_scenario(d / "velocity.yaml", "fig2_velocity_ideal", "3");
   const Result velocity = run("campaign " + (d / "velocity.yaml").string() + " --seeds 2 --out " +
                                   (d / "v").string() + " --quiet",
                               d);

@@ -1,5 +1,6 @@
 // Running a command line in a test: its exit status and what it printed, captured through files
-// in a scratch folder of the build tree.
+// in a scratch folder of the build tree; and the inputs such tests write (short copies of the
+// shipped scenarios, fresh folders).
 #pragma once
 
 #include <sys/wait.h>
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 namespace ars::test {
@@ -31,6 +33,18 @@ inline CommandResult run_command(const std::string& cmd, const std::filesystem::
       cmd + " >" + (dir / "stdout").string() + " 2>" + (dir / "stderr").string();
   const int raw = std::system(full.c_str());
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+}
+
+/// Writes `to` as a copy of the shipped scenario scenarios/`name`.yaml with its top-level
+/// `duration:` set to `duration` (e.g. "1.5"), for tests that need a short run of a real scenario.
+inline void write_short_scenario(const std::filesystem::path& to, const std::string& name,
+                                 const std::string& duration) {
+  std::string text = slurp(std::string(ARS_SOURCE_DIR "/scenarios/") + name + ".yaml");
+  const std::size_t key = text.find("\nduration: ");
+  if (key == std::string::npos) throw std::runtime_error(name + ".yaml: no top-level duration");
+  const std::size_t at = key + 1;
+  text.replace(at, text.find('\n', at) - at, "duration: " + duration);
+  std::ofstream(to) << text;
 }
 
 /// An empty folder `root`/`name`, made anew.

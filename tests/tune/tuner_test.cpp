@@ -4,6 +4,7 @@
 #include "sim/tune/tuner.hpp"
 
 #include "sim/tune/report.hpp"
+#include "support/command.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -19,11 +20,7 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   fs::remove_all(dir);
   fs::create_directories(dir);
   // A 1.5 s copy of the Fig. 3 scenario (no grasp: it is at 9 s).
-  std::ifstream in(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string from = "duration: 50", to = "duration: 1.5";
-  text.replace(text.find(from), from.size(), to);
-  std::ofstream(dir / "short.yaml") << text;
+  ars::test::write_short_scenario(dir / "short.yaml", "fig3_velocity_robust", "1.5");
   std::ofstream(dir / "job.yaml") << "name: short\n"
                                      "scenarios: [short.yaml]\n"
                                      "training: {seeds: [11, 13]}\n"
