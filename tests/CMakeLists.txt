@@ -11,7 +11,9 @@ function(ars_add_test_suite target folder)
   target_compile_definitions(${target} PRIVATE
     ARS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARS_BINARY_DIR="${PROJECT_BINARY_DIR}"
     ARS_SHARED_DIR="${ARS_SHARED_DIR}" ARS_GEN_EXE="$<TARGET_FILE:ars-gen>")
-  catch_discover_tests(${target} TEST_PREFIX "${folder}/")
+  # --warn NoTests: a CTest entry whose filter matches no test case fails instead of passing
+  # silently (catch_discover_tests cuts a test name at a ';', so such names ran nothing).
+  catch_discover_tests(${target} TEST_PREFIX "${folder}/" EXTRA_ARGS --warn NoTests)
 endfunction()
 
 # Independent oracles (numeric forward kinematics, MuJoCo) and reusable matchers.

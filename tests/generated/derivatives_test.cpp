@@ -197,7 +197,7 @@ TEST_CASE("forward dynamics derivatives: central differences, B^-1 B = I, the si
   }
 }
 
-TEST_CASE("step: RK4 on the forward dynamics kernel; its Jacobians: central differences",
+TEST_CASE("step: RK4 on the forward dynamics kernel, its Jacobians: central differences",
           "[generated][derivatives]") {
   for (const KernelApi& api : derivative_models()) {
     DYNAMIC_SECTION(api.name) {
@@ -241,7 +241,7 @@ TEST_CASE("step: RK4 on the forward dynamics kernel; its Jacobians: central diff
 }
 
 TEST_CASE(
-    "regressor: Y theta = tau at random parameters; base parameters: Y_b theta_b = Y theta, rank",
+    "regressor: Y theta = tau at random parameters, base parameters: Y_b theta_b = Y theta, rank",
     "[generated][derivatives]") {
   for (const KernelApi& api : derivative_models()) {
     DYNAMIC_SECTION(api.name) {

@@ -241,7 +241,7 @@ TEST_CASE("hardening 2: model names that break NAME.hpp or shadow headers are re
 }
 
 TEST_CASE(
-    "hardening 3: NAME.json is valid JSON holding the names as written; control "
+    "hardening 3: NAME.json is valid JSON holding the names as written, control "
     "characters are refused",
     "[cli][hardening]") {
   const fs::path dir = fresh_folder(kScratch, "json");

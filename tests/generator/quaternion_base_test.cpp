@@ -228,7 +228,7 @@ TEST_CASE("quaternion base: g is the derivative of U as the body moves and turns
   }
 }
 
-TEST_CASE("quaternion base: C nu is the Kirchhoff residual and Hamel's; B_dot - 2C is skew",
+TEST_CASE("quaternion base: C nu is the Kirchhoff residual and Hamel's, B_dot - 2C is skew",
           "[quaternion]") {
   for (const Case& c : cases()) {
     DYNAMIC_SECTION(c.name) {
@@ -260,7 +260,7 @@ TEST_CASE("quaternion base: C nu is the Kirchhoff residual and Hamel's; B_dot - 
   }
 }
 
-TEST_CASE("quaternion base: no Euler rate matrix; xi has 7 + n entries", "[quaternion]") {
+TEST_CASE("quaternion base: no Euler rate matrix, xi has 7 + n entries", "[quaternion]") {
   const Sym q(cases()[0].quat);
   CHECK(q.sm.euler_rate.empty());
   CHECK(q.sm.euler_rate_dot.empty());

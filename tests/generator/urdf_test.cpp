@@ -143,7 +143,7 @@ TEST_CASE("a movable side branch is frozen at q = 0 and lumped into its chain bo
   CHECK((chain.X_last_tip.p).norm() == 0);
 }
 
-TEST_CASE("a tip behind fixed joints gives X_last_tip; links above the root are ignored",
+TEST_CASE("a tip behind fixed joints gives X_last_tip, links above the root are ignored",
           "[urdf]") {
   const UrdfChain chain = load_urdf_chain(data("lumping.urdf"), "carrier", "tcp");
   CHECK((chain.X_last_tip.p - Eigen::Vector3d(0, 0, 0.3)).norm() < kTol);

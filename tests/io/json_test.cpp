@@ -36,7 +36,7 @@ std::string error_of(const std::function<void()>& read) {
 
 }  // namespace
 
-TEST_CASE("to_text: numbers read back to the bit, shortest; keys in order; inf is null",
+TEST_CASE("to_text: numbers read back to the bit, shortest, keys in order, inf is null",
           "[io][json]") {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);

@@ -74,7 +74,7 @@ TEST_CASE("a diverging run exits 3 and keeps its log", "[cli]") {
   CHECK_THAT(slurp(d / "out" / "summary.json"), Catch::Contains("\"diverged\": true"));
 }
 
-TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and exit 2", "[cli]") {
+TEST_CASE("ars campaign runs seeds in parallel, its bad input is one line and exit 2", "[cli]") {
   const fs::path d = fresh("campaign");
   // A short Fig. 4 run over 2 seeds.
   ars::test::write_short_scenario(d / "short.yaml", "fig4_visual_servo_ideal", "2");

@@ -136,7 +136,7 @@ TEST_CASE("a constant disturbance force is rejected by the integral terms", "[cl
   CHECK(without.norm() > 0.05);
 }
 
-TEST_CASE("equal seeds give byte-identical logs; different seeds differ",
+TEST_CASE("equal seeds give byte-identical logs, different seeds differ",
           "[closed_loop][determinism]") {
   Scenario s = moving(1.0);
   s.noise.attitude = 2 * 3.141592653589793 / 180;  // the paper's noisy run

@@ -105,7 +105,7 @@ TEST_CASE("quaternion plant: the Euler plant cannot follow the same flip", "[pla
   CHECK((!euler.ok || euler.energy_error > 1e3 * quat.energy_error));
 }
 
-TEST_CASE("quaternion plant: set_state normalises the quaternion; a zero one is an error",
+TEST_CASE("quaternion plant: set_state normalises the quaternion, a zero one is an error",
           "[plant][quaternion]") {
   const ars_kernels* k = ars_reference_quat_kernels();
   VectorXd theta(k->num_params);

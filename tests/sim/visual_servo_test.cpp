@@ -76,7 +76,7 @@ TEST_CASE(
   CHECK(std::isfinite(v.thrust_variation));
 }
 
-TEST_CASE("equal seeds give byte-identical visual-servo logs; another seed differs",
+TEST_CASE("equal seeds give byte-identical visual-servo logs, another seed differs",
           "[visual_servo][determinism]") {
   Scenario s = fig5();
   s.duration = 6, s.visual_servo.warmup = 1;
