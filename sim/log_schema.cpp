@@ -12,7 +12,7 @@ using S = const LogSample&;
 using O = LogSink&;
 constexpr LogIndex scalar = LogIndex::scalar, axes = LogIndex::axes, euler = LogIndex::euler,
                    wxyz = LogIndex::wxyz, joints = LogIndex::joints, points = LogIndex::points,
-                   point_xy = LogIndex::point_xy;
+                   point_xy = LogIndex::point_xy, rotors = LogIndex::rotors;
 
 // The end effector's position in W (the visual servo's paths).
 void end_effector(S s, O o) {
@@ -120,6 +120,15 @@ const std::vector<LogEntry>& log_schema() {
     {"err3d_max", "err3d_max", scalar, "m", "W", "the largest of err3d", true,
      [](S s, O o) { o.put(s.point_errors->maxCoeff()); }},
     {"p_E", "p_E_{}_W", axes, "m", "W", "true end-effector position", true, end_effector},
+    // The physical limits (physical_limits.enforce): what the actuators applied.
+    {"rotor_thrust", "rotor_thrust_{}", rotors, "N", "B",
+     "rotor thrust applied (the allocation's demand saturated to [0, max])", kLimitedRuns,
+     [](S s, O o) { o.put(*s.rotor_thrust); }},
+    {"u_applied", "u_applied", scalar, "N", "B", "total thrust applied (sum of the rotors')",
+     kLimitedRuns, [](S s, O o) { o.put(s.rotor_thrust->sum()); }},
+    {"tau_applied", "tau_applied_{}", joints, "N m", "",
+     "joint torques applied (within the effort and velocity limits)", kLimitedRuns,
+     [](S s, O o) { o.put(s.u_applied->tail(s.u_applied->size() - 6)); }},
   };
   return schema;
 }
@@ -129,7 +138,8 @@ Log::Log(const LogDims& dims) {
   static const char* const xyz[3] = {"x", "y", "z"};
   static const char* const rpy[3] = {"roll", "pitch", "yaw"};
   for (const LogEntry& e : log_schema()) {
-    if (e.visual_servo && !dims.visual_servo) continue;
+    if ((e.only == kServoRuns && !dims.visual_servo) || (e.only == kLimitedRuns && !dims.rotors))
+      continue;
     const std::size_t first = columns_.size();
     auto add = [&](std::string name) {
       columns_.push_back({std::move(name), e.unit, e.frame, e.source});
@@ -153,6 +163,9 @@ Log::Log(const LogDims& dims) {
         break;
       case LogIndex::points:
         for (int i = 1; i <= dims.points; ++i) add(fmt::format(pattern, i));
+        break;
+      case LogIndex::rotors:
+        for (int i = 1; i <= dims.rotors; ++i) add(fmt::format(pattern, i));
         break;
       case LogIndex::point_xy:
         for (int i = 1; i <= dims.points; ++i)

@@ -35,6 +35,8 @@ struct LogSample {
   const runtime::VisualServoState* servo = nullptr;  ///< null without a visual servo
   const Eigen::VectorXd* point_errors = nullptr;     ///< |p_ri - p_oi| per point, m
   const ars_kernels* kernels = nullptr;
+  const Eigen::VectorXd* u_applied = nullptr;     ///< u_bar as applied (limits enforced)
+  const Eigen::VectorXd* rotor_thrust = nullptr;  ///< the rotors' applied thrusts, N
 };
 
 /// The sizes a schema is bound to.
@@ -42,6 +44,7 @@ struct LogDims {
   int joints = 0;             ///< n
   int points = 0;             ///< m, the part's (and the target's) points
   bool visual_servo = false;  ///< the servo's columns are present
+  int rotors = 0;             ///< r, the rotors' columns (physical limits enforced; else 0)
 };
 
 /// Where an entry's values go: exactly `width` of them, in the entry's column order.
@@ -79,7 +82,11 @@ enum class LogIndex {
   joints,    ///< 1..n
   points,    ///< 1..m
   point_xy,  ///< (1, x), (1, y), ..., (m, y)
+  rotors,    ///< 1..r
 };
+
+/// In which runs an entry's columns are present (LogEntry::only).
+inline constexpr int kEveryRun = 0, kServoRuns = 1, kLimitedRuns = 2;
 
 /// One entry of the schema: a scalar or a group of columns from one source.
 struct LogEntry {
@@ -90,7 +97,7 @@ struct LogEntry {
   const char* unit;
   const char* frame;   ///< "W", "B", "S", or "" (joint space, image, scalars)
   const char* source;  ///< what the value is, and where it comes from
-  bool visual_servo;   ///< only in visual-servo runs
+  int only;  ///< kEveryRun (false), kServoRuns (true: visual-servo runs), kLimitedRuns (limits on)
   void (*fill)(const LogSample&, LogSink&);
 };
 

@@ -1,7 +1,7 @@
 // The `ars` command line: closed-loop runs of scenario files, and gain-tuning jobs.
 //
-//   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--plant-base B] [--no-plots]
-//   [--quiet] ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]
+//   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--limits] [--plant-base B]
+//   [--no-plots] [--quiet] ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]
 //   (sim/campaign/cli.hpp) ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume]
 //   [--quiet] ars reproduce --out DIR [--seeds N] [--plant-base B] [--quiet] ars tune JOB.yaml
 //   --out DIR [--quiet]          (sim/tune/cli.hpp) ars [COMMAND] --help (usage on stdout, exit 0)
@@ -95,7 +95,7 @@ void add_plant_base(CLI::App* app, std::string& base) {
 
 struct SimArgs {
   std::string scenario_path, out_dir, gains_path, plant_base;
-  bool no_integral = false, no_plots = false, quiet = false;
+  bool no_integral = false, no_plots = false, quiet = false, limits = false;
 };
 
 CLI::App* add_sim(CLI::App& app, SimArgs& a) {
@@ -109,6 +109,9 @@ CLI::App* add_sim(CLI::App& app, SimArgs& a) {
                   "replace the scenario's gains with a gains file (e.g. ars tune's gains.yaml)")
       ->type_name("FILE");
   sim->add_flag("--no-integral", a.no_integral, "zero alpha1, alpha2 and alpha_r");
+  sim->add_flag("--limits", a.limits,
+                "apply the physical limits (physical_limits.enforce: joint stops, effort and "
+                "velocity limits, rotor saturation)");
   add_plant_base(sim, a.plant_base);
   sim->add_flag("--no-plots", a.no_plots, "write no PNG plots");
   sim->add_flag("--quiet", a.quiet, "no progress on stderr");
@@ -129,6 +132,11 @@ int sim_command(const SimArgs& args) {
         throw ars::sim::ScenarioError(fmt::format("{}: {}", gains_path, msg));
     }
     scenario.integral = scenario.integral && integral;
+    if (args.limits) {
+      scenario.physical.enforce = true;
+      if (std::string m = scenario.check(static_cast<int>(scenario.q0.size())); !m.empty())
+        throw ars::sim::ScenarioError(fmt::format("--limits: {}", m));
+    }
     if (!args.plant_base.empty()) {
       scenario.plant_base = args.plant_base;
       scenario.plant_model.clear();

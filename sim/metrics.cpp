@@ -118,6 +118,83 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
   return out;
 }
 
+LimitsMetrics limits_metrics(const Simulation& sim) {
+  const Log& log = sim.log();
+  const Scenario& s = sim.scenario();
+  const ars_kernels* k = sim.plant().kernels();
+  const int n = k->num_joints;
+  const double dt = sim.dt();
+  const JointLimits limits(k);
+  const RotorAllocation allocation(s.physical.rotors);
+  LimitsMetrics out;
+  out.enforced = s.physical.enforce;
+  out.layout = s.physical.rotors.name;
+  out.max_thrust = s.physical.rotors.max_thrust;
+  out.drag_to_thrust = s.physical.rotors.drag_to_thrust;
+  out.stop_energy_loss = sim.plant().stop_energy_loss();
+  out.stop_impacts = sim.plant().stop_impacts();
+  out.velocity_clamps = sim.plant().velocity_clamps();
+  const double nan = std::nan("");
+  out.joints.resize(n);
+  for (int j = 0; j < n; ++j) {
+    JointLimitMetrics& m = out.joints[j];
+    m.name = k->joint_names[j];
+    m.lower = limits.lower(j), m.upper = limits.upper(j);
+    m.velocity = limits.velocity(j), m.effort = limits.effort(j);
+    m.peak_rate_ratio = m.velocity > 0 ? 0 : nan;
+    m.peak_torque_ratio = m.effort > 0 ? 0 : nan;
+  }
+  const int r = s.physical.rotors.rotors();
+  out.rotors.resize(r);
+  for (int i = 0; i < r; ++i) {
+    out.rotors[i].position = s.physical.rotors.positions.col(i);
+    out.rotors[i].spin = s.physical.rotors.spins(i);
+    out.rotors[i].min_demand = 1e300, out.rotors[i].max_demand = -1e300;
+  }
+  const LogGroup &q = log.group("q"), &qdot = log.group("qdot"), &tau = log.group("tau"),
+                 &gamma = log.group("Gamma"), &attitude = log.group("attitude");
+  const size_t u_col = log.column("u"), t_col = log.column("t");
+  Eigen::VectorXd f(r);
+  for (size_t row = 0; row < log.rows(); ++row) {
+    for (int j = 0; j < n; ++j) {
+      JointLimitMetrics& m = out.joints[j];
+      const double qj = log.at(row, q[j]), vj = std::abs(log.at(row, qdot[j]));
+      const double tj = std::abs(log.at(row, tau[j]));
+      const double beyond = std::max(qj - m.upper, m.lower - qj);
+      if (beyond > 1e-9)
+        m.beyond_position_s += dt, m.max_beyond_rad = std::max(m.max_beyond_rad, beyond);
+      if (m.velocity > 0) {
+        m.peak_rate_ratio = std::max(m.peak_rate_ratio, vj / m.velocity);
+        if (vj > m.velocity) m.beyond_velocity_s += dt;
+      }
+      if (m.effort > 0) {
+        m.peak_torque_ratio = std::max(m.peak_torque_ratio, tj / m.effort);
+        if (tj >= m.effort) m.at_effort_s += dt;
+      }
+    }
+    // The rotors' demand from the controller's commands (a flip's open-loop inputs are body
+    // torques through any attitude, not the allocation's; they are left out).
+    if (s.flip.active(log.at(row, t_col))) continue;
+    const Eigen::Vector3d G(log.at(row, gamma[0]), log.at(row, gamma[1]), log.at(row, gamma[2]));
+    allocation.demand(
+        body_wrench(log.at(row, u_col), G, log.at(row, attitude[0]), log.at(row, attitude[1])), f);
+    bool any = false;
+    for (int i = 0; i < r; ++i) {
+      RotorMetrics& m = out.rotors[i];
+      m.min_demand = std::min(m.min_demand, f(i)), m.max_demand = std::max(m.max_demand, f(i));
+      if (f(i) < 0 || f(i) > out.max_thrust) m.saturated_s += dt, any = true;
+    }
+    if (any) out.rotors_saturated_s += dt;
+  }
+  for (const JointLimitMetrics& m : out.joints) {
+    out.joints_beyond_position += m.beyond_position_s > 0 ? 1 : 0;
+    out.joints_beyond_velocity += m.beyond_velocity_s > 0 ? 1 : 0;
+    out.joints_at_effort += m.at_effort_s > 0 ? 1 : 0;
+  }
+  out.violated = out.joints_beyond_position > 0 || out.joints_beyond_velocity > 0;
+  return out;
+}
+
 }  // namespace
 
 Summary compute_summary(const Simulation& sim) {
@@ -187,6 +264,7 @@ Summary compute_summary(const Simulation& sim) {
     out.events.push_back(em);
   }
   if (sim.servo()) out.visual_servo = visual_servo_metrics(sim);
+  out.limits = limits_metrics(sim);
   return out;
 }
 
@@ -333,6 +411,44 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
     vj["max_condition"] = v.max_condition;
     vj["saturated_share"] = v.saturated_share;
     j["visual_servo"] = vj;
+  }
+  {
+    const LimitsMetrics& l = summary.limits;
+    Json joints = Json::array(), rotors = Json::array();
+    for (const JointLimitMetrics& m : l.joints)
+      joints.push_back({{"joint", m.name},
+                        {"lower_rad", m.lower},
+                        {"upper_rad", m.upper},
+                        {"velocity_rad_s", m.velocity},
+                        {"effort_Nm", m.effort},
+                        {"time_beyond_position_s", m.beyond_position_s},
+                        {"max_beyond_position_rad", m.max_beyond_rad},
+                        {"peak_rate_over_limit", m.peak_rate_ratio},
+                        {"time_beyond_velocity_s", m.beyond_velocity_s},
+                        {"time_at_effort_s", m.at_effort_s},
+                        {"peak_torque_over_effort", m.peak_torque_ratio}});
+    for (const RotorMetrics& m : l.rotors)
+      rotors.push_back({{"position_B_m", {m.position.x(), m.position.y(), m.position.z()}},
+                        {"spin", m.spin},
+                        {"time_saturated_s", m.saturated_s},
+                        {"demand_range_N", {m.min_demand, m.max_demand}}});
+    j["physical_limits"] = {
+        {"enforced", l.enforced},
+        {"stops", "plastic clamp of position and velocity (docs/closed-loop.md)"},
+        {"violated", l.violated},
+        {"joints_beyond_position", l.joints_beyond_position},
+        {"joints_beyond_velocity", l.joints_beyond_velocity},
+        {"joints_at_effort", l.joints_at_effort},
+        {"stop_impacts", l.stop_impacts},
+        {"velocity_clamps", l.velocity_clamps},
+        {"stop_energy_loss_J", l.stop_energy_loss},
+        {"joints", joints},
+        {"rotors",
+         {{"layout", l.layout},
+          {"max_thrust_N", l.max_thrust},
+          {"drag_to_thrust_m", l.drag_to_thrust},
+          {"time_any_saturated_s", l.rotors_saturated_s},
+          {"rotors", rotors}}}};
   }
   j["timing"] = {{"steps", sim.steps()},
                  {"wall_s", wall_seconds},

@@ -81,12 +81,51 @@ struct VisualServoMetrics {
   double saturated_share = 0;  ///< share of control steps whose command was scaled down
 };
 
+/// One joint against the description's limits over the whole run (sim/physical_limits.hpp).
+struct JointLimitMetrics {
+  std::string name;
+  double lower = 0, upper = 0;   ///< rad
+  double velocity = 0;           ///< rad/s (0: none given)
+  double effort = 0;             ///< N m (0: none given)
+  double beyond_position_s = 0;  ///< time with q outside [lower, upper] (by more than 1e-9 rad)
+  double max_beyond_rad = 0;     ///< the largest excursion beyond a limit
+  double peak_rate_ratio = 0;    ///< max |q_dot| / velocity (NaN without a limit)
+  double beyond_velocity_s = 0;  ///< time with |q_dot| > velocity
+  double at_effort_s = 0;        ///< time the commanded |tau| reaches the effort limit
+  double peak_torque_ratio = 0;  ///< max commanded |tau| / effort (NaN without a limit)
+};
+
+/// One rotor: the thrust the commands demand of it (the allocation before saturation).
+struct RotorMetrics {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m, body frame
+  double spin = 1;
+  double saturated_s = 0;                 ///< time its demand is outside [0, max_thrust]
+  double min_demand = 0, max_demand = 0;  ///< N
+};
+
+/// The run against the physical limits: measured in every run; `enforced` says whether the
+/// plant applied them (then the joints cannot pass their stops and the demands are clipped).
+struct LimitsMetrics {
+  bool enforced = false;
+  std::string layout;
+  double max_thrust = 0, drag_to_thrust = 0;
+  std::vector<JointLimitMetrics> joints;
+  std::vector<RotorMetrics> rotors;
+  int joints_beyond_position = 0, joints_beyond_velocity = 0, joints_at_effort = 0;
+  double rotors_saturated_s = 0;  ///< time any rotor's demand is outside [0, max_thrust]
+  bool violated = false;          ///< a joint beyond its position or velocity limit
+  double stop_energy_loss = 0;    ///< J, the kinetic energy the stops and rate clamps removed
+  long stop_impacts = 0;
+  long velocity_clamps = 0;  ///< steps a joint was brought back to its velocity limit
+};
+
 /// Every metric of a run.
 struct Summary {
   std::vector<ChannelMetrics> channels;
   std::vector<EventMetrics> events;
   double worst_rms_fraction = 0;                   ///< max over channels with an amplitude > 0
   std::optional<VisualServoMetrics> visual_servo;  ///< for visual-servo scenarios
+  LimitsMetrics limits;
 };
 
 /// Computes the metrics from a finished (or diverged) run's log.

@@ -1,5 +1,6 @@
 #include "sim/plant.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -53,6 +54,7 @@ void Plant::set_state(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot) 
   if (xi.size() != kernels_->nq || xi_dot.size() != kernels_->nv)
     throw std::invalid_argument("Plant::set_state: wrong size");
   drift_ = 0;
+  stop_loss_ = 0, stop_impacts_ = 0, velocity_clamps_ = 0;
   if (twin_) {
     // From Euler angles and rates: q_WB of Rz Ry Rx, omega_B = E phi_dot.
     const Eigen::Quaterniond q(Eigen::AngleAxisd(xi[5], Eigen::Vector3d::UnitZ()) *
@@ -179,10 +181,70 @@ bool Plant::integrate(double dt, int substeps) {
       drift_ = std::max(drift_, std::abs(norm - 1.0));
       xi_.segment<4>(3) /= norm;
     }
+    if (stops_) apply_stops();
   }
   if (twin_) update_views();
   reason_ = "";
   return true;
+}
+
+void Plant::set_joint_stops(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                            const Eigen::VectorXd& velocity) {
+  const int n = kernels_->num_joints;
+  if (lower.size() != n || upper.size() != n || (lower.array() > upper.array()).any() ||
+      (velocity.size() != 0 && (velocity.size() != n || (velocity.array() < 0).any())))
+    throw std::invalid_argument(
+        "Plant::set_joint_stops: expected num_joints limits, lower <= upper, velocities >= 0");
+  stops_ = true;
+  stop_lower_ = lower, stop_upper_ = upper;
+  stop_velocity_ = velocity.size() ? velocity : Eigen::VectorXd::Zero(n).eval();
+  stop_x_.setZero(model_->nv);
+  stop_B_.setZero(model_->nv, model_->nv);
+  stop_L_.setZero(model_->nv, model_->nv);
+}
+
+void Plant::apply_stops() {
+  const int n = kernels_->num_joints, first_q = model_->nq - n, first_v = model_->nv - n;
+  bool factored = false;
+  for (int sweep = 0; sweep < 20; ++sweep) {
+    bool any = false;
+    for (int j = 0; j < n; ++j) {
+      double& q = xi_(first_q + j);
+      double& v = xi_dot_(first_v + j);
+      double outward = 0;  // +1 at the upper stop, -1 at the lower
+      if (q >= stop_upper_(j)) q = stop_upper_(j), outward = 1;
+      if (q <= stop_lower_(j)) q = stop_lower_(j), outward = -1;
+      // The rate the joint is brought to: 0 against its stop, +-v_lim beyond its velocity limit.
+      double target = 0;
+      const bool stop = outward * v > 0;
+      const double v_lim = stop_velocity_(j);
+      if (!stop) {
+        if (!(v_lim > 0 && std::abs(v) > v_lim)) continue;
+        target = v > 0 ? v_lim : -v_lim;
+      }
+      if (!factored) {  // B at the clamped configuration (q_WB is unit here), factored in place
+        model_->mass_matrix(theta_.data(), xi_.data(), stop_B_.data());
+        factored = true;
+      }
+      // B^-1 e_j by an in-place Cholesky factorisation of a copy (no allocation).
+      stop_x_.setZero();
+      stop_x_(first_v + j) = 1;
+      solve_mass_matrix(stop_x_);
+      const double v0 = v, inv_mass = stop_x_(first_v + j);
+      xi_dot_ -= ((v0 - target) / inv_mass) * stop_x_;
+      stop_loss_ += 0.5 * (v0 * v0 - target * target) / inv_mass;
+      v = target;
+      (stop ? stop_impacts_ : velocity_clamps_)++;
+      any = true;
+    }
+    if (!any) break;
+  }
+}
+
+void Plant::solve_mass_matrix(Eigen::VectorXd& x) {
+  stop_L_ = stop_B_;
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(stop_L_);
+  llt.solveInPlace(x);
 }
 
 }  // namespace ars::sim

@@ -70,6 +70,24 @@ class Plant {
   const ars_kernels* integrated() const { return model_; }
   /// Why the last step failed (a static string), or "".
   const char* reason() const { return reason_; }
+  /// Joint position stops (scenario `physical_limits`): after each RK4 step a joint beyond
+  /// [lower, upper] (rad, num_joints x 1) is put back on its limit, and if it still moves
+  /// outwards its rate is removed by a plastic impact, an impulse along that joint alone:
+  ///   nu+ = nu - B^-1 e_j (e_j . nu) / (e_j . B^-1 e_j),
+  /// which leaves q_dot_j = 0 and every other component of the momentum B nu unchanged (the
+  /// base's linear and angular momentum: the stop is internal to the arm) and removes the
+  /// kinetic energy (e_j . nu)^2 / (2 e_j . B^-1 e_j) >= 0, so a stop never creates energy.
+  /// Several joints at their stops: the impacts repeated in turn until none moves outwards.
+  /// With `velocity` (rad/s, 0: none), a joint faster than its limit is brought back to it the
+  /// same way (nu+ = nu - B^-1 e_j (q_dot_j - v_lim) / (e_j . B^-1 e_j), removing
+  /// (q_dot_j^2 - v_lim^2) / (2 e_j . B^-1 e_j) >= 0): its actuator gives no more speed.
+  void set_joint_stops(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                       const Eigen::VectorXd& velocity = Eigen::VectorXd());
+  /// The kinetic energy the stops and the velocity limits removed since set_state(), J (>= 0),
+  /// the impacts at the stops and the clamps to a velocity limit.
+  double stop_energy_loss() const { return stop_loss_; }
+  long stop_impacts() const { return stop_impacts_; }
+  long velocity_clamps() const { return velocity_clamps_; }
   /// Quaternion base: the largest | |q_WB| - 1 | that a renormalisation removed since the last
   /// set_state() (0 for the Euler base).
   double quaternion_drift() const { return drift_; }
@@ -82,6 +100,8 @@ class Plant {
                           Eigen::VectorXd& rate) const;
   void update_views();                      // the Euler views of the twin's state
   bool integrate(double dt, int substeps);  // RK4 under u_model_
+  void apply_stops();                       // the joint stops on (xi_, xi_dot_)
+  void solve_mass_matrix(Eigen::VectorXd& x);  // x <- stop_B_^-1 x
 
   const ars_kernels* kernels_;
   const ars_kernels* model_;  // integrated
@@ -91,6 +111,12 @@ class Plant {
   Eigen::VectorXd a1_, a2_, a3_, a4_, r1_, r2_, r3_, r4_, xi_tmp_, xi_unit_, v2_, v3_, v4_;
   double drift_ = 0;
   const char* reason_ = "";
+  // The joint stops: limits, B and its factorisation, B^-1 e_j.
+  bool stops_ = false;
+  Eigen::VectorXd stop_lower_, stop_upper_, stop_velocity_, stop_x_;
+  Eigen::MatrixXd stop_B_, stop_L_;
+  double stop_loss_ = 0;
+  long stop_impacts_ = 0, velocity_clamps_ = 0;
 };
 
 }  // namespace ars::sim

@@ -24,6 +24,10 @@ const std::vector<ReportFigure> kServoFigures = {
     {"joints.png", "joint angles against their limits"},
 };
 
+// The physical limits (sim/physical_limits.hpp) as REPORT.md states them, one run's or a
+// campaign's.
+std::string limits_text(const ExperimentResult& r);
+
 std::string reached(const ExperimentResult& r) {
   const campaign::Result& c = *r.campaign;
   return fmt::format("{} of {} reach the target ({:.0f}%)", c.passed, c.runs.size(), 100 * c.share);
@@ -132,6 +136,57 @@ const std::vector<Experiment>& experiments() {
        {{"(not in the paper)", reached}},
        nullptr,
        {{"campaign.png", "per-seed RMS 3D error, no anchor, alpha_r 100 on the joints"}}},
+      // The reference experiments again with the physical limits on (joint stops, effort and
+      // velocity limits, rotor saturation): REPORT.md's "Physical limits" section sets each
+      // beside its unlimited run (limits_variant_of).
+      {"fig2_limits",
+       "fig2_velocity_ideal.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 2, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"fig3_limits",
+       "fig3_velocity_robust.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 3, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"fig3_no_integral_limits",
+       "fig3_velocity_robust.yaml",
+       [](Scenario& s) { s.integral = false, s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 3 with alpha = 0, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"fig4_limits",
+       "fig4_visual_servo_ideal.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 4, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"fig5_limits",
+       "fig5_visual_servo_robust.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 5, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"campaign_limits",
+       "fig5_visual_servo_robust.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       true,
+       [](S, int) { return std::string("Fig. 5 campaign, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
   };
   return list;
 }
@@ -174,6 +229,114 @@ namespace {
 
 const char* mark(bool ok) { return ok ? "met" : "**not met**"; }
 
+// The joints and rotors against their limits in one run.
+std::string run_limits_text(const LimitsMetrics& l) {
+  std::string joints;
+  for (const JointLimitMetrics& j : l.joints) {
+    std::string parts;
+    auto add = [&](const std::string& p) { parts += (parts.empty() ? "" : ", ") + p; };
+    if (j.beyond_position_s > 0)
+      add(fmt::format("beyond its position limit {:.2f} s (by up to {:.1f} deg)",
+                      j.beyond_position_s, j.max_beyond_rad * 180 / 3.141592653589793));
+    if (j.beyond_velocity_s > 0)
+      add(fmt::format("|q_dot| up to {:.2f}x its limit", j.peak_rate_ratio));
+    if (j.at_effort_s > 0) add(fmt::format("at its effort limit {:.2f} s", j.at_effort_s));
+    if (!parts.empty())
+      joints += fmt::format("{}{}: {}", joints.empty() ? "" : "; ", j.name, parts);
+  }
+  std::string rotors;
+  for (size_t i = 0; i < l.rotors.size(); ++i)
+    if (l.rotors[i].saturated_s > 0)
+      rotors += fmt::format("{}rotor {} {:.2f} s", rotors.empty() ? "" : ", ", i + 1,
+                            l.rotors[i].saturated_s);
+  return fmt::format("{}; rotors ({}, {:g} N each) {}{}",
+                     joints.empty() ? "joints within every limit" : joints, l.layout, l.max_thrust,
+                     rotors.empty() ? "never saturated" : "saturated: " + rotors,
+                     l.enforced ? fmt::format(" (limits applied; {} stop impacts)", l.stop_impacts)
+                                : std::string(" (not applied)"));
+}
+
+std::string campaign_limits_text(const campaign::Result& c) {
+  size_t violated = 0, saturated = 0, at_effort = 0;
+  for (size_t k = 0; k < c.runs.size(); ++k) {
+    violated += c.value(k, "limits_violated") > 0 ? 1 : 0;
+    saturated += c.value(k, "rotors_saturated_s") > 0 ? 1 : 0;
+    bool effort = false;
+    for (const std::string& m : c.metrics)
+      if (m.size() > 12 && m.compare(m.size() - 12, 12, "_at_effort_s") == 0)
+        effort = effort || c.value(k, m) > 0;
+    at_effort += effort ? 1 : 0;
+  }
+  return fmt::format(
+      "{} of {} reach the target; {} take a joint beyond its position or velocity limit, {} "
+      "saturate a rotor, {} reach a joint's effort limit",
+      c.passed, c.runs.size(), violated, saturated, at_effort);
+}
+
+// "fig2" for "fig2_limits"; "" for an experiment that is not a limits variant.
+std::string limits_variant_of(const Experiment& e) {
+  const std::string name = e.name, suffix = "_limits";
+  if (name.size() <= suffix.size() ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return "";
+  return name.substr(0, name.size() - suffix.size());
+}
+
+// REPORT.md's "Physical limits" section: each experiment with a limits variant, its criteria
+// and its limits without and with the limits applied.
+std::string limits_markdown(const std::vector<ExperimentResult>& results) {
+  std::string md;
+  for (const ExperimentResult& lim : results) {
+    const std::string base = limits_variant_of(*lim.experiment);
+    if (base.empty()) continue;
+    const ExperimentResult* unlimited = nullptr;
+    for (const ExperimentResult& r : results)
+      if (r.experiment->name == base) unlimited = &r;
+    if (!unlimited) continue;
+    if (md.empty())
+      md +=
+          "\n## Physical limits\n\n"
+          "Each experiment again with the physical limits applied (`physical_limits: {enforce: "
+          "true}`: the joints' stops, velocity and effort limits from the description, the "
+          "thrust and body torques through the rotors of a quadrotor X, each saturated; "
+          "docs/closed-loop.md, \"Physical limits\"), beside the run without them. The "
+          "limits are measured in both.\n\n"
+          "| experiment | | without the limits | with the limits |\n|---|---|---|---|\n";
+    std::string first =
+        fmt::format("{} (`{}/`, `{}/`)", unlimited->experiment->title(unlimited->scenario, 0), base,
+                    lim.experiment->name);
+    auto row = [&](const std::string& what, const std::string& a, const std::string& b) {
+      md += fmt::format("| {} | {} | {} | {} |\n", first, what, a, b);
+      first.clear();
+    };
+    if (unlimited->run && lim.run) {
+      for (const Criterion& c : criteria())
+        if (c.report && base == c.experiment) {
+          const Verdict a = c.judge(unlimited->scenario, unlimited->run->summary);
+          const Verdict b = c.judge(lim.scenario, lim.run->summary);
+          row(c.id, fmt::format("{}: {}", mark(a.met), a.measured),
+              fmt::format("{}: {}", mark(b.met), b.measured));
+        }
+      row("limits", run_limits_text(unlimited->run->summary.limits),
+          run_limits_text(lim.run->summary.limits));
+      if (lim.run->outcome.diverged) row("outcome", "", lim.run->outcome.message);
+    } else if (unlimited->campaign && lim.campaign) {
+      row("limits", campaign_limits_text(*unlimited->campaign),
+          campaign_limits_text(*lim.campaign));
+    }
+  }
+  return md;
+}
+
+}  // namespace
+
+namespace {
+
+std::string limits_text(const ExperimentResult& r) {
+  if (r.campaign) return campaign_limits_text(*r.campaign);
+  return run_limits_text(r.run->summary.limits);
+}
+
 }  // namespace
 
 std::string report_markdown(const std::vector<ExperimentResult>& results) {
@@ -189,6 +352,7 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
   md += "| experiment | the paper's claim | measured here | |\n|---|---|---|---|\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
+    if (!limits_variant_of(e).empty()) continue;  // in the "Physical limits" section
     const int seeds = r.campaign ? static_cast<int>(r.campaign->runs.size()) : 0;
     std::string first = fmt::format("{} (`{}/`)", e.title(r.scenario, seeds), e.name);
     auto row = [&](const std::string& claim, const std::string& measured, const char* verdict) {
@@ -208,7 +372,9 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
   md +=
       "\nThe criteria in parentheses are the project's reading of the paper's figures "
       "(sim/criteria.cpp, docs/closed-loop.md, docs/visual-servo.md); the paper gives curves, "
-      "not numbers.\n\n";
+      "not numbers.\n";
+  md += limits_markdown(results);
+  md += "\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
     if (e.heading) md += e.heading;

@@ -62,9 +62,13 @@ std::string Scenario::check(int num_joints) const {
           "time {} and mass {}",
           i, events[i].time, events[i].mass);
   if (std::string m = noise.check(); !m.empty()) return m;
+  if (std::string m = physical.rotors.check(); !m.empty()) return "physical_limits.rotors: " + m;
   if (std::string m = gains.check(num_joints); !m.empty()) return "controller.gains." + m;
   if (plant_base != "euler_zyx" && plant_base != "quaternion")
     return fmt::format("plant.base: expected euler_zyx or quaternion, found '{}'", plant_base);
+  if (flip.enabled && physical.enforce)
+    return "physical_limits.enforce: expected no flip (its open-loop inputs bypass the rotors' "
+           "allocation), found flip:";
   if (flip.enabled) {
     if (plant_base != "quaternion")
       return "flip: expected plant: {base: quaternion} (the Euler plant is singular at pitch = "
@@ -335,13 +339,67 @@ VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels
   return vs;
 }
 
+// physical_limits: {enforce, rotors}; rotors a layout's name, a named layout with its numbers
+// ({layout, arm_length, height, max_thrust, drag_to_thrust}) or every rotor given
+// ({positions, spins, max_thrust, drag_to_thrust}).
+PhysicalLimitsScenario read_physical_limits(const Node& p) {
+  p.require_keys({"enforce", "rotors"});
+  PhysicalLimitsScenario out;
+  out.enforce = p.get("enforce").boolean(false);
+  const Node r = p.get("rotors");
+  if (!r.present()) return out;
+  auto named = [&](const Node& name, const RotorDefaults& d) {
+    const std::string layout = name.string();
+    if (layout != "quad_x" && layout != "quad_plus" && layout != "hexa")
+      name.expected(fmt::format("a rotor layout ({})", rotor_layout_names()));
+    return named_rotor_layout(layout, d);
+  };
+  if (r.yaml().IsScalar()) {
+    out.rotors = named(r, {});
+  } else {
+    r.require_keys(
+        {"layout", "arm_length", "height", "max_thrust", "drag_to_thrust", "positions", "spins"});
+    RotorDefaults d;
+    d.max_thrust = r.get("max_thrust").at_least(d.max_thrust, 0, true, " N");
+    d.drag_to_thrust = r.get("drag_to_thrust").at_least(d.drag_to_thrust, 0, true, " m");
+    if (r.get("layout").present() == r.get("positions").present())
+      r.expected(
+          "exactly one of layout (a name) or positions (a list of [x, y, z] in B) with spins");
+    if (r.get("layout").present()) {
+      d.arm_length = r.get("arm_length").at_least(d.arm_length, 0, true, " m");
+      d.height = r.get("height").number(d.height);
+      out.rotors = named(r.get("layout"), d);
+    } else {
+      for (const char* key : {"arm_length", "height"})
+        if (r.get(key).present())
+          r.get(key).fail("expected no arm_length or height with positions (they are given)");
+      const std::vector<Node> ps = r.get("positions").items();
+      out.rotors.name = "custom";
+      out.rotors.positions.resize(3, static_cast<Eigen::Index>(ps.size()));
+      for (size_t i = 0; i < ps.size(); ++i)
+        out.rotors.positions.col(static_cast<Eigen::Index>(i)) = ps[i].vector(3);
+      out.rotors.spins =
+          r.required("spins", "one spin (+1 or -1) per rotor").vector(static_cast<int>(ps.size()));
+      out.rotors.max_thrust = d.max_thrust, out.rotors.drag_to_thrust = d.drag_to_thrust;
+    }
+    if (std::string m = out.rotors.check(); !m.empty()) r.fail(m);
+    try {
+      RotorAllocation check(out.rotors);
+    } catch (const std::invalid_argument& e) {
+      r.fail(e.what());
+    }
+  }
+  return out;
+}
+
 Scenario read_scenario(const Node& top) {
   const std::string& file = top.file();
   Scenario s;
   s.file = file;
-  top.require_keys({"name", "description", "model", "model_library", "duration", "seed", "rates",
-                    "controller", "initial", "references", "noise", "model_error", "events",
-                    "limits", "metrics", "integral", "visual_servo", "plant", "flip"});
+  top.require_keys({"name",     "description",  "model",      "model_library", "duration",
+                    "seed",     "rates",        "controller", "initial",       "references",
+                    "noise",    "model_error",  "events",     "limits",        "metrics",
+                    "integral", "visual_servo", "plant",      "flip",          "physical_limits"});
   s.name = top.required("name", "a string").string("");
   s.description = top.get("description").string("");
   s.model = top.get("model").string("reference");
@@ -486,6 +544,7 @@ Scenario read_scenario(const Node& top) {
         l.get("max_joint_rate").at_least(s.limits.max_joint_rate, 0, true, " rad/s");
     s.limits.max_distance = l.get("max_distance").at_least(s.limits.max_distance, 0, true, " m");
   }
+  if (const Node p = top.get("physical_limits"); p.present()) s.physical = read_physical_limits(p);
   if (const Node m = top.get("metrics"); m.present()) {
     m.require_keys({"transient", "tolerance", "recovery_limit", "thrust_window", "thrust_lag"});
     s.metrics.transient = m.get("transient").at_least(s.metrics.transient, 0, false, " s");

@@ -7,6 +7,7 @@
 #include "runtime/gains.hpp"
 #include "runtime/visual_servo.hpp"
 #include "sim/camera.hpp"
+#include "sim/physical_limits.hpp"
 #include "sim/sensors.hpp"
 
 #include <Eigen/Core>
@@ -57,6 +58,16 @@ struct DivergenceLimits {
   double max_angular_rate = 20;  ///< |omega_B|, rad/s
   double max_joint_rate = 30;    ///< |q_dot_i|, rad/s
   double max_distance = 1000;    ///< |p_W| from the start, m
+};
+
+/// The physical limits (scenario key `physical_limits:`, sim/physical_limits.hpp). Every run's
+/// summary reports the joints against the description's limits and the rotor thrusts the
+/// commands demand of `rotors`; with `enforce` the plant also applies them: the joint stops,
+/// the joints' effort and velocity limits, the rotors' saturation. Off by default (the paper's
+/// set-up).
+struct PhysicalLimitsScenario {
+  bool enforce = false;
+  RotorLayout rotors = named_rotor_layout("quad_x");
 };
 
 /// How summary.json measures the run.
@@ -135,6 +146,7 @@ struct Scenario {
   double model_error = 0;  ///< fraction (0.3 = 30%)
   std::vector<PayloadEvent> events;
   DivergenceLimits limits;
+  PhysicalLimitsScenario physical;
   MetricsOptions metrics;
   bool integral = true;  ///< false: every integral gain zeroed (the alpha = 0 comparison)
   VisualServoScenario visual_servo;

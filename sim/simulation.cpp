@@ -78,6 +78,12 @@ Simulation::Simulation(const Scenario& scenario)
     servo_.emplace(kernels_, v.options);
     camera_.emplace(kernels_, v.target, v.camera, v.noise, scenario.camera_seed());
   }
+  if (scenario.physical.enforce) {
+    // The actuators on the commands, the joint stops in the plant (sim/physical_limits.hpp).
+    actuators_.emplace(kernels_, scenario.physical.rotors);
+    plant_.set_joint_stops(actuators_->joints().lower, actuators_->joints().upper,
+                           actuators_->joints().velocity);
+  }
   point_errors_.setZero(kernels_->num_points);
   part_S_.setZero(3, kernels_->num_points);
   // Initial state: at rest at the scenario's pose.
@@ -116,7 +122,8 @@ Simulation::Simulation(const Scenario& scenario)
 }
 
 void Simulation::define_columns() {
-  log_ = Log(LogDims{n_, kernels_->num_points, servo_.has_value()});
+  log_ = Log(LogDims{n_, kernels_->num_points, servo_.has_value(),
+                     actuators_ ? scenario_.physical.rotors.rotors() : 0});
   // The tracked channels: each reference column and its true value, found by name.
   const LogGroup &v_ref = log_.group("v_ref"), &v = log_.group("v");
   const LogGroup &qdot_ref = log_.group("qdot_ref"), &qdot = log_.group("qdot");
@@ -247,6 +254,8 @@ bool Simulation::step() {
       controller_.reset(measurement_);
     }
     u_applied = &controller_.step(measurement_, reference_);
+    // What the rotors and the joints' actuators can give of it.
+    if (actuators_) u_applied = &actuators_->apply(*u_applied, plant_.xi(), plant_.xi_dot());
   }
   odometry_ += dt_ * measurement_.v_W;
   const runtime::ControllerState& cs = flipping ? flip_state_ : controller_.state();
@@ -288,6 +297,8 @@ bool Simulation::step() {
     row.servo = servo_ ? &servo_->state() : nullptr;
     row.point_errors = &point_errors_;
     row.kernels = kernels_;
+    if (actuators_)
+      row.u_applied = &actuators_->applied(), row.rotor_thrust = &actuators_->rotor_thrust();
     log_.append(row);
   }
 

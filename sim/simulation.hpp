@@ -9,6 +9,7 @@
 #include "sim/camera.hpp"
 #include "sim/log_schema.hpp"
 #include "sim/model_error.hpp"
+#include "sim/physical_limits.hpp"
 #include "sim/plant.hpp"
 #include "sim/scenario.hpp"
 #include "sim/sensors.hpp"
@@ -84,6 +85,8 @@ class Simulation {
   /// The visual servo and the camera (scenarios with visual_servo; nullptr otherwise).
   const runtime::VisualServo* servo() const { return servo_ ? &*servo_ : nullptr; }
   const Camera* camera() const { return camera_ ? &*camera_ : nullptr; }
+  /// The actuators' limits (scenarios with physical_limits.enforce; nullptr otherwise).
+  const Actuators* actuators() const { return actuators_ ? &*actuators_ : nullptr; }
   /// The true 3D distance between each part point and its target point (m), now.
   const Eigen::VectorXd& point_errors() const { return point_errors_; }
 
@@ -115,6 +118,7 @@ class Simulation {
   std::vector<bool> event_done_;
   std::optional<runtime::VisualServo> servo_;
   std::optional<Camera> camera_;
+  std::optional<Actuators> actuators_;
   Eigen::VectorXd point_errors_;
   Eigen::Vector3d odometry_ = Eigen::Vector3d::Zero();  // integral of the measured velocity
   Eigen::Vector3d hold_phi_ = Eigen::Vector3d::Zero();  // the measured attitude at t = 0

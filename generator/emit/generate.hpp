@@ -27,7 +27,8 @@ namespace ars::gen {
 // ars_kernels.h; nq, nv, the base kind, the parameter layout and the table's size in it;
 // kernels a model does not provide are NULL. 4: num_base_params in the header; inverse
 // dynamics, the dynamics' derivatives, step, step_derivatives, the regressor, the base
-// regressor and the base parameters appended; the input dt. Bump it when a field changes meaning,
+// regressor and the base parameters appended; the input dt; then joint_efforts appended
+// (the table's size). Bump it when a field changes meaning,
 // type or position; a kernel appended to the descriptor table changes the table's size, which
 // loaders check as well.
 inline constexpr int kKernelAbiVersion = 4;

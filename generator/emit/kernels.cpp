@@ -233,6 +233,15 @@ BuiltBody joint_limits_body(const BuildContext& c) {
   return b;
 }
 
+BuiltBody joint_efforts_body(const BuildContext& c) {
+  BuiltBody b{{}, {}, std::vector<bool>(5, false), false};
+  for (size_t i = 0; i < c.model.joints.size(); ++i)
+    b.code += fmt::format("  effort[{}] = {}; /* {} */\n", i,
+                          format_literal(c.model.joints[i].effort, c.precision),
+                          comment_text(c.model.joints[i].name));
+  return b;
+}
+
 constexpr Extent kNv{1, Size::kNv};
 constexpr Extent kNq{1, Size::kNq};
 constexpr Extent k2Nv{2, Size::kNv};
@@ -497,6 +506,15 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
        derived([](const BuildContext& c) -> std::vector<OutputArray> {
          return {{"theta_b", c.dd.theta_b, {}}};
        })},
+      {"joint_efforts",
+       "The joints' effort limits in N m (the largest |torque| each actuator gives; 0 where the "
+       "description gives none).",
+       {},
+       {{"effort", {1, Size::kJoints}}},
+       false,
+       false,
+       {},
+       joint_efforts_body},
   };
   return table;
 }

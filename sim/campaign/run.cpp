@@ -10,6 +10,24 @@
 
 namespace ars::campaign {
 
+namespace {
+
+// The run against the physical limits (sim/metrics.hpp, LimitsMetrics): per joint and rotor.
+void limit_metrics(const sim::LimitsMetrics& l, std::vector<std::pair<std::string, double>>& m) {
+  m.emplace_back("limits_violated", l.violated ? 1 : 0);
+  m.emplace_back("joints_beyond_position", l.joints_beyond_position);
+  for (const sim::JointLimitMetrics& j : l.joints) {
+    m.emplace_back(j.name + "_beyond_position_s", j.beyond_position_s);
+    m.emplace_back(j.name + "_peak_rate_over_limit", j.peak_rate_ratio);
+    m.emplace_back(j.name + "_at_effort_s", j.at_effort_s);
+  }
+  m.emplace_back("rotors_saturated_s", l.rotors_saturated_s);
+  for (size_t i = 0; i < l.rotors.size(); ++i)
+    m.emplace_back(fmt::format("rotor{}_saturated_s", i + 1), l.rotors[i].saturated_s);
+}
+
+}  // namespace
+
 std::vector<std::pair<std::string, double>> run_metrics(const sim::Summary& summary,
                                                         const sim::Outcome& outcome) {
   std::vector<std::pair<std::string, double>> m;
@@ -29,6 +47,7 @@ std::vector<std::pair<std::string, double>> run_metrics(const sim::Summary& summ
     m.emplace_back("torque_variation_Nm_s", v->torque_variation);
     m.emplace_back("max_condition", v->max_condition);
     m.emplace_back("saturated_share", v->saturated_share);
+    limit_metrics(summary.limits, m);
     return m;
   }
   m.emplace_back("worst_rms_fraction", summary.worst_rms_fraction);
@@ -45,6 +64,7 @@ std::vector<std::pair<std::string, double>> run_metrics(const sim::Summary& summ
       m.emplace_back(fmt::format("event{}_{}_offset", k, c.name), c.mean_after);
     }
   }
+  limit_metrics(summary.limits, m);
   return m;
 }
 

@@ -464,6 +464,7 @@ Campaign seeds_campaign(const sim::Scenario& scenario, int seeds) {
   }
   hash(h, std::to_string(scenario.visual_servo.options.position_anchor));
   hash(h, std::to_string(scenario.integral));
+  if (scenario.physical.enforce) hash(h, "physical_limits.enforce");
   for (std::uint64_t s : c.seeds) hash(h, std::to_string(s));
   hash(h, c.criterion.text());
   c.fingerprint = h;

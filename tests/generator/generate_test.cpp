@@ -184,6 +184,12 @@ TEST_CASE("generate: joint limits print round-trip, continuous joints as HUGE_VA
           "}\n"));
   CHECK_THAT(gen.files[3].contents,
              Catch::Matchers::Contains("{\"name\": \"q2\", \"lower\": null, \"upper\": null"));
+  // The efforts: q1's 1 N m, none given for q2 (0).
+  CHECK_THAT(gen.files[1].contents,
+             Catch::Matchers::Contains("void ars_two_link_joint_efforts(double* effort) {\n"
+                                       "  effort[0] = 1.0; /* q1 */\n"
+                                       "  effort[1] = 0.0; /* q2 */\n"
+                                       "}\n"));
 }
 
 TEST_CASE("emit: a small expression emits as pinned", "[emit][golden]") {

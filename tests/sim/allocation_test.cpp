@@ -57,3 +57,26 @@ TEST_CASE("the visual-servo loop (camera frames, servo updates, 1 kHz control) a
     CHECK(sim.servo()->state().used_points == 4);
   }
 }
+
+TEST_CASE(
+    "the loop with the physical limits on (stops hit, rotors and joints saturated) "
+    "allocates nothing",
+    "[simulation][allocation][limits]") {
+  ars::sim::Scenario s = ars::sim::testing::moving(3);
+  s.references.q_dot[4] = {5, 0, 0, 0};  // the wrist roll into its velocity limit and its stop
+  s.events.push_back({1.0, 0.15});
+  s.physical.enforce = true;
+  ars::sim::Simulation sim(s);
+  REQUIRE(sim.step());
+  allocations = 0;
+  counting = true;
+  while (sim.step()) {
+  }
+  counting = false;
+  CHECK(allocations == 0);
+  INFO(sim.outcome().message);
+  CHECK_FALSE(sim.outcome().diverged);  // (the message allocates on the way out)
+  CHECK(sim.plant().stop_impacts() > 0);
+  CHECK(sim.plant().velocity_clamps() > 0);
+  REQUIRE(sim.actuators() != nullptr);
+}

@@ -145,7 +145,8 @@ TEST_CASE("ars and every subcommand answer --help with their usage on stdout, ex
     CHECK_THAT(top.out, Catch::Contains(std::string("\n  ") + sub + " "));
   // Each subcommand's own usage, with its options (the spellings the README documents).
   const std::vector<std::pair<std::string, std::vector<std::string>>> usage = {
-      {"sim", {"SCENARIO", "--out", "--gains", "--no-integral", "--no-plots", "--quiet"}},
+      {"sim",
+       {"SCENARIO", "--out", "--gains", "--no-integral", "--limits", "--no-plots", "--quiet"}},
       {"campaign", {"FILE", "--out", "--seeds", "--jobs", "--resume", "--quiet"}},
       {"reproduce", {"--out", "--seeds", "--quiet"}},
       {"tune", {"JOB", "--out", "--quiet"}}};
@@ -174,8 +175,8 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
        "ars: expected one of sim, campaign, reproduce, tune, found unknown command "
        "'simulate'; see ars --help"},
       {"sim s.yaml --out o --bogus",
-       "ars sim: expected one of --out, --gains, --no-integral, --plant-base, --no-plots, "
-       "--quiet, found unknown option '--bogus'; see ars sim --help"},
+       "ars sim: expected one of --out, --gains, --no-integral, --limits, --plant-base, "
+       "--no-plots, --quiet, found unknown option '--bogus'; see ars sim --help"},
       {"sim --out o",
        "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
       {"sim s.yaml", "ars sim: --out: expected DIR (required), found none; see ars sim --help"},
@@ -270,7 +271,8 @@ TEST_CASE("summary.json is JSON with the documented keys, values from the run", 
   for (const auto& [k, v] : ordered.items()) keys.push_back(k);
   CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms", "gains",
                                          "rates", "plant", "seeds", "noise_sd", "model_error",
-                                         "outcome", "rms_after_transient", "events", "timing"});
+                                         "outcome", "rms_after_transient", "events",
+                                         "physical_limits", "timing"});
   // The plant's base (the scenario's default: the model itself, on Euler angles).
   CHECK(j.at("plant").at("base") == "euler_zyx");
   CHECK(j.at("plant").at("model") == "reference");

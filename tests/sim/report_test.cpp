@@ -13,6 +13,11 @@ using namespace ars::sim;
 
 namespace {
 
+bool is_limits_variant(const Experiment& e) {
+  const std::string name = e.name;
+  return name.size() > 7 && name.compare(name.size() - 7, 7, "_limits") == 0;
+}
+
 // Results that meet every criterion but Fig. 3's thrust (off by 20% of m g).
 std::vector<ExperimentResult> made_up() {
   std::vector<ExperimentResult> out;
@@ -64,11 +69,14 @@ TEST_CASE("REPORT.md has a row per report criterion and reported row, judged by 
   const std::string md = report_markdown(results);
   std::istringstream in(md);
   std::vector<std::string> rows;
-  for (std::string line; std::getline(in, line);)
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("## Physical limits", 0) == 0) break;  // its own table (below)
     if (line.rfind("| ", 0) == 0 && line.rfind("| experiment |", 0) != 0) rows.push_back(line);
+  }
   size_t k = 0;
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
+    if (is_limits_variant(e)) continue;  // in the "Physical limits" section
     bool first = true;
     auto expect = [&](const std::string& claim, const std::string& measured,
                       const std::string& verdict) {
@@ -95,4 +103,51 @@ TEST_CASE("REPORT.md has a row per report criterion and reported row, judged by 
   CHECK(k == rows.size());
   CHECK_THAT(md, Catch::Contains("| thrust 21.000 -> 22.766 N, +1.766 N | **not met** |"));
   CHECK_THAT(md, Catch::Contains("3 of 4 reach the target (75%)"));
+}
+
+TEST_CASE("REPORT.md sets each experiment with the limits on beside its run without them",
+          "[report][criteria][limits]") {
+  std::vector<ExperimentResult> results = made_up();
+  // With the limits on: the wrist beyond its stop is gone, and a rotor saturates.
+  for (ExperimentResult& r : results)
+    if (is_limits_variant(*r.experiment) && r.run) {
+      r.run->summary.limits.enforced = true;
+      r.run->summary.limits.layout = "quad_x";
+      r.run->summary.limits.max_thrust = 8.5;
+      r.run->summary.limits.rotors.resize(4);
+      r.run->summary.limits.rotors[2].saturated_s = 0.25;
+    } else if (r.run) {
+      JointLimitMetrics q5;
+      q5.name = "q5", q5.beyond_position_s = 1.5, q5.max_beyond_rad = 0.1;
+      r.run->summary.limits.joints = {q5};
+      r.run->summary.limits.layout = "quad_x";
+      r.run->summary.limits.max_thrust = 8.5;
+    }
+  const std::string md = report_markdown(results);
+  const size_t section = md.find("## Physical limits");
+  REQUIRE(section != std::string::npos);
+  const std::string limits = md.substr(section);
+  int variants = 0;
+  for (const ExperimentResult& r : results) {
+    const Experiment& e = *r.experiment;
+    if (!is_limits_variant(e)) continue;
+    ++variants;
+    const std::string base = std::string(e.name).substr(0, std::string(e.name).size() - 7);
+    INFO(e.name);
+    CHECK_THAT(limits, Catch::Contains(fmt::format("`{}/`, `{}/`", base, e.name)));
+    if (!r.run) continue;
+    for (const Criterion& c : criteria())
+      if (c.report && base == c.experiment)
+        CHECK_THAT(limits, Catch::Contains(fmt::format("| {} | ", c.id)));
+  }
+  CHECK(variants >= 5);
+  CHECK_THAT(limits,
+             Catch::Contains("| limits | q5: beyond its position limit 1.50 s (by up to 5.7 deg); "
+                             "rotors (quad_x, 8.5 N each) never saturated (not applied) | joints "
+                             "within every limit; rotors (quad_x, 8.5 N each) saturated: rotor 3 "
+                             "0.25 s (limits applied; 0 stop impacts) |"));
+  // The Fig. 3 thrust row: not met in both (the made-up results).
+  CHECK_THAT(limits,
+             Catch::Contains("| fig3.thrust | **not met**: thrust 21.000 -> 22.766 N, "
+                             "+1.766 N | **not met**: thrust 21.000 -> 22.766 N, +1.766 N |"));
 }
