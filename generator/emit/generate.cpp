@@ -440,7 +440,12 @@ Generated generate(const Model& model, const GenerateOptions& options) {
           fmt::format("{}: {}; pass --allow-singular to generate it anyway", model.source, p));
     out.warnings.push_back(p);
   }
-  const sym::ForwardDynamics fd = sym::forward_dynamics(sm.graph, sm.mass_matrix, sm.bias, sm.dof);
+  const sym::ForwardDynamics fd =
+      sm.base == BaseKind::kQuaternion
+          ? sym::forward_dynamics_body_frame(
+                sm.graph, sm.mass_matrix, sm.coriolis, sm.body_rotation,
+                sm.graph.variable(sym::Input::kTheta, gravity_parameter_index(model)), sm.dof)
+          : sym::forward_dynamics(sm.graph, sm.mass_matrix, sm.bias, sm.dof);
   std::vector<sym::Id> pivots = {sm.mass_matrix[0]};  // the total mass
   pivots.insert(pivots.end(), fd.pivots.begin(), fd.pivots.end());
   // The dynamics' derivatives, the regressor and the base parameters, on the same graph.

@@ -1,6 +1,7 @@
 #include "symbolic/forward_dynamics.hpp"
 
 #include <stdexcept>
+#include <unordered_map>
 
 namespace ars::gen::sym {
 
@@ -86,6 +87,44 @@ ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::
   std::vector<Id> r(static_cast<size_t>(N));
   for (int i = 0; i < N; ++i) r[i] = g.sub(g.variable(Input::kUBar, i), h[i]);
   return {solve(g, f, r), f.pivots};
+}
+
+ForwardDynamics forward_dynamics_body_frame(Graph& g, const std::vector<Id>& B,
+                                            const std::vector<Id>& coriolis,
+                                            const std::vector<Id>& R, Id gravity, int N) {
+  auto r_wb = [&](int i, int j) { return R[static_cast<size_t>(i + 3 * j)]; };
+  // The identity attitude q_WB = (1, 0, 0, 0), and v_B = R_WB^T v_W in place of v_W.
+  std::unordered_map<Id, Id> identity = {{g.variable(Input::kXi, 3), g.one()}};
+  for (int k = 4; k < 7; ++k) identity[g.variable(Input::kXi, k)] = g.zero();
+  auto to_body = [&](auto&& vector_of) {
+    std::vector<Id> body(3);
+    for (int i = 0; i < 3; ++i) {
+      Id s = g.mul(r_wb(0, i), vector_of(0));
+      for (int k = 1; k < 3; ++k) s = g.add(s, g.mul(r_wb(k, i), vector_of(k)));
+      body[static_cast<size_t>(i)] = s;
+    }
+    return body;
+  };
+  const std::vector<Id> v_B = to_body([&](int k) { return g.variable(Input::kXiDot, k); });
+  std::unordered_map<Id, Id> body_velocity = identity;
+  for (int k = 0; k < 3; ++k) body_velocity[g.variable(Input::kXiDot, k)] = v_B[k];
+  const std::vector<Id> B_b = substitute(g, B, identity);
+  const std::vector<Id> c_b = substitute(g, coriolis, body_velocity);
+
+  // T^T u_bar - C nu in the body frame, solved with B_b, rotated back, gravity added.
+  const std::vector<Id> u_B = to_body([&](int k) { return g.variable(Input::kUBar, k); });
+  std::vector<Id> r(static_cast<size_t>(N));
+  for (int i = 0; i < N; ++i) r[i] = g.sub(i < 3 ? u_B[i] : g.variable(Input::kUBar, i), c_b[i]);
+  const StructuredFactor f = factorise(g, B_b, N);
+  std::vector<Id> x = solve(g, f, r);
+  std::vector<Id> a(x);
+  for (int i = 0; i < 3; ++i) {
+    Id s = g.mul(r_wb(i, 0), x[0]);
+    for (int k = 1; k < 3; ++k) s = g.add(s, g.mul(r_wb(i, k), x[k]));
+    a[i] = s;
+  }
+  a[2] = g.sub(a[2], gravity);
+  return {a, f.pivots};
 }
 
 }  // namespace ars::gen::sym

@@ -35,4 +35,16 @@ struct ForwardDynamics {
 ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h,
                                  int dof);
 
+// The quaternion base (nu = (v_W, omega_B, q_dot)) solved in the body frame. B and C nu are
+// equivariant under a rotation of the world: with T = diag(R_WB, I3, I_n),
+// B(q_WB, q) = T B_b(q) T^T and C nu(q_WB, v_W, ...) = T C nu(1, R_WB^T v_W, ...), where B_b and
+// the body-frame C nu are the same expressions at the identity attitude (R_WB's terms fold
+// away). And g = grav B e_z gives B^-1 g = grav e_z. So
+//   nu_dot = T B_b^-1 (T^T u_bar - C nu(1, R_WB^T v_W, omega_B, q, q_dot)) - grav e_z,
+// exact for a unit q_WB (which every quaternion kernel assumes). `coriolis` is C nu (dof),
+// `R` R_WB (3 x 3, column-major), `gravity` the parameter grav.
+ForwardDynamics forward_dynamics_body_frame(Graph& g, const std::vector<Id>& B,
+                                            const std::vector<Id>& coriolis,
+                                            const std::vector<Id>& R, Id gravity, int dof);
+
 }  // namespace ars::gen::sym
