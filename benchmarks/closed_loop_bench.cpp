@@ -9,6 +9,7 @@
 #include "sim/simulation.hpp"
 
 #include "reference.h"
+#include "reference_quat.h"
 
 #include <benchmark/benchmark.h>
 
@@ -60,22 +61,26 @@ void controller_step(benchmark::State& state) {
 }
 BENCHMARK(controller_step)->Unit(benchmark::kNanosecond);
 
-// Baseline: one RK4 step of the plant (four forward-dynamics calls).
+// Baseline: one RK4 step of the plant (four forward-dynamics calls), on the Euler base
+// (base:0) and on the quaternion twin (base:1, the state and the input mapped to the Euler
+// model's coordinates as the simulator uses it). The state is reset every 1000 steps (the arm
+// swings under gravity in between), so that the reset's cost does not count.
 void plant_rk4_step(benchmark::State& state) {
   const ars_kernels* k = ars_reference_kernels();
   Eigen::VectorXd theta(k->num_params);
   k->default_parameters(theta.data());
-  ars::sim::Plant p(k, theta);
+  ars::sim::Plant p(k, theta, state.range(0) != 0 ? ars_reference_quat_kernels() : nullptr);
   Eigen::VectorXd xi = Eigen::VectorXd::Zero(k->dof), v = xi, u = xi;
   xi.tail(5) << 0, -0.8, 1.0, -0.6, 0;
   p.set_state(xi, v);
   u(2) = 2.04 * 9.81;
+  int steps = 0;
   for (auto _ : state) {
-    p.set_state(xi, v);
+    if (++steps == 1000) p.set_state(xi, v), steps = 0;
     benchmark::DoNotOptimize(p.step(u, 1e-3));
   }
 }
-BENCHMARK(plant_rk4_step)->Unit(benchmark::kNanosecond);
+BENCHMARK(plant_rk4_step)->Arg(0)->Arg(1)->ArgName("base")->Unit(benchmark::kNanosecond);
 
 }  // namespace
 

@@ -11,12 +11,22 @@ namespace ars::sim {
 
 namespace {
 
-// E(phi): omega_B = E phi_dot.
-Eigen::Matrix3d euler_to_body_rate(double roll, double pitch) {
+// E(phi): omega_B = E phi_dot, E = [1, 0, -sp; 0, cr, sr cp; 0, -sr, cr cp].
+Eigen::Vector3d body_rate(double roll, double pitch, const Eigen::Vector3d& phi_dot) {
   const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
-  Eigen::Matrix3d E;
-  E << 1, 0, -sp, 0, cr, sr * cp, 0, -sr, cr * cp;
-  return E;
+  return {phi_dot[0] - sp * phi_dot[2], cr * phi_dot[1] + sr * cp * phi_dot[2],
+          -sr * phi_dot[1] + cr * cp * phi_dot[2]};
+}
+
+// E^-1 omega_B (the Euler rates) and E^-T u_phi (the body torque whose Euler-angle generalised
+// force is u_phi), in closed form; singular at cp = 0, as the Euler coordinates are.
+Eigen::Vector3d euler_rates(double sr, double cr, double sp, double cp, const Eigen::Vector3d& w) {
+  const double s = (sr * w[1] + cr * w[2]) / cp;  // yaw rate
+  return {w[0] + sp * s, cr * w[1] - sr * w[2], s};
+}
+Eigen::Vector3d body_torque(double sr, double cr, double sp, double cp, const Eigen::Vector3d& u) {
+  const double s = (u[2] + sp * u[0]) / cp;  // sr tau_y + cr tau_z
+  return {u[0], cr * u[1] + sr * s, -sr * u[1] + cr * s};
 }
 
 // The angle equal to `a` modulo 2 pi nearest to `near`.
@@ -61,7 +71,7 @@ void Plant::set_state(const Eigen::VectorXd& xi, const Eigen::VectorXd& xi_dot) 
     const int n = kernels_->num_joints;
     xi_ << xi.head<3>(), q.w(), q.x(), q.y(), q.z(), xi.tail(n);
     xi_dot_ = xi_dot;
-    xi_dot_.segment<3>(3) = euler_to_body_rate(xi[3], xi[4]) * xi_dot.segment<3>(3);
+    xi_dot_.segment<3>(3) = body_rate(xi[3], xi[4], xi_dot.segment<3>(3));
     view_xi_ = xi;  // the views start where the caller put them (angles unwrapped from here)
     update_views();
     return;
@@ -89,17 +99,26 @@ void Plant::update_views() {
   view_xi_.head<3>() = xi_.head<3>();
   view_xi_[3] = roll, view_xi_[4] = pitch, view_xi_[5] = yaw;
   view_xi_.tail(n) = xi_.tail(n);
+  view_sr_ = std::sin(roll), view_cr_ = std::cos(roll);
+  view_sp_ = std::sin(pitch), view_cp_ = std::cos(pitch);
   view_xi_dot_ = xi_dot_;
   view_xi_dot_.segment<3>(3) =
-      euler_to_body_rate(roll, pitch).lu().solve(xi_dot_.segment<3>(3).eval());
+      euler_rates(view_sr_, view_cr_, view_sp_, view_cp_, xi_dot_.segment<3>(3));
 }
 
-void Plant::configuration_rate(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
-                               Eigen::VectorXd& rate) const {
-  if (!quaternion_) {
-    rate = nu;
-    return;
-  }
+void Plant::hold_input(const Eigen::VectorXd& u_bar) {
+  // The Euler model's generalised torque as the body torque it is at the step's start:
+  // u_phi = E^T tau_B.
+  u_model_ = u_bar;
+  if (twin_)
+    u_model_.segment<3>(3) =
+        body_torque(view_sr_, view_cr_, view_sp_, view_cp_, u_bar.segment<3>(3));
+}
+
+const Eigen::VectorXd& Plant::configuration_rate(const Eigen::VectorXd& xi,
+                                                 const Eigen::VectorXd& nu,
+                                                 Eigen::VectorXd& rate) const {
+  if (!quaternion_) return nu;
   // p_dot = v_W; q_dot = 1/2 q (x) (0, omega_B); the joints' rates.
   const double w = xi[3], x = xi[4], y = xi[5], z = xi[6];
   const double a = nu[3], b = nu[4], c = nu[5];
@@ -109,6 +128,7 @@ void Plant::configuration_rate(const Eigen::VectorXd& xi, const Eigen::VectorXd&
   rate[5] = 0.5 * (w * b + z * a - x * c);
   rate[6] = 0.5 * (w * c + x * b - y * a);
   rate.tail(nu.size() - 6) = nu.tail(nu.size() - 6);
+  return rate;
 }
 
 bool Plant::derivative(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
@@ -127,24 +147,12 @@ bool Plant::derivative(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
 }
 
 bool Plant::acceleration(const Eigen::VectorXd& u_bar, Eigen::VectorXd& xi_ddot) {
-  u_model_ = u_bar;
-  if (twin_)
-    u_model_.segment<3>(3) = euler_to_body_rate(view_xi_[3], view_xi_[4])
-                                 .transpose()
-                                 .lu()
-                                 .solve(u_bar.segment<3>(3).eval());
+  hold_input(u_bar);
   return derivative(xi_, xi_dot_, u_model_, xi_ddot);
 }
 
 bool Plant::step(const Eigen::VectorXd& u_bar, double dt, int substeps) {
-  // The Euler model's generalised torque as the body torque it is at the step's start:
-  // u_phi = E^T tau_B.
-  u_model_ = u_bar;
-  if (twin_)
-    u_model_.segment<3>(3) = euler_to_body_rate(view_xi_[3], view_xi_[4])
-                                 .transpose()
-                                 .lu()
-                                 .solve(u_bar.segment<3>(3).eval());
+  hold_input(u_bar);
   return integrate(dt, substeps);
 }
 
@@ -157,22 +165,23 @@ bool Plant::step_integrated(const Eigen::VectorXd& u, double dt, int substeps) {
 bool Plant::integrate(double dt, int substeps) {
   const double h = dt / substeps;
   for (int k = 0; k < substeps; ++k) {
-    // Classical RK4 on (xi, nu) with d/dt xi = r(xi, nu), d/dt nu = a(xi, nu).
-    configuration_rate(xi_, xi_dot_, r1_);
+    // Classical RK4 on (xi, nu) with d/dt xi = r(xi, nu), d/dt nu = a(xi, nu); on Euler
+    // angles r = nu itself (no copy).
+    const Eigen::VectorXd& r1 = configuration_rate(xi_, xi_dot_, r1_);
     if (!derivative(xi_, xi_dot_, u_model_, a1_)) return false;
-    xi_tmp_ = xi_ + 0.5 * h * r1_;
+    xi_tmp_ = xi_ + 0.5 * h * r1;
     v2_ = xi_dot_ + 0.5 * h * a1_;
-    configuration_rate(xi_tmp_, v2_, r2_);
+    const Eigen::VectorXd& r2 = configuration_rate(xi_tmp_, v2_, r2_);
     if (!derivative(xi_tmp_, v2_, u_model_, a2_)) return false;
-    xi_tmp_ = xi_ + 0.5 * h * r2_;
+    xi_tmp_ = xi_ + 0.5 * h * r2;
     v3_ = xi_dot_ + 0.5 * h * a2_;
-    configuration_rate(xi_tmp_, v3_, r3_);
+    const Eigen::VectorXd& r3 = configuration_rate(xi_tmp_, v3_, r3_);
     if (!derivative(xi_tmp_, v3_, u_model_, a3_)) return false;
-    xi_tmp_ = xi_ + h * r3_;
+    xi_tmp_ = xi_ + h * r3;
     v4_ = xi_dot_ + h * a3_;
-    configuration_rate(xi_tmp_, v4_, r4_);
+    const Eigen::VectorXd& r4 = configuration_rate(xi_tmp_, v4_, r4_);
     if (!derivative(xi_tmp_, v4_, u_model_, a4_)) return false;
-    xi_ += (h / 6.0) * (r1_ + 2.0 * r2_ + 2.0 * r3_ + r4_);
+    xi_ += (h / 6.0) * (r1 + 2.0 * r2 + 2.0 * r3 + r4);
     xi_dot_ += (h / 6.0) * (a1_ + 2.0 * a2_ + 2.0 * a3_ + a4_);
     if (quaternion_) {
       const double norm = xi_.segment<4>(3).norm();

@@ -77,11 +77,13 @@ class Plant {
  private:
   bool derivative(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
                   const Eigen::VectorXd& u_bar, Eigen::VectorXd& nu_dot);
-  // d/dt xi from (xi, nu): nu itself for Euler angles; the quaternion's rate for its base.
-  void configuration_rate(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
-                          Eigen::VectorXd& rate) const;
-  void update_views();                      // the Euler views of the twin's state
-  bool integrate(double dt, int substeps);  // RK4 under u_model_
+  // d/dt xi from (xi, nu): nu itself for Euler angles (returned, `rate` untouched); the
+  // quaternion's rate for its base (written to `rate` and returned).
+  const Eigen::VectorXd& configuration_rate(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                                            Eigen::VectorXd& rate) const;
+  void update_views();                            // the Euler views of the twin's state
+  void hold_input(const Eigen::VectorXd& u_bar);  // u_model_ from the Euler model's input
+  bool integrate(double dt, int substeps);        // RK4 under u_model_
 
   const ars_kernels* kernels_;
   const ars_kernels* model_;  // integrated
@@ -89,6 +91,8 @@ class Plant {
   Eigen::VectorXd theta_, xi_, xi_dot_, view_xi_, view_xi_dot_, u_model_;
   // RK4 stages: accelerations a, configuration rates r, stage states.
   Eigen::VectorXd a1_, a2_, a3_, a4_, r1_, r2_, r3_, r4_, xi_tmp_, xi_unit_, v2_, v3_, v4_;
+  // sin and cos of the views' roll and pitch (E(phi) of the twin's input and rate maps).
+  double view_sr_ = 0, view_cr_ = 1, view_sp_ = 0, view_cp_ = 1;
   double drift_ = 0;
   const char* reason_ = "";
 };

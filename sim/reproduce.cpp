@@ -184,8 +184,10 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
       "run measured; every figure comes from the run's summary.json in the folder named.\n\n";
   if (!results.empty() && results.front().scenario.plant_base == "quaternion")
     md +=
-        "The plant integrated the quaternion-base twin of the model (`--plant-base "
-        "quaternion`); the controller, the sensors and the log keep the Euler angles.\n\n";
+        "The plant integrated the quaternion-base twin of the model (the default); the "
+        "controller, the sensors and the log keep the Euler angles.\n\n";
+  else if (!results.empty())
+    md += "The plant integrated the model on its Euler angles (`--plant-base euler_zyx`).\n\n";
   md += "| experiment | the paper's claim | measured here | |\n|---|---|---|---|\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;

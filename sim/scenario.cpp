@@ -365,6 +365,10 @@ Scenario read_scenario(const Node& top) {
         "fly a quaternion model as the plant of its Euler-angle twin: "
         "plant: {base: quaternion}");
   const int n = kernels->num_joints;
+  // The default plant: the quaternion twin when there is one (model + "_quat"), else the model.
+  if (!top.get("plant").get("base").present() && !top.get("plant").get("model").present() &&
+      !plant_twin(s).first)
+    s.plant_base = "euler_zyx";
   if (const Node p = top.get("plant"); p.present()) {
     p.require_keys({"base", "model"});
     s.plant_base = p.get("base").string(s.plant_base);

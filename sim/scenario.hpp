@@ -116,9 +116,11 @@ struct Scenario {
   std::string description;  ///< what it shows
   std::string model = "reference";
   std::string model_library;  ///< the shared library the model was loaded from ("" built in)
-  /// The base the plant integrates on (`plant: {base: ...}`): "euler_zyx" (the model itself)
-  /// or "quaternion" (the model's quaternion twin `plant_model`, sim/plant.hpp: no singularity).
-  std::string plant_base = "euler_zyx";
+  /// The base the plant integrates on (`plant: {base: ...}`): "quaternion" (the model's
+  /// quaternion twin `plant_model`, sim/plant.hpp: no singularity) or "euler_zyx" (the model
+  /// itself). A scenario file that does not say it gets the quaternion plant when its model's
+  /// twin is known, else the Euler plant (load_scenario()).
+  std::string plant_base = "quaternion";
   std::string plant_model;     ///< the quaternion twin (default: model + "_quat")
   double duration = 50;        ///< s
   std::uint64_t seed = 1;      ///< the seed every stream derives from

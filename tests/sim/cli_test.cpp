@@ -271,10 +271,10 @@ TEST_CASE("summary.json is JSON with the documented keys, values from the run", 
   CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms", "gains",
                                          "rates", "plant", "seeds", "noise_sd", "model_error",
                                          "outcome", "rms_after_transient", "events", "timing"});
-  // The plant's base (the scenario's default: the model itself, on Euler angles).
-  CHECK(j.at("plant").at("base") == "euler_zyx");
-  CHECK(j.at("plant").at("model") == "reference");
-  CHECK(j.at("plant").at("quaternion_drift") == 0.0);
+  // The plant's base (the default: the model's quaternion twin, renormalised each step).
+  CHECK(j.at("plant").at("base") == "quaternion");
+  CHECK(j.at("plant").at("model") == "reference_quat");
+  CHECK(j.at("plant").at("quaternion_drift").get<double>() < 1e-12);
   // One channel per reference, with the scenario's amplitude.
   const auto& channels = j.at("rms_after_transient").at("channels");
   REQUIRE(!channels.empty());

@@ -70,6 +70,7 @@ TEST_CASE("quaternion plant: the paper's loop flies the same on the twin as on t
   // Away from the singularity the two plants are the same dynamics in other coordinates; they
   // differ only by how the input is held over a step (u_phi, or the body torque E^-T u_phi).
   Scenario e = ars::sim::testing::moving(5);
+  e.plant_base = "euler_zyx";
   Scenario q = e;
   q.plant_base = "quaternion";
   Simulation se(e), sq(q);
@@ -97,6 +98,23 @@ TEST_CASE("quaternion plant: the paper's loop flies the same on the twin as on t
   CHECK(sq.plant().quaternion_drift() < 1e-12);
 }
 
+TEST_CASE("quaternion plant: the default plant of a scenario file", "[sim][quaternion][scenario]") {
+  const std::string head = "name: x\nduration: 1\nreferences: {v_x: {amplitude: 0}}\n";
+  // Not said: the model's quaternion twin (reference_quat is built in).
+  const Scenario d = ars::sim::parse_scenario(head, "x.yaml");
+  CHECK(d.plant_base == "quaternion");
+  CHECK(d.plant_name() == "reference_quat");
+  Simulation sim(d);
+  CHECK(sim.plant().integrated()->base_kind == ARS_BASE_QUATERNION);
+  CHECK(sim.plant().integrated() != sim.plant().kernels());
+  // The Euler plant stays selectable: the model itself.
+  const Scenario e = ars::sim::parse_scenario(head + "plant: {base: euler_zyx}\n", "x.yaml");
+  CHECK(e.plant_base == "euler_zyx");
+  Simulation se(e);
+  CHECK(se.plant().integrated() == se.plant().kernels());
+  CHECK(se.plant().integrated()->base_kind == ARS_BASE_EULER_ZYX);
+}
+
 TEST_CASE("quaternion plant: the scenario keys' errors", "[sim][quaternion][scenario]") {
   const std::string head = "name: x\nduration: 1\nreferences: {v_x: {amplitude: 0}}\n";
   CHECK_THAT(error_of(head + "plant: {base: rodrigues}\n"),
@@ -106,8 +124,9 @@ TEST_CASE("quaternion plant: the scenario keys' errors", "[sim][quaternion][scen
              Catch::Contains("plant.model: expected 'reference' on the quaternion base"));
   CHECK_THAT(error_of(head + "plant: {base: quaternion, model: nothing}\n"),
              Catch::Contains("expected the quaternion-base model 'nothing' of 'reference'"));
-  CHECK_THAT(error_of(head + "flip: {start: 0.5}\n"),
+  CHECK_THAT(error_of(head + "plant: {base: euler_zyx}\nflip: {start: 0.5}\n"),
              Catch::Contains("flip: expected plant: {base: quaternion}"));
+  CHECK(error_of(head + "flip: {start: 0.5}\n") == "(no error)");  // the default plant
   CHECK_THAT(error_of(head + "model: reference_quat\n"),
              Catch::Contains("model: expected a model on the Euler-angle base"));
   CHECK(error_of(head + "plant: {base: quaternion}\nflip: {start: 0.5}\n") == "(no error)");

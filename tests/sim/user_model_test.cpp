@@ -48,6 +48,8 @@ TEST_CASE("a scenario flies a user's model loaded from its shared library",
   CHECK(k->num_joints == 6);
   CHECK(s.q0.size() == 6);
   CHECK_THAT(known_models(), Catch::Matchers::Contains("z1_quad"));
+  // No quaternion twin z1_quad_quat is known: the default plant is the model itself.
+  CHECK(s.plant_base == "euler_zyx");
 
   Simulation sim(s);
   sim.run();
