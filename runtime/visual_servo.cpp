@@ -108,6 +108,13 @@ VisualServo::VisualServo(const ars_kernels* kernels, VisualServoOptions options)
                                             m_, options_.min_points));
   xi_.setZero(kernels->dof);
   camera_in_body(kernels, p_BS_, R_BS_);
+  // The servo's model of the mounting (options: an offset from the description's).
+  const Eigen::Vector3d& o = options_.camera_rpy_offset;
+  camera_offset_ = !options_.camera_position_offset.isZero(0) || !o.isZero(0);
+  R_offset_ = rotation_zyx(o(0), o(1), o(2));
+  p_offset_S_ = R_BS_.transpose() * options_.camera_position_offset;
+  p_BS_ += options_.camera_position_offset;
+  R_BS_ = R_BS_ * R_offset_;
   r_S_ = R_BS_.transpose() * p_BS_;
   lower_.setZero(n_), upper_.setZero(n_), velocity_.setZero(n_);
   kernels->joint_limits(lower_.data(), upper_.data(), velocity_.data());
@@ -152,6 +159,18 @@ void VisualServo::compute_error(const TargetObservation& target, const Eigen::Ve
   xi_.tail(n_) = q;
   kernels_->part_points_camera(xi_.data(), s.P_r.data());
   kernels_->part_jacobian_camera(xi_.data(), J_r_.data());
+  if (camera_offset_) {
+    // From the description's camera frame S to the believed one S': p_S' = R_o^T (p_S - p_o),
+    // dp_S'/dq = R_o^T dp_S/dq (fixed-size columns: no allocation).
+    for (int i = 0; i < m_; ++i) {
+      const Eigen::Vector3d P = s.P_r.col(i);
+      s.P_r.col(i) = R_offset_.transpose() * (P - p_offset_S_);
+      for (int c = 0; c < n_; ++c) {
+        const Eigen::Vector3d d = J_r_.block<3, 1>(3 * i, c);
+        J_r_.block<3, 1>(3 * i, c) = R_offset_.transpose() * d;
+      }
+    }
+  }
   s.used_points = 0;
   s.J.setZero();
   s.Lbar_omega.setZero();

@@ -123,6 +123,13 @@ struct VisualServoOptions {
   /// the model misses) while tracking their rates; with the anchor they sit within about
   /// d / (K_r position_anchor) of q_ref (docs/visual-servo.md, "The joint position anchor").
   double position_anchor = 10.0;
+  /// The servo's model of the camera mounting, as an offset from the description's (p_BS,
+  /// R_BS): the servo takes the camera at p_BS + camera_position_offset (body frame, m) with
+  /// axes R_BS Rz(yaw) Ry(pitch) Rx(roll) of camera_rpy_offset (rad). It computes the part's
+  /// pseudo-image, its Jacobian and (30)'s camera terms in that frame, while the camera images
+  /// the target from where it really is: a kinematic model error (0: the description's).
+  Eigen::Vector3d camera_position_offset = Eigen::Vector3d::Zero();
+  Eigen::Vector3d camera_rpy_offset = Eigen::Vector3d::Zero();
 
   std::string check() const;
 };
@@ -223,6 +230,11 @@ class VisualServo {
   int n_, m_, N_;
   Eigen::Matrix3d R_BS_;
   Eigen::Vector3d p_BS_, r_S_;
+  // The mounting offset: the believed frame's rotation from the description's, and the
+  // position offset in the description's camera frame.
+  bool camera_offset_ = false;
+  Eigen::Matrix3d R_offset_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_offset_S_ = Eigen::Vector3d::Zero();
   Eigen::VectorXd lower_, upper_, velocity_, rest_;
   VisualServoState state_;
   Reference reference_;

@@ -317,6 +317,13 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   // The bodies' masses (the initial plant carries no payload yet).
   const runtime::Model& model = sim.controller().model();
   const double m_true = runtime::bodies_mass(model.kernels(), sim.true_theta_initial());
+  const KinematicError& ke = s.kinematic_error;
+  j["kinematic_model_error"] = {
+      {"camera_position_m",
+       {ke.camera_position.x(), ke.camera_position.y(), ke.camera_position.z()}},
+      {"camera_rpy_rad", {ke.camera_rpy.x(), ke.camera_rpy.y(), ke.camera_rpy.z()}},
+      {"joint_offsets_rad", list(ke.joint_offsets)},
+      {"not_perturbable", "link lengths, joint axes, the part points (compiled into the kernels)"}};
   j["model_error"] = {{"fraction", s.model_error},
                       {"bodies", bodies},
                       {"total_mass_true_kg", m_true},

@@ -62,6 +62,10 @@ std::string Scenario::check(int num_joints) const {
           "time {} and mass {}",
           i, events[i].time, events[i].mass);
   if (std::string m = noise.check(); !m.empty()) return m;
+  if (kinematic_error.joint_offsets.size() != 0 &&
+      kinematic_error.joint_offsets.size() != num_joints)
+    return fmt::format("model_error.kinematic.joint_offsets: expected {} offsets, found {}",
+                       num_joints, kinematic_error.joint_offsets.size());
   if (std::string m = physical.rotors.check(); !m.empty()) return "physical_limits.rotors: " + m;
   if (std::string m = gains.check(num_joints); !m.empty()) return "controller.gains." + m;
   if (plant_base != "euler_zyx" && plant_base != "quaternion")
@@ -523,9 +527,17 @@ Scenario read_scenario(const Node& top) {
     s.noise.joint_rate = z.get("joint_rate").at_least(0, 0, false, " rad/s");
   }
   if (const Node e = top.get("model_error"); e.present()) {
-    e.require_keys({"fraction"});
+    e.require_keys({"fraction", "kinematic"});
     s.model_error = e.get("fraction").at_least(0, 0, false, "");
     if (s.model_error >= 1) e.get("fraction").expected("a fraction in [0, 1)");
+    if (const Node k = e.get("kinematic"); k.present()) {
+      k.require_keys({"camera_position", "camera_rpy", "joint_offsets"});
+      KinematicError& x = s.kinematic_error;
+      if (k.get("camera_position").present())
+        x.camera_position = k.get("camera_position").vector(3);
+      if (k.get("camera_rpy").present()) x.camera_rpy = k.get("camera_rpy").vector(3);
+      if (k.get("joint_offsets").present()) x.joint_offsets = k.get("joint_offsets").vector(n);
+    }
   }
   if (const Node ev = top.get("events"); ev.present()) {
     for (const Node& item : ev.items()) {

@@ -60,6 +60,22 @@ struct DivergenceLimits {
   double max_distance = 1000;    ///< |p_W| from the start, m
 };
 
+/// Kinematic model error (scenario key `model_error.kinematic`): where the controller's and the
+/// servo's model of the arm and the camera differ from the plant's. The generated kinematics
+/// have the link lengths compiled in (theta holds inertial parameters, the payload and gravity
+/// only), so what can differ is what the controllers add to the kernels: the camera mounting
+/// they use (an offset from the description's, runtime::VisualServoOptions) and the joints'
+/// zero positions (the controllers read q + joint_offsets where the plant is at q).
+struct KinematicError {
+  Eigen::Vector3d camera_position = Eigen::Vector3d::Zero();  ///< m, body frame
+  Eigen::Vector3d camera_rpy = Eigen::Vector3d::Zero();       ///< rad, about the camera's axes
+  Eigen::VectorXd joint_offsets;                              ///< rad, n (empty: none)
+  bool any() const {
+    return !camera_position.isZero(0) || !camera_rpy.isZero(0) ||
+           (joint_offsets.size() > 0 && !joint_offsets.isZero(0));
+  }
+};
+
 /// The physical limits (scenario key `physical_limits:`, sim/physical_limits.hpp). Every run's
 /// summary reports the joints against the description's limits and the rotor thrusts the
 /// commands demand of `rotors`; with `enforce` the plant also applies them: the joint stops,
@@ -146,6 +162,7 @@ struct Scenario {
   References references;
   SensorNoise noise;
   double model_error = 0;  ///< fraction (0.3 = 30%)
+  KinematicError kinematic_error;
   std::vector<PayloadEvent> events;
   DivergenceLimits limits;
   PhysicalLimitsScenario physical;

@@ -1,5 +1,7 @@
 #include "sim/simulation.hpp"
 
+#include "runtime/geometry.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/Cholesky>
@@ -54,6 +56,8 @@ runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
   // The camera {Rs} in the body from the model, the same R_BS the visual servo uses.
   Eigen::Vector3d p_BS;
   runtime::camera_in_body(kernels, p_BS, options.R_BS);
+  const Eigen::Vector3d& o = s.kinematic_error.camera_rpy;  // the controller's mounting
+  options.R_BS = options.R_BS * runtime::rotation_zyx(o(0), o(1), o(2));
   runtime::Gains gains = s.integral ? s.gains : s.gains.without_integral();
   return runtime::BacksteppingController(runtime::Model(kernels, theta), gains, options);
 }
@@ -75,7 +79,10 @@ Simulation::Simulation(const Scenario& scenario)
   if (scenario.visual_servo.enabled) {
     const VisualServoScenario& v = scenario.visual_servo;
     // The servo runs on the controller's side: it sees the camera and the sensors only.
-    servo_.emplace(kernels_, v.options);
+    runtime::VisualServoOptions options = v.options;  // with the kinematic model error
+    options.camera_position_offset = scenario.kinematic_error.camera_position;
+    options.camera_rpy_offset = scenario.kinematic_error.camera_rpy;
+    servo_.emplace(kernels_, options);
     camera_.emplace(kernels_, v.target, v.camera, v.noise, scenario.camera_seed());
   }
   if (scenario.physical.enforce) {
@@ -93,6 +100,7 @@ Simulation::Simulation(const Scenario& scenario)
   xi.tail(n_) = scenario.q0;
   plant_.set_state(xi, xi_dot);
   sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
+  offset_joints();
   controller_.reset(measurement_);
   if (scenario.flip.enabled) {
     // The flip's scales from the integrated model at the start: the pitch inertia about the
@@ -181,6 +189,12 @@ bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
   return true;
 }
 
+void Simulation::offset_joints() {
+  // The controllers' joint zeros off the plant's (model_error.kinematic.joint_offsets).
+  const Eigen::VectorXd& d = scenario_.kinematic_error.joint_offsets;
+  if (d.size() == n_) measurement_.q += d;
+}
+
 void Simulation::update_point_errors() {
   if (!camera_) return;
   // The part's true points in W, from the camera frame: p_W = p_WS + R_WS p_S.
@@ -207,6 +221,7 @@ bool Simulation::step() {
 
   // Sensors (1 kHz).
   sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
+  offset_joints();
 
   // Camera clock: the high-level references update at the camera rate and are held.
   const bool warming_up = servo_ && t < scenario_.visual_servo.warmup - 0.5 * dt_;

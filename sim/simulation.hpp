@@ -101,6 +101,7 @@ class Simulation {
                         bool flipping);
   void flip_inputs(double t);  // the manoeuvre's inputs at t into flip_u_
   void update_point_errors();
+  void offset_joints();  // the kinematic error's joint offsets on measurement_.q
 
   Scenario scenario_;
   const ars_kernels* kernels_;

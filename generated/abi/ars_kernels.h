@@ -144,8 +144,8 @@ typedef struct ars_kernels {
   /* theta_b, the base (identifiable) parameters: each a linear combination of theta, as NAME.json's base_parameters name them.
      theta_b: num_base_params x 1 */
   void (*base_parameters)(const double* theta, double* theta_b);
-  /* The joints' effort limits in N m (the largest |torque| each actuator gives; 0 where the
-     description gives none). effort: num_joints x 1 */
+  /* The joints' effort limits in N m (the largest |torque| each actuator gives; 0 where the description gives none).
+     effort: num_joints x 1 */
   void (*joint_efforts)(double* effort);
 } ars_kernels;
 
@@ -193,31 +193,31 @@ typedef struct ars_kernels_f {
 
 /* The kernels' field names in table order, for code that visits every kernel:
    #define VISIT(field) ...; ARS_KERNELS_FOREACH(VISIT) */
-#define ARS_KERNELS_FOREACH(X)    \
-  X(default_parameters)           \
-  X(joint_limits)                 \
-  X(mass_matrix)                  \
-  X(coriolis)                     \
-  X(coriolis_matrix)              \
-  X(gravity)                      \
-  X(bias)                         \
-  X(energy)                       \
-  X(body_rotation)                \
-  X(ee_pose)                      \
-  X(camera_pose)                  \
-  X(part_points_camera)           \
-  X(part_jacobian_camera)         \
-  X(euler_rate_matrix)            \
-  X(euler_rate_matrix_dot)        \
-  X(forward_dynamics)             \
-  X(inverse_dynamics)             \
+#define ARS_KERNELS_FOREACH(X)  \
+  X(default_parameters) \
+  X(joint_limits) \
+  X(mass_matrix) \
+  X(coriolis) \
+  X(coriolis_matrix) \
+  X(gravity) \
+  X(bias) \
+  X(energy) \
+  X(body_rotation) \
+  X(ee_pose) \
+  X(camera_pose) \
+  X(part_points_camera) \
+  X(part_jacobian_camera) \
+  X(euler_rate_matrix) \
+  X(euler_rate_matrix_dot) \
+  X(forward_dynamics) \
+  X(inverse_dynamics) \
   X(inverse_dynamics_derivatives) \
   X(forward_dynamics_derivatives) \
-  X(step)                         \
-  X(step_derivatives)             \
-  X(regressor)                    \
-  X(base_regressor)               \
-  X(base_parameters)              \
+  X(step) \
+  X(step_derivatives) \
+  X(regressor) \
+  X(base_regressor) \
+  X(base_parameters) \
   X(joint_efforts)
 
 /* The index in theta of body `body`'s `field` (ARS_BODY_*). */

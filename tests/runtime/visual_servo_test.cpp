@@ -435,3 +435,48 @@ TEST_CASE("the joint position anchor adds k (q_ref - q), q_ref the integral of q
   bad.position_anchor = -1;
   CHECK(bad.check() == "position_anchor: expected >= 0 1/s (0: off), found -1");
 }
+
+TEST_CASE("a camera mounting offset: the part's pseudo-image and J in the believed camera frame",
+          "[visual_servo][kinematic_error]") {
+  VisualServoOptions o;
+  o.camera_position_offset = Eigen::Vector3d(0.01, -0.02, 0.015);
+  o.camera_rpy_offset = Eigen::Vector3d(0.03, -0.02, 0.05);
+  VisualServo exact(K()), offset(K(), o);
+  // The believed mounting: p_BS + dp, R_BS Rz Ry Rx.
+  const Eigen::Matrix3d R_o = (Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(-0.02, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+  CHECK(offset.p_BS().isApprox(exact.p_BS() + o.camera_position_offset, 1e-15));
+  CHECK(offset.R_BS().isApprox(exact.R_BS() * R_o, 1e-14));
+  std::mt19937 rng(11);
+  const Eigen::Matrix3Xd target = target_points({0.12, 0.0, 0.0});
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::VectorXd xi = random_state(rng, 0.2);
+    offset.compute_error(observe(target, xi), xi.tail(5));
+    // The part's points in the world (true kernels), seen from the believed camera.
+    Eigen::Matrix3d R_WB;
+    K()->body_rotation(xi.data(), R_WB.data());
+    const Eigen::Vector3d p_WS = xi.head<3>() + R_WB * offset.p_BS();
+    const Eigen::Matrix3d R_WS = R_WB * offset.R_BS();
+    const Eigen::Matrix3Xd P_W = part_in_world(xi);
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d expected = R_WS.transpose() * (P_W.col(i) - p_WS);
+      CHECK((offset.state().P_r.col(i) - expected).norm() < 1e-12);
+    }
+    // J's joint columns against finite differences of e over the joints alone (the target's
+    // image does not move).
+    Eigen::VectorXd q_dot(5);
+    for (int j = 0; j < 5; ++j) q_dot(j) = std::uniform_real_distribution<double>(-1, 1)(rng);
+    const double h = 1e-6;
+    const TargetObservation seen = observe(target, xi);
+    offset.compute_error(seen, xi.tail(5) + h * q_dot);
+    const Eigen::VectorXd e_plus = offset.state().e;
+    offset.compute_error(seen, xi.tail(5) - h * q_dot);
+    const Eigen::VectorXd e_minus = offset.state().e;
+    offset.compute_error(seen, xi.tail(5));
+    const Eigen::VectorXd fd = (e_plus - e_minus) / (2 * h);
+    const Eigen::VectorXd predicted = offset.state().J.leftCols(5) * q_dot;
+    CHECK((predicted - fd).norm() < 1e-6 * (1 + fd.norm()));
+  }
+}

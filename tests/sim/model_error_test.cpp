@@ -1,6 +1,9 @@
 // Model error: physical, seeded, about the requested size.
+#include "helpers.hpp"
+#include "sim/metrics.hpp"
 #include "sim/model_error.hpp"
 #include "sim/rng.hpp"
+#include "sim/simulation.hpp"
 
 #include "reference.h"
 
@@ -71,4 +74,32 @@ TEST_CASE("the noise source is standard normal and replays from its seed", "[rng
   }
   CHECK(std::abs(sum / N) < 5 * 2.3e-3);
   CHECK(std::abs(sum2 / N - 1) < 5 * 3.2e-3);
+}
+
+TEST_CASE("kinematic model error: read from the scenario, and the servo ends off by the camera's",
+          "[model_error][kinematic_error]") {
+  const std::string minimal = "name: t\nduration: 1\nreferences: {}\n";
+  const ars::sim::Scenario s = ars::sim::parse_scenario(
+      minimal +
+          "model_error:\n  fraction: 0.1\n  kinematic: {camera_position: [0.01, 0, 0], "
+          "camera_rpy: [0, 0, 0.02], joint_offsets: [0, 0.01, 0, 0, 0]}\n",
+      "x.yaml");
+  CHECK(s.kinematic_error.camera_position.isApprox(Eigen::Vector3d(0.01, 0, 0)));
+  CHECK(s.kinematic_error.camera_rpy.z() == 0.02);
+  CHECK(s.kinematic_error.joint_offsets(1) == 0.01);
+  CHECK_THAT(ars::sim::testing::error_of(minimal +
+                                         "model_error: {kinematic: {joint_offsets: [0.1, 0.2]}}\n"),
+             Catch::Matchers::StartsWith(
+                 "x.yaml:4: model_error.kinematic.joint_offsets: expected a list of 5 numbers"));
+  // Fig. 4 (ideal) with the servo's camera 1 cm off along the body's x axis: the servo puts the
+  // part where the target is in the camera frame it believes, so the part ends about 1 cm off
+  // the target where the exact model reaches 1 mm.
+  ars::sim::Scenario fig4 =
+      ars::sim::load_scenario(ARS_SOURCE_DIR "/scenarios/fig4_visual_servo_ideal.yaml");
+  fig4.kinematic_error.camera_position = Eigen::Vector3d(0.01, 0, 0);
+  ars::sim::Simulation sim(fig4);
+  sim.run();
+  const ars::sim::Summary summary = ars::sim::compute_summary(sim);
+  REQUIRE(summary.visual_servo);
+  CHECK(summary.visual_servo->rms3d_final == Approx(0.01).epsilon(0.2));
 }
