@@ -58,6 +58,10 @@ std::string TaskWeights::check() const {
     return fmt::format("weights.floor: expected in (0, 1], found {}", floor);
   if (!std::isfinite(limit_margin) || limit_margin < 0)
     return fmt::format("weights.limit_margin: expected >= 0 rad, found {}", limit_margin);
+  if (!std::isfinite(direction_horizon) || direction_horizon < 0)
+    return fmt::format("weights.direction_horizon: expected >= 0 s, found {}", direction_horizon);
+  if (!(direction_filter > 0 && direction_filter <= 1))
+    return fmt::format("weights.direction_filter: expected in (0, 1], found {}", direction_filter);
   return {};
 }
 
@@ -97,6 +101,7 @@ VisualServo::VisualServo(const ars_kernels* kernels, VisualServoOptions options)
       reference_(kernels->num_joints),
       anchored_(kernels->num_joints),
       q_ref_(Eigen::VectorXd::Zero(kernels->num_joints)),
+      heading_(Eigen::VectorXd::Constant(kernels->num_joints, -1.0)),
       svd_(2 * kernels->num_points, kernels->num_joints + 4,
            Eigen::ComputeThinU | Eigen::ComputeThinV) {
   if (std::string msg = options_.check(); !msg.empty()) throw std::invalid_argument(msg);
@@ -219,27 +224,57 @@ void VisualServo::task_weights(double error_norm) {
   if (w.input_scale.size() == N_) task_w_.array() *= w.input_scale.array();
 }
 
+namespace {
+
+// How much a joint counts as heading for its nearer limit, from u = horizon / (the time it
+// would take to reach it at its rate): 0 moving away (u <= 0), 1 when it would reach it within
+// the horizon (u >= 1), smooth (C1) between; horizon 0: the hard switch of Chan and Dubey.
+double heading_share(double u, double horizon) {
+  if (horizon <= 0) return u > 0 ? 1.0 : 0.0;
+  const double x = std::clamp(u, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+}  // namespace
+
 void VisualServo::limit_factors(const Eigen::VectorXd& q, const Eigen::VectorXd& direction) {
   VisualServoState& s = state_;
   s.limit_factor.setOnes();
   if (!options_.weights.joint_limits) return;
   const double margin = options_.weights.limit_margin;
+  const double horizon = options_.weights.direction_horizon;
   for (int j = 0; j < n_; ++j) {
     const double a = lower_(j) + margin, b = upper_(j) - margin;
     // No weighting for a joint without limits or with a range narrower than two margins.
     if (!std::isfinite(a) || !std::isfinite(b) || !(b > a)) continue;
     const double qj = q(j), d = direction(j);
-    // Moving towards the nearer limit: dH/dq and the motion have the same sign.
+    // dH/dq has the sign of 2 q - a - b: towards the nearer limit. The rate towards it, and
+    // how far it is (<= 0 at or beyond it).
     const double grad_sign = 2 * qj - a - b;
-    const bool towards = grad_sign * d > 0;
-    if (!towards) continue;
-    if (qj >= b || qj <= a) {
-      s.limit_factor(j) = 0;  // at or beyond the shrunk limit: blocked in that direction
-      continue;
+    const double towards_rate = grad_sign >= 0 ? d : -d;
+    const double distance = grad_sign >= 0 ? b - qj : qj - a;
+    const double u = towards_rate <= 0 ? 0.0
+                     : distance <= 0   ? 1.0
+                     : horizon > 0     ? horizon * towards_rate / distance
+                                       : 1.0;
+    // Low-pass over the frames (a noisy rate flips its sign from frame to frame), except at
+    // or beyond the shrunk limit, where a joint moving towards it is blocked at once.
+    const double raw = heading_share(u, horizon);
+    const double alpha = options_.weights.direction_filter;
+    const double t = distance <= 0 && towards_rate > 0 ? 1.0
+                     : heading_(j) < 0                 ? raw
+                                                       : heading_(j) + alpha * (raw - heading_(j));
+    heading_(j) = t;
+    if (t == 0) continue;
+    // Chan and Dubey's factor, 0 at or beyond the shrunk limit, blended in by t: the factor
+    // changes by at most as much as t does.
+    double chan_dubey = 0;
+    if (distance > 0) {
+      const double dH =
+          (b - a) * (b - a) * grad_sign / (4 * (b - qj) * (b - qj) * (qj - a) * (qj - a));
+      chan_dubey = 1 / (1 + std::abs(dH));
     }
-    const double dH =
-        (b - a) * (b - a) * grad_sign / (4 * (b - qj) * (b - qj) * (qj - a) * (qj - a));
-    s.limit_factor(j) = 1 / (1 + std::abs(dH));
+    s.limit_factor(j) = 1 - t * (1 - chan_dubey);
   }
 }
 
@@ -313,12 +348,13 @@ const Reference& VisualServo::update(const TargetObservation& target, const Meas
   s.lambda = options_.gain(s.error_norm);
   s.target_lost = s.used_points < options_.min_points;
   s.compensation = options_.omega_compensation;
-  if (options_.compensation_depth > 0 && s.used_points > 0) {
-    double z = 0;
-    for (int i = 0; i < m_; ++i) z += s.used(i) ? target.Z(i) : 0.0;
-    z /= s.used_points;
-    s.compensation *= std::min(1.0, options_.compensation_depth / z);
+  s.depth = 0;
+  if (s.used_points > 0) {
+    for (int i = 0; i < m_; ++i) s.depth += s.used(i) ? target.Z(i) : 0.0;
+    s.depth /= s.used_points;
   }
+  if (options_.compensation_depth > 0 && s.used_points > 0)
+    s.compensation *= std::min(1.0, options_.compensation_depth / s.depth);
   if (!s.target_lost) {
     // Pass 1: the task weights alone give the direction each joint would move in.
     task_weights(s.error_norm);

@@ -57,11 +57,24 @@ struct AdaptiveGain {
 ///   `limit_margin`, a joint moving towards a limit weighs 1 / (1 + |dH/dq_i|), which falls to 0
 ///   at the shrunk limit (and stays 0 beyond it); a joint moving away weighs 1. The direction is
 ///   that of the unlimited solution (a first pass with limit_i = 1), so it needs no memory.
+///   "Towards" is graded, so that W does not jump when a joint's direction reverses: with tau the
+///   time the joint would take to reach its shrunk limit at its first-pass rate, t =
+///   smoothstep(direction_horizon / tau) in [0, 1] (0 moving away, 1 within the horizon or at
+///   the limit), low-passed over the frames (direction_filter), and the factor is
+///   1 - t (1 - 1 / (1 + |dH/dq_i|)).
 struct TaskWeights {
   double error_half = 0.3;       ///< ||e|| at which the UAV and the arm weigh the same
   double floor = 0.02;           ///< the smallest task weight of either group, in (0, 1]
   double limit_margin = 0.0873;  ///< rad (5 deg): W_ii = 0 this far inside each joint limit
-  bool joint_limits = true;      ///< false: no limit factor (tests show what it prevents)
+  /// s: a joint that would reach its shrunk limit within this time at its rate is weighted
+  /// fully (0: the hard switch; with direction_filter 1 too, Chan and Dubey's scheme as
+  /// published, whose W jumps when a joint near a limit reverses).
+  double direction_horizon = 100.0;
+  /// The share of the change of t that one frame applies (a first-order low-pass over the
+  /// frames, so a noisy rate that flips sign does not flip W; 1: none). At or beyond the
+  /// shrunk limit a joint moving towards it is blocked at once.
+  double direction_filter = 0.2;
+  bool joint_limits = true;  ///< false: no limit factor (tests show what it prevents)
   /// A fixed factor per input (n + 4: joints, v_S x y z, omega_z; empty: all 1). 0 takes an
   /// input out of the servo, e.g. a UAV in position hold with only the arm servoed.
   Eigen::VectorXd input_scale;
@@ -155,6 +168,7 @@ struct VisualServoState {
   Eigen::Vector2d omega_bar = Eigen::Vector2d::Zero();  ///< measured (omega_x, omega_y) in S
   double rho = 1;                                       ///< the UAV's share of the task weights
   double compensation = 1;          ///< the share of Lbar_omega omega_bar compensated this frame
+  double depth = 0;                 ///< the target's mean measured depth over the used pairs, m
   Eigen::VectorXd W;                ///< diagonal of W, n + 4 (joints, then v_S x y z, omega_z)
   Eigen::VectorXd limit_factor;     ///< the joint-limit factors of W, n
   Eigen::VectorXd singular_values;  ///< of J W^1/2, descending, 2m
@@ -226,8 +240,9 @@ class VisualServo {
   Eigen::VectorXd lower_, upper_, velocity_, rest_;
   VisualServoState state_;
   Reference reference_;
-  Reference anchored_;     // reference_ with the joints' rates anchored (anchor())
-  Eigen::VectorXd q_ref_;  // the anchor's joint position reference, rad
+  Reference anchored_;       // reference_ with the joints' rates anchored (anchor())
+  Eigen::VectorXd q_ref_;    // the anchor's joint position reference, rad
+  Eigen::VectorXd heading_;  // per joint, the filtered share t of W's limit factor (-1: none yet)
 
   // Preallocated work space.
   Eigen::VectorXd xi_, task_w_, Wsqrt_, rhs_, xi_N_, base_;

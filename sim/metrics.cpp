@@ -1,6 +1,7 @@
 #include "sim/metrics.hpp"
 
 #include "io/json.hpp"
+#include "sim/deviations.hpp"
 
 #include <fmt/format.h>
 
@@ -37,7 +38,8 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
   const size_t t_col = log.column("t"), e_col = log.column("e_norm"),
                max_col = log.column("err3d_max"), u_col = log.column("u"),
                sat_col = log.column("saturation"), cond_col = log.column("condition_JW"),
-               w_omega_col = log.column("W_omega_z_S");
+               w_omega_col = log.column("W_omega_z_S"), depth_col = log.column("Z_mean"),
+               used_col = log.column("used_points");
   const LogGroup &attitude = log.group("attitude"), &p_col = log.group("p"),
                  &vref_col = log.group("v_ref"), &wq_col = log.group("W_q"),
                  &wv_col = log.group("W_v"), &err_col = log.group("err3d"), &q_col = log.group("q"),
@@ -64,6 +66,7 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
       started = true;
       const Eigen::Vector3d p(log.at(r, p_col[0]), log.at(r, p_col[1]), log.at(r, p_col[2]));
       out.initial_distance = (p - centroid).norm();
+      out.initial_depth = log.at(r, depth_col);
       out.error3d_start = log.at(r, max_col);
       out.error_norm_start = log.at(r, e_col);  // the servo's first update is logged in its row
     }
@@ -74,6 +77,11 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
                                  std::abs(log.at(r, pitch_col)) * 180 / M_PI});
     out.max_condition = std::max(out.max_condition, log.at(r, cond_col));
     if (log.at(r, sat_col) < 1) ++saturated;
+    // W is held between frames: a change from one row to the next is a frame's step.
+    if (r > 0 && log.at(r, used_col) > 0 && log.at(r - 1, used_col) > 0)
+      for (int j = 0; j < n; ++j)
+        out.max_weight_step = std::max(out.max_weight_step,
+                                       std::abs(log.at(r, wq_col[j]) - log.at(r - 1, wq_col[j])));
     if (log.at(r, max_col) >= v.tolerance) last_above = t;
     double wu = 0, wa = 0;
     for (int k = 0; k < 3; ++k) wu += log.at(r, wv_col[k]) / 4;
@@ -204,6 +212,11 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   j["file"] = s.file;
   j["model"] = s.model;
   j["integral_terms"] = s.integral;
+  // What ran differently from the paper (sim/deviations.cpp), with the justification's file.
+  Json deviations = Json::array();
+  for (const ActiveDeviation& d : active_deviations(s))
+    deviations.push_back({{"id", d.id}, {"what", d.what}, {"justification", d.link}});
+  j["deviations_from_paper"] = deviations;
   const runtime::Gains& gains = sim.controller().gains();
   j["gains"] = {{"preset", s.gains_preset},
                 {"k1", gains.outer.k1},
@@ -303,6 +316,7 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
     Json vj;
     vj["servo_start_s"] = v.servo_start;
     vj["initial_distance_m"] = v.initial_distance;
+    vj["initial_depth_m"] = v.initial_depth;
     vj["target_points_W"] = targets;
     vj["camera"] = {{"fx", vs.camera.fx}, {"fy", vs.camera.fy},       {"cx", vs.camera.cx},
                     {"cy", vs.camera.cy}, {"width", vs.camera.width}, {"height", vs.camera.height}};
@@ -332,6 +346,7 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
     vj["frames_with_lost_points"] = v.frames_with_lost_points;
     vj["max_condition"] = v.max_condition;
     vj["saturated_share"] = v.saturated_share;
+    vj["max_weight_step"] = v.max_weight_step;
     j["visual_servo"] = vj;
   }
   j["timing"] = {{"steps", sim.steps()},

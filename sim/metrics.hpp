@@ -58,6 +58,7 @@ struct JointRange {
 struct VisualServoMetrics {
   double servo_start = 0;       ///< s (after the warm-up)
   double initial_distance = 0;  ///< |p_WB - the target's centroid| at the start, m
+  double initial_depth = 0;     ///< the target's mean measured depth at the servo's start, m
   double error_norm_start = 0, error_norm_end = 0;  ///< ||e||
   double error3d_start = 0, error3d_end = 0;        ///< max over the points of |p_ri - p_oi|, m
   double tolerance = 0;                             ///< m, from the scenario
@@ -79,6 +80,7 @@ struct VisualServoMetrics {
   long frames = 0, frames_with_lost_points = 0;
   double max_condition = 0;    ///< of J W^1/2 over the frames
   double saturated_share = 0;  ///< share of control steps whose command was scaled down
+  double max_weight_step = 0;  ///< largest change of a joint's W entry from a frame to the next
 };
 
 /// Every metric of a run.

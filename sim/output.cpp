@@ -106,11 +106,11 @@ const char* const kStackMargins = "set lmargin 12\nset rmargin 12\n";
 
 // The visual servo's plots in the paper's terms (Figs. 4, 5): the image error and the gain,
 // the 3D error, the weights W, the image-plane trajectories, the 3D paths and the joints
-// against their limits. `events` marks the payload events on the time axes. Appends the PNG
+// against their limits. `axis_marks` sets the time axes (span, events, warm-up). Appends the PNG
 // names to `files`. The servo's columns are 0 until its first update (used_points = 0, and
 // the warm-up of a scenario with one): those rows plot as undefined (1/0), not as zeros.
 std::string visual_servo_plots(const Simulation& sim, const std::string& title,
-                               const std::string& events, std::vector<std::string>& files) {
+                               const std::string& axis_marks, std::vector<std::string>& files) {
   const Log& log = sim.log();
   const VisualServoScenario& vs = sim.scenario().visual_servo;
   const CameraIntrinsics& K = sim.camera()->intrinsics();
@@ -148,19 +148,7 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
       v_min = std::min(v_min, v), v_max = std::max(v_max, v);
     }
   }
-  // The time axes: the run's span, the events and the servo's start (labelled along its line,
-  // on the warm-up's side, where the servo's signals are not drawn).
-  const double t_end = sim.outcome().diverged && log.rows()
-                           ? log.at(log.rows() - 1, log.column("t"))
-                           : sim.scenario().duration;
-  std::string time_marks = std::string(kResetAxes) + events;
-  if (t_end > 0) time_marks += fmt::format("set xrange [0:{:.6g}]\n", t_end);
-  if (vs.warmup > 0)
-    time_marks += fmt::format(
-        "set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb "
-        "'dark-green'\nset label 'servo starts' at {0},graph 0.5 center "
-        "rotate by 90 offset -1.5,0 tc rgb 'dark-green'\n",
-        vs.warmup);
+  const std::string time_marks = std::string(kResetAxes) + axis_marks;
   std::string gp;
   // Plots of the servo's own signals need at least two decimated rows of them (EVERY = 10);
   // gnuplot stops the script at a plot with no defined point.
@@ -202,12 +190,11 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
 
   // The 3D distance between each part point and its target point.
   files.push_back("error_3d.png");
-  gp += out_file("error_3d.png") + time_marks;
-  gp += fmt::format("set title '{}: 3D error between the part points and the target points'\n",
-                    title);
-  gp +=
-      "set logscale y\nset format y '%g'\nset ylabel '|p_ri - p_oi| [m] (log)'\n"
-      "set key bottom center\n";
+  gp += out_file("error_3d.png") + time_marks + kStackMargins;
+  gp += fmt::format(
+      "set multiplot layout 2,1 title '{}: 3D error between the part points and the target "
+      "points'\n",
+      title);
   {
     std::string s = "plot ";
     for (int i = 1; i <= m; ++i)
@@ -215,10 +202,17 @@ std::string visual_servo_plots(const Simulation& sim, const std::string& title,
           "{0}'log.csv' every EVERY using 1:(${1}>0?${1}:1/0) with lines lw 2 {2} "
           "title 'point {3}'",
           i > 1 ? ", " : "", gcol(err3d, i - 1), colour(i), i);
+    // On a linear scale first, as the paper plots it; then on a log scale, which shows the
+    // last millimetres and the tolerance.
+    gp += "set ylabel '|p_ri - p_oi| [m]'\nset key top right\n" + s + "\n";
     s += fmt::format(", {} with lines dt 2 lw 2 lc rgb 'red' title 'tolerance {} m'", vs.tolerance,
                      vs.tolerance);
-    gp += s + "\n";
+    gp +=
+        "set logscale y\nset format y '%g'\nset ylabel '|p_ri - p_oi| [m] (log)'\n"
+        "set key bottom center\n" +
+        s + "\n";
   }
+  gp += "unset multiplot\n";
 
   if (servo_ran) {
     // The weights W of (30): the UAV's entries fall, the arm's rise as the part nears the
@@ -405,10 +399,28 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   const bool grasp = !sc.events.empty();
   if (grasp) files.push_back("grasp.png");
   if (sc.flip.enabled) files.push_back("flip.png");
+  // The payload events, marked "OG" (object grasped) as in the paper's Fig. 3.
   std::string events;
   for (const PayloadEvent& e : sc.events)
-    events += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'gray40'\n",
-                          e.time);
+    events += fmt::format(
+        "set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lc rgb 'gray40'\n"
+        "set label 'OG' at {0},graph 0.92 offset 0.6,0 tc rgb 'gray25'\n",
+        e.time);
+  // The whole-run time axes: from 0 to where the data end (the duration, or the time a
+  // diverged run stopped), the events, and the servo's start after a warm-up (labelled along
+  // its line, on the warm-up's side, where the servo's signals are not drawn).
+  const double t_end =
+      sim.outcome().diverged && log.rows() ? log.at(log.rows() - 1, log.column("t")) : sc.duration;
+  std::string axis = events;
+  if (t_end > 0) axis += fmt::format("set xrange [0:{:.6g}]\n", t_end);
+  if (sim.servo() && sc.visual_servo.warmup > 0)
+    axis += fmt::format(
+        "set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb "
+        "'dark-green'\nset label 'servo starts' at {0},graph 0.5 center "
+        "rotate by 90 offset -1.5,0 tc rgb 'dark-green'\n",
+        sc.visual_servo.warmup);
+  const bool references = !sim.servo();  // sinusoidal references: their tracking errors
+  if (references) files.push_back("tracking_error.png");
 
   std::string gp;
   gp +=
@@ -424,7 +436,7 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   gp += out_file("velocity.png");
   gp +=
       fmt::format("set multiplot layout 4,1 title '{}: velocities (true) and references'\n", title);
-  gp += events;
+  gp += axis;
   // The columns, by name, once.
   const LogGroup &v = log.group("v"), &v_meas = log.group("v_meas"), &v_ref = log.group("v_ref");
   const LogGroup &qdot = log.group("qdot"), &qdot_ref = log.group("qdot_ref");
@@ -447,17 +459,39 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
     gp += plot_lines({{qdot[j - 1], "true"}, {qdot_ref[j - 1], "reference"}});
   }
   gp += "unset multiplot\n";
-  // Thrust.
+  // The tracking errors of Fig. 2, where the curves above lie on top of each other.
+  if (references) {
+    gp += out_file("tracking_error.png");
+    gp += fmt::format("set multiplot layout 2,1 title '{}: tracking errors (true - reference)'\n",
+                      title);
+    gp += "set ylabel 'UAV [m/s], [rad/s]'\n";
+    std::string s = "plot ";
+    for (int a = 0; a < 3; ++a)
+      s += fmt::format("{}'log.csv' every EVERY using 1:(${}-${}) with lines lw 2 title 'v_{}'",
+                       a ? ", " : "", v[a] + 1, v_ref[a] + 1,
+                       a == 0   ? "x"
+                       : a == 1 ? "y"
+                                : "z");
+    s += fmt::format(", '' every EVERY using 1:(${}-${}) with lines lw 2 title 'omega_z'\n",
+                     log.column("omega_z_W") + 1, log.column("omega_ref_z_W") + 1);
+    gp += s + "set ylabel 'joints [rad/s]'\n";
+    s = "plot ";
+    for (int j = 1; j <= n; ++j)
+      s += fmt::format("{}'log.csv' every EVERY using 1:(${}-${}) with lines lw 2 title 'qdot_{}'",
+                       j > 1 ? ", " : "", qdot[j - 1] + 1, qdot_ref[j - 1] + 1, j);
+    gp += s + "\nunset multiplot\n";
+  }
+  // Thrust, the UAV's body torques and the arm's joint torques, one panel each.
   gp += out_file("thrust.png");
-  gp += "set size 1,1\nset multiplot layout 2,1 title '" + title + ": thrust and torques'\n";
+  gp += "set size 1,1\nset multiplot layout 3,1 title '" + title + ": thrust and torques'\n";
   gp += "set ylabel 'u [N]'\n";
   gp += plot_lines({{u, "thrust u"}});
-  gp += "set ylabel 'torque [N m]'\n";
   {
-    std::vector<std::pair<size_t, std::string>> cols;
-    for (size_t k = 0; k < 3; ++k) cols.push_back({gamma[k], log.columns()[gamma[k]].name});
-    for (int j = 1; j <= n; ++j) cols.push_back({tau[j - 1], log.columns()[tau[j - 1]].name});
-    gp += plot_lines(cols);
+    std::vector<std::pair<size_t, std::string>> uav, arm;
+    for (size_t k = 0; k < 3; ++k) uav.push_back({gamma[k], log.columns()[gamma[k]].name});
+    for (int j = 1; j <= n; ++j) arm.push_back({tau[j - 1], log.columns()[tau[j - 1]].name});
+    gp += "set ylabel 'UAV torque [N m]'\n" + plot_lines(uav);
+    gp += "set ylabel 'joint torque [N m]'\n" + plot_lines(arm);
   }
   gp += "unset multiplot\n";
   // Attitude and joint angles.
@@ -509,7 +543,7 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   }
   // The grasp: v_z error, thrust and joint-rate errors around the first event (Fig. 3).
   // The visual servo's own plots (Figs. 4, 5).
-  if (sim.servo() && sim.camera()) gp += visual_servo_plots(sim, title, events, files);
+  if (sim.servo() && sim.camera()) gp += visual_servo_plots(sim, title, axis, files);
   if (grasp) {
     const PayloadEvent& e = sc.events.front();
     gp += out_file("grasp.png") + kResetAxes + events;

@@ -3,6 +3,7 @@
 #include "sim/data_dir.hpp"
 
 #include "sim/criteria.hpp"
+#include "sim/deviations.hpp"
 
 #include <fmt/format.h>
 
@@ -43,7 +44,8 @@ const std::vector<Experiment>& experiments() {
        {},
        "## Velocity control (section V.A)\n\n",
        {{"velocity.png", "Fig. 2: velocities against their references"},
-        {"joint_rates.png", "Fig. 2: joint rates against their references"}}},
+        {"joint_rates.png", "Fig. 2: joint rates against their references"},
+        {"tracking_error.png", "Fig. 2: the tracking errors"}}},
       {"fig3",
        "fig3_velocity_robust.yaml",
        nullptr,
@@ -114,8 +116,8 @@ const std::vector<Experiment>& experiments() {
        true,
        [](S, int) {
          return std::string(
-             "The same campaign under the paper's law: the joints on q_dot* alone, without the "
-             "joint position anchor");
+             "The same campaign without the joint position anchor (the joints on q_dot* "
+             "alone), every other deviation kept");
        },
        {{"(not in the paper)", reached}},
        nullptr,
@@ -132,6 +134,41 @@ const std::vector<Experiment>& experiments() {
        {{"(not in the paper)", reached}},
        nullptr,
        {{"campaign.png", "per-seed RMS 3D error, no anchor, alpha_r 100 on the joints"}}},
+      {"fig4_paper_law",
+       "fig4_visual_servo_ideal.yaml",
+       paper_law,
+       false,
+       [](S, int) { return std::string("Fig. 4 under the paper's law"); },
+       {},
+       "## The paper's law exactly as written\n\n"
+       "(30) with no joint position anchor, the gyro term compensated in full (c = 1), an "
+       "undamped weighted pseudo-inverse, no pose-hold warm-up and no bounds on the commands; W "
+       "stays the project's (the paper defers its design). docs/visual-servo.md, \"Why c = 1 "
+       "fails here\", measures why it does not converge from 5 m.\n\n",
+       {{"error_3d.png", "Fig. 4 under the paper's law: 3D error"},
+        {"thrust.png", "Fig. 4 under the paper's law: thrust and torques"}},
+       "fig4",
+       "The paper's law exactly as written (no anchor, c = 1, no damping, no warm-up, no "
+       "command bounds)"},
+      {"fig5_paper_law",
+       "fig5_visual_servo_robust.yaml",
+       paper_law,
+       false,
+       [](S, int) { return std::string("Fig. 5 under the paper's law"); },
+       {},
+       nullptr,
+       {{"error_3d.png", "Fig. 5 under the paper's law: 3D error"}},
+       "fig5"},
+      {"campaign_paper_law_exact",
+       "fig5_visual_servo_robust.yaml",
+       paper_law,
+       true,
+       [](S, int seeds) {
+         return fmt::format("Fig. 5 over {} seeds under the paper's law", seeds);
+       },
+       {{"(not in the paper)", reached}},
+       nullptr,
+       {{"campaign.png", "per-seed RMS 3D error, the paper's law exactly"}}},
   };
   return list;
 }
@@ -174,6 +211,15 @@ namespace {
 
 const char* mark(bool ok) { return ok ? "met" : "**not met**"; }
 
+// The deviations active in a run, each linked to its justification (REPORT.md is one folder
+// below the repository's root).
+std::string deviation_cell(const Scenario& s) {
+  std::string cell;
+  for (const ActiveDeviation& d : active_deviations(s))
+    cell += fmt::format("{}[{}](../{})", cell.empty() ? "" : "; ", d.what, d.link);
+  return cell.empty() ? "none" : cell;
+}
+
 }  // namespace
 
 std::string report_markdown(const std::vector<ExperimentResult>& results) {
@@ -186,19 +232,23 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
     md +=
         "The plant integrated the quaternion-base twin of the model (`--plant-base "
         "quaternion`); the controller, the sensors and the log keep the Euler angles.\n\n";
-  md += "| experiment | the paper's claim | measured here | |\n|---|---|---|---|\n";
+  md +=
+      "| experiment | the paper's claim | measured here | | what ran: deviations from the "
+      "paper |\n|---|---|---|---|---|\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
     const int seeds = r.campaign ? static_cast<int>(r.campaign->runs.size()) : 0;
+    if (e.group) md += fmt::format("| **{}** | | | | |\n", e.group);
     std::string first = fmt::format("{} (`{}/`)", e.title(r.scenario, seeds), e.name);
+    const std::string ran = deviation_cell(r.scenario);
     auto row = [&](const std::string& claim, const std::string& measured, const char* verdict) {
-      md += fmt::format("|{}{} | {} | {} | {} |\n", first.empty() ? "" : " ", first, claim,
-                        measured, verdict);
+      md += fmt::format("|{}{} | {} | {} | {} | {} |\n", first.empty() ? "" : " ", first, claim,
+                        measured, verdict, ran);
       first.clear();
     };
     if (r.run)
       for (const Criterion& c : criteria())
-        if (c.report && e.name == std::string(c.experiment)) {
+        if (c.report && std::string(e.judged_as()) == c.experiment) {
           const Verdict v = c.judge(r.scenario, r.run->summary);
           row(c.claim(r.scenario, r.run->summary), v.measured, mark(v.met));
         }
@@ -208,7 +258,8 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
   md +=
       "\nThe criteria in parentheses are the project's reading of the paper's figures "
       "(sim/criteria.cpp, docs/closed-loop.md, docs/visual-servo.md); the paper gives curves, "
-      "not numbers.\n\n";
+      "not numbers. The last column lists what ran differently from the paper in that row's run "
+      "(sim/deviations.cpp), each linked to its justification.\n\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
     if (e.heading) md += e.heading;

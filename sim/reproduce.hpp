@@ -39,6 +39,12 @@ struct Experiment {
   std::vector<ReportedRow> reported;
   const char* heading;  ///< Markdown before the experiment's figures (nullptr: none)
   std::vector<ReportFigure> figures;
+  /// The experiment whose criteria judge this one's run (nullptr: its own name).
+  const char* criteria_of = nullptr;
+  /// A row group the report's table opens before this experiment (nullptr: none).
+  const char* group = nullptr;
+  /// The experiment whose criteria judge the run.
+  const char* judged_as() const { return criteria_of ? criteria_of : name; }
 };
 
 /// Every experiment, in the order they run and appear in the report.

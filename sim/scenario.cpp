@@ -293,10 +293,13 @@ VisualServoScenario read_visual_servo(const Node& v, int num_points, int kernels
     o.gain.slope_zero = g.get("slope_zero").number(o.gain.slope_zero);
   }
   if (const Node w = v.get("weights"); w.present()) {
-    w.require_keys({"error_half", "floor", "limit_margin", "joint_limits"});
+    w.require_keys({"error_half", "floor", "limit_margin", "direction_horizon", "direction_filter",
+                    "joint_limits"});
     o.weights.error_half = w.get("error_half").number(o.weights.error_half);
     o.weights.floor = w.get("floor").number(o.weights.floor);
     o.weights.limit_margin = w.get("limit_margin").number(o.weights.limit_margin);
+    o.weights.direction_horizon = w.get("direction_horizon").number(o.weights.direction_horizon);
+    o.weights.direction_filter = w.get("direction_filter").number(o.weights.direction_filter);
     o.weights.joint_limits = w.get("joint_limits").boolean(o.weights.joint_limits);
   }
   vs.warmup = v.get("warmup").at_least(0, 0, false, " s");

@@ -29,6 +29,8 @@ std::vector<std::pair<std::string, double>> run_metrics(const sim::Summary& summ
     m.emplace_back("torque_variation_Nm_s", v->torque_variation);
     m.emplace_back("max_condition", v->max_condition);
     m.emplace_back("saturated_share", v->saturated_share);
+    m.emplace_back("initial_depth_m", v->initial_depth);
+    m.emplace_back("max_weight_step", v->max_weight_step);
     return m;
   }
   m.emplace_back("worst_rms_fraction", summary.worst_rms_fraction);

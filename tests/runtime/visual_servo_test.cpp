@@ -435,3 +435,111 @@ TEST_CASE("the joint position anchor adds k (q_ref - q), q_ref the integral of q
   bad.position_anchor = -1;
   CHECK(bad.check() == "position_anchor: expected >= 0 1/s (0: off), found -1");
 }
+
+TEST_CASE("W does not jump when a joint near its limit reverses", "[visual_servo][weights]") {
+  // q2 near its upper limit; the target slides in small steps from where the part would be with
+  // q2 further up to where it would be with q2 further down, so the servo's q2 command reverses
+  // once. With the hard switch of Chan and Dubey (direction_horizon 0) q2's weight jumps between
+  // 1 / (1 + |dH/dq|) and 1 at the reversal; graded (100 s), by less than a tenth of that in
+  // any one update.
+  auto largest_step = [](double horizon, double filter) {
+    VisualServoOptions o;
+    o.weights.direction_horizon = horizon;
+    o.weights.direction_filter = filter;
+    VisualServo vs(K(), o);
+    Eigen::VectorXd xi = Eigen::VectorXd::Zero(11);
+    xi(2) = 0.45;
+    Measurement m(5);
+    m.q << 0, vs.upper()(1) - 0.2, 0.3, -0.9, 0;
+    xi.tail(5) = m.q;
+    double largest = 0, previous = -1, rate_first = 0, rate_last = 0;
+    for (int k = 0; k <= 400; ++k) {
+      const double offset = 0.02 - 0.04 * k / 400.0;  // rad of q2, +0.02 -> -0.02
+      Eigen::VectorXd at = xi;
+      at(7) += offset;
+      const Eigen::Matrix3Xd target = part_in_world(at);
+      vs.update(observe(target, xi), m);
+      const double w = vs.state().limit_factor(1);
+      if (previous >= 0) largest = std::max(largest, std::abs(w - previous));
+      previous = w;
+      (k == 0 ? rate_first : rate_last) = vs.state().xibar_dot_star(1);
+    }
+    // The command did reverse: towards the limit first, away from it at the end.
+    CHECK(rate_first > 0);
+    CHECK(rate_last < 0);
+    return largest;
+  };
+  const double hard = largest_step(0, 1), graded = largest_step(100, 1),
+               defaults = largest_step(100, 0.2);
+  INFO("largest change of q2's limit factor per update: hard switch " << hard << ", graded "
+                                                                      << graded << ", graded and "
+                                                                      << "filtered " << defaults);
+  CHECK(hard > 0.3);
+  CHECK(graded < 0.1);
+  CHECK(defaults < 0.1);
+}
+
+TEST_CASE("W's graded direction: blocks at the limit, 1 moving away, the option checked",
+          "[visual_servo][weights]") {
+  VisualServoOptions o;
+  o.weights.direction_horizon = -1;
+  CHECK_THAT(o.check(), Catch::Contains("weights.direction_horizon: expected >= 0 s, found -1"));
+  o.weights.direction_horizon = 100;
+  CHECK(o.check().empty());
+  o.weights.direction_filter = 0;
+  CHECK_THAT(o.check(), Catch::Contains("weights.direction_filter: expected in (0, 1], found 0"));
+  o.weights.direction_filter = 0.2;
+  // Far from the target the primary task moves q2; q2 just beyond its shrunk upper limit and
+  // commanded up is blocked (0), commanded down is free (1), whatever the horizon.
+  for (double horizon : {0.0, 100.0})
+    for (double push : {0.1, -0.1}) {
+      o.weights.direction_horizon = horizon;
+      VisualServo vs(K(), o);
+      Measurement m(5);
+      m.q << 0, vs.upper()(1) - 0.05, 0.3, -0.9, 0;  // inside the 5 deg margin
+      Eigen::VectorXd xi = Eigen::VectorXd::Zero(11);
+      xi(2) = 0.45;
+      xi.tail(5) = m.q;
+      Eigen::VectorXd at = xi;
+      at(7) += push;
+      vs.update(observe(part_in_world(at), xi), m);
+      INFO("horizon " << horizon << ", push " << push << ": q2's limit factor "
+                      << vs.state().limit_factor(1));
+      if (push > 0)
+        CHECK(vs.state().limit_factor(1) == 0);
+      else
+        CHECK(vs.state().limit_factor(1) == 1);
+    }
+}
+
+TEST_CASE("W's direction filter: a rate that flips sign every frame moves t by its share only",
+          "[visual_servo][weights]") {
+  // q2 0.2 rad inside its shrunk upper limit, commanded alternately up and down each frame
+  // (a noisy rate): unfiltered its factor swings each frame; filtered (0.2) the swing per frame
+  // is at most 0.2 of the unfiltered one once the filter has settled.
+  auto swing = [](double filter) {
+    VisualServoOptions o;
+    o.weights.direction_filter = filter;
+    VisualServo vs(K(), o);
+    Measurement m(5);
+    m.q << 0, vs.upper()(1) - 0.3, 0.3, -0.9, 0;
+    Eigen::VectorXd xi = Eigen::VectorXd::Zero(11);
+    xi(2) = 0.45;
+    xi.tail(5) = m.q;
+    double largest = 0, previous = -1;
+    for (int k = 0; k < 60; ++k) {
+      Eigen::VectorXd at = xi;
+      at(7) += k % 2 ? -0.05 : 0.05;
+      vs.update(observe(part_in_world(at), xi), m);
+      const double f = vs.state().limit_factor(1);
+      if (k >= 30) largest = std::max(largest, std::abs(f - previous));
+      previous = f;
+    }
+    return largest;
+  };
+  const double unfiltered = swing(1), filtered = swing(0.2);
+  INFO("largest swing of q2's limit factor per frame: unfiltered " << unfiltered << ", filtered "
+                                                                   << filtered);
+  CHECK(unfiltered > 0.3);
+  CHECK(filtered < 0.25 * unfiltered);
+}

@@ -2,6 +2,7 @@
 // one table row per report criterion and reported row, each criterion's verdict as it judges
 // the results, and every figure under its experiment's folder.
 #include "sim/criteria.hpp"
+#include "sim/deviations.hpp"
 #include "sim/reproduce.hpp"
 
 #include <catch2/catch.hpp>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 using namespace ars::sim;
+namespace runtime = ars::runtime;
 
 namespace {
 
@@ -64,8 +66,12 @@ TEST_CASE("REPORT.md has a row per report criterion and reported row, judged by 
   const std::string md = report_markdown(results);
   std::istringstream in(md);
   std::vector<std::string> rows;
+  std::vector<std::string> groups;
   for (std::string line; std::getline(in, line);)
-    if (line.rfind("| ", 0) == 0 && line.rfind("| experiment |", 0) != 0) rows.push_back(line);
+    if (line.rfind("| **", 0) == 0)
+      groups.push_back(line);
+    else if (line.rfind("| ", 0) == 0 && line.rfind("| experiment |", 0) != 0)
+      rows.push_back(line);
   size_t k = 0;
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
@@ -76,13 +82,20 @@ TEST_CASE("REPORT.md has a row per report criterion and reported row, judged by 
       REQUIRE(k < rows.size());
       const std::string lead =
           first ? fmt::format("| {} (`{}/`) | ", e.title(r.scenario, 4), e.name) : "| | ";
-      CHECK(rows[k] == lead + claim + " | " + measured + " | " + verdict + " |");
+      const std::string head = lead + claim + " | " + measured + " | " + verdict + " | ";
+      CHECK(rows[k].substr(0, head.size()) == head);
+      // The last cell: every deviation active in the run, linked, or "none".
+      const std::string ran = rows[k].substr(std::min(head.size(), rows[k].size()));
+      const auto active = active_deviations(r.scenario);
+      if (active.empty()) CHECK(ran == "none |");
+      for (const ActiveDeviation& d : active)
+        CHECK_THAT(ran, Catch::Contains(fmt::format("[{}](../{})", d.what, d.link)));
       first = false;
       ++k;
     };
     if (r.run)
       for (const Criterion& c : criteria())
-        if (c.report && e.name == std::string(c.experiment)) {
+        if (c.report && std::string(e.judged_as()) == c.experiment) {
           const Verdict v = c.judge(r.scenario, r.run->summary);
           // The made-up results meet everything but the thrust.
           CHECK(v.met == (std::string(c.id) != "fig3.thrust"));
@@ -93,6 +106,59 @@ TEST_CASE("REPORT.md has a row per report criterion and reported row, judged by 
       CHECK_THAT(md, Catch::Contains(fmt::format("]({}/{})", e.name, f.file)));
   }
   CHECK(k == rows.size());
+  size_t opened = 0;
+  for (const Experiment& e : experiments())
+    if (e.group) {
+      REQUIRE(opened < groups.size());
+      CHECK(groups[opened++] == fmt::format("| **{}** | | | | |", e.group));
+    }
+  CHECK(opened == groups.size());
+  CHECK(opened >= 1);
   CHECK_THAT(md, Catch::Contains("| thrust 21.000 -> 22.766 N, +1.766 N | **not met** |"));
   CHECK_THAT(md, Catch::Contains("3 of 4 reach the target (75%)"));
+}
+
+TEST_CASE("Each run's deviations from the paper come from its scenario, and paper_law removes them",
+          "[report][deviations]") {
+  auto ids = [](const Scenario& s) {
+    std::vector<std::string> out;
+    for (const ActiveDeviation& d : active_deviations(s)) out.push_back(d.id);
+    return out;
+  };
+  using V = std::vector<std::string>;
+  // The velocity experiments run the paper's law and set-up (Fig. 3's error is dynamic only,
+  // as the paper's).
+  CHECK(ids(experiment_scenario(experiment("fig2"))).empty());
+  CHECK(ids(experiment_scenario(experiment("fig3"))).empty());
+  CHECK(ids(experiment_scenario(experiment("fig3_no_integral"))).empty());
+  // Fig. 4 runs with the anchor, the depth-limited c, the damping, the command bounds and W.
+  const Scenario fig4 = experiment_scenario(experiment("fig4"));
+  CHECK(ids(fig4) == V{"anchor", "compensation", "damping", "bounds", "W"});
+  const Scenario fig5 = experiment_scenario(experiment("fig5"));
+  CHECK(ids(fig5) ==
+        V{"anchor", "compensation", "damping", "warmup", "bounds", "W", "model_error"});
+  // The values are the scenario's.
+  CHECK(active_deviations(fig4)[1].what == "c = min(1, 0.45 m / Z)");
+  CHECK(active_deviations(fig5)[3].what == "5 s pose hold first");
+  // The paper's law leaves only what the paper gives no law for (W) and the model error.
+  Scenario law = fig5;
+  paper_law(law);
+  CHECK(ids(law) == V{"W", "model_error"});
+  CHECK(ids(experiment_scenario(experiment("fig4_paper_law"))) == V{"W"});
+  CHECK(ids(experiment_scenario(experiment("campaign_paper_law_exact"))) == V{"W", "model_error"});
+  // Every deviation on at once: paper_law removes each removable one (none is forgotten).
+  Scenario all = fig5;
+  runtime::VisualServoOptions& o = all.visual_servo.options;
+  o.fast_compensation = true, o.secondary_gain = 1, o.omega_compensation = 0.5;
+  o.gain.law = runtime::AdaptiveGain::Law::exponential;
+  all.gains_preset = "tuned.yaml";
+  CHECK(ids(all).size() == deviations().size());
+  paper_law(all);
+  for (const ActiveDeviation& d : active_deviations(all))
+    for (const Deviation& t : deviations())
+      if (std::string(t.id) == d.id) CHECK_FALSE(t.removable);
+  CHECK(ids(all) == V{"W", "gains", "model_error"});
+  // The paper-law rows are judged by the criteria of the run they restate.
+  CHECK(std::string(experiment("fig4_paper_law").judged_as()) == "fig4");
+  CHECK(std::string(experiment("fig4").judged_as()) == "fig4");
 }

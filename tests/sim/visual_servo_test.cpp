@@ -55,6 +55,10 @@ TEST_CASE("Fig. 4: from about 5 m the part reaches the target within 1 mm in 50 
   // W: the UAV's weights start high and fall while the arm's rise (Fig. 4(c)).
   check_criterion("fig4.weights", s, summary);
   check_criterion("fig4.joints_and_view", s, summary);
+  // W moves without jumps: no joint's entry changes by more than 0.05 from a camera frame to
+  // the next (with the hard direction switch, 0.46 in this run).
+  INFO("largest change of a joint's W entry per frame " << v.max_weight_step);
+  CHECK(v.max_weight_step < 0.05);
 }
 
 TEST_CASE(
@@ -74,6 +78,30 @@ TEST_CASE(
   // The part is positioned on the target: RMS 3D error over the last 5 s below 2 cm.
   check_criterion("fig5.positioned", s, summary);
   CHECK(std::isfinite(v.thrust_variation));
+  // Under the image and gyro noise W still moves by at most 0.2 per frame (0.49 with the hard
+  // direction switch).
+  INFO("largest change of a joint's W entry per frame " << v.max_weight_step);
+  CHECK(v.max_weight_step < 0.2);
+}
+
+TEST_CASE("c = 1: the gyro compensation of (30) converges from near the target, not from afar",
+          "[visual_servo][paper_law]") {
+  // Fig. 4 with the gyro term compensated in full (the paper's c = 1), started on the line from
+  // the target to the shipped start: from a depth of 1.3 m it reaches the target, from 2.7 m
+  // it does not (campaigns/fig4_compensation_depth.yaml sweeps the depths; docs/visual-servo.md
+  // "Why c = 1 fails here"). The depth-limited c of the shipped scenario reaches it from both.
+  for (double depth_limit : {0.0, 0.45})
+    for (double scale : {0.3, 0.6}) {
+      Scenario s = fig4();
+      s.position = Eigen::Vector3d(-1.0, 0.8, 4.6) * scale;
+      s.visual_servo.options.compensation_depth = depth_limit;
+      Outcome o;
+      const VisualServoMetrics v = run(s, &o);
+      INFO("compensation_depth " << depth_limit << ", start depth " << v.initial_depth
+                                 << " m: RMS 3D error over the last 5 s " << v.rms3d_final);
+      REQUIRE_FALSE(o.diverged);
+      CHECK(v.reached == (depth_limit > 0 || scale < 0.5));
+    }
 }
 
 TEST_CASE("equal seeds give byte-identical visual-servo logs, another seed differs",
