@@ -158,10 +158,11 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const ars::gen::DescriptionError& e) {
-    fmt::print(stderr, "ars-gen: error: {}\n", e.what());
+    fmt::print(stderr, "ars-gen: error: {}\n", ars::io::one_line(e.what()));
     return 1;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "ars-gen: error: {}: {}\n", args.description, e.what());
+    fmt::print(stderr, "ars-gen: error: {}\n",
+               ars::io::one_line(args.description + ": " + e.what()));
     return 1;
   }
 }

@@ -7,6 +7,7 @@
 // one line of stderr and exit non-zero.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -17,8 +18,16 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// "FILE:LINE: KEY: WHAT" (":LINE" left out when line is 0, "KEY: " when key is empty).
+/// "FILE:LINE: KEY: WHAT" (":LINE" left out when line is 0, "KEY: " when key is empty), on one
+/// line whatever the parts hold (one_line).
 std::string located(const std::string& file, int line, const std::string& key,
                     const std::string& what);
+
+/// `text` on one line: newlines, tabs and other control characters written as \n, \t, \xNN.
+std::string one_line(const std::string& text);
+
+/// Text quoted from an input for a message: one_line, and at most `max` characters (then
+/// "...").
+std::string excerpt(const std::string& text, std::size_t max = 80);
 
 }  // namespace ars::io

@@ -89,7 +89,7 @@ std::string describe(const YAML::Node& node) {
     case YAML::NodeType::Sequence:
       return fmt::format("a list of {}", node.size());
     case YAML::NodeType::Scalar:
-      return fmt::format("'{}'", node.Scalar());
+      return fmt::format("'{}'", excerpt(node.Scalar()));
     case YAML::NodeType::Null:
       return "nothing";
     default:
@@ -149,8 +149,8 @@ void Node::require_keys(std::initializer_list<const char*> keys, const std::stri
       if (const std::string fix = closest(name, allowed); !fix.empty())
         hints += (hints.empty() ? "" : "; ") + fmt::format("did you mean '{}'?", fix);
       Node(node_, key_, key_line, source_)
-          .fail(fmt::format("expected one of {}, found unknown key '{}'{}", join(keys), name,
-                            hints.empty() ? "" : "; " + hints));
+          .fail(fmt::format("expected one of {}, found unknown key '{}'{}", join(keys),
+                            excerpt(name), hints.empty() ? "" : "; " + hints));
     }
     if (!seen.insert(name).second)
       Node(it->second, key_.empty() ? name : key_ + "." + name, key_line, source_)

@@ -528,6 +528,8 @@ TEST_CASE("hardening 8: special files, folders, documents, overflows and long na
       write(dir / "far_urdf.yaml",
             "name: far\nbody: {mass: 1.0, inertia: {ixx: 0.01, iyy: 0.01, izz: 0.02}}\n"
             "arm: {urdf: far.urdf, root_link: root, tip_link: l1}\n");
+  // A key that spans lines (a broken quote): still one line, the key shown escaped.
+  const fs::path multiline = write(dir / "multiline.yaml", tiny() + "\"x\\ny\": 1\n");
   const std::string long_name(300, 'a');
   const fs::path long_yaml = write(dir / "long.yaml", tiny({{"NAME", long_name}}));
   const std::vector<Case> cases = {
@@ -544,6 +546,10 @@ TEST_CASE("hardening 8: special files, folders, documents, overflows and long na
       {urdf_yaml.string(), urdf_far.string() + ":5: joint 'j1': <origin xyz>: expected a position "
                                                "within +-1e+06 m in each coordinate, found [0, "
                                                "1e+160, 0]"},
+      {multiline.string(), multiline.string() + ":22: (top level): expected one of name, "
+                                                "gravity, body, camera, arm, end_effector, "
+                                                "part_points, payload, urdf, base_link, tip_link, "
+                                                "base, extends, found unknown key 'x\\ny'"},
       {long_yaml.string(), long_yaml.string() + ":1: name: expected a name of at most 64 "
                                                 "characters (it names files and C symbols), "
                                                 "found 300 characters"},
