@@ -8,6 +8,7 @@
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
 
+#include <csignal>
 #include <functional>
 #include <string>
 #include <vector>
@@ -22,12 +23,18 @@ struct RunResult {
   double wall_seconds = 0;
   std::string dir;           ///< where log.csv, summary.json and the plots are
   std::string plot_message;  ///< which plots were written, or why not
+  std::vector<std::string> plots_failed;  ///< the plots asked for that gnuplot did not write
 };
 
 /// Runs `scenario` and writes dir/log.csv, dir/summary.json and (when `plots`) the PNG plots,
-/// each atomically. `progress(t, duration)` as in Simulation::run.
+/// each atomically, and removes the outputs (run_output_files) of a previous run in dir that
+/// this one did not write. `progress(t, duration)` as in Simulation::run.
+/// Refuses (ScenarioError, with the numbers) a run whose log.csv would not fit the free space
+/// of dir's file system, before it starts. `stop`: Simulation::set_stop_flag (may be null); an
+/// interrupted run writes its log up to there and a summary that says so.
 RunResult run_and_write(const Scenario& scenario, const std::string& dir, bool plots,
-                        const std::function<void(double, double)>& progress = {});
+                        const std::function<void(double, double)>& progress = {},
+                        const volatile std::sig_atomic_t* stop = nullptr);
 
 /// `scenario` over seeds 1..`seeds` (noise and model error drawn anew from each) on `jobs`
 /// threads per rank (0: one per core) into `dir` (runs.csv, summary.json, journal.tsv, plots):

@@ -11,8 +11,9 @@
 // scenario over seeds 1..N and writes DIR/summary.json, runs.csv, journal.tsv, plots; reproduce
 // runs the paper's four experiments (scenarios/fig2..fig5) and the Fig. 5 campaign into DIR
 // and writes DIR/REPORT.md. Exit status: 0 when the runs completed, 3 when a run diverged
-// (its log up to that point is still written), 2 for bad usage or input (one line on stderr,
-// io/cli.hpp).
+// (its log up to that point is still written), 6 when a plot could not be written (a warning
+// on stderr names it; the log and summary are written), 2 for bad usage or input (one line on
+// stderr, io/cli.hpp). --quiet prints nothing but errors and warnings, in every command.
 #include "io/cli.hpp"
 #include "sim/campaign/cli.hpp"
 #include "sim/campaign/engine.hpp"
@@ -28,6 +29,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
@@ -36,6 +38,10 @@
 #include <unistd.h>
 
 namespace {
+
+// The signal that asked the run to stop (SIGINT, SIGTERM), or 0.
+volatile std::sig_atomic_t g_stop = 0;
+void request_stop(int signo) { g_stop = signo; }
 
 void print_run(const ars::sim::RunResult& run) {
     fmt::print("ars sim {}: {:.1f} s simulated in {:.2f} s wall ({:.0f}x real time){}\n",
@@ -81,13 +87,15 @@ void print_run(const ars::sim::RunResult& run) {
 struct SimArgs {
   std::string scenario_path, out_dir, gains_path;
   bool no_integral = false, no_plots = false, quiet = false;
+  std::vector<std::string> library_dirs;
 };
 
 CLI::App* add_sim(CLI::App& app, SimArgs& a) {
   CLI::App* sim = app.add_subcommand(
       "sim",
       "Runs the closed loop of a scenario file (scenarios/*.yaml) and writes DIR/log.csv,\n"
-      "DIR/summary.json and PNG plots. Exit status 3: the run diverged (its log is kept).");
+      "DIR/summary.json and PNG plots. Exit status 3: the run diverged (its log is kept); 6: a\n"
+      "plot could not be written (named on stderr).");
   sim->add_option("SCENARIO", a.scenario_path, "the scenario file")->required()->type_name("FILE");
   sim->add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
   sim->add_option("--gains", a.gains_path,
@@ -95,7 +103,10 @@ CLI::App* add_sim(CLI::App& app, SimArgs& a) {
       ->type_name("FILE");
   sim->add_flag("--no-integral", a.no_integral, "zero alpha1, alpha2 and alpha_r");
   sim->add_flag("--no-plots", a.no_plots, "write no PNG plots");
-  sim->add_flag("--quiet", a.quiet, "no progress on stderr");
+  sim->add_flag("--quiet", a.quiet, "print nothing but errors and warnings");
+  sim->add_option("--library-dir", a.library_dirs,
+                  "refuse a scenario's model_library outside DIR (repeatable): a library's code runs when it is loaded")
+      ->type_name("DIR");
   return sim;
 }
 
@@ -104,6 +115,7 @@ int sim_command(const SimArgs& args) {
                     &gains_path = args.gains_path;
   const bool integral = !args.no_integral, plots = !args.no_plots, quiet = args.quiet;
   try {
+    if (!args.library_dirs.empty()) ars::sim::restrict_model_libraries(args.library_dirs);
     ars::sim::Scenario scenario = ars::sim::load_scenario(scenario_path);
     if (!gains_path.empty()) {
       scenario.gains = ars::sim::load_gains(gains_path);
@@ -119,12 +131,28 @@ int sim_command(const SimArgs& args) {
       fmt::print(stderr, "{}ars sim {}: t = {:5.1f} / {:.1f} s ({:3.0f}%){}", tty ? "\r" : "",
                  scenario.name, t, duration, 100 * t / duration, tty ? "" : "\n");
     };
-    const ars::sim::RunResult run = ars::sim::run_and_write(scenario, out_dir, plots, progress);
+    // SIGINT or SIGTERM: the run stops at the next step and writes what it has.
+    struct sigaction action {};
+    action.sa_handler = request_stop;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(SIGINT, &action, nullptr);
+    ::sigaction(SIGTERM, &action, nullptr);
+    const ars::sim::RunResult run =
+        ars::sim::run_and_write(scenario, out_dir, plots, progress, &g_stop);
     if (!quiet && tty) fmt::print(stderr, "\n");
-    print_run(run);
+    if (!quiet) print_run(run);
     if (run.outcome.diverged) {
       fmt::print(stderr, "ars sim: {}: {}\n", scenario_path, run.outcome.message);
       return 3;
+    }
+    if (run.outcome.interrupted) {
+      fmt::print(stderr, "ars sim: {}: {}; the log up to there is in {}\n", scenario_path,
+                 run.outcome.message, out_dir);
+      return 128 + static_cast<int>(g_stop);
+    }
+    if (!run.plots_failed.empty()) {
+      fmt::print(stderr, "ars sim: warning: {}\n", run.plot_message);
+      return 6;
     }
     return 0;
   } catch (const std::exception& e) {
@@ -157,7 +185,7 @@ CLI::App* add_reproduce(CLI::App& app, ReproduceArgs& a) {
       ->check(ars::io::positive_integer())
       ->type_name("N")
       ->capture_default_str();
-  reproduce->add_flag("--quiet", a.quiet, "no progress on stderr");
+  reproduce->add_flag("--quiet", a.quiet, "print nothing but errors and warnings");
   return reproduce;
 }
 
@@ -169,7 +197,7 @@ int reproduce_command(const ReproduceArgs& args) {
     // The experiments of sim/reproduce.cpp, in order; REPORT.md from their results.
     const auto& list = ars::sim::experiments();
     std::vector<ars::sim::ExperimentResult> results;
-    bool diverged = false;
+    bool diverged = false, plots_failed = false;
     for (size_t k = 0; k < list.size(); ++k) {
       const ars::sim::Experiment& e = list[k];
       auto run_progress = [&](double t, double duration) {
@@ -184,14 +212,19 @@ int reproduce_command(const ReproduceArgs& args) {
       };
       results.push_back(
           ars::sim::run_experiment(e, out_dir, seeds, run_progress, campaign_progress));
-      if (results.back().run) print_run(*results.back().run);
-      if (results.back().campaign)
+      if (results.back().run && !quiet) print_run(*results.back().run);
+      if (results.back().run && !results.back().run->plots_failed.empty()) {
+        fmt::print(stderr, "ars reproduce: warning: {}: {}\n", e.name,
+                   results.back().run->plot_message);
+        plots_failed = true;
+      }
+      if (results.back().campaign && !quiet)
         print_campaign(*results.back().campaign, out_dir + "/" + e.name);
       diverged = diverged || results.back().diverged();
     }
     ars::sim::write_file_atomically(out_dir + "/REPORT.md", ars::sim::report_markdown(results));
-    fmt::print("ars reproduce: the report is {}/REPORT.md\n", out_dir);
-    return diverged ? 3 : 0;
+    if (!quiet) fmt::print("ars reproduce: the report is {}/REPORT.md\n", out_dir);
+    return diverged ? 3 : plots_failed ? 6 : 0;
   } catch (const std::exception& e) {
     fmt::print(stderr, "ars reproduce: {}\n", e.what());
     return 2;

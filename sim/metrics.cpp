@@ -225,6 +225,7 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
                       {"total_mass_true_kg", m_true},
                       {"total_mass_controller_kg", sim.controller().model().total_mass()}};
   j["outcome"] = {{"diverged", o.diverged},
+                  {"interrupted", o.interrupted},
                   {"message", o.message},
                   {"end_time_s", o.end_time},
                   {"duration_s", s.duration}};

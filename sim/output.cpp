@@ -49,7 +49,8 @@ std::string csv_text(const Simulation& sim) {
   out += fmt::format("# model error fraction {}, integral terms {}; frames: W world (z up), B body, "
                      "S camera; references held at the camera rate\n",
                      s.model_error, s.integral ? "on" : "off");
-  if (sim.outcome().diverged) out += "# " + sim.outcome().message + "\n";
+  if (sim.outcome().diverged || sim.outcome().interrupted)
+    out += "# " + sim.outcome().message + "\n";
   const std::vector<LogColumn>& columns = log.columns();
   for (size_t c = 0; c < columns.size(); ++c) {
     if (c) out += ',';
@@ -488,30 +489,47 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   write_file_atomically(dir + "/plots.gp", gp);
   const std::string cmd =
       fmt::format("cd '{}' && gnuplot plots.gp > .gnuplot.log 2>&1", dir);
-  if (std::system(cmd.c_str()) != 0) {
-    // No half-written temporaries left behind.
-    for (const std::string& f : files) {
-      std::error_code ec;
-      std::filesystem::remove(dir + "/." + f + ".tmp", ec);
-    }
-    result.message = fmt::format("plots skipped: gnuplot failed (see {}/.gnuplot.log)", dir);
-    return result;
-  }
+  const bool gnuplot_ok = std::system(cmd.c_str()) == 0;
+  // Every plot gnuplot wrote goes into place; the ones it did not are named.
   std::string written;
   for (const std::string& f : files) {
     std::error_code ec;
-    std::filesystem::rename(dir + "/." + f + ".tmp", dir + "/" + f, ec);
-    if (ec) {
-      result.message = fmt::format("plots skipped: gnuplot wrote no {}", f);
-      return result;
+    const std::string tmp = dir + "/." + f + ".tmp";
+    if (gnuplot_ok && std::filesystem::file_size(tmp, ec) > 0 && !ec) {
+      std::filesystem::rename(tmp, dir + "/" + f, ec);
+      if (!ec) {
+        written += (written.empty() ? "" : ", ") + f;
+        result.produced.push_back(f);
+        continue;
+      }
     }
-    written += (written.empty() ? "" : ", ") + f;
+    std::filesystem::remove(tmp, ec);  // no half-written temporaries left behind
+    result.failed.push_back(f);
+  }
+  if (!result.failed.empty()) {
+    std::string failed;
+    for (const std::string& f : result.failed) failed += (failed.empty() ? "" : ", ") + f;
+    result.message = fmt::format("plots failed: {} ({}; see {}/.gnuplot.log){}", failed,
+                                 gnuplot_ok ? "gnuplot wrote no image" : "gnuplot failed", dir,
+                                 written.empty() ? "" : "; written: " + written);
+    result.produced.push_back("plots.gp");
+    result.produced.push_back(".gnuplot.log");
+    return result;
   }
   std::error_code ec;
   std::filesystem::remove(dir + "/.gnuplot.log", ec);
   result.written = true;
+  result.produced.push_back("plots.gp");
   result.message = "plots: " + written;
   return result;
+}
+
+const std::vector<std::string>& run_output_files() {
+  static const std::vector<std::string> files = {
+      "log.csv",     "summary.json",     "plots.gp",   ".gnuplot.log",   "velocity.png",
+      "joint_rates.png", "thrust.png",   "attitude.png", "grasp.png",   "visual_error.png",
+      "error_3d.png", "weights.png",     "image.png",  "paths_3d.png",   "joints.png"};
+  return files;
 }
 
 }  // namespace ars::sim

@@ -7,6 +7,7 @@
 #include "sim/simulation.hpp"
 
 #include <string>
+#include <vector>
 
 namespace ars::sim {
 
@@ -22,6 +23,8 @@ std::string csv_text(const Simulation& sim);
 struct PlotResult {
   bool written = false;
   std::string message;  ///< which files, or why they were skipped
+  std::vector<std::string> failed;    ///< the plots gnuplot did not write
+  std::vector<std::string> produced;  ///< the files of the run's folder it did write
 };
 
 /// Renders the PNG plots of `dir`/log.csv into `dir` with gnuplot (velocity.png,
@@ -31,7 +34,12 @@ struct PlotResult {
 /// weights.png (W's UAV and arm entries, rho_uav), image.png (s_o and s_r in pixels),
 /// paths_3d.png (UAV and end effector in W, the target's points) and joints.png (the joints
 /// against their limits); the first, third and fourth only once the servo has run.
-/// When gnuplot is missing or fails, returns written = false and says so; never throws.
+/// When gnuplot is missing, returns written = false and says so; when it fails, names the plots
+/// it did not write in `failed` (the ones it did are in place). Never throws.
 PlotResult write_plots(const Simulation& sim, const std::string& dir);
+
+/// Every file name a run writes into its folder (log.csv, summary.json, plots.gp, every plot):
+/// the outputs a run owns. A run removes those of a previous run it did not write itself.
+const std::vector<std::string>& run_output_files();
 
 }  // namespace ars::sim

@@ -1,5 +1,6 @@
 #include "sim/scenario.hpp"
 
+#include "io/json.hpp"
 #include "io/yaml.hpp"
 #include "reference.h"
 #include "runtime/geometry.hpp"
@@ -87,9 +88,79 @@ std::string known_models() {
   return names;
 }
 
+namespace {
+std::vector<std::string>& library_folders() {
+  static std::vector<std::string> folders;
+  return folders;
+}
+}  // namespace
+
+void restrict_model_libraries(const std::vector<std::string>& folders) {
+  const std::lock_guard<std::mutex> lock(loaded_mutex());
+  library_folders().clear();
+  for (const std::string& f : folders) {
+    std::error_code ec;
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(f, ec);
+    library_folders().push_back(ec ? f : canonical.string());
+  }
+}
+
 std::string load_model_library(const std::string& path, const std::string& name) {
+  namespace fs = std::filesystem;
   if (name == "reference") return "expected a model name other than the built-in 'reference'";
   const std::string symbol = "ars_" + name + "_kernels";
+  // Before anything of the library runs (dlopen runs its constructors): where it is, that it
+  // is a file, and that its manifest (NAME.json, beside it as ars-gen and ars_add_model put
+  // it) names this model and this build's kernel ABI.
+  std::error_code ec;
+  const fs::path real = fs::weakly_canonical(path, ec);
+  {
+    std::vector<std::string> folders;
+    {
+      const std::lock_guard<std::mutex> lock(loaded_mutex());
+      folders = library_folders();
+    }
+    if (!folders.empty()) {
+      bool inside = false;
+      std::string list;
+      for (const std::string& f : folders) {
+        const fs::path rel = real.lexically_relative(f);
+        inside = inside || (!ec && !rel.empty() && *rel.begin() != "..");
+        list += (list.empty() ? "" : ", ") + f;
+      }
+      if (!inside)
+        return fmt::format("expected a library inside the folders --library-dir allows ({}), "
+                           "found '{}'",
+                           list, ec ? path : real.string());
+    }
+  }
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::is_regular_file(st))
+    return fmt::format("expected a shared library of generated kernels, found {} at '{}'",
+                       ec || !fs::exists(st) ? "none" : fs::is_directory(st) ? "a directory"
+                                                                             : "a special file",
+                       path);
+  const std::string manifest_path = (fs::path(path).parent_path() / (name + ".json")).string();
+  try {
+    const io::Json manifest = io::read_json(manifest_path, "model manifest");
+    const io::Json& m_name =
+        io::json_member(manifest, "name", "a string", &io::Json::is_string, manifest_path, "name");
+    const io::Json& abi = io::json_member(manifest, "kernel_abi_version", "a number",
+                                          &io::Json::is_number_integer, manifest_path,
+                                          "kernel_abi_version");
+    if (m_name.get<std::string>() != name)
+      return fmt::format("expected the manifest of model '{}' beside '{}', found model '{}' in "
+                         "'{}'",
+                         name, path, m_name.get<std::string>(), manifest_path);
+    if (abi.get<int>() != ARS_KERNELS_ABI_VERSION)
+      return fmt::format("expected kernels of ABI version {} in '{}', found version {} in its "
+                         "manifest '{}' (regenerate them with this ars-gen)",
+                         ARS_KERNELS_ABI_VERSION, path, abi.get<int>(), manifest_path);
+  } catch (const io::InputError& e) {
+    return fmt::format("expected the model's manifest beside the library (written with it by "
+                       "ars-gen), found: {}",
+                       e.what());
+  }
   void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
     const char* why = ::dlerror();
@@ -306,10 +377,11 @@ Scenario read_scenario(const Node& top) {
   s.description = top.get("description").string("");
   s.model = top.get("model").string("reference");
   if (const Node lib = top.get("model_library"); lib.present()) {
-    // Relative to the scenario file, like every path in it.
+    // Relative to the scenario file, like every path in it, and made absolute: a bare name
+    // must not go through the system's library search path.
     std::filesystem::path path = lib.string("");
     if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
-    s.model_library = path.lexically_normal().string();
+    s.model_library = std::filesystem::absolute(path).lexically_normal().string();
     if (std::string why = load_model_library(s.model_library, s.model); !why.empty()) lib.fail(why);
   }
   const ars_kernels* kernels = find_model(s.model);
@@ -351,7 +423,17 @@ Scenario read_scenario(const Node& top) {
     i.require_keys({"position", "attitude", "q"});
     if (i.get("position").present()) s.position = i.get("position").vector(3);
     if (i.get("attitude").present()) s.attitude = i.get("attitude").vector(3);
-    if (i.get("q").present()) s.q0 = i.get("q").vector(n);
+    if (const Node q = i.get("q"); q.present()) {
+      s.q0 = q.vector(n);
+      // Inside the model's joint limits (a continuous joint has none).
+      std::vector<double> lower(static_cast<size_t>(n)), upper(lower), velocity(lower);
+      kernels->joint_limits(lower.data(), upper.data(), velocity.data());
+      for (int j = 0; j < n; ++j)
+        if (!(s.q0(j) >= lower[j] && s.q0(j) <= upper[j]))
+          q.fail(fmt::format("expected joint {} ('{}') within its limits [{:.6g}, {:.6g}] rad, "
+                             "found {:.6g}",
+                             j + 1, kernels->joint_names[j], lower[j], upper[j], s.q0(j)));
+    }
   }
   if (const Node v = top.get("visual_servo"); v.present()) {
     s.visual_servo = read_visual_servo(v, kernels->num_points, n);
@@ -391,7 +473,11 @@ Scenario read_scenario(const Node& top) {
     for (const Node& item : ev.items()) {
       item.require_keys({"time", "payload_mass"});
       PayloadEvent p;
-      p.time = item.required("time", "a time in s").at_least(0, 0, false, " s");
+      const Node time = item.required("time", "a time in s");
+      p.time = time.at_least(0, 0, false, " s");
+      if (p.time >= s.duration)
+        time.fail(fmt::format("expected a time within the run, [0, {}) s (duration), found {}",
+                              s.duration, p.time));
       p.mass = item.required("payload_mass", "a mass in kg").at_least(0, 0, false, " kg");
       s.events.push_back(p);
     }
@@ -411,6 +497,10 @@ Scenario read_scenario(const Node& top) {
   if (const Node m = top.get("metrics"); m.present()) {
     m.require_keys({"transient", "tolerance", "recovery_limit", "thrust_window", "thrust_lag"});
     s.metrics.transient = m.get("transient").at_least(s.metrics.transient, 0, false, " s");
+    if (s.metrics.transient >= s.duration)
+      m.get("transient").fail(fmt::format("expected a transient shorter than the run's duration "
+                                          "{} s (the RMS is taken after it), found {}",
+                                          s.duration, s.metrics.transient));
     s.metrics.tolerance = m.get("tolerance").at_least(s.metrics.tolerance, 0, true, "");
     s.metrics.recovery_limit =
         m.get("recovery_limit").at_least(s.metrics.recovery_limit, 0, true, " s");

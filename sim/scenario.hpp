@@ -132,9 +132,16 @@ const ars_kernels* find_model(const std::string& name);
 /// The names find_model() knows, comma-separated.
 std::string known_models();
 /// Loads the generated kernels of model `name` from a shared library (ars_add_model(... MODULE),
-/// or `cc -O2 -shared -fPIC NAME.c -o libars_model_NAME.so`): its `ars_NAME_kernels` table,
-/// of this build's kernel ABI, then known to find_model(name). The library stays loaded.
+/// or `cc -O2 -shared -fPIC NAME.c -o libars_model_NAME.so` beside ars-gen's NAME.json): its
+/// `ars_NAME_kernels` table, of this build's kernel ABI, then known to find_model(name). The
+/// library stays loaded. Loading a library runs its code: before that, the library must lie in
+/// a folder restrict_model_libraries() allows (when it was called), be a regular file, and
+/// have its manifest NAME.json beside it naming the model and this build's kernel ABI.
 /// Returns an empty string, or why it cannot (one clause: expected ..., found ...).
 std::string load_model_library(const std::string& path, const std::string& name);
+
+/// From now on load_model_library() refuses libraries outside `folders` (none: any folder);
+/// the commands' --library-dir DIR.
+void restrict_model_libraries(const std::vector<std::string>& folders);
 
 }  // namespace ars::sim

@@ -4,6 +4,8 @@
 
 #include <Eigen/Geometry>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -80,7 +82,28 @@ Simulation::Simulation(const Scenario& scenario)
   hold_q_ = measurement_.q;
   if (servo_) servo_->reset_anchor(hold_q_);  // the anchor holds the start posture first
   define_columns();
+  // The log's rows are reserved up front (the loop never allocates): refuse a run whose log
+  // cannot be held, with the numbers, instead of failing with std::bad_alloc.
+  const std::size_t bytes = log_bytes_in_memory();
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0 &&
+      bytes / static_cast<std::size_t>(page) > static_cast<std::size_t>(pages))
+    throw ScenarioError(fmt::format(
+        "{}: duration: expected a run whose log fits the memory ({:.3g} GB), found {} s at "
+        "{} Hz: {} rows of {} columns, {:.3g} GB with log.csv's text",
+        scenario.file.empty() ? "(scenario)" : scenario.file,
+        static_cast<double>(pages) * static_cast<double>(page) / 1e9, scenario.duration,
+        scenario.control_rate, total_steps_ + 1, log_.columns().size(),
+        static_cast<double>(bytes) / 1e9));
   log_.reserve(static_cast<size_t>(total_steps_ + 1));
+}
+
+// 8 bytes a value in memory, and log.csv's text built beside it (about 13 bytes a value).
+std::size_t Simulation::log_bytes_in_memory() const {
+  return static_cast<std::size_t>(total_steps_ + 1) * log_.columns().size() * (8 + 13);
+}
+std::size_t Simulation::log_bytes_on_disk() const {
+  return static_cast<std::size_t>(total_steps_ + 1) * log_.columns().size() * 13 + 4096;
 }
 
 void Simulation::define_columns() {
@@ -157,6 +180,16 @@ void Simulation::update_point_errors() {
 bool Simulation::step() {
   if (ended_) return false;
   const double t = static_cast<double>(k_) * dt_;
+  if (stop_ && *stop_ && k_ > 0) {
+    // The rows up to the previous step are the log; formatting allocates, on the way out only.
+    outcome_.interrupted = true;
+    outcome_.message = fmt::format("interrupted at t = {:.3f} s (signal {}) before the end of the "
+                                   "run at {} s",
+                                   outcome_.end_time, static_cast<int>(*stop_),
+                                   scenario_.duration);
+    ended_ = true;
+    return false;
+  }
   outcome_.end_time = t;
 
   // Events: the payload attaches to the plant only; the controller is not told.

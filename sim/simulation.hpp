@@ -15,6 +15,8 @@
 
 #include <Eigen/Core>
 
+#include <csignal>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -33,7 +35,8 @@ struct Channel {
 /// How a run ended.
 struct Outcome {
   bool diverged = false;
-  std::string message;  ///< when diverged: the time, the cause and the state
+  bool interrupted = false;  ///< stopped by a signal (SIGINT, SIGTERM) before the end
+  std::string message;  ///< when diverged or interrupted: the time, the cause (and the state)
   double end_time = 0;  ///< s, the last logged time
 };
 
@@ -79,6 +82,12 @@ class Simulation {
   double dt() const { return dt_; }
   /// Turns the per-step log on (default) or off (benchmarks: the loop alone).
   void set_logging(bool on) { logging_ = on; }
+  /// A flag a signal handler sets (non-zero: stop): the run then ends at the next control step
+  /// as interrupted, with its log up to there. Read once per step, no allocation.
+  void set_stop_flag(const volatile std::sig_atomic_t* flag) { stop_ = flag; }
+  /// The bytes the run's log holds in memory and in log.csv (about), before it starts.
+  std::size_t log_bytes_in_memory() const;
+  std::size_t log_bytes_on_disk() const;
   /// The number of control steps taken.
   long steps() const { return k_; }
   /// The visual servo and the camera (scenarios with visual_servo; nullptr otherwise).
@@ -123,6 +132,7 @@ class Simulation {
   Outcome outcome_;
   bool ended_ = false;
   bool logging_ = true;
+  const volatile std::sig_atomic_t* stop_ = nullptr;
 };
 
 }  // namespace ars::sim

@@ -8,6 +8,7 @@
 
 #include "io/cli.hpp"
 #include "sim/campaign/engine.hpp"
+#include "sim/scenario.hpp"
 
 #include <fmt/format.h>
 
@@ -77,7 +78,10 @@ CLI::App* add_campaign(CLI::App& app, CampaignArgs& a) {
       ->check(ars::io::positive_integer())
       ->type_name("J");
   c->add_flag("--resume", a.resume, "keep the runs of DIR/journal.tsv, run the missing ones");
-  c->add_flag("--quiet", a.quiet, "no progress on stderr");
+  c->add_flag("--quiet", a.quiet, "print nothing but errors and warnings");
+  c->add_option("--library-dir", a.library_dirs,
+                "refuse a scenario's model_library outside DIR (repeatable): a library's code runs when it is loaded")
+      ->type_name("DIR");
   return c;
 }
 
@@ -87,6 +91,7 @@ int campaign_command(const CampaignArgs& args) {
   const int seeds = args.seeds, jobs = args.jobs;
   const bool quiet = args.quiet, resume = args.resume;
   try {
+    if (!args.library_dirs.empty()) sim::restrict_model_libraries(args.library_dirs);
     const auto parse_start = std::chrono::steady_clock::now();
     Campaign c;
     if (is_campaign_file(file)) {
@@ -136,7 +141,7 @@ int campaign_command(const CampaignArgs& args) {
                  c.name, r.missing.size(), c.runs(), list, r.missing.size() > 50 ? ", ..." : "");
       return 5;
     }
-    print_result(c, r, out_dir);
+    if (!quiet) print_result(c, r, out_dir);
     return 0;
   } catch (const std::exception& e) {
     if (root) fmt::print(stderr, "ars campaign: {}\n", e.what());

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <vector>
 
 namespace ars::campaign {
 
@@ -13,6 +14,7 @@ struct CampaignArgs {
   std::string file, out_dir;
   int seeds = 0, jobs = 0;  ///< 0: the campaign file's seeds (or 20) / one thread per core
   bool quiet = false, resume = false;
+  std::vector<std::string> library_dirs;  ///< --library-dir: the folders model_library may name
 };
 
 /// Adds the subcommand `campaign` to `app` (io/cli.hpp parses it).

@@ -151,14 +151,14 @@ TEST_CASE("over 3 MPI ranks the outputs are those of one process, byte for byte"
   const fs::path d = fresh("mpi");
   write_campaign(d / "c.yaml");
   const Result one = run(kArs + " campaign " + (d / "c.yaml").string() + " --out " +
-                             (d / "one").string() + " --jobs 1 --quiet",
+                             (d / "one").string() + " --jobs 1",
                          d);
   INFO(one.err);
   REQUIRE(one.status == 0);
   CHECK_THAT(one.out, Catch::Contains("on 1 rank(s) x 1 thread(s)"));
   const Result three =
       run(mpiexec + " --oversubscribe --allow-run-as-root -np 3 " + kArs + " campaign " +
-              (d / "c.yaml").string() + " --out " + (d / "three").string() + " --jobs 1 --quiet",
+              (d / "c.yaml").string() + " --out " + (d / "three").string() + " --jobs 1",
           d);
   INFO(three.err);
   REQUIRE(three.status == 0);
@@ -180,6 +180,7 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   // A 1.5 s copy of Fig. 3, two training seeds, two Ipopt iterations of a forward stencil.
   std::string text = slurp(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
   text.replace(text.find("duration: 50"), 12, "duration: 1.5");
+  text.replace(text.find("{time: 9,"), 9, "{time: 1,");  // the grasp within the run
   std::ofstream(d / "short.yaml") << text;
   std::ofstream(d / "job.yaml") << "name: short\n"
                                    "scenarios: [short.yaml]\n"

@@ -35,7 +35,7 @@ TEST_CASE("ars sim writes the log, the summary and says what it did", "[cli]") {
   const fs::path d = fresh("ok");
   write(d / "s.yaml", "name: short\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n");
   const Result r = run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() +
-                           " --no-plots --quiet", d);
+                           " --no-plots", d);
   CHECK(r.status == 0);
   CHECK_THAT(r.out, Catch::Contains("ars sim short: 0.5 s simulated"));
   const std::string csv = slurp(d / "out" / "log.csv");
@@ -79,7 +79,7 @@ TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and ex
   s.replace(s.find("duration: 50"), 12, "duration: 2");
   write(d / "short.yaml", s);
   const Result ok = run("campaign " + (d / "short.yaml").string() + " --seeds 2 --jobs 2 --out " +
-                            (d / "out").string() + " --quiet",
+                            (d / "out").string(),
                         d);
   INFO(ok.err);
   CHECK(ok.status == 0);
@@ -121,7 +121,7 @@ TEST_CASE("ars campaign runs seeds in parallel; its bad input is one line and ex
             "duration: 3");
   write(d / "velocity.yaml", v);
   const Result velocity = run("campaign " + (d / "velocity.yaml").string() + " --seeds 2 --out " +
-                                  (d / "v").string() + " --quiet",
+                                  (d / "v").string(),
                               d);
   INFO(velocity.err);
   CHECK(velocity.status == 0);
@@ -149,10 +149,11 @@ TEST_CASE("ars and every subcommand answer --help with their usage on stdout, ex
     CHECK_THAT(top.out, Catch::Contains(std::string("\n  ") + sub + " "));
   // Each subcommand's own usage, with its options (the spellings the README documents).
   const std::vector<std::pair<std::string, std::vector<std::string>>> usage = {
-      {"sim", {"SCENARIO", "--out", "--gains", "--no-integral", "--no-plots", "--quiet"}},
-      {"campaign", {"FILE", "--out", "--seeds", "--jobs", "--resume", "--quiet"}},
+      {"sim", {"SCENARIO", "--out", "--gains", "--no-integral", "--no-plots", "--quiet",
+               "--library-dir DIR"}},
+      {"campaign", {"FILE", "--out", "--seeds", "--jobs", "--resume", "--quiet", "--library-dir"}},
       {"reproduce", {"--out", "--seeds", "--quiet"}},
-      {"tune", {"JOB", "--out", "--quiet"}}};
+      {"tune", {"JOB", "--out", "--quiet", "--library-dir"}}};
   for (const auto& [sub, options] : usage) {
     for (const char* help : {" --help", " -h"}) {
       INFO(sub << help);
@@ -176,8 +177,8 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
       {"simulate", "ars: expected one of sim, campaign, reproduce, tune, found unknown command "
                    "'simulate'; see ars --help"},
       {"sim s.yaml --out o --bogus",
-       "ars sim: expected one of --out, --gains, --no-integral, --no-plots, --quiet, found "
-       "unknown option '--bogus'; see ars sim --help"},
+       "ars sim: expected one of --out, --gains, --no-integral, --no-plots, --quiet, "
+       "--library-dir, found unknown option '--bogus'; see ars sim --help"},
       {"sim --out o", "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
       {"sim s.yaml", "ars sim: --out: expected DIR (required), found none; see ars sim --help"},
       {"sim s.yaml --out", "ars sim: --out: expected DIR, found none; see ars sim --help"},
@@ -215,8 +216,8 @@ TEST_CASE("ars-tune is ars tune: the same usage and errors", "[cli]") {
                                " 2>" + (d / "stderr").string()).c_str());
   CHECK(WIFEXITED(bad));
   CHECK(WEXITSTATUS(bad) == 2);
-  CHECK(slurp(d / "stderr") == "ars-tune: expected one of --out, --quiet, found unknown option "
-                               "'--bogus'; see ars-tune --help\n");
+  CHECK(slurp(d / "stderr") == "ars-tune: expected one of --out, --quiet, --library-dir, found "
+                               "unknown option '--bogus'; see ars-tune --help\n");
 }
 
 TEST_CASE("options keep their spellings: --out=DIR and --out DIR alike", "[cli]") {

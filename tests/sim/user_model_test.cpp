@@ -65,13 +65,17 @@ TEST_CASE("a scenario flies a user's model loaded from its shared library", "[sc
 
 TEST_CASE("model_library errors are one line naming file, line, key, expectation, finding",
           "[scenario][user_model]") {
-  CHECK_THAT(error_of(z1_hover("no_such_lib.so"), "tests/x.yaml"),
-             Catch::Matchers::StartsWith("tests/x.yaml:3: model_library: expected a shared library "
-                                         "of generated kernels, found 'tests/no_such_lib.so' ("));
-  // The library is there but is another model's: its table has another name.
+  // Resolved beside the scenario, as an absolute path (never through the library search path).
+  CHECK(error_of(z1_hover("no_such_lib.so"), "tests/x.yaml") ==
+        "tests/x.yaml:3: model_library: expected a shared library of generated kernels, found "
+        "none at '" + (std::filesystem::current_path() / "tests/no_such_lib.so").string() + "'");
+  // The library is there but is another model's: no manifest of that model beside it, and the
+  // library is not loaded.
+  const std::string module_dir = std::filesystem::path(ARS_Z1_QUAD_MODULE).parent_path().string();
   CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "my_arm"), "tests/x.yaml") ==
-        "tests/x.yaml:3: model_library: expected the symbol ars_my_arm_kernels (the kernels of "
-        "model 'my_arm') in '" + std::string(ARS_Z1_QUAD_MODULE) + "', found none");
+        "tests/x.yaml:3: model_library: expected the model's manifest beside the library (written "
+        "with it by ars-gen), found: " + module_dir + "/my_arm.json: expected a readable model "
+        "manifest, found none");
   CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "reference"), "tests/x.yaml") ==
         "tests/x.yaml:3: model_library: expected a model name other than the built-in 'reference'");
   // A file that is not a shared library at all.
@@ -79,6 +83,8 @@ TEST_CASE("model_library errors are one line naming file, line, key, expectation
   std::filesystem::create_directories(dir);
   const std::string text_file = (dir / "not_a_library.so").string();
   std::ofstream(text_file) << "not ELF\n";
+  std::ofstream(dir / "z1_quad.json") << "{\"name\": \"z1_quad\", \"kernel_abi_version\": "
+                                      << ARS_KERNELS_ABI_VERSION << "}\n";
   CHECK_THAT(error_of(z1_hover(text_file), "tests/x.yaml"),
              Catch::Matchers::StartsWith("tests/x.yaml:3: model_library: expected a shared library "
                                          "of generated kernels, found '" + text_file + "' ("));

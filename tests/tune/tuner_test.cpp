@@ -18,11 +18,13 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   const fs::path dir = fs::path(ARS_BINARY_DIR) / "tests" / "tune_job_test";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // A 1.5 s copy of the Fig. 3 scenario (no grasp: it is at 9 s).
+  // A 1.5 s copy of the Fig. 3 scenario, its grasp moved from 9 s to 1 s (an event must lie
+  // within the run).
   std::ifstream in(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string from = "duration: 50", to = "duration: 1.5";
   text.replace(text.find(from), from.size(), to);
+  text.replace(text.find("{time: 9,"), 9, "{time: 1,");
   std::ofstream(dir / "short.yaml") << text;
   std::ofstream(dir / "job.yaml")
       << "name: short\n"
@@ -39,8 +41,8 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   CHECK(r.bound_holds);
   CHECK(r.constraints.hold(r.tuning.gains.outer));
   CHECK(r.workspace.beta > 0);
-  // The scenario's 150 g grasp (at 9 s, after this short run ends) is still in the workspace:
-  // the bound covers every payload the scenario can carry, and it is the worst case.
+  // The scenario's 150 g grasp is in the workspace: the bound covers every payload the scenario
+  // can carry, and it is the worst case.
   CHECK(r.workspace.payload_beta == 0.15);
   CHECK(r.tuning.cost <= r.tuning.start_cost);
   REQUIRE(r.held_out.size() == 1);
