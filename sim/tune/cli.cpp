@@ -11,6 +11,7 @@
 #include "sim/tune/cli.hpp"
 
 #include "sim/campaign/engine.hpp"
+#include "sim/scenario.hpp"
 #include "sim/tune/job.hpp"
 #include "sim/tune/report.hpp"
 #include "sim/tune/tuner.hpp"
@@ -27,7 +28,10 @@ namespace {
 void add_options(CLI::App& app, TuneArgs& a) {
   app.add_option("JOB", a.job_path, "the tuning job (jobs/*.yaml)")->required()->type_name("FILE");
   app.add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
-  app.add_flag("--quiet", a.quiet, "no Ipopt log, no progress");
+  app.add_flag("--quiet", a.quiet, "print nothing but errors and warnings (no Ipopt log)");
+  app.add_option("--library-dir", a.library_dirs,
+                 "refuse a scenario's model_library outside DIR (repeatable): a library's code runs when it is loaded")
+      ->type_name("DIR");
 }
 
 constexpr const char* kDescription =
@@ -60,12 +64,14 @@ int tune_command(const TuneArgs& args) {
     // Under MPI every rank runs the same optimiser on the same costs (the evaluations spread over
     // the ranks, sim/campaign/engine.hpp); rank 0 alone prints and writes.
     const bool root = campaign::rank() == 0;
+    if (!args.library_dirs.empty()) sim::restrict_model_libraries(args.library_dirs);
     ars::tune::Job job = ars::tune::load_job(job_path);
     if (quiet || !root) job.ipopt.print_level = 0;
     const ars::tune::JobResult r = ars::tune::run_job(job, quiet || !root ? nullptr : stderr);
     if (!root) return r.bound_holds ? 0 : 3;
     const std::string files = ars::tune::write_outputs(r, out_dir);
-    fmt::print("ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "
+    if (!quiet)
+      fmt::print("ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "
                "diverged with the tuned gains); (38) with "
                "margin {:.3g}: {} (slacks {:.4f}, {:.4f}, {:.4f}); Ipopt {} after {} iterations; "
                "job wall time {:.1f} s\n  outputs in {}: {}\n",

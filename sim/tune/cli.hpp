@@ -4,12 +4,14 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <vector>
 
 namespace ars::tune {
 
 struct TuneArgs {
   std::string job_path, out_dir;
   bool quiet = false;
+  std::vector<std::string> library_dirs;  ///< --library-dir: the folders model_library may name
 };
 
 /// Adds the subcommand `tune` (JOB.yaml --out DIR [--quiet]) to `app`.

@@ -133,6 +133,13 @@ Job read_job(const Node& top) {
     t.require_keys({"seeds", "duration"});
     job.training_seeds = t.required("seeds", "a list of seeds").seeds();
     job.training_duration = t.get("duration").in_range(0, 0, 1e6, "a duration >= 0 s");
+    // It shortens the training runs; it cannot lengthen one.
+    for (const sim::Scenario& sc : job.scenarios)
+      if (job.training_duration > sc.duration)
+        t.get("duration").fail(fmt::format("expected a duration <= {} s (the duration of scenario "
+                                           "'{}': training runs are shortened, never lengthened), "
+                                           "found {}",
+                                           sc.duration, sc.name, job.training_duration));
   }
   {
     const Node h = top.required("held_out", "the held-out seeds");
@@ -169,8 +176,9 @@ Job read_job(const Node& top) {
       if (b.size() != 2) item.expected("[lower, upper]");
       var->lower = b[0].number();
       var->upper = b[1].number();
-      if (!(var->lower > 0) || !(var->upper >= var->lower))
-        item.fail(fmt::format("expected bounds 0 < lower <= upper (the tuner works on log(gain)), "
+      if (!(var->lower > 0) || !(var->upper > var->lower))
+        item.fail(fmt::format("expected bounds 0 < lower < upper (the tuner works on log(gain); a "
+                              "gain held fixed is set in the scenario's gains, not in vary), "
                               "found [{}, {}]", var->lower, var->upper));
       job.variables.push_back(*var);
     }

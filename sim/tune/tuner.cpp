@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 namespace ars::tune {
 
@@ -97,7 +98,23 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   problem.gradient = job.gradient;
   problem.ipopt = job.ipopt;
   const auto t_tune = std::chrono::steady_clock::now();
-  out.tuning = solve(problem, progress);
+  try {
+    out.tuning = solve(problem, progress);
+  } catch (const InfeasibleError&) {
+    throw;
+  } catch (const std::runtime_error&) {
+    // A training run that diverges at the starting gains gives the tuner nothing to start
+    // from: it is named (scenario, seed, time, cause) as ars sim names a divergence.
+    const std::vector<RunCost> start = objective.runs(job.start);
+    for (size_t i = 0; i < start.size(); ++i)
+      if (start[i].diverged) {
+        const sim::Scenario& run = objective.scenarios()[i];
+        throw std::runtime_error(fmt::format(
+            "{}: the starting gains fail on training run {} of {} (scenario '{}', seed {}): {}",
+            job.file, i + 1, start.size(), run.name, run.seed, start[i].message));
+      }
+    throw;
+  }
   out.tuning_wall = since(t_tune);
   out.bound_holds = out.constraints.hold(out.tuning.gains.outer);
 

@@ -80,8 +80,8 @@ TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
   CHECK(error_of(job("", "{\"alpha_r[8]\": [1, 2]}")) ==
         "j.yaml:5: vary.alpha_r[8]: expected an index in [0, 7] (3 + 5 joints), found 8");
   CHECK(error_of(job("", "{k1: [0, 2]}")) ==
-        "j.yaml:5: vary.k1: expected bounds 0 < lower <= upper (the tuner works on log(gain)), "
-        "found [0, 2]");
+        "j.yaml:5: vary.k1: expected bounds 0 < lower < upper (the tuner works on log(gain); a "
+        "gain held fixed is set in the scenario's gains, not in vary), found [0, 2]");
   CHECK(error_of(job("", "{k1: 3}")) == "j.yaml:5: vary.k1: expected a list, found '3'");
   CHECK(error_of(job("stability: {margin: 1.5}\n")) ==
         "j.yaml:6: stability.margin: expected a margin in [0, 0.99], found 1.5");
