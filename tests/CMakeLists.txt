@@ -31,6 +31,13 @@ endif()
 ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOAT MODULE
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
+# The 7-joint arm of one whole-system URDF, for the derivative and regressor kernels' tests.
+ars_add_model(seven_joint_arm DESCRIPTION ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.yaml
+              DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.urdf)
+# The Z1 model on the quaternion base (models/z1_quad_quat.yaml extends z1_quad.yaml).
+ars_add_model(z1_quad_quat DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad_quat.yaml
+              DEPENDS ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
+
 ars_add_test_suite(ars_generator_tests generator LIBS ars::generator)
 # The hardening tests compile what ars-gen wrote with this build's compilers.
 get_target_property(ars_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
@@ -39,6 +46,8 @@ target_compile_definitions(ars_generator_tests PRIVATE ARS_CC="${CMAKE_C_COMPILE
   ARS_CXX="${CMAKE_CXX_COMPILER}" ARS_EIGEN_INCLUDE="${ars_eigen_include}")
 add_dependencies(ars_generator_tests ars-gen)  # the CLI tests run build/bin/ars-gen
 ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::model_z1_quad
+                   ars::model_seven_joint_arm
+                   ars::model_reference_quat ars::model_z1_quad_quat
                    nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # The ABI test finds each kernel's symbol by name (dlsym) to check the table against it.
 set_target_properties(ars_generated_tests PROPERTIES ENABLE_EXPORTS ON)

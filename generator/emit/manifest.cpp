@@ -4,7 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <cstdlib>
 
 namespace ars::gen::emit {
 
@@ -56,9 +59,9 @@ Json vec3(const Eigen::Vector3d& v) { return Json::array({v(0), v(1), v(2)}); }
 
 }  // namespace
 
-std::string manifest_json(const Model& model, const std::vector<EntryPoint>& entries,
+std::string manifest_json(const Model& model, const ModelSizes& sizes,
+                          const sym::BaseParameters& base, const std::vector<EntryPoint>& entries,
                           const std::vector<KernelReport>& kernels) {
-  const ModelSizes sizes = model_sizes(model);
   Json j;
   j["name"] = model.name;
   j["generator_version"] = ARS_VERSION;
@@ -72,10 +75,31 @@ std::string manifest_json(const Model& model, const std::vector<EntryPoint>& ent
   j["num_joints"] = sizes.num_joints;
   j["num_params"] = sizes.num_params;
   j["num_points"] = sizes.num_points;
-  Json coordinates = Json::array({"x", "y", "z", "roll", "pitch", "yaw"});
-  for (const Joint& joint : model.joints) coordinates.push_back(joint.name);
-  j["coordinates"] = coordinates;
-  j["euler_convention"] = "ZYX: R_WB = Rz(yaw) Ry(pitch) Rx(roll); xi[3..5] = (roll, pitch, yaw)";
+  j["num_base_params"] = sizes.num_base_params;
+  if (model.base_kind == gen::BaseKind::kQuaternion) {
+    Json coordinates = Json::array({"x", "y", "z", "qw", "qx", "qy", "qz"});
+    Json velocity = Json::array({"v_x_W", "v_y_W", "v_z_W", "omega_x_B", "omega_y_B", "omega_z_B"});
+    for (const Joint& joint : model.joints) {
+      coordinates.push_back(joint.name);
+      velocity.push_back(joint.name + "_dot");
+    }
+    j["coordinates"] = coordinates;
+    j["velocity"] = velocity;
+    j["quaternion_convention"] =
+        "xi[3..6] = q_WB = (w, x, y, z), scalar first, Hamilton product, R_WB(q) p_B = q p_B q*; "
+        "unit norm required: the kernels never normalise it (a zero quaternion is the caller's "
+        "error)";
+    j["velocity_frames"] =
+        "nu = (v_W, omega_B, q_dot): v_W the body origin's velocity in the world frame "
+        "(= d/dt p_W), omega_B the body's angular velocity in the body frame, q_WB_dot = "
+        "1/2 q_WB (0, omega_B); as MuJoCo's free joint (qpos = xi, qvel = nu). u_bar: force in "
+        "the world frame, torque in the body frame, joint torques";
+  } else {
+    Json coordinates = Json::array({"x", "y", "z", "roll", "pitch", "yaw"});
+    for (const Joint& joint : model.joints) coordinates.push_back(joint.name);
+    j["coordinates"] = coordinates;
+    j["euler_convention"] = "ZYX: R_WB = Rz(yaw) Ry(pitch) Rx(roll); xi[3..5] = (roll, pitch, yaw)";
+  }
   j["frames"] = {{"world", "z up, gravity along -z"}, {"matrices", "column-major"}};
   Json limits = Json::array();
   for (const Joint& jt : model.joints)
@@ -106,6 +130,20 @@ std::string manifest_json(const Model& model, const std::vector<EntryPoint>& ent
   for (size_t i = 0; i < theta.size(); ++i)
     parameters.push_back({{"index", i}, {"name", names[i]}, {"default", theta[i]}});
   j["parameters"] = parameters;
+  // theta_b = the base_parameters kernel's output; Y_b's column k is Y's column theta_index.
+  Json base_parameters = Json::array();
+  const std::vector<std::string> base_names = base.names(names);
+  for (size_t k = 0; k < base_names.size(); ++k)
+    base_parameters.push_back(
+        {{"index", k}, {"name", base_names[k]}, {"theta_index", base.independent[k]}});
+  j["base_parameters"] = base_parameters;
+  // How they were found (symbolic/base_parameters.hpp): a column is independent when its
+  // component orthogonal to the kept ones exceeds tolerance * the largest column norm; the
+  // smallest kept one (2 digits; the dropped ones are at rounding level) shows the margin.
+  auto two_digits = [](double v) { return std::strtod(fmt::format("{:.1e}", v).c_str(), nullptr); };
+  j["base_parameter_search"] = {{"states", base.samples},
+                                {"tolerance", base.tolerance},
+                                {"smallest_kept", two_digits(base.smallest_kept)}};
   Json entry_points = Json::array();
   for (const EntryPoint& e : entries) {
     Json args = Json::array();
