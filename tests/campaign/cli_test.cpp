@@ -181,6 +181,7 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   std::string text = slurp(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
   text.replace(text.find("duration: 50"), 12, "duration: 1.5");
   text.replace(text.find("{time: 9,"), 9, "{time: 1,");  // the grasp within the run
+  text.replace(text.find("transient: 2"), 12, "transient: 0.5");  // shorter than the run
   std::ofstream(d / "short.yaml") << text;
   std::ofstream(d / "job.yaml") << "name: short\n"
                                    "scenarios: [short.yaml]\n"

@@ -25,6 +25,7 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   const std::string from = "duration: 50", to = "duration: 1.5";
   text.replace(text.find(from), from.size(), to);
   text.replace(text.find("{time: 9,"), 9, "{time: 1,");
+  text.replace(text.find("transient: 2"), 12, "transient: 0.5");  // shorter than the run
   std::ofstream(dir / "short.yaml") << text;
   std::ofstream(dir / "job.yaml")
       << "name: short\n"
