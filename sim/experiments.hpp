@@ -21,8 +21,8 @@ struct RunResult {
   Outcome outcome;
   Summary summary;
   double wall_seconds = 0;
-  std::string dir;           ///< where log.csv, summary.json and the plots are
-  std::string plot_message;  ///< which plots were written, or why not
+  std::string dir;                        ///< where log.csv, summary.json and the plots are
+  std::string plot_message;               ///< which plots were written, or why not
   std::vector<std::string> plots_failed;  ///< the plots asked for that gnuplot did not write
 };
 

@@ -22,7 +22,7 @@ std::string csv_text(const Simulation& sim);
 /// What plot writing did.
 struct PlotResult {
   bool written = false;
-  std::string message;  ///< which files, or why they were skipped
+  std::string message;                ///< which files, or why they were skipped
   std::vector<std::string> failed;    ///< the plots gnuplot did not write
   std::vector<std::string> produced;  ///< the files of the run's folder it did write
 };

@@ -26,8 +26,8 @@ namespace ars::sim {
 
 /// A tracked channel: its reference and true-value columns and its amplitude.
 struct Channel {
-  std::string name;  ///< e.g. "v_z"
-  std::string unit;  ///< e.g. "m/s"
+  std::string name;                              ///< e.g. "v_z"
+  std::string unit;                              ///< e.g. "m/s"
   size_t reference_column = 0, true_column = 0;  ///< the log's columns
   double amplitude = 0;  ///< the reference's amplitude (the scale of the 2% criteria)
 };
@@ -36,8 +36,8 @@ struct Channel {
 struct Outcome {
   bool diverged = false;
   bool interrupted = false;  ///< stopped by a signal (SIGINT, SIGTERM) before the end
-  std::string message;  ///< when diverged or interrupted: the time, the cause (and the state)
-  double end_time = 0;  ///< s, the last logged time
+  std::string message;       ///< when diverged or interrupted: the time, the cause (and the state)
+  double end_time = 0;       ///< s, the last logged time
 };
 
 /// One closed-loop run of a scenario.

@@ -80,7 +80,8 @@ CLI::App* add_campaign(CLI::App& app, CampaignArgs& a) {
   c->add_flag("--resume", a.resume, "keep the runs of DIR/journal.tsv, run the missing ones");
   c->add_flag("--quiet", a.quiet, "print nothing but errors and warnings");
   c->add_option("--library-dir", a.library_dirs,
-                "refuse a scenario's model_library outside DIR (repeatable): a library's code runs when it is loaded")
+                "refuse a scenario's model_library outside DIR (repeatable): a library's code runs "
+                "when it is loaded")
       ->type_name("DIR");
   return c;
 }

@@ -30,7 +30,8 @@ void add_options(CLI::App& app, TuneArgs& a) {
   app.add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
   app.add_flag("--quiet", a.quiet, "print nothing but errors and warnings (no Ipopt log)");
   app.add_option("--library-dir", a.library_dirs,
-                 "refuse a scenario's model_library outside DIR (repeatable): a library's code runs when it is loaded")
+                 "refuse a scenario's model_library outside DIR (repeatable): a library's code "
+                 "runs when it is loaded")
       ->type_name("DIR");
 }
 
@@ -71,14 +72,15 @@ int tune_command(const TuneArgs& args) {
     if (!root) return r.bound_holds ? 0 : 3;
     const std::string files = ars::tune::write_outputs(r, out_dir);
     if (!quiet)
-      fmt::print("ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "
-               "diverged with the tuned gains); (38) with "
-               "margin {:.3g}: {} (slacks {:.4f}, {:.4f}, {:.4f}); Ipopt {} after {} iterations; "
-               "job wall time {:.1f} s\n  outputs in {}: {}\n",
-               job.name, r.held_out_start, r.held_out_tuned, -100 * r.reduction, r.held_out.size(),
-               r.held_out_diverged_tuned, r.constraints.margin, r.bound_holds ? "holds" : "VIOLATED", r.tuning.slacks[0],
-               r.tuning.slacks[1], r.tuning.slacks[2], r.tuning.status, r.tuning.iterations, r.wall,
-               out_dir, files);
+      fmt::print(
+          "ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "
+          "diverged with the tuned gains); (38) with "
+          "margin {:.3g}: {} (slacks {:.4f}, {:.4f}, {:.4f}); Ipopt {} after {} iterations; "
+          "job wall time {:.1f} s\n  outputs in {}: {}\n",
+          job.name, r.held_out_start, r.held_out_tuned, -100 * r.reduction, r.held_out.size(),
+          r.held_out_diverged_tuned, r.constraints.margin, r.bound_holds ? "holds" : "VIOLATED",
+          r.tuning.slacks[0], r.tuning.slacks[1], r.tuning.slacks[2], r.tuning.status,
+          r.tuning.iterations, r.wall, out_dir, files);
     return r.bound_holds ? 0 : 3;
   } catch (const ars::tune::InfeasibleError& e) {
     if (campaign::rank() != 0) return 4;

@@ -180,7 +180,7 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   // A 1.5 s copy of Fig. 3, two training seeds, two Ipopt iterations of a forward stencil.
   std::string text = slurp(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
   text.replace(text.find("duration: 50"), 12, "duration: 1.5");
-  text.replace(text.find("{time: 9,"), 9, "{time: 1,");  // the grasp within the run
+  text.replace(text.find("{time: 9,"), 9, "{time: 1,");           // the grasp within the run
   text.replace(text.find("transient: 2"), 12, "transient: 0.5");  // shorter than the run
   std::ofstream(d / "short.yaml") << text;
   std::ofstream(d / "job.yaml") << "name: short\n"
@@ -308,12 +308,13 @@ TEST_CASE("a build without MPI started as several processes refuses with one lin
   if (!mpiexec.empty()) {
     INFO(r.err);
     CHECK(r.status == 0);  // --help: parsed before any MPI start
-    WARN("built with MPI: the refusal of a build without MPI is checked by that build "
-         "(.ci/run builds one)");
+    WARN(
+        "built with MPI: the refusal of a build without MPI is checked by that build "
+        "(.ci/run builds one)");
     return;
   }
-  const Result bad = run("OMPI_COMM_WORLD_SIZE=2 " + kArs + " campaign " +
-                             (d / "c.yaml").string() + " --out " + (d / "out").string(),
+  const Result bad = run("OMPI_COMM_WORLD_SIZE=2 " + kArs + " campaign " + (d / "c.yaml").string() +
+                             " --out " + (d / "out").string(),
                          d);
   INFO(bad.err);
   CHECK(bad.status == 2);
@@ -322,10 +323,9 @@ TEST_CASE("a build without MPI started as several processes refuses with one lin
                           Catch::Matchers::Contains("started as one of 2 processes"));
   CHECK_FALSE(fs::exists(d / "out"));
   // One process with the same variable unset runs as usual.
-  const Result good =
-      run(kArs + " campaign " + (d / "c.yaml").string() + " --out " + (d / "out").string() +
-              " --quiet",
-          d);
+  const Result good = run(
+      kArs + " campaign " + (d / "c.yaml").string() + " --out " + (d / "out").string() + " --quiet",
+      d);
   INFO(good.err);
   CHECK(good.status == 0);
   CHECK(fs::exists(d / "out" / "runs.csv"));

@@ -83,7 +83,7 @@ const std::vector<std::string> kNames = {
     "ars_kernels", "linux", "q1",   "link1",  "''",        "é"};
 const std::vector<std::string> kInserts = {
     "*/",     "/*",    "\n---\n", "\n...\n", "&a ", "*a",   "{",    "]]",   "'",
-    "\"",     "\t",    "\n  ",    "?\?/",     "\\",  "\x01", "\xff", "<!--", "<link name='x'/>",
+    "\"",     "\t",    "\n  ",    "?\?/",    "\\",  "\x01", "\xff", "<!--", "<link name='x'/>",
     "<joint", "&amp;", "\0"};
 
 bool is_number_char(char c) {
@@ -325,10 +325,9 @@ void run_shard(int shard) {
     std::ofstream(out / "earlier.txt") << "kept\n";
     const std::map<std::string, std::string> before = snapshot(out);
     INFO("case " << number << " (seed " << seed.name << ": " << what << ") in " << dir.string());
-    const CommandResult r =
-        run_command("timeout 120 " + shq(ARS_GEN_EXE) + " " + shq(description) + " --out " +
-                        shq(out) + " --quiet",
-                    dir);
+    const CommandResult r = run_command("timeout 120 " + shq(ARS_GEN_EXE) + " " + shq(description) +
+                                            " --out " + shq(out) + " --quiet",
+                                        dir);
     ++st.cases;
     INFO("stderr: " << r.err);
     if (r.status == 0) {
@@ -338,12 +337,11 @@ void run_shard(int shard) {
       const std::string name = generated_name(out);
       REQUIRE_FALSE(name.empty());
       std::ofstream(dir / "harness.c") << harness(name);
-      const CommandResult cc =
-          run_command(std::string(ARS_CC) + " -std=c11 -O0 -Wall -Werror -I" + shq(out) + " -I" +
-                          shq(fs::path(ARS_SOURCE_DIR) / "generated/abi") + " " +
-                          shq(out / (name + ".c")) + " " + shq(dir / "harness.c") +
-                          " -lm -o " + shq(dir / "harness"),
-                      dir);
+      const CommandResult cc = run_command(
+          std::string(ARS_CC) + " -std=c11 -O0 -Wall -Werror -I" + shq(out) + " -I" +
+              shq(fs::path(ARS_SOURCE_DIR) / "generated/abi") + " " + shq(out / (name + ".c")) +
+              " " + shq(dir / "harness.c") + " -lm -o " + shq(dir / "harness"),
+          dir);
       INFO("cc: " << cc.err);
       REQUIRE(cc.status == 0);
       ++st.compiled;

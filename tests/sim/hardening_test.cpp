@@ -87,7 +87,7 @@ TEST_CASE("hardening 11: a plot that fails is a warning naming it and exit statu
   // gnuplot fails outright: every plot is named, the log and summary are there.
   CommandResult r =
       run_ars("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() + " --quiet", d,
-          fake_gnuplot(d / "fail", "", 1));
+              fake_gnuplot(d / "fail", "", 1));
   CHECK(r.status == 6);
   CHECK_THAT(r.err, Contains("ars sim: warning: plots failed: velocity.png, joint_rates.png, "
                              "thrust.png, attitude.png, grasp.png (gnuplot failed"));
@@ -95,14 +95,14 @@ TEST_CASE("hardening 11: a plot that fails is a warning naming it and exit statu
   CHECK(fs::exists(d / "out" / "summary.json"));
   // gnuplot writes all but the grasp: that one is named, the others are in place.
   r = run_ars("sim " + (d / "s.yaml").string() + " --out " + (d / "out2").string() + " --quiet", d,
-          fake_gnuplot(d / "partial", "grasp.png", 0));
+              fake_gnuplot(d / "partial", "grasp.png", 0));
   CHECK(r.status == 6);
   CHECK_THAT(r.err, Contains("ars sim: warning: plots failed: grasp.png (gnuplot wrote no image"));
   CHECK(fs::exists(d / "out2" / "velocity.png"));
   CHECK_FALSE(fs::exists(d / "out2" / "grasp.png"));
   // All written: exit 0, nothing on stderr.
   r = run_ars("sim " + (d / "s.yaml").string() + " --out " + (d / "out3").string() + " --quiet", d,
-          fake_gnuplot(d / "ok", "", 0));
+              fake_gnuplot(d / "ok", "", 0));
   CHECK(r.status == 0);
   CHECK(r.err.empty());
   CHECK(fs::exists(d / "out3" / "grasp.png"));
@@ -179,8 +179,8 @@ TEST_CASE("hardening 12: --library-dir refuses model libraries outside the given
                           "references: {}\n");
   fs::create_directories(d / "trusted");
   CommandResult r = run_ars("sim " + (d / "z.yaml").string() + " --out " + (d / "out").string() +
-                            " --no-plots --quiet --library-dir " + (d / "trusted").string(),
-                        d);
+                                " --no-plots --quiet --library-dir " + (d / "trusted").string(),
+                            d);
   CHECK(r.status == 2);
   CHECK_THAT(r.err, Contains("z.yaml:3: model_library: expected a library inside the folders "
                              "--library-dir allows (" +
@@ -188,8 +188,8 @@ TEST_CASE("hardening 12: --library-dir refuses model libraries outside the given
                              fs::weakly_canonical(lib).string() + "'"));
   CHECK_FALSE(fs::exists(d / "out"));
   r = run_ars("sim " + (d / "z.yaml").string() + " --out " + (d / "out").string() +
-              " --no-plots --quiet --library-dir " + lib.parent_path().string(),
-          d);
+                  " --no-plots --quiet --library-dir " + lib.parent_path().string(),
+              d);
   INFO(r.err);
   CHECK(r.status == 0);
 }
@@ -201,19 +201,21 @@ TEST_CASE("hardening 13: a reused --out folder holds this run's outputs and the 
   write(d / "grasp.yaml", kShort + "events:\n  - {time: 0.25, payload_mass: 0.1}\n");
   write(d / "plain.yaml", kShort);
   const std::string out = (d / "out").string();
-  REQUIRE(run_ars("sim " + (d / "grasp.yaml").string() + " --out " + out + " --quiet", d, bin).status ==
-          0);
+  REQUIRE(
+      run_ars("sim " + (d / "grasp.yaml").string() + " --out " + out + " --quiet", d, bin).status ==
+      0);
   CHECK(fs::exists(d / "out" / "grasp.png"));
   write(d / "out" / "notes.txt", "mine");
-  REQUIRE(run_ars("sim " + (d / "plain.yaml").string() + " --out " + out + " --quiet", d, bin).status ==
-          0);
+  REQUIRE(
+      run_ars("sim " + (d / "plain.yaml").string() + " --out " + out + " --quiet", d, bin).status ==
+      0);
   CHECK_FALSE(fs::exists(d / "out" / "grasp.png"));
   CHECK(fs::exists(d / "out" / "velocity.png"));
   CHECK(slurp(d / "out" / "notes.txt") == "mine");
   // --no-plots: the previous run's plots go too (they are not this run's).
-  REQUIRE(
-      run_ars("sim " + (d / "plain.yaml").string() + " --out " + out + " --quiet --no-plots", d, bin)
-          .status == 0);
+  REQUIRE(run_ars("sim " + (d / "plain.yaml").string() + " --out " + out + " --quiet --no-plots", d,
+                  bin)
+              .status == 0);
   CHECK_FALSE(fs::exists(d / "out" / "velocity.png"));
   CHECK_FALSE(fs::exists(d / "out" / "plots.gp"));
   CHECK(fs::exists(d / "out" / "log.csv"));
@@ -230,13 +232,14 @@ TEST_CASE("hardening 14: --quiet prints nothing but errors and warnings", "[cli]
   CHECK(r.out.empty());
   CHECK(r.err.empty());
   r = run_ars("campaign " + (d / "s.yaml").string() + " --seeds 2 --jobs 1 --out " +
-              (d / "campaign").string() + " --quiet",
-          d);
+                  (d / "campaign").string() + " --quiet",
+              d);
   CHECK(r.status == 0);
   CHECK(r.out.empty());
   CHECK(r.err.empty());
   // Without it, the summary.
-  r = run_ars("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() + " --no-plots", d);
+  r = run_ars("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() + " --no-plots",
+              d);
   CHECK(r.status == 0);
   CHECK_THAT(r.out, Contains("ars sim short: 0.5 s simulated"));
 }
@@ -279,8 +282,8 @@ TEST_CASE("hardening 10: a run whose log cannot be held is refused before it sta
   const fs::path d = fresh("huge");
   write(d / "huge.yaml", "name: huge\nduration: 1e9\nreferences: {}\n");
   const CommandResult r = run_ars("sim " + (d / "huge.yaml").string() + " --out " +
-                                  (d / "out").string() + " --no-plots --quiet",
-                              d);
+                                      (d / "out").string() + " --no-plots --quiet",
+                                  d);
   CHECK(r.status == 2);
   CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
   CHECK_THAT(r.err, Contains("huge.yaml: duration: expected a run whose log fits the memory"));

@@ -20,8 +20,12 @@ namespace {
 // joints, the arm bent inside every limit.
 std::string z1_hover(const std::string& library, const std::string& model = "z1_quad") {
   return "name: z1_hover\n"
-         "model: " + model + "\n"
-         "model_library: " + library + "\n"
+         "model: " +
+         model +
+         "\n"
+         "model_library: " +
+         library +
+         "\n"
          "duration: 3\n"
          "controller:\n"
          "  gains: {k1: 3, alpha1: 5, k2: 10, alpha2: 5,\n"
@@ -35,7 +39,8 @@ std::string z1_hover(const std::string& library, const std::string& model = "z1_
 
 }  // namespace
 
-TEST_CASE("a scenario flies a user's model loaded from its shared library", "[scenario][user_model]") {
+TEST_CASE("a scenario flies a user's model loaded from its shared library",
+          "[scenario][user_model]") {
   const Scenario s = parse_scenario(z1_hover(ARS_Z1_QUAD_MODULE), "tests/x.yaml");
   const ars_kernels* k = find_model("z1_quad");
   REQUIRE(k != nullptr);
@@ -52,7 +57,8 @@ TEST_CASE("a scenario flies a user's model loaded from its shared library", "[sc
   Eigen::VectorXd theta(k->num_params);
   k->default_parameters(theta.data());
   double mass = 0;
-  for (int b = 0; b < k->params.num_bodies; ++b) mass += theta(ars_body_parameter(&k->params, b, ARS_BODY_M));
+  for (int b = 0; b < k->params.num_bodies; ++b)
+    mass += theta(ars_body_parameter(&k->params, b, ARS_BODY_M));
   CHECK(mass > 8);
   CHECK(sim.controller().state().u == Approx(mass * 9.81).epsilon(0.02));
   const Log& log = sim.log();
@@ -68,14 +74,17 @@ TEST_CASE("model_library errors are one line naming file, line, key, expectation
   // Resolved beside the scenario, as an absolute path (never through the library search path).
   CHECK(error_of(z1_hover("no_such_lib.so"), "tests/x.yaml") ==
         "tests/x.yaml:3: model_library: expected a shared library of generated kernels, found "
-        "none at '" + (std::filesystem::current_path() / "tests/no_such_lib.so").string() + "'");
+        "none at '" +
+            (std::filesystem::current_path() / "tests/no_such_lib.so").string() + "'");
   // The library is there but is another model's: no manifest of that model beside it, and the
   // library is not loaded.
   const std::string module_dir = std::filesystem::path(ARS_Z1_QUAD_MODULE).parent_path().string();
   CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "my_arm"), "tests/x.yaml") ==
         "tests/x.yaml:3: model_library: expected the model's manifest beside the library (written "
-        "with it by ars-gen), found: " + module_dir + "/my_arm.json: expected a readable model "
-        "manifest, found none");
+        "with it by ars-gen), found: " +
+            module_dir +
+            "/my_arm.json: expected a readable model "
+            "manifest, found none");
   CHECK(error_of(z1_hover(ARS_Z1_QUAD_MODULE, "reference"), "tests/x.yaml") ==
         "tests/x.yaml:3: model_library: expected a model name other than the built-in 'reference'");
   // A file that is not a shared library at all.
@@ -83,9 +92,10 @@ TEST_CASE("model_library errors are one line naming file, line, key, expectation
   std::filesystem::create_directories(dir);
   const std::string text_file = (dir / "not_a_library.so").string();
   std::ofstream(text_file) << "not ELF\n";
-  std::ofstream(dir / "z1_quad.json") << "{\"name\": \"z1_quad\", \"kernel_abi_version\": "
-                                      << ARS_KERNELS_ABI_VERSION << "}\n";
+  std::ofstream(dir / "z1_quad.json")
+      << "{\"name\": \"z1_quad\", \"kernel_abi_version\": " << ARS_KERNELS_ABI_VERSION << "}\n";
   CHECK_THAT(error_of(z1_hover(text_file), "tests/x.yaml"),
              Catch::Matchers::StartsWith("tests/x.yaml:3: model_library: expected a shared library "
-                                         "of generated kernels, found '" + text_file + "' ("));
+                                         "of generated kernels, found '" +
+                                         text_file + "' ("));
 }
