@@ -178,11 +178,9 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   }
   const fs::path d = fresh("tune_mpi");
   // A 1.5 s copy of Fig. 3, two training seeds, two Ipopt iterations of a forward stencil.
-  std::string text = slurp(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
-  text.replace(text.find("duration: 50"), 12, "duration: 1.5");
-  text.replace(text.find("{time: 9,"), 9, "{time: 1,");           // the grasp within the run
-  text.replace(text.find("transient: 2"), 12, "transient: 0.5");  // shorter than the run
-  std::ofstream(d / "short.yaml") << text;
+  // (the grasp moved to 1 s and the transient to 0.5 s: both within the run)
+  ars::test::write_short_scenario(d / "short.yaml", "fig3_velocity_robust", "1.5",
+                                  {{"{time: 9,", "{time: 1,"}, {"transient: 2", "transient: 0.5"}});
   std::ofstream(d / "job.yaml") << "name: short\n"
                                    "scenarios: [short.yaml]\n"
                                    "training: {seeds: [11, 13]}\n"

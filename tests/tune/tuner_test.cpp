@@ -4,6 +4,7 @@
 #include "sim/tune/tuner.hpp"
 
 #include "sim/tune/report.hpp"
+#include "support/command.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -18,15 +19,10 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   const fs::path dir = fs::path(ARS_BINARY_DIR) / "tests" / "tune_job_test";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // A 1.5 s copy of the Fig. 3 scenario, its grasp moved from 9 s to 1 s (an event must lie
-  // within the run).
-  std::ifstream in(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string from = "duration: 50", to = "duration: 1.5";
-  text.replace(text.find(from), from.size(), to);
-  text.replace(text.find("{time: 9,"), 9, "{time: 1,");
-  text.replace(text.find("transient: 2"), 12, "transient: 0.5");  // shorter than the run
-  std::ofstream(dir / "short.yaml") << text;
+  // A 1.5 s copy of the Fig. 3 scenario, its grasp moved from 9 s to 1 s and its transient to
+  // 0.5 s (both must lie within the run).
+  ars::test::write_short_scenario(dir / "short.yaml", "fig3_velocity_robust", "1.5",
+                                  {{"{time: 9,", "{time: 1,"}, {"transient: 2", "transient: 0.5"}});
   std::ofstream(dir / "job.yaml") << "name: short\n"
                                      "scenarios: [short.yaml]\n"
                                      "training: {seeds: [11, 13]}\n"
