@@ -116,9 +116,11 @@ struct Scenario {
   std::string description;  ///< what it shows
   std::string model = "reference";
   std::string model_library;  ///< the shared library the model was loaded from ("" built in)
-  /// The base the plant integrates on (`plant: {base: ...}`): "euler_zyx" (the model itself)
-  /// or "quaternion" (the model's quaternion twin `plant_model`, sim/plant.hpp: no singularity).
-  std::string plant_base = "euler_zyx";
+  /// The base the plant integrates on (`plant: {base: ...}`): "quaternion" (the model's
+  /// quaternion twin `plant_model`, sim/plant.hpp: no singularity) or "euler_zyx" (the model
+  /// itself). A scenario file that does not say it gets the quaternion plant when its model's
+  /// twin is known, else the Euler plant (load_scenario()).
+  std::string plant_base = "quaternion";
   std::string plant_model;     ///< the quaternion twin (default: model + "_quat")
   double duration = 50;        ///< s
   std::uint64_t seed = 1;      ///< the seed every stream derives from
@@ -172,9 +174,16 @@ std::pair<const ars_kernels*, std::string> plant_twin(const Scenario& s);
 /// The names find_model() knows, comma-separated.
 std::string known_models();
 /// Loads the generated kernels of model `name` from a shared library (ars_add_model(... MODULE),
-/// or `cc -O2 -shared -fPIC NAME.c -o libars_model_NAME.so`): its `ars_NAME_kernels` table,
-/// of this build's kernel ABI, then known to find_model(name). The library stays loaded.
+/// or `cc -O2 -shared -fPIC NAME.c -o libars_model_NAME.so` beside ars-gen's NAME.json): its
+/// `ars_NAME_kernels` table, of this build's kernel ABI, then known to find_model(name). The
+/// library stays loaded. Loading a library runs its code: before that, the library must lie in
+/// a folder restrict_model_libraries() allows (when it was called), be a regular file, and
+/// have its manifest NAME.json beside it naming the model and this build's kernel ABI.
 /// Returns an empty string, or why it cannot (one clause: expected ..., found ...).
 std::string load_model_library(const std::string& path, const std::string& name);
+
+/// From now on load_model_library() refuses libraries outside `folders` (none: any folder);
+/// the commands' --library-dir DIR.
+void restrict_model_libraries(const std::vector<std::string>& folders);
 
 }  // namespace ars::sim
