@@ -1,11 +1,14 @@
-// How the generator scales with the arm: synthetic arms of n = 1..10 revolute joints (axes
-// alternating z, y, x, full inertias, off-axis CoMs) on the reference quadrotor body. For
-// each n: generation time, operation counts of the main kernels (and of inverse dynamics, its
-// derivatives, the forward-dynamics derivatives and the regressor; the base parameters' count),
-// source size, and the time the C compiler takes on the kernels at -O2. Prints a Markdown
+// How the generator scales with the arm: synthetic arms of n revolute joints (n = 1..10 by
+// default; axes alternating z, y, x, full inertias, off-axis CoMs) on the reference quadrotor
+// body. For each n: generation time, operation counts of the main kernels (and of inverse
+// dynamics, its derivatives, the forward-dynamics derivatives and the regressor; the base
+// parameters' count), source size, the operations of the largest emitted C function (kernels
+// above --max-function-ops are split), and the wall time, CPU time (user + system) and peak
+// memory the C compiler takes on the kernels at -O2 (under /usr/bin/time). Prints a Markdown
 // table.
 //
-//   build/bin/ars-bench-scaling [--max-joints N] [--no-compile]
+//   build/bin/ars-bench-scaling [--max-joints N | --joints N,M,...] [--max-function-ops N]
+//                               [--no-compile]
 #include "description/model.hpp"
 #include "emit/generate.hpp"
 #include "emit/kernels.hpp"
@@ -14,7 +17,7 @@
 
 #include <Eigen/Geometry>
 
-#include <chrono>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -60,15 +63,35 @@ ars::gen::Model synthetic_arm(int n) {
   return m;
 }
 
+// The numbers of a comma-separated list ("20,30").
+std::vector<int> numbers(const std::string& list) {
+  std::vector<int> out;
+  for (size_t at = 0; at < list.size();) {
+    const size_t end = std::min(list.find(',', at), list.size());
+    out.push_back(std::atoi(list.substr(at, end - at).c_str()));
+    at = end + 1;
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  int max_joints = 10;
+  std::vector<int> joints;
   bool compile = true;
+  int max_function_ops = ars::gen::kMaxFunctionOps;
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--max-joints" && i + 1 < argc) max_joints = std::atoi(argv[i + 1]);
-    if (std::string(argv[i]) == "--no-compile") compile = false;
+    const std::string a = argv[i];
+    if (a == "--max-joints" && i + 1 < argc) {
+      joints.clear();
+      for (int n = 1; n <= std::atoi(argv[i + 1]); ++n) joints.push_back(n);
+    }
+    if (a == "--joints" && i + 1 < argc) joints = numbers(argv[i + 1]);
+    if (a == "--max-function-ops" && i + 1 < argc) max_function_ops = std::atoi(argv[i + 1]);
+    if (a == "--no-compile") compile = false;
   }
+  if (joints.empty())
+    for (int n = 1; n <= 10; ++n) joints.push_back(n);
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "ars_scaling";
   fs::create_directories(dir);
@@ -81,37 +104,49 @@ int main(int argc, char** argv) {
       "| n | dof | generation (ms) | B ops | C xi_dot ops | g ops | C matrix ops | forward dyn. "
       "ops "
       "| inverse dyn. ops | ID derivatives ops | FD derivatives ops | regressor ops | base params "
-      "| .c size (KiB) | cc -O2 (s) |\n");
-  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (int n = 1; n <= max_joints; ++n) {
+      "| .c size (KiB) | largest function ops | cc -O2 wall (s) | cc CPU (s) | cc peak memory "
+      "(MiB) "
+      "|\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const int n : joints) {
     const ars::gen::Model model = synthetic_arm(n);
-    const ars::gen::Generated gen = ars::gen::generate(model, {model.source, dir.string()});
+    ars::gen::GenerateOptions options{model.source, dir.string()};
+    options.max_function_ops = max_function_ops;
+    const ars::gen::Generated gen = ars::gen::generate(model, options);
     ars::gen::write_atomically(gen, dir.string());
     auto ops = [&](const std::string& suffix) {
       for (const auto& k : gen.kernels)
         if (k.symbol == "ars_" + model.name + "_" + suffix) return k.ops.total();
       return -1;
     };
-    const fs::path c_file = dir / (model.name + ".c");
-    const std::string cmd = fmt::format("\"{}\" -O2 -std=c99 -c \"{}\" -o \"{}\"", ARS_C_COMPILER,
-                                        c_file.string(), (dir / (model.name + ".o")).string());
-    const auto t0 = std::chrono::steady_clock::now();
+    int largest = 0;
+    for (const auto& k : gen.kernels) largest = std::max(largest, k.max_function_ops);
+    // The compiler under /usr/bin/time (GNU time): wall seconds and the peak resident set of
+    // the compiler (cc1), in KiB.
+    const fs::path c_file = dir / (model.name + ".c"), measured = dir / "time.txt";
+    const std::string cmd = fmt::format(
+        "/usr/bin/time -f '%e %U %S %M' -o \"{}\" \"{}\" -O2 -std=c99 -c \"{}\" -o \"{}\"",
+        measured.string(), ARS_C_COMPILER, c_file.string(), (dir / (model.name + ".o")).string());
     const int rc = compile ? std::system(cmd.c_str()) : 0;
-    const double compile_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (rc != 0) {
-      fmt::print(stderr, "ars-bench-scaling: compiling {} failed\n", c_file.string());
+    double compile_s = 0, user_s = 0, system_s = 0, peak_kib = 0;
+    if (compile) std::ifstream(measured) >> compile_s >> user_s >> system_s >> peak_kib;
+    if (rc != 0 || (compile && !(compile_s > 0))) {
+      fmt::print(stderr, "ars-bench-scaling: compiling {} failed (or /usr/bin/time is missing)\n",
+                 c_file.string());
       return 1;
     }
     fmt::print(
         "| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} | {:.0f} | {} "
-        "|\n",
+        "| "
+        "{} | {} | {} |\n",
         n, model.dof(), 1e3 * gen.seconds, ops("mass_matrix"), ops("coriolis"), ops("gravity"),
         ops("coriolis_matrix"), ops("forward_dynamics"), ops("inverse_dynamics"),
         ops("inverse_dynamics_derivatives"), ops("forward_dynamics_derivatives"), ops("regressor"),
         gen.num_base_params, ars::gen::emit::model_sizes(model, 0).num_params,
-        static_cast<double>(fs::file_size(c_file)) / 1024.0,
-        compile ? fmt::format("{:.2f}", compile_s) : std::string("-"));
+        static_cast<double>(fs::file_size(c_file)) / 1024.0, largest,
+        compile ? fmt::format("{:.2f}", compile_s) : std::string("-"),
+        compile ? fmt::format("{:.2f}", user_s + system_s) : std::string("-"),
+        compile ? fmt::format("{:.0f}", peak_kib / 1024.0) : std::string("-"));
     std::fflush(stdout);
   }
   return 0;

@@ -1,7 +1,8 @@
 // ars-gen: generate the dynamic-model kernels of an aerial manipulator.
 //
-//   ars-gen DESCRIPTION.yaml --out DIR [--float] [--mjcf FILE.xml] [--allow-singular] [--quiet]
-//   ars-gen DESCRIPTION.yaml --check DIR [--float] [--quiet]
+//   ars-gen DESCRIPTION.yaml --out DIR [--float] [--max-function-ops N] [--mjcf FILE.xml]
+//           [--allow-singular] [--quiet]
+//   ars-gen DESCRIPTION.yaml --check DIR [--float] [--max-function-ops N] [--quiet]
 //   ars-gen --abi DIR
 //
 // Loads and validates the description, derives B, C, g and the kinematics by Euler-Lagrange,
@@ -30,6 +31,7 @@ namespace {
 struct Args {
   std::string description, out, mjcf, check, abi;
   bool quiet = false, single_precision = false, allow_singular = false;
+  int max_function_ops = ars::gen::kMaxFunctionOps;
 };
 
 // The command line into `a`; returns -1 to go on, else the exit status (0 after --help).
@@ -51,6 +53,13 @@ int parse(int argc, char** argv, Args& a) {
   app.add_flag("--allow-singular", a.allow_singular,
                "generate a model whose mass matrix is singular (it cannot be simulated) with a "
                "warning instead of an error");
+  app.add_option("--max-function-ops", a.max_function_ops,
+                 fmt::format("split a kernel of more operations into C functions of at most N "
+                             "each (bounds the C compiler's time and memory); 0: never (default "
+                             "{})",
+                             ars::gen::kMaxFunctionOps))
+      ->type_name("N")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--abi", a.abi,
                  "write DIR/ars_kernels.h, the kernel table's type (without a description)")
       ->type_name("DIR");
@@ -110,14 +119,15 @@ int main(int argc, char** argv) {
     const ars::gen::Model model = ars::gen::load_description(args.description);
     const std::string& dir = args.check.empty() ? args.out : args.check;
     const ars::gen::GenerateOptions options{label(args.description), label(dir),
-                                            args.single_precision, args.allow_singular};
+                                            args.single_precision, args.allow_singular,
+                                            args.max_function_ops};
     const ars::gen::Generated gen = ars::gen::generate(model, options);
     for (const std::string& w : gen.warnings) fmt::print(stderr, "ars-gen: warning: {}\n", w);
     if (!args.check.empty()) {
       // The files --out DIR would write, compared byte for byte with DIR's, and none of the
       // model's files that --out DIR would remove.
       const std::string again = fmt::format("run build/bin/ars-gen {} --out {}{}", args.description,
-                                            args.check, args.single_precision ? " --float" : "");
+                                            args.check, ars::gen::generate_flags(options));
       for (const ars::gen::GeneratedFile& f : gen.files) {
         const std::string path = args.check + "/" + f.name;
         if (read_all(path) != f.contents) {

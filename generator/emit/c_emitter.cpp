@@ -6,10 +6,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <set>
 #include <stdexcept>
 
 namespace ars::gen::emit {
@@ -39,8 +41,22 @@ std::string format_literal(double v, Precision precision) {
   return s + "f";
 }
 
+namespace {
+
+// Whether C statements index the array `name` (`name[`, not as the end of a longer name).
+bool reads_array(const std::string& code, const std::string& name) {
+  const std::string key = name + "[";
+  for (size_t at = code.find(key); at != std::string::npos; at = code.find(key, at + 1)) {
+    const char before = at > 0 ? code[at - 1] : ' ';
+    if (!(std::isalnum(static_cast<unsigned char>(before)) || before == '_')) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs,
-                     Precision precision) {
+                     Precision precision, const SplitOptions* split) {
   KernelBody body;
   // Nodes the outputs need.
   Id last = 0;
@@ -184,9 +200,69 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
   const char* const sin_name = single ? "sinf" : "sin";
   const char* const cos_name = single ? "cosf" : "cos";
   const char* const type = scalar_type(precision);
+
+  // Every statement is one operation. Part k holds statements [k max, (k + 1) max).
+  const int total = static_cast<int>(order.size());
+  const int max_ops = split && split->max_ops > 0 && total > split->max_ops ? split->max_ops : 0;
+  const int num_parts = max_ops > 0 ? (total + max_ops - 1) / max_ops : 1;
+  std::vector<int> part(static_cast<size_t>(last) + 1, -1);  // where an operation is computed
+  for (int s = 0; s < total; ++s)
+    part[static_cast<size_t>(order[s])] = max_ops > 0 ? s / max_ops : 0;
+  // The operand as part `p` reads it: leaves inline, an operation of another part from `w`.
+  std::vector<int> slot(static_cast<size_t>(last) + 1, -1);
+  int num_slots = 0;
+  if (num_parts > 1) {
+    // The last part that reads each operation (the outputs are read by the last part).
+    std::vector<int> last_use(static_cast<size_t>(last) + 1, -1);
+    auto read = [&](Id x, int p) {
+      if (x >= 0 && part[static_cast<size_t>(x)] >= 0)
+        last_use[static_cast<size_t>(x)] = std::max(last_use[static_cast<size_t>(x)], p);
+    };
+    for (int s = 0; s < total; ++s) {
+      const Node& n = g.node(order[s]);
+      const int p = part[static_cast<size_t>(order[s])];
+      if (n.op == Op::kNeg && folded[static_cast<size_t>(n.a)]) {
+        read(g.node(n.a).a, p), read(g.node(n.a).b, p);
+      } else {
+        read(n.a, p), read(n.b, p);
+      }
+    }
+    for (const OutputArray& o : outputs)
+      for (size_t k = 0; k < o.ids.size(); ++k)
+        if (o.skip.empty() || !o.skip[k]) read(o.ids[k], num_parts - 1);
+    // Slots in the order of definition; one is free again once its value's last reader ran.
+    std::vector<std::vector<int>> release(static_cast<size_t>(num_parts));
+    std::set<int> free_slots;
+    int released_through = -1;
+    for (int s = 0; s < total; ++s) {
+      const Id x = order[s];
+      const int p = part[static_cast<size_t>(x)];
+      for (; released_through < p - 1; ++released_through)
+        for (int k : release[static_cast<size_t>(released_through + 1)]) free_slots.insert(k);
+      if (last_use[static_cast<size_t>(x)] <= p) continue;
+      int k;
+      if (free_slots.empty()) {
+        k = num_slots++;
+      } else {
+        k = *free_slots.begin();
+        free_slots.erase(free_slots.begin());
+      }
+      slot[static_cast<size_t>(x)] = k;
+      release[static_cast<size_t>(last_use[static_cast<size_t>(x)])].push_back(k);
+    }
+  }
+  auto operand = [&](Id id, int p) {
+    const int q = part[static_cast<size_t>(id)];
+    return q >= 0 && q != p ? fmt::format("w[{}]", slot[static_cast<size_t>(id)]) : text(id);
+  };
+
+  std::vector<std::string> code(static_cast<size_t>(num_parts));
+  std::vector<int> part_ops(static_cast<size_t>(num_parts), 0);
   int next = 0;
   for (Id i : order) {
     const Node& n = g.node(i);
+    const int p = part[static_cast<size_t>(i)];
+    auto t = [&](Id x) { return operand(x, p); };
     // Commutative operands in canonical order too.
     Id a = n.a, b = n.b;
     if ((n.op == Op::kAdd || n.op == Op::kMul) && g.node(a).op != Op::kConst &&
@@ -195,48 +271,90 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     std::string rhs;
     switch (n.op) {
       case Op::kAdd:
-        rhs = fmt::format("{} + {}", text(a), text(b)), ++body.ops.add;
+        rhs = fmt::format("{} + {}", t(a), t(b)), ++body.ops.add;
         break;
       case Op::kSub:
-        rhs = fmt::format("{} - {}", text(a), text(b)), ++body.ops.add;
+        rhs = fmt::format("{} - {}", t(a), t(b)), ++body.ops.add;
         break;
       case Op::kMul:
-        rhs = fmt::format("{} * {}", text(a), text(b)), ++body.ops.mul;
+        rhs = fmt::format("{} * {}", t(a), t(b)), ++body.ops.mul;
         break;
       case Op::kDiv:
-        rhs = fmt::format("{} / {}", text(a), text(b)), ++body.ops.div;
+        rhs = fmt::format("{} / {}", t(a), t(b)), ++body.ops.div;
         break;
       case Op::kNeg:
         if (folded[static_cast<size_t>(a)]) {
           const Node& d = g.node(a);
-          rhs = fmt::format("{} - {}", text(d.b), text(d.a));
+          rhs = fmt::format("{} - {}", t(d.b), t(d.a));
         } else {
-          rhs = fmt::format("-{}", text(a));
+          rhs = fmt::format("-{}", t(a));
         }
         ++body.ops.add;
         break;
       case Op::kSin:
-        rhs = fmt::format("{}({})", sin_name, text(a)), ++body.ops.trig;
+        rhs = fmt::format("{}({})", sin_name, t(a)), ++body.ops.trig;
         break;
       case Op::kCos:
-        rhs = fmt::format("{}({})", cos_name, text(a)), ++body.ops.trig;
+        rhs = fmt::format("{}({})", cos_name, t(a)), ++body.ops.trig;
         break;
       default:
         break;
     }
     name[static_cast<size_t>(i)] = fmt::format("t{}", next++);
-    body.code += fmt::format("  const {} {} = {};\n", type, name[static_cast<size_t>(i)], rhs);
+    std::string& c = code[static_cast<size_t>(p)];
+    c += fmt::format("  const {} {} = {};\n", type, name[static_cast<size_t>(i)], rhs);
+    if (slot[static_cast<size_t>(i)] >= 0)
+      c += fmt::format("  w[{}] = {};\n", slot[static_cast<size_t>(i)],
+                       name[static_cast<size_t>(i)]);
+    ++part_ops[static_cast<size_t>(p)];
   }
+  std::string& stores = code.back();
   for (const OutputArray& o : outputs)
     for (size_t i = 0; i < o.ids.size(); ++i)
       if (o.skip.empty() || !o.skip[i]) {
+        const std::string v = operand(o.ids[i], num_parts - 1);
         if (o.rows > 0)
-          body.code +=
-              fmt::format("  {}[{}] = {}; /* ({}, {}) */\n", o.array, i, text(o.ids[i]),
-                          i % static_cast<size_t>(o.rows), i / static_cast<size_t>(o.rows));
+          stores += fmt::format("  {}[{}] = {}; /* ({}, {}) */\n", o.array, i, v,
+                                i % static_cast<size_t>(o.rows), i / static_cast<size_t>(o.rows));
         else
-          body.code += fmt::format("  {}[{}] = {};\n", o.array, i, text(o.ids[i]));
+          stores += fmt::format("  {}[{}] = {};\n", o.array, i, v);
       }
+  body.functions = num_parts;
+  body.max_function_ops = *std::max_element(part_ops.begin(), part_ops.end());
+  if (num_parts == 1) {
+    body.code = std::move(code[0]);
+    return body;
+  }
+
+  // The parts: static functions of the inputs the body reads, its output arrays and w.
+  static const char* const kInputs[] = {"theta", "xi", "xi_dot", "u_bar", "xi_ddot"};
+  const bool read_input[] = {body.uses_theta, body.uses_xi, body.uses_xi_dot, body.uses_u_bar,
+                             body.uses_xi_ddot};
+  std::vector<std::pair<std::string, bool>> params;  // (name, const)
+  for (int k = 0; k < 5; ++k)
+    if (read_input[k]) params.push_back({kInputs[k], true});
+  for (const OutputArray& o : outputs)
+    if (std::find_if(params.begin(), params.end(),
+                     [&](const auto& q) { return q.first == o.array; }) == params.end())
+      params.push_back({o.array, false});
+  params.push_back({"w", false});
+  std::string decl, args;
+  for (size_t k = 0; k < params.size(); ++k) {
+    decl += fmt::format("{}{}{}* {}", k ? ", " : "", params[k].second ? "const " : "", type,
+                        params[k].first);
+    args += fmt::format("{}{}", k ? ", " : "", params[k].first);
+  }
+  body.code = fmt::format("  {} w[{}];\n", type, std::max(num_slots, 1));
+  for (int p = 0; p < num_parts; ++p) {
+    const std::string fn = fmt::format("{}_part{}", split->symbol, p);
+    std::string unused;
+    for (const auto& q : params)
+      if (!reads_array(code[static_cast<size_t>(p)], q.first))
+        unused += fmt::format("  (void){};\n", q.first);
+    body.parts += fmt::format("\nstatic ARS_NOINLINE void {}({}) {{\n{}{}}}\n", fn, decl, unused,
+                              code[static_cast<size_t>(p)]);
+    body.code += fmt::format("  {}({});\n", fn, args);
+  }
   return body;
 }
 

@@ -31,6 +31,12 @@ struct OutputArray {
 struct KernelBody {
   std::string code;  // statements, each line indented by two spaces
   OpCount ops;
+  // A split body (SplitOptions): the static functions `code` calls, to be emitted before the
+  // kernel; empty otherwise. `functions` counts them (1 when not split), `max_function_ops`
+  // is the largest count of operations in one function.
+  std::string parts;
+  int functions = 1;
+  int max_function_ops = 0;
   bool uses_theta = false, uses_xi = false, uses_xi_dot = false, uses_u_bar = false,
        uses_xi_ddot = false;
 };
@@ -41,10 +47,23 @@ enum class Precision { kDouble, kFloat };
 
 inline const char* scalar_type(Precision p) { return p == Precision::kFloat ? "float" : "double"; }
 
+// Large kernels, so that a C compiler takes them in bounded time and memory: the statements,
+// in their emission order, cut into consecutive static functions of at most `max_ops`
+// operations each (SYMBOL_part0, SYMBOL_part1, ...), which the kernel calls in order. A value
+// one part computes and a later part reads passes through the scratch array `w` on the
+// kernel's stack (slots reused once their last reader has run); the outputs are written by the
+// last part, after every input was read, as in the unsplit body. The same operations in the
+// same order: the results are bitwise those of the unsplit code.
+struct SplitOptions {
+  std::string symbol;  // the kernel's C symbol, prefix of its parts' names
+  int max_ops = 0;     // at most this many operations per function; 0: never split
+};
+
 // Operation counts follow the emitted code: a negation that reaches an output counts as an
-// addition; sin and cos each count as one trigonometric call.
+// addition; sin and cos each count as one trigonometric call. With `split` (and more than
+// split->max_ops operations) the body is split as SplitOptions says.
 KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs,
-                     Precision precision = Precision::kDouble);
+                     Precision precision = Precision::kDouble, const SplitOptions* split = nullptr);
 
 // The shortest double literal that parses back to exactly v (0.0031, not
 // 0.0031000000000000003), with a decimal point or exponent so that C reads a double.

@@ -96,6 +96,17 @@ bool in_precision(const KernelDescriptor& k, Precision precision) {
   return precision == Precision::kDouble || k.single_precision;
 }
 
+}  // namespace
+
+std::string generate_flags(const GenerateOptions& options) {
+  std::string flags = options.single_precision ? " --float" : "";
+  if (options.max_function_ops != kMaxFunctionOps)
+    flags += fmt::format(" --max-function-ops {}", options.max_function_ops);
+  return flags;
+}
+
+namespace {
+
 std::string banner(const Model& model, const GenerateOptions& opt, const char* open,
                    const char* mid, const char* close) {
   constexpr const char* kBanner =
@@ -110,7 +121,7 @@ std::string banner(const Model& model, const GenerateOptions& opt, const char* o
                           {"VERSION", generator_version()},
                           {"SOURCE", comment_text(opt.source_label)},
                           {"OUT", comment_text(opt.out_label)},
-                          {"FLAGS", opt.single_precision ? " --float" : ""},
+                          {"FLAGS", comment_text(generate_flags(opt))},
                           {"HASH", model.source_hash},
                           {"ABI", std::to_string(kKernelAbiVersion)}});
 }
@@ -295,6 +306,16 @@ const ars_kernels* ars_{{NAME}}_kernels(void);
 #endif
 )";
 
+// Before the first split kernel's parts: each part stays its own function (a compiler that
+// inlined them back into the kernel would compile one huge function again).
+constexpr const char* kNoInline = R"(
+#if defined(__GNUC__)
+#define ARS_NOINLINE __attribute__((noinline))
+#else
+#define ARS_NOINLINE
+#endif
+)";
+
 constexpr const char* kSource = R"({{BANNER}}
 #include "{{NAME}}.h"
 
@@ -458,6 +479,7 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   // Emission, kernel by kernel, in one precision. The double instantiation is the ABI; the
   // float one (options.single_precision) has the same kernels with the suffix _f.
   struct Emitted {
+    bool split = false;  // a kernel was split: kNoInline is in kernels_code
     std::string kernels_code, prototypes;
     std::vector<EntryPoint> entries;
     std::vector<KernelReport> reports;
@@ -469,7 +491,8 @@ Generated generate(const Model& model, const GenerateOptions& options) {
       const auto t0 = Clock::now();
       const BuiltBody body = [&] {
         try {
-          return k.build({model, sm, fd, pivots, dd, precision, sizes, &k.outputs});
+          return k.build({model, sm, fd, pivots, dd, precision, sizes, &k.outputs,
+                          symbol(name, k, precision), options.max_function_ops});
         } catch (const std::range_error& e) {
           throw DescriptionError(fmt::format("{}: kernel {}{}: {}", model.source, k.name,
                                              precision == Precision::kFloat ? " (--float)" : "",
@@ -485,9 +508,15 @@ Generated generate(const Model& model, const GenerateOptions& options) {
       const std::string doc = doc_comment(k, &sizes, "");
       const std::string sig = signature(name, k, precision);
       em.prototypes += doc + sig + ";\n\n";
-      em.kernels_code += "\n" + doc + sig + " {\n" + unused + body.code + "}\n";
+      if (!body.parts.empty() && !em.split) {
+        em.split = true;
+        em.kernels_code += kNoInline;
+      }
+      em.kernels_code += body.parts + "\n" + doc + sig + " {\n" + unused + body.code + "}\n";
       em.entries.push_back({&k, symbol(name, k, precision), precision});
-      if (body.counted) em.reports.push_back({symbol(name, k, precision), body.ops, since(t0)});
+      if (body.counted)
+        em.reports.push_back({symbol(name, k, precision), body.ops, since(t0), body.functions,
+                              body.max_function_ops});
     }
     return em;
   };

@@ -39,6 +39,9 @@ const char* generator_revision();
 // "0.2.0 (generator 1a2b3c4d5e6f)": the release and the revision, as banners print it.
 std::string generator_version();
 
+// The default GenerateOptions::max_function_ops.
+inline constexpr int kMaxFunctionOps = 20000;
+
 struct GenerateOptions {
   // How the banner names the description and the output folder in its "regenerate with"
   // line (escaped for comments): ars-gen passes them in one canonical form (relative to the
@@ -51,12 +54,22 @@ struct GenerateOptions {
   // Generate a model whose mass matrix is not positive definite at the sampled
   // configurations (sym::mass_matrix_problem) with a warning instead of an error.
   bool allow_singular = false;
+  // A kernel of more operations is emitted as static functions of at most this many each
+  // (emit::SplitOptions), so that the C compiler's time and memory stay bounded for large
+  // arms; 0: never split.
+  int max_function_ops = kMaxFunctionOps;
 };
+
+// The options that change the output, as ars-gen's flags (" --float --max-function-ops 500";
+// "" for the defaults): the banners' "regenerate with" line.
+std::string generate_flags(const GenerateOptions& options);
 
 struct KernelReport {
   std::string symbol;
   emit::OpCount ops;
-  double seconds = 0.0;  // derivation and emission of this kernel
+  double seconds = 0.0;      // derivation and emission of this kernel
+  int functions = 1;         // C functions it is emitted as (more than 1: split)
+  int max_function_ops = 0;  // operations in the largest of them
 };
 
 struct GeneratedFile {

@@ -128,6 +128,9 @@ namespace {
 
 BuiltBody from_emitted(const KernelBody& body) {
   BuiltBody b{body.code, body.ops, std::vector<bool>(6, false)};
+  b.parts = body.parts;
+  b.functions = body.functions;
+  b.max_function_ops = body.max_function_ops;
   b.uses[static_cast<int>(sym::Input::kTheta)] = body.uses_theta;
   b.uses[static_cast<int>(sym::Input::kXi)] = body.uses_xi;
   b.uses[static_cast<int>(sym::Input::kXiDot)] = body.uses_xi_dot;
@@ -149,7 +152,8 @@ std::vector<OutputArray> with_shapes(const BuildContext& c, std::vector<OutputAr
 using Outputs = std::function<std::vector<OutputArray>(const sym::SymbolicModel&)>;
 std::function<BuiltBody(const BuildContext&)> graph(Outputs outputs) {
   return [outputs](const BuildContext& c) {
-    return from_emitted(emit_body(c.sm.graph, with_shapes(c, outputs(c.sm)), c.precision));
+    const SplitOptions split{c.symbol, c.max_function_ops};
+    return from_emitted(emit_body(c.sm.graph, with_shapes(c, outputs(c.sm)), c.precision, &split));
   };
 }
 
@@ -170,7 +174,9 @@ constexpr const char* kForwardDynamics = R"(  {{T}} pivot[{{PIVOTS}}];
 BuiltBody forward_dynamics_like(const BuildContext& c, std::vector<OutputArray> outputs,
                                 const std::vector<sym::Id>& pivots) {
   outputs.push_back({"pivot", pivots, {}});
-  const KernelBody body = emit_body(c.sm.graph, with_shapes(c, std::move(outputs)), c.precision);
+  const SplitOptions split{c.symbol, c.max_function_ops};
+  const KernelBody body =
+      emit_body(c.sm.graph, with_shapes(c, std::move(outputs)), c.precision, &split);
   BuiltBody b = from_emitted(body);
   b.code = render(kForwardDynamics, {{"T", scalar_type(c.precision)},
                                      {"ZERO", format_literal(0.0, c.precision)},
@@ -244,7 +250,8 @@ constexpr Extent k3{3, Size::kOne};
 using DerivedOutputs = std::function<std::vector<OutputArray>(const BuildContext&)>;
 std::function<BuiltBody(const BuildContext&)> derived(DerivedOutputs outputs) {
   return [outputs](const BuildContext& c) {
-    return from_emitted(emit_body(c.sm.graph, with_shapes(c, outputs(c)), c.precision));
+    const SplitOptions split{c.symbol, c.max_function_ops};
+    return from_emitted(emit_body(c.sm.graph, with_shapes(c, outputs(c)), c.precision, &split));
   };
 }
 

@@ -79,6 +79,8 @@ struct BuildContext {
   Precision precision;
   ModelSizes sizes{};
   const std::vector<Arg>* outputs = nullptr;  // the descriptor's outputs, for their shapes
+  std::string symbol;        // the kernel's C symbol (the prefix of a split kernel's parts)
+  int max_function_ops = 0;  // GenerateOptions::max_function_ops (0: never split)
 };
 
 // The C symbol of a model's kernel: ars_<model>_<kernel>, suffix _f in single precision.
@@ -91,6 +93,8 @@ struct BuiltBody {
   OpCount ops;
   std::vector<bool> uses;  // by sym::Input: read by the code (unread inputs are cast to void)
   bool counted = true;     // reported with its operation count (false: constants only)
+  std::string parts = {};  // a split kernel's static functions, emitted before it (KernelBody)
+  int functions = 1, max_function_ops = 0;
 };
 
 struct KernelDescriptor {
