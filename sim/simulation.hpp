@@ -15,6 +15,8 @@
 
 #include <Eigen/Core>
 
+#include <csignal>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -33,8 +35,9 @@ struct Channel {
 /// How a run ended.
 struct Outcome {
   bool diverged = false;
-  std::string message;  ///< when diverged: the time, the cause and the state
-  double end_time = 0;  ///< s, the last logged time
+  bool interrupted = false;  ///< stopped by a signal (SIGINT, SIGTERM) before the end
+  std::string message;       ///< when diverged or interrupted: the time, the cause (and the state)
+  double end_time = 0;       ///< s, the last logged time
 };
 
 /// One closed-loop run of a scenario.
@@ -79,6 +82,12 @@ class Simulation {
   double dt() const { return dt_; }
   /// Turns the per-step log on (default) or off (benchmarks: the loop alone).
   void set_logging(bool on) { logging_ = on; }
+  /// A flag a signal handler sets (non-zero: stop): the run then ends at the next control step
+  /// as interrupted, with its log up to there. Read once per step, no allocation.
+  void set_stop_flag(const volatile std::sig_atomic_t* flag) { stop_ = flag; }
+  /// The bytes the run's log holds in memory and in log.csv (about), before it starts.
+  std::size_t log_bytes_in_memory() const;
+  std::size_t log_bytes_on_disk() const;
   /// The number of control steps taken.
   long steps() const { return k_; }
   /// The visual servo and the camera (scenarios with visual_servo; nullptr otherwise).
@@ -131,6 +140,7 @@ class Simulation {
   Eigen::VectorXd flip_joint_inertia_, flip_u_, flip_g_, flip_q_hold_;
   runtime::ControllerState flip_state_;
   bool flip_started_ = false, flip_done_ = false;
+  const volatile std::sig_atomic_t* stop_ = nullptr;
 };
 
 }  // namespace ars::sim

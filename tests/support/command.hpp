@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace ars::test {
 
@@ -36,14 +38,22 @@ inline CommandResult run_command(const std::string& cmd, const std::filesystem::
 }
 
 /// Writes `to` as a copy of the shipped scenario scenarios/`name`.yaml with its top-level
-/// `duration:` set to `duration` (e.g. "1.5"), for tests that need a short run of a real scenario.
-inline void write_short_scenario(const std::filesystem::path& to, const std::string& name,
-                                 const std::string& duration) {
+/// `duration:` set to `duration` (e.g. "1.5"), for tests that need a short run of a real scenario;
+/// each of `edits` (from, to) then replaces the first `from` (which must be there), e.g. to move
+/// an event or a transient into the shorter run (both must lie within it).
+inline void write_short_scenario(
+    const std::filesystem::path& to, const std::string& name, const std::string& duration,
+    const std::vector<std::pair<std::string, std::string>>& edits = {}) {
   std::string text = slurp(std::string(ARS_SOURCE_DIR "/scenarios/") + name + ".yaml");
   const std::size_t key = text.find("\nduration: ");
   if (key == std::string::npos) throw std::runtime_error(name + ".yaml: no top-level duration");
   const std::size_t at = key + 1;
   text.replace(at, text.find('\n', at) - at, "duration: " + duration);
+  for (const auto& [from, by] : edits) {
+    const std::size_t where = text.find(from);
+    if (where == std::string::npos) throw std::runtime_error(name + ".yaml: no '" + from + "'");
+    text.replace(where, from.size(), by);
+  }
   std::ofstream(to) << text;
 }
 
