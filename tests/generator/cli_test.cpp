@@ -89,8 +89,8 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK(r.status == 2);
   CHECK(r.err ==
         "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, "
-        "--allow-singular, --abi, --version, found unknown option '--bogus'; see ars-gen "
-        "--help\n");
+        "--allow-singular, --max-function-ops, --abi, --version, found unknown option "
+        "'--bogus'; see ars-gen --help\n");
   r = ars_gen("--version", "version");
   CHECK(r.status == 0);
   CHECK(r.out == ars::gen::generator_version() + "\n");
@@ -125,8 +125,9 @@ TEST_CASE("cli: ars-gen --help prints its usage on stdout and exits 0", "[cli]")
     std::stringstream usage;
     usage << is.rdbuf();
     CHECK_THAT(usage.str(), Catch::Matchers::StartsWith("Generates the dynamic-model kernels"));
-    for (const char* o : {"Usage: ars-gen [OPTIONS] [DESCRIPTION]", "--out DIR", "--check DIR",
-                          "--float", "--mjcf FILE.xml", "--quiet", "--abi DIR"})
+    for (const char* o :
+         {"Usage: ars-gen [OPTIONS] [DESCRIPTION]", "--out DIR", "--check DIR", "--float",
+          "--mjcf FILE.xml", "--quiet", "--abi DIR", "--max-function-ops N"})
       CHECK_THAT(usage.str(), Catch::Matchers::Contains(o));
   }
 }
