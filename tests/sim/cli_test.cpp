@@ -268,9 +268,12 @@ TEST_CASE("summary.json is JSON with the documented keys, values from the run", 
   std::vector<std::string> keys;
   const auto ordered = nlohmann::ordered_json::parse(slurp(d / "out" / "summary.json"));
   for (const auto& [k, v] : ordered.items()) keys.push_back(k);
-  CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms", "gains",
-                                         "rates", "plant", "seeds", "noise_sd", "model_error",
-                                         "outcome", "rms_after_transient", "events", "timing"});
+  CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms",
+                                         "deviations_from_paper", "gains", "rates", "plant",
+                                         "seeds", "noise_sd", "model_error", "outcome",
+                                         "rms_after_transient", "events", "timing"});
+  // A velocity scenario as the paper runs it: no deviation.
+  CHECK(j.at("deviations_from_paper").empty());
   // The plant's base (the default: the model's quaternion twin, renormalised each step).
   CHECK(j.at("plant").at("base") == "quaternion");
   CHECK(j.at("plant").at("model") == "reference_quat");

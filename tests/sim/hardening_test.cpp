@@ -90,7 +90,8 @@ TEST_CASE("hardening 11: a plot that fails is a warning naming it and exit statu
               fake_gnuplot(d / "fail", "", 1));
   CHECK(r.status == 6);
   CHECK_THAT(r.err, Contains("ars sim: warning: plots failed: velocity.png, joint_rates.png, "
-                             "thrust.png, attitude.png, grasp.png (gnuplot failed"));
+                             "thrust.png, attitude.png, grasp.png, tracking_error.png (gnuplot "
+                             "failed"));
   CHECK(fs::exists(d / "out" / "log.csv"));
   CHECK(fs::exists(d / "out" / "summary.json"));
   // gnuplot writes all but the grasp: that one is named, the others are in place.
