@@ -244,7 +244,10 @@ int reproduce_command(const ReproduceArgs& args) {
       }
       if (results.back().campaign && !quiet)
         print_campaign(*results.back().campaign, out_dir + "/" + e.name);
-      diverged = diverged || results.back().diverged();
+      // Exit 3 when a run of the project's set-up diverged; the rows that restate another
+      // experiment under the paper's law as written (criteria_of) may diverge, and the report
+      // says so.
+      diverged = diverged || (results.back().diverged() && !e.criteria_of);
     }
     ars::sim::write_file_atomically(out_dir + "/REPORT.md", ars::sim::report_markdown(results));
     if (!quiet) fmt::print("ars reproduce: the report is {}/REPORT.md\n", out_dir);
