@@ -26,12 +26,16 @@ struct RunResult {
   std::vector<std::string> plots_failed;  ///< the plots asked for that gnuplot did not write
 };
 
-/// Runs `scenario` and writes dir/log.csv, dir/summary.json and (when `plots`) the PNG plots,
-/// each atomically, and removes the outputs (run_output_files) of a previous run in dir that
-/// this one did not write. `progress(t, duration)` as in Simulation::run.
-/// Refuses (ScenarioError, with the numbers) a run whose log.csv would not fit the free space
-/// of dir's file system, before it starts. `stop`: Simulation::set_stop_flag (may be null); an
-/// interrupted run writes its log up to there and a summary that says so.
+/// Runs `scenario` and writes dir/log.csv as the run goes (dir/log.csv.partial, renamed at the
+/// end: sim/log_file.hpp), dir/summary.json and (when `plots`) the PNG plots, each atomically,
+/// and removes the outputs (run_output_files) of a previous run in dir that this one did not
+/// write. `progress(t, duration)` as in Simulation::run. Refuses (ScenarioError, with the
+/// numbers) a run whose log would not fit the free space of dir's file system, before it
+/// starts. While it runs, summary.json says the run has not finished (what a killed run
+/// leaves, beside log.csv.partial). `stop`: Simulation::set_stop_flag (may be null); an
+/// interrupted run writes its log up to there and a summary that says so. A log that cannot be
+/// written (a full disk) stops the run at once: LogWriteError, log.csv.partial kept up to its
+/// last whole row.
 RunResult run_and_write(const Scenario& scenario, const std::string& dir, bool plots,
                         const std::function<void(double, double)>& progress = {},
                         const volatile std::sig_atomic_t* stop = nullptr);

@@ -4,6 +4,15 @@
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
 namespace ars::sim {
 
 namespace {
@@ -191,17 +200,63 @@ bool Log::has(const std::string& key) const {
 }
 
 void Log::append(const LogSample& sample) {
-  const std::size_t row = values_.size();
-  values_.resize(row + columns_.size());
+  const std::size_t row = size_, width = columns_.size();
+  double* out;
+  if (disk_) {
+    if (row + width > disk_->capacity)
+      throw std::length_error(fmt::format("log: {} rows reserved on disk, all full",
+                                          disk_->capacity / std::max<std::size_t>(1, width)));
+    out = disk_->values + row;
+  } else {
+    memory_.resize(row + width);
+    out = memory_.data() + row;
+  }
   for (const Bound& b : bound_) {
-    LogSink sink(values_.data() + row + b.first, b.width);
+    LogSink sink(out + b.first, b.width);
     b.fill(sample, sink);
     if (sink.filled() != b.width) {
-      values_.resize(row);
+      if (!disk_) memory_.resize(row);
       throw std::logic_error(fmt::format("log schema: entry '{}' filled {} values for {} columns",
                                          b.key, sink.filled(), b.width));
     }
   }
+  size_ = row + width;
+}
+
+void Log::reserve_on_disk(const std::string& dir, std::size_t rows) {
+  const std::size_t values = rows * columns_.size(), bytes = values * sizeof(double);
+  if (size_ > values) throw std::length_error("log: reserve_on_disk below the rows held");
+  const std::string path = fmt::format("{}/.log.rows.{}", dir, ::getpid());
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0)
+    throw std::runtime_error(
+        fmt::format("{}: cannot make the log's row file: {}", path, std::strerror(errno)));
+  ::unlink(path.c_str());  // gone with the last descriptor and mapping
+  const int err = bytes ? ::posix_fallocate(fd, 0, static_cast<off_t>(bytes)) : 0;
+  if (err) {
+    ::close(fd);
+    throw std::runtime_error(fmt::format("{}: cannot allocate {:.3g} GB for the log's {} rows: {}",
+                                         dir, static_cast<double>(bytes) / 1e9, rows,
+                                         std::strerror(err)));
+  }
+  void* map = bytes ? ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0) : nullptr;
+  const int map_errno = errno;
+  ::close(fd);  // the mapping keeps the file
+  if (map == MAP_FAILED)
+    throw std::runtime_error(fmt::format("{}: cannot map the log's {} rows ({:.3g} GB): {}", dir,
+                                         rows, static_cast<double>(bytes) / 1e9,
+                                         std::strerror(map_errno)));
+  auto d = std::make_shared<DiskRows>();
+  d->values = static_cast<double*>(map);
+  d->capacity = values;
+  d->bytes = bytes;
+  std::copy(data(), data() + size_, d->values);  // the rows so far move over
+  disk_ = std::move(d);
+  memory_ = {};
+}
+
+Log::DiskRows::~DiskRows() {
+  if (values) ::munmap(values, bytes);
 }
 
 }  // namespace ars::sim

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -117,7 +118,8 @@ struct LogGroup {
 };
 
 /// The rows of a run, with the bound schema: columns (name, unit, frame, source) and row-major
-/// values.
+/// values, held in memory (reserve) or in a file mapped into memory (reserve_on_disk: the heap
+/// then holds none of them, whatever the run's duration).
 class Log {
  public:
   Log() = default;
@@ -126,11 +128,12 @@ class Log {
 
   const std::vector<LogColumn>& columns() const { return columns_; }
   const std::vector<LogGroup>& groups() const { return groups_; }
-  const std::vector<double>& values() const { return values_; }  ///< rows() x columns, row-major
+  /// The values, rows() x columns, row-major.
+  const double* data() const { return disk_ ? disk_->values : memory_.data(); }
   /// Number of complete rows.
-  std::size_t rows() const { return columns_.empty() ? 0 : values_.size() / columns_.size(); }
+  std::size_t rows() const { return columns_.empty() ? 0 : size_ / columns_.size(); }
   /// Value of row r, column c.
-  double at(std::size_t r, std::size_t c) const { return values_[r * columns_.size() + c]; }
+  double at(std::size_t r, std::size_t c) const { return data()[r * columns_.size() + c]; }
   /// Index of a column by its name (`u`) or its header (`u [N]`); throws std::out_of_range
   /// naming the column when absent.
   std::size_t column(const std::string& name) const;
@@ -140,11 +143,19 @@ class Log {
   /// Whether a column or group of that name exists (e.g. the servo's, in a velocity run).
   bool has(const std::string& key) const;
 
-  /// Reserves `rows` rows (the loop's appends then do not allocate).
-  void reserve(std::size_t rows) { values_.reserve(rows * columns_.size()); }
+  /// Reserves `rows` rows in memory (the loop's appends then do not allocate).
+  void reserve(std::size_t rows) { memory_.reserve(rows * columns_.size()); }
+  /// Holds at most `rows` rows in a file of folder `dir`, mapped into memory: the file is
+  /// unlinked as soon as it is made (it goes with the process, however that ends) and its
+  /// space is allocated now, so a full disk fails here and not in the loop; the kernel pages
+  /// the rows out as it needs. Appends then do not allocate. Throws std::runtime_error naming
+  /// the folder, the bytes and the reason when the file cannot be made or its space allocated.
+  void reserve_on_disk(const std::string& dir, std::size_t rows);
+  /// The bytes one row takes in memory or in reserve_on_disk's file.
+  std::size_t row_bytes() const { return columns_.size() * sizeof(double); }
   /// Appends one row filled from `sample` by every entry. No heap allocation within the
   /// reserved rows. Throws std::logic_error naming the entry when one fills a different number
-  /// of values than its columns.
+  /// of values than its columns, and std::length_error when reserve_on_disk's rows are full.
   void append(const LogSample& sample);
 
  private:
@@ -153,10 +164,19 @@ class Log {
     std::size_t first, width;
     const char* key;
   };
+  // reserve_on_disk's mapping (unmapped by its destructor; copies of the log share it).
+  struct DiskRows {
+    double* values = nullptr;
+    std::size_t capacity = 0;  // values
+    std::size_t bytes = 0;
+    ~DiskRows();
+  };
   std::vector<LogColumn> columns_;
   std::vector<LogGroup> groups_;
   std::vector<Bound> bound_;
-  std::vector<double> values_;
+  std::vector<double> memory_;
+  std::shared_ptr<DiskRows> disk_;
+  std::size_t size_ = 0;  // values held
 };
 
 }  // namespace ars::sim

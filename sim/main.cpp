@@ -10,9 +10,12 @@
 // scenario over seeds 1..N and writes DIR/summary.json, runs.csv, journal.tsv, plots; reproduce
 // runs the paper's four experiments (scenarios/fig2..fig5) and the Fig. 5 campaign into DIR
 // and writes DIR/REPORT.md. Exit status: 0 when the runs completed, 3 when a run diverged
-// (its log up to that point is still written), 6 when a plot could not be written (a warning
-// on stderr names it; the log and summary are written), 2 for bad usage or input (one line on
-// stderr, io/cli.hpp). --quiet prints nothing but errors and warnings, in every command.
+// (its log up to that point is still written), 4 when the log could not be written (a full
+// disk: the run stops at once, DIR/log.csv.partial holds its rows so far), 6 when a plot could
+// not be written (a warning on stderr names it; the log and summary are written), 128 + the
+// signal when SIGINT or SIGTERM stopped the run (log and summary written up to there), 2 for bad
+// usage or input (one line on stderr, io/cli.hpp). --quiet prints nothing but errors and warnings,
+// in every command.
 #include "io/cli.hpp"
 #include "sim/campaign/cli.hpp"
 #include "sim/campaign/engine.hpp"
@@ -109,8 +112,8 @@ CLI::App* add_sim(CLI::App& app, SimArgs& a) {
   CLI::App* sim = app.add_subcommand(
       "sim",
       "Runs the closed loop of a scenario file (scenarios/*.yaml) and writes DIR/log.csv,\n"
-      "DIR/summary.json and PNG plots. Exit status 3: the run diverged (its log is kept); 6: a\n"
-      "plot could not be written (named on stderr).");
+      "DIR/summary.json and PNG plots. Exit status 3: the run diverged (its log is kept); 4: the\n"
+      "log could not be written (full disk); 6: a plot could not be written (named on stderr).");
   sim->add_option("SCENARIO", a.scenario_path, "the scenario file")->required()->type_name("FILE");
   sim->add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
   sim->add_option("--gains", a.gains_path,
@@ -160,6 +163,9 @@ int sim_command(const SimArgs& args) {
     sigemptyset(&action.sa_mask);
     ::sigaction(SIGINT, &action, nullptr);
     ::sigaction(SIGTERM, &action, nullptr);
+    // Beyond a file-size limit a write fails (EFBIG, said as a full disk is) instead of the
+    // default SIGXFSZ ending the process.
+    std::signal(SIGXFSZ, SIG_IGN);
     const ars::sim::RunResult run =
         ars::sim::run_and_write(scenario, out_dir, plots, progress, &g_stop);
     if (!quiet && tty) fmt::print(stderr, "\n");
@@ -178,6 +184,9 @@ int sim_command(const SimArgs& args) {
       return 6;
     }
     return 0;
+  } catch (const ars::sim::LogWriteError& e) {
+    fmt::print(stderr, "ars sim: {}\n", e.what());
+    return 4;
   } catch (const std::exception& e) {
     fmt::print(stderr, "ars sim: {}\n", e.what());
     return 2;

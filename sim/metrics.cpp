@@ -243,11 +243,9 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
                       {"bodies", bodies},
                       {"total_mass_true_kg", m_true},
                       {"total_mass_controller_kg", sim.controller().model().total_mass()}};
-  j["outcome"] = {{"diverged", o.diverged},
-                  {"interrupted", o.interrupted},
-                  {"message", o.message},
-                  {"end_time_s", o.end_time},
-                  {"duration_s", s.duration}};
+  j["outcome"] = {
+      {"finished", true},     {"diverged", o.diverged},   {"interrupted", o.interrupted},
+      {"message", o.message}, {"end_time_s", o.end_time}, {"duration_s", s.duration}};
   Json channels = Json::array();
   for (const ChannelMetrics& c : summary.channels)
     channels.push_back({{"channel", c.name},
@@ -338,6 +336,27 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   j["timing"] = {{"steps", sim.steps()},
                  {"wall_s", wall_seconds},
                  {"real_time_factor", wall_seconds > 0 ? o.end_time / wall_seconds : std::nan("")}};
+  return io::to_text(j);
+}
+
+std::string unfinished_summary_json(const Simulation& sim) {
+  using io::Json;
+  const Scenario& s = sim.scenario();
+  Json j;
+  j["scenario"] = s.name;
+  j["file"] = s.file;
+  j["model"] = s.model;
+  j["outcome"] = {
+      {"finished", false},
+      {"diverged", false},
+      {"interrupted", true},
+      {"message",
+       "the run has not finished: this summary is written as it starts and replaced as it ends; "
+       "found after the run, the run was stopped (killed, or the disk full) and log.csv.partial "
+       "holds its rows up to the last block written"},
+      {"end_time_s", nullptr},
+      {"duration_s", s.duration}};
+  j["log"] = "log.csv.partial";
   return io::to_text(j);
 }
 

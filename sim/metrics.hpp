@@ -95,4 +95,9 @@ Summary compute_summary(const Simulation& sim);
 /// summary.json's text: scenario, seeds, model error, outcome, metrics, timing.
 std::string summary_json(const Simulation& sim, const Summary& summary, double wall_seconds);
 
+/// The summary.json a run writes as it starts (replaced by summary_json at its end): the
+/// scenario and an outcome with finished = false, interrupted = true and a message saying
+/// what a stopped run leaves.
+std::string unfinished_summary_json(const Simulation& sim);
+
 }  // namespace ars::sim

@@ -32,13 +32,11 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   }
 }
 
-std::string csv_text(const Simulation& sim) {
+std::string csv_header(const Simulation& sim) {
   const Log& log = sim.log();
   const Scenario& s = sim.scenario();
   const std::uint64_t* seeds = sim.sensors().stream_seeds();
-  std::string out;
-  out.reserve(log.values().size() * 12 + 4096);
-  out += fmt::format(
+  std::string out = fmt::format(
       "# ars sim: scenario '{}' ({}), model '{}', duration {} s, control {} Hz, "
       "camera {} Hz, RK4 x {} per control period\n",
       s.name, s.file, s.model, s.duration, s.control_rate, s.camera_rate, s.plant_substeps);
@@ -51,24 +49,29 @@ std::string csv_text(const Simulation& sim) {
       "# model error fraction {}, integral terms {}; frames: W world (z up), B body, "
       "S camera; references held at the camera rate\n",
       s.model_error, s.integral ? "on" : "off");
-  if (sim.outcome().diverged || sim.outcome().interrupted)
-    out += "# " + sim.outcome().message + "\n";
   const std::vector<LogColumn>& columns = log.columns();
   for (size_t c = 0; c < columns.size(); ++c) {
     if (c) out += ',';
     out += columns[c].header();
   }
   out += '\n';
-  char buf[64];
-  for (size_t r = 0; r < log.rows(); ++r) {
-    for (size_t c = 0; c < columns.size(); ++c) {
-      const auto res = fmt::format_to_n(buf, sizeof buf, "{:.9g}", log.at(r, c));
-      if (c) out += ',';
-      out.append(buf, res.size);
-    }
-    out += '\n';
-  }
   return out;
+}
+
+std::string csv_trailer(const Simulation& sim) {
+  const Outcome& o = sim.outcome();
+  return o.diverged || o.interrupted ? "# " + o.message + "\n" : "";
+}
+
+std::string csv_text(const Simulation& sim) {
+  const Log& log = sim.log();
+  std::string out = csv_header(sim);
+  const std::size_t row_chars = log.columns().size() * kMaxValueChars + 1;
+  std::string row(row_chars, '\0');
+  out.reserve(out.size() + log.rows() * log.columns().size() * 12 + 4096);
+  for (size_t r = 0; r < log.rows(); ++r)
+    out.append(row.data(), format_csv_row(log, r, row.data()));
+  return out + csv_trailer(sim);
 }
 
 namespace {
@@ -548,7 +551,6 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
       std::filesystem::rename(tmp, dir + "/" + f, ec);
       if (!ec) {
         written += (written.empty() ? "" : ", ") + f;
-        result.produced.push_back(f);
         continue;
       }
     }
@@ -561,23 +563,21 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
     result.message = fmt::format("plots failed: {} ({}; see {}/.gnuplot.log){}", failed,
                                  gnuplot_ok ? "gnuplot wrote no image" : "gnuplot failed", dir,
                                  written.empty() ? "" : "; written: " + written);
-    result.produced.push_back("plots.gp");
-    result.produced.push_back(".gnuplot.log");
     return result;
   }
   std::error_code ec;
   std::filesystem::remove(dir + "/.gnuplot.log", ec);
   result.written = true;
-  result.produced.push_back("plots.gp");
   result.message = "plots: " + written;
   return result;
 }
 
 const std::vector<std::string>& run_output_files() {
   static const std::vector<std::string> files = {
-      "log.csv",         "summary.json", "plots.gp",     ".gnuplot.log", "velocity.png",
-      "joint_rates.png", "thrust.png",   "attitude.png", "grasp.png",    "visual_error.png",
-      "error_3d.png",    "weights.png",  "image.png",    "paths_3d.png", "joints.png"};
+      "log.csv",      "log.csv.partial", "summary.json",     "plots.gp",
+      ".gnuplot.log", "velocity.png",    "joint_rates.png",  "thrust.png",
+      "attitude.png", "grasp.png",       "visual_error.png", "error_3d.png",
+      "weights.png",  "image.png",       "paths_3d.png",     "joints.png"};
   return files;
 }
 

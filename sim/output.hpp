@@ -15,16 +15,19 @@ namespace ars::sim {
 /// Throws std::runtime_error naming the path on failure.
 void write_file_atomically(const std::string& path, const std::string& text);
 
-/// The CSV log's text: '#' lines (scenario, seeds, model error, outcome), the column names,
-/// then one row per control step, numbers printed with 9 significant digits.
+/// The CSV log's text: '#' lines (scenario, seeds, model error), the column names, one row
+/// per control step (numbers with 9 significant digits, sim/log_file.hpp), then, for a run that
+/// diverged or was interrupted, a '#' line with the outcome's message. log.csv as a run writes
+/// it (sim/log_file.hpp) is csv_header, the rows, csv_trailer.
 std::string csv_text(const Simulation& sim);
+std::string csv_header(const Simulation& sim);
+std::string csv_trailer(const Simulation& sim);
 
 /// What plot writing did.
 struct PlotResult {
   bool written = false;
-  std::string message;                ///< which files, or why they were skipped
-  std::vector<std::string> failed;    ///< the plots gnuplot did not write
-  std::vector<std::string> produced;  ///< the files of the run's folder it did write
+  std::string message;              ///< which files, or why they were skipped
+  std::vector<std::string> failed;  ///< the plots gnuplot did not write
 };
 
 /// Renders the PNG plots of `dir`/log.csv into `dir` with gnuplot (velocity.png,
@@ -39,7 +42,7 @@ struct PlotResult {
 PlotResult write_plots(const Simulation& sim, const std::string& dir);
 
 /// Every file name a run writes into its folder (log.csv, summary.json, plots.gp, every plot):
-/// the outputs a run owns. A run removes those of a previous run it did not write itself.
+/// the outputs a run owns. A run removes those of a previous run as it starts.
 const std::vector<std::string>& run_output_files();
 
 }  // namespace ars::sim

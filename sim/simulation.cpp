@@ -1,14 +1,18 @@
 #include "sim/simulation.hpp"
 
+#include "sim/output.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -60,7 +64,9 @@ runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
   return runtime::BacksteppingController(runtime::Model(kernels, theta), gains, options);
 }
 
-Simulation::Simulation(const Scenario& scenario)
+Simulation::Simulation(const Scenario& scenario) : Simulation(scenario, std::string()) {}
+
+Simulation::Simulation(const Scenario& scenario, const std::string& log_dir)
     : scenario_(scenario),
       kernels_(kernels_of(scenario)),
       n_(kernels_->num_joints),
@@ -115,27 +121,54 @@ Simulation::Simulation(const Scenario& scenario)
   if (servo_) servo_->reset_anchor(hold_q_);  // the anchor holds the start posture first
   define_columns();
   // The log's rows are reserved up front (the loop never allocates): refuse a run whose log
-  // cannot be held, with the numbers, instead of failing with std::bad_alloc.
-  const std::size_t bytes = log_bytes_in_memory();
-  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
-  if (pages > 0 && page > 0 &&
-      bytes / static_cast<std::size_t>(page) > static_cast<std::size_t>(pages))
-    throw ScenarioError(fmt::format(
-        "{}: duration: expected a run whose log fits the memory ({:.3g} GB), found {} s at "
-        "{} Hz: {} rows of {} columns, {:.3g} GB with log.csv's text",
-        scenario.file.empty() ? "(scenario)" : scenario.file,
-        static_cast<double>(pages) * static_cast<double>(page) / 1e9, scenario.duration,
-        scenario.control_rate, total_steps_ + 1, log_.columns().size(),
-        static_cast<double>(bytes) / 1e9));
-  log_.reserve(static_cast<size_t>(total_steps_ + 1));
+  // cannot be held, with the numbers, instead of failing with std::bad_alloc or a full disk.
+  const std::string file = scenario.file.empty() ? "(scenario)" : scenario.file;
+  const std::size_t rows = static_cast<std::size_t>(total_steps_ + 1);
+  if (log_dir.empty()) {
+    const std::size_t bytes = log_bytes_in_memory();
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+    if (pages > 0 && page > 0 &&
+        bytes / static_cast<std::size_t>(page) > static_cast<std::size_t>(pages))
+      throw ScenarioError(fmt::format(
+          "{}: duration: expected a run whose log fits the memory ({:.3g} GB), found {} s at "
+          "{} Hz: {} rows of {} columns, {:.3g} GB",
+          file, static_cast<double>(pages) * static_cast<double>(page) / 1e9, scenario.duration,
+          scenario.control_rate, rows, log_.columns().size(), static_cast<double>(bytes) / 1e9));
+    log_.reserve(rows);
+    return;
+  }
+  struct statvfs stats {};
+  if (::statvfs(log_dir.c_str(), &stats) == 0) {
+    const double free_bytes =
+        static_cast<double>(stats.f_bavail) * static_cast<double>(stats.f_frsize);
+    const double csv = static_cast<double>(log_bytes_on_disk()),
+                 mapped = static_cast<double>(log_bytes_in_memory());
+    if (csv + mapped > free_bytes)
+      throw ScenarioError(fmt::format(
+          "{}: duration: expected a run whose log fits the free space of {} ({:.3g} GB), found "
+          "{} s at {} Hz: {} rows of {} columns, about {:.3g} GB for log.csv and {:.3g} GB for "
+          "its rows while it runs",
+          file, log_dir, free_bytes / 1e9, scenario.duration, scenario.control_rate, rows,
+          log_.columns().size(), csv / 1e9, mapped / 1e9));
+  }
+  try {
+    log_.reserve_on_disk(log_dir, rows);
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError(fmt::format("{}: duration: {}", file, e.what()));
+  }
+  log_file_ = std::make_unique<LogFile>(log_dir, csv_header(*this), log_, kLogBlockRows);
 }
 
-// 8 bytes a value in memory, and log.csv's text built beside it (about 13 bytes a value).
+// 8 bytes a value, and log.csv's text (about 13 bytes a value).
 std::size_t Simulation::log_bytes_in_memory() const {
-  return static_cast<std::size_t>(total_steps_ + 1) * log_.columns().size() * (8 + 13);
+  return static_cast<std::size_t>(total_steps_ + 1) * log_.row_bytes();
 }
 std::size_t Simulation::log_bytes_on_disk() const {
   return static_cast<std::size_t>(total_steps_ + 1) * log_.columns().size() * 13 + 4096;
+}
+
+void Simulation::finish_log() {
+  if (log_file_) log_file_->finish(log_, csv_trailer(*this));
 }
 
 void Simulation::define_columns() {
@@ -322,6 +355,18 @@ bool Simulation::step() {
     row.point_errors = &point_errors_;
     row.kernels = kernels_;
     log_.append(row);
+    if (log_file_ && log_.rows() - log_file_->rows_written() >= kLogBlockRows &&
+        !log_file_->write_rows(log_)) {
+      // A full disk: stop now (formatting allocates, on the way out only).
+      const std::size_t kept = log_file_->rows_written();
+      outcome_.log_failed = true;
+      outcome_.message = fmt::format(
+          "{}: cannot write the log at t = {:.3f} s: {}; it holds the rows up to t = {:.3f} s",
+          log_file_->path(), t, std::strerror(log_file_->error()),
+          kept ? log_.at(kept - 1, log_.column("t")) : 0.0);
+      ended_ = true;
+      return false;
+    }
   }
 
   if (check_divergence(t, *u_applied, omega_B, flipping)) {

@@ -7,6 +7,7 @@
 #include "runtime/backstepping.hpp"
 #include "runtime/visual_servo.hpp"
 #include "sim/camera.hpp"
+#include "sim/log_file.hpp"
 #include "sim/log_schema.hpp"
 #include "sim/model_error.hpp"
 #include "sim/plant.hpp"
@@ -18,6 +19,7 @@
 #include <csignal>
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,8 +38,9 @@ struct Channel {
 struct Outcome {
   bool diverged = false;
   bool interrupted = false;  ///< stopped by a signal (SIGINT, SIGTERM) before the end
-  std::string message;       ///< when diverged or interrupted: the time, the cause (and the state)
-  double end_time = 0;       ///< s, the last logged time
+  bool log_failed = false;   ///< log.csv could not be written on (a full disk): stopped at once
+  std::string message;  ///< when diverged, interrupted or log_failed: the time, the cause (...)
+  double end_time = 0;  ///< s, the last logged time
 };
 
 /// One closed-loop run of a scenario.
@@ -46,6 +49,13 @@ class Simulation {
   /// Builds the plant (true parameters), the controller's model (with the scenario's model
   /// error), the sensors and the log. Throws ScenarioError when the scenario is inconsistent.
   explicit Simulation(const Scenario& scenario);
+  /// The same, with the log on disk in folder `log_dir`: its rows in a file mapped into memory
+  /// (Log::reserve_on_disk) and log.csv written as the run goes (sim/log_file.hpp: every
+  /// kLogBlockRows rows, into log_dir/log.csv.partial; finish_log completes it). Throws
+  /// ScenarioError, with the numbers, when the log cannot fit the folder's free space.
+  Simulation(const Scenario& scenario, const std::string& log_dir);
+  /// The rows log.csv receives at a time while the run goes (what a kill can lose at most).
+  static constexpr std::size_t kLogBlockRows = 256;
 
   /// Runs to the scenario's duration or to divergence. `progress(t, duration)` is called
   /// about every 2% of the simulated time (may be empty).
@@ -85,9 +95,14 @@ class Simulation {
   /// A flag a signal handler sets (non-zero: stop): the run then ends at the next control step
   /// as interrupted, with its log up to there. Read once per step, no allocation.
   void set_stop_flag(const volatile std::sig_atomic_t* flag) { stop_ = flag; }
-  /// The bytes the run's log holds in memory and in log.csv (about), before it starts.
+  /// The bytes the run's rows take in memory (or in the mapped file), and log.csv (about).
   std::size_t log_bytes_in_memory() const;
   std::size_t log_bytes_on_disk() const;
+  /// log.csv as it is being written (the constructor with a log folder; nullptr otherwise).
+  const LogFile* log_file() const { return log_file_.get(); }
+  /// Writes log.csv's remaining rows and the outcome's comment line and renames it to
+  /// log_dir/log.csv (after the run; the constructor with a log folder). Throws LogWriteError.
+  void finish_log();
   /// The number of control steps taken.
   long steps() const { return k_; }
   /// The visual servo and the camera (scenarios with visual_servo; nullptr otherwise).
@@ -141,6 +156,7 @@ class Simulation {
   runtime::ControllerState flip_state_;
   bool flip_started_ = false, flip_done_ = false;
   const volatile std::sig_atomic_t* stop_ = nullptr;
+  std::unique_ptr<LogFile> log_file_;
 };
 
 }  // namespace ars::sim

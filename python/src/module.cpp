@@ -453,7 +453,7 @@ py::tuple simulate(const std::string& path, std::optional<std::uint64_t> seed,
   std::vector<std::string> headers;  // as in log.csv: name [unit]
   for (const ars::sim::LogColumn& c : log.columns()) headers.push_back(c.header());
   py::array_t<double> values({rows, cols});
-  std::copy(log.values().begin(), log.values().begin() + rows * cols, values.mutable_data());
+  std::copy(log.data(), log.data() + rows * cols, values.mutable_data());
   return py::make_tuple(headers, values, ars::sim::summary_json(*sim, summary, wall),
                         outcome.diverged, outcome.message);
 }

@@ -194,6 +194,8 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   const Result one = run(kArs + " tune " + job + " --out " + (d / "one").string() + " --quiet", d);
   INFO(one.err);
   REQUIRE(one.status == 0);
+  CHECK(one.out.empty());  // --quiet: nothing but errors and warnings
+  CHECK(one.err.empty());
   const Result three = run(mpiexec + " --oversubscribe --allow-run-as-root -np 3 " + kArs +
                                " tune " + job + " --out " + (d / "three").string() + " --quiet",
                            d);

@@ -1,12 +1,21 @@
-// The 1 kHz loop never allocates: plant, sensors, controller and the log row. Global
+// The 1 kHz loop never allocates: plant, sensors, controller and the log row, also when the log
+// goes to disk as the run goes (its rows in a mapped file, log.csv written in blocks). Global
 // operator new is replaced in this test binary and counts while a flag is set.
 #include "helpers.hpp"
 #include "sim/scenario.hpp"
+#include "sim/output.hpp"
 #include "sim/simulation.hpp"
 
 #include "support/count_allocations.hpp"
 
 #include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 using ars::test::allocations;
 using ars::test::counting;
@@ -32,6 +41,56 @@ TEST_CASE("5000 closed-loop steps (with noise, model error, an event, the log) a
   CHECK(steps > 4990);
   CHECK(allocations == 0);
   CHECK_FALSE(sim.outcome().diverged);
+}
+
+TEST_CASE("the loop writing log.csv as it goes (20 blocks of rows to disk) allocates nothing",
+          "[simulation][allocation][log_file]") {
+  const std::filesystem::path dir =
+      std::filesystem::path(ARS_BINARY_DIR) / "tests" / "allocation_log_file";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  ars::sim::Scenario s = ars::sim::testing::moving(5);
+  s.noise.velocity = 0.05;
+  s.model_error = 0.3;
+  s.events.push_back({1.0, 0.15});
+  ars::sim::Simulation sim(s, dir.string());
+  REQUIRE(sim.log_file() != nullptr);
+  const auto file_size = [&] { return std::filesystem::file_size(dir / "log.csv.partial"); };
+  const auto header = file_size();
+  REQUIRE(sim.step());
+  allocations = 0;
+  counting = true;
+  long steps = 0;
+  while (sim.step()) ++steps;
+  counting = false;
+  CHECK(steps > 4990);
+  CHECK(allocations == 0);
+  CHECK_FALSE(sim.outcome().diverged);
+  CHECK_FALSE(sim.outcome().log_failed);
+  // The blocks went to the file while the loop ran: all rows but the last block's remainder.
+  const std::size_t rows = sim.log().rows(), block = ars::sim::Simulation::kLogBlockRows;
+  CHECK(sim.log_file()->rows_written() == rows / block * block);
+  CHECK(file_size() > header + 19 * block * sim.log().columns().size() * 2);
+  sim.finish_log();
+  CHECK_FALSE(std::filesystem::exists(dir / "log.csv.partial"));
+  // log.csv is the whole run's text, as csv_text builds it from the rows in memory.
+  std::ifstream in(dir / "log.csv");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string csv = text.str();
+  CHECK(csv == ars::sim::csv_text(sim));
+  // Every row once, in order: row k at t = k ms.
+  std::istringstream lines(csv);
+  std::string line;
+  std::size_t k = 0, bad = 0;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    if (std::abs(std::stod(line.substr(0, line.find(','))) - 1e-3 * static_cast<double>(k)) > 1e-9)
+      ++bad;
+    ++k;
+  }
+  CHECK(k == rows);
+  CHECK(bad == 0);
 }
 
 TEST_CASE("the visual-servo loop (camera frames, servo updates, 1 kHz control) allocates nothing",
