@@ -230,9 +230,15 @@ const std::vector<Criterion>& criteria() {
        [](S, M m) {
          if (!m.visual_servo) return missing("visual servo");
          const VisualServoMetrics& v = *m.visual_servo;
+         // A diverged run, or one whose servo lost the target (e = 0 once no point is seen),
+         // has not converged, whatever its last norm(e) reads.
+         const char* why = v.diverged                ? " (the run diverged)"
+                           : !v.all_points_at_end ? " (the target left the image)"
+                                                  : "";
          return Verdict{
-             v.error_norm_end < kErrorDecay * v.error_norm_start,
-             fmt::format("norm(e) {:.3g} -> {:.3g}", v.error_norm_start, v.error_norm_end)};
+             !v.diverged && v.all_points_at_end &&
+                 v.error_norm_end < kErrorDecay * v.error_norm_start,
+             fmt::format("norm(e) {:.3g} -> {:.3g}{}", v.error_norm_start, v.error_norm_end, why)};
        }},
       {"fig4.weights", "fig4", true, true,
        [](S, M) {

@@ -105,12 +105,14 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
   out.thrust_variation /= T, out.torque_variation /= T, out.reference_variation /= T;
   if (log.rows() > 0) {
     out.error_norm_end = log.at(log.rows() - 1, e_col);
+    out.all_points_at_end = log.at(log.rows() - 1, used_col) == m;
     out.error3d_end = log.at(log.rows() - 1, max_col);
   }
   out.time_to_tolerance =
       last_above < 0 ? 0 : (last_above < end - 1e-9 ? last_above - v.warmup : std::nan(""));
   out.rms3d_final = n3d ? std::sqrt(sum3d / n3d) : std::nan("");
-  out.reached = !sim.outcome().diverged && out.rms3d_final < v.tolerance;
+  out.diverged = sim.outcome().diverged;
+  out.reached = !out.diverged && out.rms3d_final < v.tolerance;
   if (c0) out.uav_weight_start = wu0 / c0, out.arm_weight_start = wa0 / c0;
   if (c1) out.uav_weight_end = wu1 / c1, out.arm_weight_end = wa1 / c1;
   out.joints_within_limits = true;

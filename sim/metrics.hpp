@@ -60,6 +60,10 @@ struct VisualServoMetrics {
   double initial_distance = 0;  ///< |p_WB - the target's centroid| at the start, m
   double initial_depth = 0;     ///< the target's mean measured depth at the servo's start, m
   double error_norm_start = 0, error_norm_end = 0;  ///< ||e||
+  /// error_norm_end measures convergence only if the run did not diverge and its last row's e
+  /// holds every target point (a servo that lost the target stops with e = 0).
+  bool diverged = false;
+  bool all_points_at_end = false;
   double error3d_start = 0, error3d_end = 0;        ///< max over the points of |p_ri - p_oi|, m
   double tolerance = 0;                             ///< m, from the scenario
   double time_to_tolerance =

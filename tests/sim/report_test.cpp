@@ -48,6 +48,7 @@ std::vector<ExperimentResult> made_up() {
       v.uav_weight_start = 0.97, v.arm_weight_start = 0.03;
       v.uav_weight_end = 0.02, v.arm_weight_end = 0.9;
       v.rms3d_final = 0.001, v.reached = true, v.joints_within_limits = true;
+      v.all_points_at_end = true;
       v.thrust_min = 18, v.thrust_max = 24, v.max_tilt_deg = 5;
       s.visual_servo = v;
       run.scenario = r.scenario;

@@ -104,6 +104,30 @@ TEST_CASE("c = 1: the gyro compensation of (30) converges from near the target, 
     }
 }
 
+TEST_CASE("norm(e) converges: a run that loses the target or diverges does not count",
+          "[visual_servo][paper_law][criteria]") {
+  // The paper's law as written, from 5 m, loses the target within a second (REPORT.md's
+  // paper's-law rows): its servo then stops with e = 0, which once read as convergence.
+  Scenario s = experiment_scenario(experiment("fig4_paper_law"));
+  s.duration = 3;
+  Outcome o;
+  const Summary summary = run_summary(s, &o);
+  const VisualServoMetrics& v = *summary.visual_servo;
+  const Verdict verdict = criterion("fig4.visual_error").judge(s, summary);
+  INFO("norm(e) " << v.error_norm_start << " -> " << v.error_norm_end << ", diverged "
+                  << o.diverged << ", every point at the end " << v.all_points_at_end << ": "
+                  << verdict.measured);
+  REQUIRE((o.diverged || !v.all_points_at_end));
+  CHECK_FALSE(verdict.met);
+  // The same judge on the shipped Fig. 4, cut where it has not converged yet, says not met
+  // for the decay, and the short run keeps every point in view.
+  Scenario short4 = fig4();
+  short4.duration = 8;
+  const Summary s4 = run_summary(short4);
+  CHECK(s4.visual_servo->all_points_at_end);
+  CHECK_FALSE(criterion("fig4.visual_error").judge(short4, s4).met);
+}
+
 TEST_CASE("equal seeds give byte-identical visual-servo logs, another seed differs",
           "[visual_servo][determinism]") {
   Scenario s = fig5();
