@@ -1,6 +1,7 @@
 #include "sim/metrics.hpp"
 
 #include "io/json.hpp"
+#include "sim/deviations.hpp"
 
 #include <fmt/format.h>
 
@@ -37,7 +38,8 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
   const size_t t_col = log.column("t"), e_col = log.column("e_norm"),
                max_col = log.column("err3d_max"), u_col = log.column("u"),
                sat_col = log.column("saturation"), cond_col = log.column("condition_JW"),
-               w_omega_col = log.column("W_omega_z_S");
+               w_omega_col = log.column("W_omega_z_S"), depth_col = log.column("Z_mean"),
+               used_col = log.column("used_points");
   const LogGroup &attitude = log.group("attitude"), &p_col = log.group("p"),
                  &vref_col = log.group("v_ref"), &wq_col = log.group("W_q"),
                  &wv_col = log.group("W_v"), &err_col = log.group("err3d"), &q_col = log.group("q"),
@@ -64,6 +66,7 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
       started = true;
       const Eigen::Vector3d p(log.at(r, p_col[0]), log.at(r, p_col[1]), log.at(r, p_col[2]));
       out.initial_distance = (p - centroid).norm();
+      out.initial_depth = log.at(r, depth_col);
       out.error3d_start = log.at(r, max_col);
       out.error_norm_start = log.at(r, e_col);  // the servo's first update is logged in its row
     }
@@ -74,6 +77,11 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
                                  std::abs(log.at(r, pitch_col)) * 180 / M_PI});
     out.max_condition = std::max(out.max_condition, log.at(r, cond_col));
     if (log.at(r, sat_col) < 1) ++saturated;
+    // W is held between frames: a change from one row to the next is a frame's step.
+    if (r > 0 && log.at(r, used_col) > 0 && log.at(r - 1, used_col) > 0)
+      for (int j = 0; j < n; ++j)
+        out.max_weight_step = std::max(out.max_weight_step,
+                                       std::abs(log.at(r, wq_col[j]) - log.at(r - 1, wq_col[j])));
     if (log.at(r, max_col) >= v.tolerance) last_above = t;
     double wu = 0, wa = 0;
     for (int k = 0; k < 3; ++k) wu += log.at(r, wv_col[k]) / 4;
@@ -97,12 +105,14 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
   out.thrust_variation /= T, out.torque_variation /= T, out.reference_variation /= T;
   if (log.rows() > 0) {
     out.error_norm_end = log.at(log.rows() - 1, e_col);
+    out.all_points_at_end = log.at(log.rows() - 1, used_col) == m;
     out.error3d_end = log.at(log.rows() - 1, max_col);
   }
   out.time_to_tolerance =
       last_above < 0 ? 0 : (last_above < end - 1e-9 ? last_above - v.warmup : std::nan(""));
   out.rms3d_final = n3d ? std::sqrt(sum3d / n3d) : std::nan("");
-  out.reached = !sim.outcome().diverged && out.rms3d_final < v.tolerance;
+  out.diverged = sim.outcome().diverged;
+  out.reached = !out.diverged && out.rms3d_final < v.tolerance;
   if (c0) out.uav_weight_start = wu0 / c0, out.arm_weight_start = wa0 / c0;
   if (c1) out.uav_weight_end = wu1 / c1, out.arm_weight_end = wa1 / c1;
   out.joints_within_limits = true;
@@ -282,6 +292,11 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   j["file"] = s.file;
   j["model"] = s.model;
   j["integral_terms"] = s.integral;
+  // What ran differently from the paper (sim/deviations.cpp), with the justification's file.
+  Json deviations = Json::array();
+  for (const ActiveDeviation& d : active_deviations(s))
+    deviations.push_back({{"id", d.id}, {"what", d.what}, {"justification", d.link}});
+  j["deviations_from_paper"] = deviations;
   const runtime::Gains& gains = sim.controller().gains();
   j["gains"] = {{"preset", s.gains_preset},
                 {"k1", gains.outer.k1},
@@ -328,10 +343,9 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
                       {"bodies", bodies},
                       {"total_mass_true_kg", m_true},
                       {"total_mass_controller_kg", sim.controller().model().total_mass()}};
-  j["outcome"] = {{"diverged", o.diverged},
-                  {"message", o.message},
-                  {"end_time_s", o.end_time},
-                  {"duration_s", s.duration}};
+  j["outcome"] = {
+      {"finished", true},     {"diverged", o.diverged},   {"interrupted", o.interrupted},
+      {"message", o.message}, {"end_time_s", o.end_time}, {"duration_s", s.duration}};
   Json channels = Json::array();
   for (const ChannelMetrics& c : summary.channels)
     channels.push_back({{"channel", c.name},
@@ -388,6 +402,7 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
     Json vj;
     vj["servo_start_s"] = v.servo_start;
     vj["initial_distance_m"] = v.initial_distance;
+    vj["initial_depth_m"] = v.initial_depth;
     vj["target_points_W"] = targets;
     vj["camera"] = {{"fx", vs.camera.fx}, {"fy", vs.camera.fy},       {"cx", vs.camera.cx},
                     {"cy", vs.camera.cy}, {"width", vs.camera.width}, {"height", vs.camera.height}};
@@ -417,6 +432,7 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
     vj["frames_with_lost_points"] = v.frames_with_lost_points;
     vj["max_condition"] = v.max_condition;
     vj["saturated_share"] = v.saturated_share;
+    vj["max_weight_step"] = v.max_weight_step;
     j["visual_servo"] = vj;
   }
   {
@@ -460,6 +476,27 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   j["timing"] = {{"steps", sim.steps()},
                  {"wall_s", wall_seconds},
                  {"real_time_factor", wall_seconds > 0 ? o.end_time / wall_seconds : std::nan("")}};
+  return io::to_text(j);
+}
+
+std::string unfinished_summary_json(const Simulation& sim) {
+  using io::Json;
+  const Scenario& s = sim.scenario();
+  Json j;
+  j["scenario"] = s.name;
+  j["file"] = s.file;
+  j["model"] = s.model;
+  j["outcome"] = {
+      {"finished", false},
+      {"diverged", false},
+      {"interrupted", true},
+      {"message",
+       "the run has not finished: this summary is written as it starts and replaced as it ends; "
+       "found after the run, the run was stopped (killed, or the disk full) and log.csv.partial "
+       "holds its rows up to the last block written"},
+      {"end_time_s", nullptr},
+      {"duration_s", s.duration}};
+  j["log"] = "log.csv.partial";
   return io::to_text(j);
 }
 

@@ -151,14 +151,14 @@ TEST_CASE("over 3 MPI ranks the outputs are those of one process, byte for byte"
   const fs::path d = fresh("mpi");
   write_campaign(d / "c.yaml");
   const Result one = run(kArs + " campaign " + (d / "c.yaml").string() + " --out " +
-                             (d / "one").string() + " --jobs 1 --quiet",
+                             (d / "one").string() + " --jobs 1",
                          d);
   INFO(one.err);
   REQUIRE(one.status == 0);
   CHECK_THAT(one.out, Catch::Contains("on 1 rank(s) x 1 thread(s)"));
   const Result three =
       run(mpiexec + " --oversubscribe --allow-run-as-root -np 3 " + kArs + " campaign " +
-              (d / "c.yaml").string() + " --out " + (d / "three").string() + " --jobs 1 --quiet",
+              (d / "c.yaml").string() + " --out " + (d / "three").string() + " --jobs 1",
           d);
   INFO(three.err);
   REQUIRE(three.status == 0);
@@ -178,7 +178,9 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   }
   const fs::path d = fresh("tune_mpi");
   // A 1.5 s copy of Fig. 3, two training seeds, two Ipopt iterations of a forward stencil.
-  ars::test::write_short_scenario(d / "short.yaml", "fig3_velocity_robust", "1.5");
+  // (the grasp moved to 1 s and the transient to 0.5 s: both within the run)
+  ars::test::write_short_scenario(d / "short.yaml", "fig3_velocity_robust", "1.5",
+                                  {{"{time: 9,", "{time: 1,"}, {"transient: 2", "transient: 0.5"}});
   std::ofstream(d / "job.yaml") << "name: short\n"
                                    "scenarios: [short.yaml]\n"
                                    "training: {seeds: [11, 13]}\n"
@@ -192,6 +194,8 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
   const Result one = run(kArs + " tune " + job + " --out " + (d / "one").string() + " --quiet", d);
   INFO(one.err);
   REQUIRE(one.status == 0);
+  CHECK(one.out.empty());  // --quiet: nothing but errors and warnings
+  CHECK(one.err.empty());
   const Result three = run(mpiexec + " --oversubscribe --allow-run-as-root -np 3 " + kArs +
                                " tune " + job + " --out " + (d / "three").string() + " --quiet",
                            d);

@@ -35,9 +35,8 @@ TEST_CASE("ars sim writes the log, the summary and says what it did", "[cli]") {
   const fs::path d = fresh("ok");
   write(d / "s.yaml",
         "name: short\nduration: 0.5\nreferences:\n  v_x: {amplitude: 0.2, period: 10}\n");
-  const Result r = run(
-      "sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() + " --no-plots --quiet",
-      d);
+  const Result r =
+      run("sim " + (d / "s.yaml").string() + " --out " + (d / "out").string() + " --no-plots", d);
   CHECK(r.status == 0);
   CHECK_THAT(r.out, Catch::Contains("ars sim short: 0.5 s simulated"));
   const std::string csv = slurp(d / "out" / "log.csv");
@@ -79,7 +78,7 @@ TEST_CASE("ars campaign runs seeds in parallel, its bad input is one line and ex
   // A short Fig. 4 run over 2 seeds.
   ars::test::write_short_scenario(d / "short.yaml", "fig4_visual_servo_ideal", "2");
   const Result ok = run("campaign " + (d / "short.yaml").string() + " --seeds 2 --jobs 2 --out " +
-                            (d / "out").string() + " --quiet",
+                            (d / "out").string(),
                         d);
   INFO(ok.err);
   CHECK(ok.status == 0);
@@ -114,9 +113,8 @@ TEST_CASE("ars campaign runs seeds in parallel, its bad input is one line and ex
 
   // A velocity scenario runs too, judged by its worst channel's RMS error.
   ars::test::write_short_scenario(d / "velocity.yaml", "fig2_velocity_ideal", "3");
-  const Result velocity = run("campaign " + (d / "velocity.yaml").string() + " --seeds 2 --out " +
-                                  (d / "v").string() + " --quiet",
-                              d);
+  const Result velocity = run(
+      "campaign " + (d / "velocity.yaml").string() + " --seeds 2 --out " + (d / "v").string(), d);
   INFO(velocity.err);
   CHECK(velocity.status == 0);
   CHECK_THAT(velocity.out,
@@ -146,10 +144,11 @@ TEST_CASE("ars and every subcommand answer --help with their usage on stdout, ex
   // Each subcommand's own usage, with its options (the spellings the README documents).
   const std::vector<std::pair<std::string, std::vector<std::string>>> usage = {
       {"sim",
-       {"SCENARIO", "--out", "--gains", "--no-integral", "--limits", "--no-plots", "--quiet"}},
-      {"campaign", {"FILE", "--out", "--seeds", "--jobs", "--resume", "--quiet"}},
+       {"SCENARIO", "--out", "--gains", "--no-integral", "--limits", "--no-plots", "--quiet",
+        "--library-dir DIR"}},
+      {"campaign", {"FILE", "--out", "--seeds", "--jobs", "--resume", "--quiet", "--library-dir"}},
       {"reproduce", {"--out", "--seeds", "--quiet"}},
-      {"tune", {"JOB", "--out", "--quiet"}}};
+      {"tune", {"JOB", "--out", "--quiet", "--library-dir"}}};
   for (const auto& [sub, options] : usage) {
     for (const char* help : {" --help", " -h"}) {
       INFO(sub << help);
@@ -176,7 +175,7 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
        "'simulate'; see ars --help"},
       {"sim s.yaml --out o --bogus",
        "ars sim: expected one of --out, --gains, --no-integral, --limits, --plant-base, "
-       "--no-plots, --quiet, found unknown option '--bogus'; see ars sim --help"},
+       "--no-plots, --quiet, --library-dir, found unknown option '--bogus'; see ars sim --help"},
       {"sim --out o",
        "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
       {"sim s.yaml", "ars sim: --out: expected DIR (required), found none; see ars sim --help"},
@@ -217,8 +216,8 @@ TEST_CASE("ars-tune is ars tune: the same usage and errors", "[cli]") {
   CHECK(WIFEXITED(bad));
   CHECK(WEXITSTATUS(bad) == 2);
   CHECK(slurp(d / "stderr") ==
-        "ars-tune: expected one of --out, --quiet, found unknown option "
-        "'--bogus'; see ars-tune --help\n");
+        "ars-tune: expected one of --out, --quiet, --library-dir, found "
+        "unknown option '--bogus'; see ars-tune --help\n");
 }
 
 TEST_CASE("options keep their spellings: --out=DIR and --out DIR alike", "[cli]") {
@@ -270,9 +269,12 @@ TEST_CASE("summary.json is JSON with the documented keys, values from the run", 
   const auto ordered = nlohmann::ordered_json::parse(slurp(d / "out" / "summary.json"));
   for (const auto& [k, v] : ordered.items()) keys.push_back(k);
   CHECK(keys == std::vector<std::string>{
-                    "scenario", "file", "model", "integral_terms", "gains", "rates", "plant",
-                    "seeds", "noise_sd", "kinematic_model_error", "model_error", "outcome",
-                    "rms_after_transient", "events", "physical_limits", "timing"});
+                    "scenario", "file", "model", "integral_terms", "deviations_from_paper",
+                    "gains", "rates", "plant", "seeds", "noise_sd", "kinematic_model_error",
+                    "model_error", "outcome", "rms_after_transient", "events", "physical_limits",
+                    "timing"});
+  // A velocity scenario as the paper runs it: no deviation.
+  CHECK(j.at("deviations_from_paper").empty());
   // The plant's base (the default: the model's quaternion twin, renormalised each step).
   CHECK(j.at("plant").at("base") == "quaternion");
   CHECK(j.at("plant").at("model") == "reference_quat");

@@ -19,8 +19,10 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   const fs::path dir = fs::path(ARS_BINARY_DIR) / "tests" / "tune_job_test";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // A 1.5 s copy of the Fig. 3 scenario (no grasp: it is at 9 s).
-  ars::test::write_short_scenario(dir / "short.yaml", "fig3_velocity_robust", "1.5");
+  // A 1.5 s copy of the Fig. 3 scenario, its grasp moved from 9 s to 1 s and its transient to
+  // 0.5 s (both must lie within the run).
+  ars::test::write_short_scenario(dir / "short.yaml", "fig3_velocity_robust", "1.5",
+                                  {{"{time: 9,", "{time: 1,"}, {"transient: 2", "transient: 0.5"}});
   std::ofstream(dir / "job.yaml") << "name: short\n"
                                      "scenarios: [short.yaml]\n"
                                      "training: {seeds: [11, 13]}\n"
@@ -35,8 +37,8 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   CHECK(r.bound_holds);
   CHECK(r.constraints.hold(r.tuning.gains.outer));
   CHECK(r.workspace.beta > 0);
-  // The scenario's 150 g grasp (at 9 s, after this short run ends) is still in the workspace:
-  // the bound covers every payload the scenario can carry, and it is the worst case.
+  // The scenario's 150 g grasp is in the workspace: the bound covers every payload the scenario
+  // can carry, and it is the worst case.
   CHECK(r.workspace.payload_beta == 0.15);
   CHECK(r.tuning.cost <= r.tuning.start_cost);
   REQUIRE(r.held_out.size() == 1);
