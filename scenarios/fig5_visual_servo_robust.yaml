@@ -6,8 +6,11 @@
 # The paper does not give the unit of its image coordinates. We read "1 cm" as 1 cm on the
 # normalised image plane at unit distance, i.e. a standard deviation of 0.01 in normalised
 # coordinates, which is 2.5 px with this camera's 250 px focal length (docs/visual-servo.md).
-# The controller's dynamic parameters are each off by 30% (sim/model_error.hpp); the kinematics
-# the servo uses (part points, camera pose) are the description's.
+# The controller's dynamic parameters are each off by 30% (sim/model_error.hpp). The paper also
+# states kinematic parameter errors: here the camera mounting the controllers believe is off by
+# 2 mm per axis and 0.2 deg about each axis, and each joint's zero by 0.1 deg (alternating
+# signs), the residuals of a hand-eye calibration and an encoder zeroing
+# (docs/visual-servo.md, "Kinematic model error"). The link lengths are the description's.
 name: fig5_visual_servo_robust
 description: "Paper Fig. 5: visual servo from about 5 m with the paper's noise and 30% model error"
 model: reference
@@ -30,7 +33,12 @@ noise:
   angular_velocity: 5*pi/180  # rad/s
   velocity: 0.05              # m/s
 
-model_error: {fraction: 0.3}
+model_error:
+  fraction: 0.3
+  kinematic:
+    camera_position: [0.002, -0.002, 0.002]             # m, body frame
+    camera_rpy: [0.2*pi/180, -0.2*pi/180, 0.2*pi/180]   # rad
+    joint_offsets: [0.1*pi/180, -0.1*pi/180, 0.1*pi/180, -0.1*pi/180, 0.1*pi/180]  # rad
 
 visual_servo:
   target:

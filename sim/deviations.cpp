@@ -99,7 +99,7 @@ const std::vector<Deviation>& deviations() {
       // The paper's Fig. 5 states dynamic and kinematic parameter errors (Fig. 3 dynamic only).
       {"model_error", "docs/visual-servo.md#scenarios",
        [](S s) {
-         return servo(s) && s.model_error > 0
+         return servo(s) && s.model_error > 0 && !s.kinematic_error.any()
                     ? std::string("dynamic model error only (paper: also kinematic)")
                     : std::string();
        },

@@ -314,6 +314,7 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   j["plant"] = {{"base", s.plant_base},
                 {"model", s.plant_name()},
                 {"quaternion_drift", sim.plant().quaternion_drift()}};
+  if (!s.plant_model_library.empty()) j["plant"]["model_library"] = s.plant_model_library;
   const std::uint64_t* seeds = sim.sensors().stream_seeds();
   j["seeds"] = {{"scenario", s.seed},
                 {"noise", s.noise_seed()},
@@ -338,7 +339,13 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
        {ke.camera_position.x(), ke.camera_position.y(), ke.camera_position.z()}},
       {"camera_rpy_rad", {ke.camera_rpy.x(), ke.camera_rpy.y(), ke.camera_rpy.z()}},
       {"joint_offsets_rad", list(ke.joint_offsets)},
-      {"not_perturbable", "link lengths, joint axes, the part points (compiled into the kernels)"}};
+      {"geometry",
+       s.plant_model_library.empty()
+           ? std::string("the plant's link lengths, joint axes and part points are the "
+                         "controllers' model's (compiled into the kernels)")
+           : fmt::format("the plant's kernels are '{}' from {} (their link lengths, joint axes "
+                         "and part points against the controllers' '{}')",
+                         s.plant_model, s.plant_model_library, s.model)}};
   j["model_error"] = {{"fraction", s.model_error},
                       {"bodies", bodies},
                       {"total_mass_true_kg", m_true},

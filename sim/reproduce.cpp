@@ -110,10 +110,24 @@ const std::vector<Experiment>& experiments() {
                               r.campaign->wall_seconds);
          }}},
        "## Robustness campaign\n\n"
-       "Fig. 5 over seeds 1..N of noise and model error, with the paper's gains and the joint "
-       "position anchor; then under the paper's law (no anchor); then that with the joints' "
-       "integral gain alpha_r raised from 10 to 100 (docs/visual-servo.md explains why).\n\n",
+       "Fig. 5 over seeds 1..N of noise and model error (30% dynamic, and the scenario's "
+       "kinematic error: camera mounting and joint zeros), with the paper's gains and the joint "
+       "position anchor; then with the dynamic error alone; then under the paper's law (no "
+       "anchor); then that with the joints' integral gain alpha_r raised from 10 to 100 "
+       "(docs/visual-servo.md explains why).\n\n",
        {{"campaign.png", "per-seed RMS 3D error, the paper's gains with the anchor"}}},
+      {"campaign_dynamic_error",
+       "fig5_visual_servo_robust.yaml",
+       [](Scenario& s) { s.kinematic_error = KinematicError{}; },
+       true,
+       [](S, int) {
+         return std::string(
+             "The same campaign with the dynamic model error alone (the controllers' camera "
+             "mounting and joint zeros exact)");
+       },
+       {{"(not in the paper)", reached}},
+       nullptr,
+       {{"campaign.png", "per-seed RMS 3D error, dynamic model error only"}}},
       {"campaign_paper_law",
        "fig5_visual_servo_robust.yaml",
        [](Scenario& s) { s.visual_servo.options.position_anchor = 0; },

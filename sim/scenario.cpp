@@ -512,13 +512,24 @@ Scenario read_scenario(const Node& top) {
       !plant_twin(s).first)
     s.plant_base = "euler_zyx";
   if (const Node p = top.get("plant"); p.present()) {
-    p.require_keys({"base", "model"});
+    p.require_keys({"base", "model", "model_library"});
     s.plant_base = p.get("base").string(s.plant_base);
     if (s.plant_base != "euler_zyx" && s.plant_base != "quaternion")
       p.get("base").expected("euler_zyx or quaternion");
     s.plant_model = p.get("model").string("");
     if (!s.plant_model.empty() && s.plant_base != "quaternion")
       p.get("model").fail("expected no plant model with base euler_zyx (the plant is the model)");
+    if (const Node lib = p.get("model_library"); lib.present()) {
+      // The plant's own kernels (relative to the scenario, as the model's library).
+      if (s.plant_model.empty())
+        lib.fail("expected plant.model beside it: the name of the model the library holds");
+      std::filesystem::path path = lib.string("");
+      if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
+      s.plant_model_library = std::filesystem::absolute(path).lexically_normal().string();
+      if (std::string why = load_model_library(s.plant_model_library, s.plant_model);
+          !why.empty())
+        lib.fail(why);
+    }
     if (s.plant_base == "quaternion")
       if (std::string why = plant_twin(s).second; !why.empty())
         (p.get("model").present() ? p.get("model") : p.get("base")).fail(why);

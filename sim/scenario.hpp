@@ -149,6 +149,10 @@ struct Scenario {
   /// twin is known, else the Euler plant (load_scenario()).
   std::string plant_base = "quaternion";
   std::string plant_model;     ///< the quaternion twin (default: model + "_quat")
+  /// The shared library plant_model was loaded from (`plant: {model_library: PATH}`; "" built
+  /// in or the scenario's own): a plant with other link lengths, joint axes or part points
+  /// than the controllers' model, the kinematic errors the kernels compile in.
+  std::string plant_model_library;
   double duration = 50;        ///< s
   std::uint64_t seed = 1;      ///< the seed every stream derives from
   double control_rate = 1000;  ///< Hz (controller and sensors)

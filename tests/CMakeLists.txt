@@ -58,9 +58,14 @@ ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::campaign ars::model_refe
 ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::campaign ars::model_reference)
 # The one reader and every format through it: description, scenario, gains file, job.
 ars_add_test_suite(ars_io_tests io LIBS ars::io ars::generator ars::tune ars::model_reference)
-add_dependencies(ars_sim_tests ars ars-tune ars_model_z1_quad_module)  # the CLI tests run build/bin/ars
+# A plant with 2% longer links than the reference (the link-length model error).
+ars_add_model(reference_long_quat DESCRIPTION ${CMAKE_CURRENT_SOURCE_DIR}/sim/data/reference_long_quat.yaml
+              MODULE)
+set_target_properties(ars_model_reference_long_quat PROPERTIES EXCLUDE_FROM_ALL ON)  # module only
+add_dependencies(ars_sim_tests ars ars-tune ars_model_z1_quad_module ars_model_reference_long_quat_module)  # the CLI tests run build/bin/ars
 target_compile_definitions(ars_sim_tests PRIVATE  # a user's model, loaded by a scenario
-  ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>" ARS_CC="${CMAKE_C_COMPILER}")
+  ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>" ARS_CC="${CMAKE_C_COMPILER}"
+  ARS_REFERENCE_LONG_QUAT_MODULE="$<TARGET_FILE:ars_model_reference_long_quat_module>")
 ars_add_test_suite(ars_campaign_tests campaign LIBS ars::campaign ars::model_reference)
 add_dependencies(ars_campaign_tests ars)  # the command-line tests run build/bin/ars
 target_compile_definitions(ars_campaign_tests PRIVATE ARS_MPIEXEC="${ARS_MPIEXEC}")

@@ -11,6 +11,12 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
 using namespace ars::sim;
 
 namespace {
@@ -102,4 +108,56 @@ TEST_CASE("kinematic model error: read from the scenario, and the servo ends off
   const ars::sim::Summary summary = ars::sim::compute_summary(sim);
   REQUIRE(summary.visual_servo);
   CHECK(summary.visual_servo->rms3d_final == Approx(0.01).epsilon(0.2));
+}
+
+TEST_CASE("link-length error: a plant from another description, the servo ends off by the arm's",
+          "[model_error][kinematic_error]") {
+  // The plant's kernels from tests/sim/data/reference_long_quat.yaml: reference.yaml with the
+  // upper arm and the forearm 2% longer (3 mm and 2.6 mm). First, that it is that and nothing
+  // else: the two texts differ in those two lines and the name only.
+  auto lines = [](const std::string& path) {
+    std::ifstream in(path);
+    std::vector<std::string> out;
+    for (std::string line; std::getline(in, line);) out.push_back(line);
+    return out;
+  };
+  const std::vector<std::string> ref = lines(ARS_SOURCE_DIR "/models/reference.yaml");
+  std::vector<std::string> lng = lines(ARS_SOURCE_DIR "/tests/sim/data/reference_long_quat.yaml");
+  lng.erase(lng.begin(), std::find(lng.begin(), lng.end(), "# ---") + 1);
+  REQUIRE(lng.size() == ref.size() + 1);
+  std::vector<std::string> changed;
+  for (size_t i = 0, k = 0; i < ref.size(); ++i, ++k) {
+    if (lng[k] == "base: quaternion") ++k;
+    if (ref[i] != lng[k]) changed.push_back(lng[k]);
+  }
+  CHECK(changed == std::vector<std::string>{"name: reference_long_quat",
+                                            "      origin: {xyz: [0, 0, 0.153]}",
+                                            "      origin: {xyz: [0, 0, 0.1326]}"});
+  // Fig. 4 (ideal) on that plant: the controllers' kinematics (the reference's) put the part's
+  // pseudo-image on the target, the real part hangs further out by about the links' excess.
+  std::ifstream in(ARS_SOURCE_DIR "/scenarios/fig4_visual_servo_ideal.yaml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string plant = "plant: {base: quaternion, model: reference_long_quat, model_library: " +
+                            std::string(ARS_REFERENCE_LONG_QUAT_MODULE) + "}\n";
+  const std::string file = ARS_SOURCE_DIR "/scenarios/x.yaml";
+  const ars::sim::Scenario exact = ars::sim::parse_scenario(text, file);
+  const ars::sim::Scenario longer = ars::sim::parse_scenario(text + plant, file);
+  CHECK(longer.plant_name() == "reference_long_quat");
+  auto final_error = [](const ars::sim::Scenario& s) {
+    ars::sim::Simulation sim(s);
+    const ars::sim::Outcome o = sim.run();
+    REQUIRE_FALSE(o.diverged);
+    return ars::sim::compute_summary(sim).visual_servo->rms3d_final;
+  };
+  const double e_exact = final_error(exact), e_long = final_error(longer);
+  INFO("RMS 3D error over the last 5 s: exact plant " << e_exact << " m, links 2% longer "
+                                                      << e_long << " m");
+  CHECK(e_exact < 1e-3);
+  CHECK(e_long > 2e-3);
+  CHECK(e_long < 2e-2);
+  // Bad input: a library without the model's name.
+  CHECK_THAT(ars::sim::testing::error_of("name: t\nduration: 1\nreferences: {}\nplant: {base: "
+                                         "quaternion, model_library: lib.so}\n"),
+             Catch::Matchers::Contains(
+                 "plant.model_library: expected plant.model beside it: the name of the model"));
 }

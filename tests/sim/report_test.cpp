@@ -192,22 +192,27 @@ TEST_CASE("Each run's deviations from the paper come from its scenario, and pape
   CHECK(ids(fig4) == V{"anchor", "compensation", "damping", "bounds", "W"});
   const Scenario fig5 = experiment_scenario(experiment("fig5"));
   CHECK(ids(fig5) ==
-        V{"anchor", "compensation", "damping", "warmup", "bounds", "W", "model_error"});
+        V{"anchor", "compensation", "damping", "warmup", "bounds", "W"});
   // The values are the scenario's.
   CHECK(active_deviations(fig4)[1].what == "c = min(1, 0.45 m / Z)");
   CHECK(active_deviations(fig5)[3].what == "5 s pose hold first");
   // The paper's law leaves only what the paper gives no law for (W) and the model error.
   Scenario law = fig5;
   paper_law(law);
-  CHECK(ids(law) == V{"W", "model_error"});
+  CHECK(ids(law) == V{"W"});
   CHECK(ids(experiment_scenario(experiment("fig4_paper_law"))) == V{"W"});
-  CHECK(ids(experiment_scenario(experiment("campaign_paper_law_exact"))) == V{"W", "model_error"});
+  CHECK(ids(experiment_scenario(experiment("campaign_paper_law_exact"))) == V{"W"});
+  // Fig. 5's model error is dynamic and kinematic, as the paper's; the dynamic-only campaign
+  // says it differs.
+  CHECK(ids(experiment_scenario(experiment("campaign_dynamic_error"))) ==
+        V{"anchor", "compensation", "damping", "warmup", "bounds", "W", "model_error"});
   // Every deviation on at once: paper_law removes each removable one (none is forgotten).
   Scenario all = fig5;
   runtime::VisualServoOptions& o = all.visual_servo.options;
   o.fast_compensation = true, o.secondary_gain = 1, o.omega_compensation = 0.5;
   o.gain.law = runtime::AdaptiveGain::Law::exponential;
   all.gains_preset = "tuned.yaml";
+  all.kinematic_error = KinematicError{};  // a dynamic error alone deviates from Fig. 5's
   CHECK(ids(all).size() == deviations().size());
   paper_law(all);
   for (const ActiveDeviation& d : active_deviations(all))
