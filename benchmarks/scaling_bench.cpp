@@ -3,11 +3,14 @@
 // body. For each n: generation time, operation counts of the main kernels (and of inverse
 // dynamics, its derivatives, the forward-dynamics derivatives and the regressor; the base
 // parameters' count), source size, the operations of the largest emitted C function (kernels
-// above --max-function-ops are split), and the wall time, CPU time (user + system) and peak
-// memory the C compiler takes on the kernels at -O2 (under /usr/bin/time). Prints a Markdown
-// table.
+// above --max-function-ops are split), and what the C compiler takes on the kernels at -O2
+// (each source under /usr/bin/time): the wall time of the whole compile, the CPU time (user +
+// system, all processes) and the peak memory of the largest compiler process. With
+// --translation-units N the parts are in N sources, compiled --jobs J at a time (default 2).
+// Prints a Markdown table.
 //
 //   build/bin/ars-bench-scaling [--max-joints N | --joints N,M,...] [--max-function-ops N]
+//                               [--translation-units N] [--jobs J] [--cflags FLAGS]
 //                               [--no-compile]
 #include "description/model.hpp"
 #include "emit/generate.hpp"
@@ -18,6 +21,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -79,7 +83,8 @@ std::vector<int> numbers(const std::string& list) {
 int main(int argc, char** argv) {
   std::vector<int> joints;
   bool compile = true;
-  int max_function_ops = ars::gen::kMaxFunctionOps;
+  int max_function_ops = ars::gen::kMaxFunctionOps, translation_units = 1, jobs = 2;
+  std::string cflags = "-O2";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--max-joints" && i + 1 < argc) {
@@ -89,6 +94,9 @@ int main(int argc, char** argv) {
     if (a == "--joints" && i + 1 < argc) joints = numbers(argv[i + 1]);
     if (a == "--max-function-ops" && i + 1 < argc) max_function_ops = std::atoi(argv[i + 1]);
     if (a == "--no-compile") compile = false;
+    if (a == "--translation-units" && i + 1 < argc) translation_units = std::atoi(argv[i + 1]);
+    if (a == "--jobs" && i + 1 < argc) jobs = std::max(1, std::atoi(argv[i + 1]));
+    if (a == "--cflags" && i + 1 < argc) cflags = argv[i + 1];
   }
   if (joints.empty())
     for (int n = 1; n <= 10; ++n) joints.push_back(n);
@@ -104,14 +112,16 @@ int main(int argc, char** argv) {
       "| n | dof | generation (ms) | B ops | C xi_dot ops | g ops | C matrix ops | forward dyn. "
       "ops "
       "| inverse dyn. ops | ID derivatives ops | FD derivatives ops | regressor ops | base params "
-      "| .c size (KiB) | largest function ops | cc -O2 wall (s) | cc CPU (s) | cc peak memory "
-      "(MiB) "
-      "|\n");
-  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "| .c size (KiB) | largest function ops | sources | cc wall (s) | cc CPU (s) | cc peak "
+      "memory (MiB) |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print(stderr, "ars-bench-scaling: compiling with {} {}, {} at a time\n", ARS_C_COMPILER,
+             cflags, jobs);
   for (const int n : joints) {
     const ars::gen::Model model = synthetic_arm(n);
     ars::gen::GenerateOptions options{model.source, dir.string()};
     options.max_function_ops = max_function_ops;
+    options.translation_units = translation_units;
     const ars::gen::Generated gen = ars::gen::generate(model, options);
     ars::gen::write_atomically(gen, dir.string());
     auto ops = [&](const std::string& suffix) {
@@ -121,31 +131,57 @@ int main(int argc, char** argv) {
     };
     int largest = 0;
     for (const auto& k : gen.kernels) largest = std::max(largest, k.max_function_ops);
-    // The compiler under /usr/bin/time (GNU time): wall seconds and the peak resident set of
-    // the compiler (cc1), in KiB.
-    const fs::path c_file = dir / (model.name + ".c"), measured = dir / "time.txt";
-    const std::string cmd = fmt::format(
-        "/usr/bin/time -f '%e %U %S %M' -o \"{}\" \"{}\" -O2 -std=c99 -c \"{}\" -o \"{}\"",
-        measured.string(), ARS_C_COMPILER, c_file.string(), (dir / (model.name + ".o")).string());
+    // Each source's compiler under /usr/bin/time (GNU time): wall seconds, user and system
+    // seconds and the peak resident set of the compiler (cc1), in KiB; `jobs` at a time.
+    std::vector<fs::path> sources;
+    double c_bytes = 0;
+    for (const auto& f : gen.files)
+      if (f.name.size() > 2 && f.name.substr(f.name.size() - 2) == ".c") {
+        sources.push_back(dir / f.name);
+        c_bytes += static_cast<double>(f.contents.size());
+      }
+    // One script per source, run by xargs `jobs` at a time.
+    const fs::path list = dir / "compile.list";
+    {
+      std::ofstream names(list);
+      for (const fs::path& src : sources) {
+        const std::string sh = src.string() + ".sh";
+        std::ofstream(sh) << fmt::format(
+            "exec /usr/bin/time -f '%e %U %S %M' -o \"{0}.time\" \"{1}\" {2} -std=c99 -c "
+            "\"{0}\" -o \"{0}.o\"\n",
+            src.string(), ARS_C_COMPILER, cflags);
+        names << sh << "\n";
+      }
+    }
+    const std::string cmd = fmt::format("xargs -P {} -n 1 sh < \"{}\"", jobs, list.string());
+    const auto t0 = std::chrono::steady_clock::now();
     const int rc = compile ? std::system(cmd.c_str()) : 0;
-    double compile_s = 0, user_s = 0, system_s = 0, peak_kib = 0;
-    if (compile) std::ifstream(measured) >> compile_s >> user_s >> system_s >> peak_kib;
-    if (rc != 0 || (compile && !(compile_s > 0))) {
+    const double compile_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double cpu_s = 0, peak_kib = 0;
+    bool measured = true;
+    for (const fs::path& src : sources) {
+      if (!compile) break;
+      double wall = 0, user = 0, sys = 0, kib = 0;
+      std::ifstream(src.string() + ".time") >> wall >> user >> sys >> kib;
+      measured = measured && wall > 0;
+      cpu_s += user + sys;
+      peak_kib = std::max(peak_kib, kib);
+    }
+    if (rc != 0 || !measured) {
       fmt::print(stderr, "ars-bench-scaling: compiling {} failed (or /usr/bin/time is missing)\n",
-                 c_file.string());
+                 sources.front().string());
       return 1;
     }
     fmt::print(
         "| {} | {} | {:.1f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} | {:.0f} | {} "
-        "| "
-        "{} | {} | {} |\n",
+        "| {} | {} | {} | {} |\n",
         n, model.dof(), 1e3 * gen.seconds, ops("mass_matrix"), ops("coriolis"), ops("gravity"),
         ops("coriolis_matrix"), ops("forward_dynamics"), ops("inverse_dynamics"),
         ops("inverse_dynamics_derivatives"), ops("forward_dynamics_derivatives"), ops("regressor"),
-        gen.num_base_params, ars::gen::emit::model_sizes(model, 0).num_params,
-        static_cast<double>(fs::file_size(c_file)) / 1024.0, largest,
-        compile ? fmt::format("{:.2f}", compile_s) : std::string("-"),
-        compile ? fmt::format("{:.2f}", user_s + system_s) : std::string("-"),
+        gen.num_base_params, ars::gen::emit::model_sizes(model, 0).num_params, c_bytes / 1024.0,
+        largest, sources.size(), compile ? fmt::format("{:.2f}", compile_s) : std::string("-"),
+        compile ? fmt::format("{:.2f}", cpu_s) : std::string("-"),
         compile ? fmt::format("{:.0f}", peak_kib / 1024.0) : std::string("-"));
     std::fflush(stdout);
   }

@@ -1,4 +1,5 @@
-# ars_add_model(<name> DESCRIPTION <file.yaml> [OUTPUT_DIR <dir>] [FLOAT])
+# ars_add_model(<name> DESCRIPTION <file.yaml> [OUTPUT_DIR <dir>] [FLOAT] [MODULE]
+#               [TRANSLATION_UNITS <n>])
 #
 # Generates the kernels of an aerial manipulator from its description at build time with
 # ars-gen and builds them as the library target ars_model_<name> (alias ars::model_<name>).
@@ -9,10 +10,14 @@
 # `model: <name>` and `model_library: PATH`).
 # <name> must match the description's `name:`. The generated sources are in OUTPUT_DIR
 # (default: ${CMAKE_CURRENT_BINARY_DIR}/models/<name>) and are regenerated whenever the
-# description or the generator changes. The generator is the target ars::ars-gen: ars's own
+# description or the generator changes. TRANSLATION_UNITS n (large arms) emits the split
+# kernels' parts into <name>_parts1.c ... <name>_parts<n-1>.c beside <name>.c (ars-gen
+# --translation-units), which the build compiles in parallel, each compiler process with a share
+# of the code. The generator is the target ars::ars-gen: ars's own
 # in its build tree, the installed executable after find_package(ars) (cmake/arsConfig.cmake).
 function(ars_add_model name)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "FLOAT;MODULE" "DESCRIPTION;OUTPUT_DIR" "DEPENDS")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "FLOAT;MODULE" "DESCRIPTION;OUTPUT_DIR;TRANSLATION_UNITS"
+                        "DEPENDS")
   if(NOT ARG_DESCRIPTION)
     message(FATAL_ERROR "ars_add_model(${name}): DESCRIPTION <file.yaml> is required")
   endif()
@@ -23,9 +28,24 @@ function(ars_add_model name)
   set(outputs "${ARG_OUTPUT_DIR}/${name}.c" "${ARG_OUTPUT_DIR}/${name}.h"
               "${ARG_OUTPUT_DIR}/${name}.hpp" "${ARG_OUTPUT_DIR}/${name}.json")
   set(flags)
+  set(parts)
+  if(ARG_TRANSLATION_UNITS)
+    if(NOT ARG_TRANSLATION_UNITS MATCHES "^[0-9]+$" OR ARG_TRANSLATION_UNITS LESS 1
+       OR ARG_TRANSLATION_UNITS GREATER 64)
+      message(FATAL_ERROR "ars_add_model(${name}): TRANSLATION_UNITS expects 1..64, found "
+                          "'${ARG_TRANSLATION_UNITS}'")
+    endif()
+    foreach(k RANGE 1 ${ARG_TRANSLATION_UNITS})
+      if(k LESS ARG_TRANSLATION_UNITS)
+        list(APPEND parts "${ARG_OUTPUT_DIR}/${name}_parts${k}.c")
+      endif()
+    endforeach()
+    list(APPEND outputs ${parts})
+    list(APPEND flags --translation-units ${ARG_TRANSLATION_UNITS})
+  endif()
   if(ARG_FLOAT)
     list(APPEND outputs "${ARG_OUTPUT_DIR}/${name}_float.c" "${ARG_OUTPUT_DIR}/${name}_float.h")
-    set(flags --float)
+    list(APPEND flags --float)
   endif()
   add_custom_command(
     OUTPUT ${outputs}
@@ -35,7 +55,7 @@ function(ars_add_model name)
     VERBATIM)
   ars_model_library(${name} "${ARG_OUTPUT_DIR}" ${outputs})
   if(ARG_MODULE)
-    set(module_sources "${ARG_OUTPUT_DIR}/${name}.c")
+    set(module_sources "${ARG_OUTPUT_DIR}/${name}.c" ${parts})
     if(ARG_FLOAT)
       list(APPEND module_sources "${ARG_OUTPUT_DIR}/${name}_float.c")
     endif()

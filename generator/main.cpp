@@ -1,12 +1,14 @@
 // ars-gen: generate the dynamic-model kernels of an aerial manipulator.
 //
-//   ars-gen DESCRIPTION.yaml --out DIR [--float] [--max-function-ops N] [--mjcf FILE.xml]
-//           [--allow-singular] [--quiet]
-//   ars-gen DESCRIPTION.yaml --check DIR [--float] [--max-function-ops N] [--quiet]
+//   ars-gen DESCRIPTION.yaml --out DIR [--float] [--max-function-ops N]
+//           [--translation-units N] [--mjcf FILE.xml] [--allow-singular] [--quiet]
+//   ars-gen DESCRIPTION.yaml --check DIR [--float] [--max-function-ops N]
+//           [--translation-units N] [--quiet]
 //   ars-gen --abi DIR
 //
 // Loads and validates the description, derives B, C, g and the kinematics by Euler-Lagrange,
-// writes DIR/NAME.{h,c,hpp,json} (and with --float NAME_float.{h,c}) and the --mjcf file as one
+// writes DIR/NAME.{h,c,hpp,json} (with --float NAME_float.{h,c}, with --translation-units N
+// NAME_parts1.c ... NAME_parts<N-1>.c) and the --mjcf file as one
 // set (ars::gen::replace_files), and prints each kernel's operation count and generation time.
 // --abi DIR writes the model-independent ABI header DIR/ars_kernels.h. Any error is one line on
 // stderr and a non-zero exit; nothing is written. --quiet prints nothing but errors and warnings.
@@ -32,6 +34,7 @@ struct Args {
   std::string description, out, mjcf, check, abi;
   bool quiet = false, single_precision = false, allow_singular = false;
   int max_function_ops = ars::gen::kMaxFunctionOps;
+  int translation_units = 1;
 };
 
 // The command line into `a`; returns -1 to go on, else the exit status (0 after --help).
@@ -60,6 +63,13 @@ int parse(int argc, char** argv, Args& a) {
                              ars::gen::kMaxFunctionOps))
       ->type_name("N")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--translation-units", a.translation_units,
+                 fmt::format("write the split kernels' parts into NAME_parts1.c ... "
+                             "NAME_parts<N-1>.c beside NAME.c, for a parallel build (1..{}; "
+                             "default 1: all in NAME.c)",
+                             ars::gen::kMaxTranslationUnits))
+      ->type_name("N")
+      ->check(ars::io::positive_integer(ars::gen::kMaxTranslationUnits));
   app.add_option("--abi", a.abi,
                  "write DIR/ars_kernels.h, the kernel table's type (without a description)")
       ->type_name("DIR");
@@ -119,8 +129,8 @@ int main(int argc, char** argv) {
     const ars::gen::Model model = ars::gen::load_description(args.description);
     const std::string& dir = args.check.empty() ? args.out : args.check;
     const ars::gen::GenerateOptions options{label(args.description), label(dir),
-                                            args.single_precision, args.allow_singular,
-                                            args.max_function_ops};
+                                            args.single_precision,   args.allow_singular,
+                                            args.max_function_ops,   args.translation_units};
     const ars::gen::Generated gen = ars::gen::generate(model, options);
     for (const std::string& w : gen.warnings) fmt::print(stderr, "ars-gen: warning: {}\n", w);
     if (!args.check.empty()) {

@@ -33,9 +33,11 @@ endif()
 ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOAT MODULE
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
-# The 7-joint arm of one whole-system URDF, for the derivative and regressor kernels' tests.
+# The 7-joint arm of one whole-system URDF, for the derivative and regressor kernels' tests;
+# its split forward-dynamics derivatives' parts in two more translation units (the tests hold
+# them to numeric derivatives).
 ars_add_model(seven_joint_arm DESCRIPTION ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.yaml
-              DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.urdf)
+              TRANSLATION_UNITS 3 DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.urdf)
 # The Z1 model on the quaternion base (models/z1_quad_quat.yaml extends z1_quad.yaml).
 ars_add_model(z1_quad_quat DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad_quat.yaml
               DEPENDS ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml ${ARS_SHARED_DIR}/models/unitree_z1.urdf)

@@ -351,11 +351,19 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     for (const auto& q : params)
       if (!reads_array(code[static_cast<size_t>(p)], q.first))
         unused += fmt::format("  (void){};\n", q.first);
-    body.parts += fmt::format("\nstatic ARS_NOINLINE void {}({}) {{\n{}{}}}\n", fn, decl, unused,
-                              code[static_cast<size_t>(p)]);
+    body.parts.push_back(
+        {fn, decl, unused + code[static_cast<size_t>(p)], part_ops[static_cast<size_t>(p)]});
     body.code += fmt::format("  {}({});\n", fn, args);
   }
   return body;
+}
+
+std::string part_definition(const PartFunction& f, const std::string& qualifiers) {
+  return fmt::format("\n{} void {}({}) {{\n{}}}\n", qualifiers, f.name, f.params, f.code);
+}
+
+std::string part_declaration(const PartFunction& f, const std::string& qualifiers) {
+  return fmt::format("{} void {}({});\n", qualifiers, f.name, f.params);
 }
 
 std::string comment_text(const std::string& text) {

@@ -28,13 +28,24 @@ struct OutputArray {
                            // commented with its (row, col)
 };
 
+// One function of a split kernel: `void name(params) { code }`.
+struct PartFunction {
+  std::string name, params, code;
+  int ops = 0;
+};
+// Its definition, `qualifiers` (e.g. "static ARS_NOINLINE") before `void`, and its
+// declaration (a prototype ending in ';').
+std::string part_definition(const PartFunction& f, const std::string& qualifiers);
+std::string part_declaration(const PartFunction& f, const std::string& qualifiers);
+
 struct KernelBody {
   std::string code;  // statements, each line indented by two spaces
   OpCount ops;
-  // A split body (SplitOptions): the static functions `code` calls, to be emitted before the
-  // kernel; empty otherwise. `functions` counts them (1 when not split), `max_function_ops`
-  // is the largest count of operations in one function.
-  std::string parts;
+  // A split body (SplitOptions): the functions `code` calls, in order, to be defined before
+  // the kernel (part_definition) or in another translation unit (declared with
+  // part_declaration); empty otherwise. `functions` counts them (1 when not split),
+  // `max_function_ops` is the largest count of operations in one function.
+  std::vector<PartFunction> parts;
   int functions = 1;
   int max_function_ops = 0;
   bool uses_theta = false, uses_xi = false, uses_xi_dot = false, uses_u_bar = false,

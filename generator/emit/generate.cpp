@@ -102,6 +102,8 @@ std::string generate_flags(const GenerateOptions& options) {
   std::string flags = options.single_precision ? " --float" : "";
   if (options.max_function_ops != kMaxFunctionOps)
     flags += fmt::format(" --max-function-ops {}", options.max_function_ops);
+  if (options.translation_units != 1)
+    flags += fmt::format(" --translation-units {}", options.translation_units);
   return flags;
 }
 
@@ -316,6 +318,23 @@ constexpr const char* kNoInline = R"(
 #endif
 )";
 
+// The same for parts defined in another translation unit (ars-gen --translation-units): not
+// exported from a shared library.
+constexpr const char* kPartExtern = R"(
+#if defined(__GNUC__)
+#define ARS_PART __attribute__((noinline, visibility("hidden")))
+#else
+#define ARS_PART
+#endif
+)";
+
+// NAME_partsK.c: some of the split kernels' parts, called by the kernels in NAME.c.
+constexpr const char* kPartsSource = R"({{BANNER}}
+/* Parts of the split kernels of {{NAME}}.c ({{NAME}}.c calls them; see docs/kernels.md). */
+
+#include <math.h>
+{{PART_MACRO}}{{PARTS}})";
+
 constexpr const char* kSource = R"({{BANNER}}
 #include "{{NAME}}.h"
 
@@ -478,9 +497,13 @@ Generated generate(const Model& model, const GenerateOptions& options) {
 
   // Emission, kernel by kernel, in one precision. The double instantiation is the ABI; the
   // float one (options.single_precision) has the same kernels with the suffix _f.
+  if (options.translation_units < 1 || options.translation_units > kMaxTranslationUnits)
+    throw std::invalid_argument(fmt::format("expected translation_units in 1..{}, found {}",
+                                            kMaxTranslationUnits, options.translation_units));
   struct Emitted {
-    bool split = false;  // a kernel was split: kNoInline is in kernels_code
+    bool split = false;  // a kernel was split: kNoInline (or kPartExtern) is in kernels_code
     std::string kernels_code, prototypes;
+    std::vector<PartFunction> external_parts;  // defined in NAME_partsK.c, in call order
     std::vector<EntryPoint> entries;
     std::vector<KernelReport> reports;
   };
@@ -508,11 +531,21 @@ Generated generate(const Model& model, const GenerateOptions& options) {
       const std::string doc = doc_comment(k, &sizes, "");
       const std::string sig = signature(name, k, precision);
       em.prototypes += doc + sig + ";\n\n";
+      // With several translation units the double kernels' parts go to NAME_partsK.c, and
+      // NAME.c declares them.
+      const bool external = options.translation_units > 1 && precision == Precision::kDouble;
       if (!body.parts.empty() && !em.split) {
         em.split = true;
-        em.kernels_code += kNoInline;
+        em.kernels_code += external ? kPartExtern : kNoInline;
       }
-      em.kernels_code += body.parts + "\n" + doc + sig + " {\n" + unused + body.code + "}\n";
+      std::string parts;
+      for (const PartFunction& f : body.parts) {
+        parts +=
+            external ? part_declaration(f, "ARS_PART") : part_definition(f, "static ARS_NOINLINE");
+        if (external) em.external_parts.push_back(f);
+      }
+      if (external && !parts.empty()) parts = "\n" + parts;
+      em.kernels_code += parts + "\n" + doc + sig + " {\n" + unused + body.code + "}\n";
       em.entries.push_back({&k, symbol(name, k, precision), precision});
       if (body.counted)
         em.reports.push_back({symbol(name, k, precision), body.ops, since(t0), body.functions,
@@ -574,6 +607,30 @@ Generated generate(const Model& model, const GenerateOptions& options) {
               with(kSource, {{"BANNER", c_banner},
                              {"KERNELS", dbl.kernels_code},
                              {"TABLE", table_definition(model, sizes, Precision::kDouble)}}))});
+  std::vector<std::string> sources = {name + ".c"};
+  if (options.translation_units > 1) {
+    // The parts in call order, cut into runs of about equal operations: part j goes to file
+    // 1 + floor((operations before j + half of j's) (N - 1) / all operations).
+    const int files = options.translation_units - 1;
+    long long total = 0, before = 0;
+    for (const PartFunction& f : dbl.external_parts) total += f.ops;
+    std::vector<std::string> parts_code(static_cast<size_t>(files));
+    for (const PartFunction& f : dbl.external_parts) {
+      const long long at = total > 0 ? (2 * before + f.ops) * files / (2 * total) : 0;
+      parts_code[static_cast<size_t>(std::min<long long>(at, files - 1))] +=
+          part_definition(f, "ARS_PART");
+      before += f.ops;
+    }
+    for (int k = 1; k <= files; ++k) {
+      sources.push_back(fmt::format("{}_parts{}.c", name, k));
+      const std::string& code = parts_code[static_cast<size_t>(k - 1)];
+      out.files.push_back(
+          {sources.back(),
+           render(kPartsSource, with(kPartsSource, {{"BANNER", c_banner},
+                                                    {"PART_MACRO", code.empty() ? "" : kPartExtern},
+                                                    {"PARTS", code}}))});
+    }
+  }
   std::string wrappers;
   for (const KernelDescriptor& k : kernel_descriptors())
     if (provided(k, model)) wrappers += cxx_wrapper(name, k);
@@ -598,10 +655,14 @@ Generated generate(const Model& model, const GenerateOptions& options) {
     entries.insert(entries.end(), flt.entries.begin(), flt.entries.end());
     counted.insert(counted.end(), flt.reports.begin(), flt.reports.end());
   }
-  out.files.push_back({name + ".json", manifest_json(model, sizes, dd.base, entries, counted)});
+  if (options.single_precision) sources.push_back(name + "_float.c");
+  out.files.push_back(
+      {name + ".json", manifest_json(model, sizes, dd.base, entries, counted, sources)});
   out.num_base_params = sizes.num_base_params;
   for (const char* suffix : {".h", ".c", ".hpp", ".json", "_float.h", "_float.c"})
     out.owned.push_back(name + suffix);
+  for (int k = 1; k < kMaxTranslationUnits; ++k)
+    out.owned.push_back(fmt::format("{}_parts{}.c", name, k));
   out.seconds = since(t_start);
   return out;
 }

@@ -58,7 +58,16 @@ struct GenerateOptions {
   // (emit::SplitOptions), so that the C compiler's time and memory stay bounded for large
   // arms; 0: never split.
   int max_function_ops = kMaxFunctionOps;
+  // The split kernels' parts in this many translation units: NAME.c and NAME_parts1.c ...
+  // NAME_parts<N-1>.c (the parts shared out in order, about equal operations each), so that a
+  // build compiles them in parallel and each compiler process holds a share of the code;
+  // 1: every part in NAME.c. At most kMaxTranslationUnits. The float kernels stay in
+  // NAME_float.c.
+  int translation_units = 1;
 };
+
+// The largest GenerateOptions::translation_units.
+inline constexpr int kMaxTranslationUnits = 64;
 
 // The options that change the output, as ars-gen's flags (" --float --max-function-ops 500";
 // "" for the defaults): the banners' "regenerate with" line.

@@ -93,7 +93,7 @@ struct BuiltBody {
   OpCount ops;
   std::vector<bool> uses;  // by sym::Input: read by the code (unread inputs are cast to void)
   bool counted = true;     // reported with its operation count (false: constants only)
-  std::string parts = {};  // a split kernel's static functions, emitted before it (KernelBody)
+  std::vector<PartFunction> parts = {};  // a split kernel's functions (KernelBody)
   int functions = 1, max_function_ops = 0;
 };
 

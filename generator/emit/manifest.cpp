@@ -61,7 +61,8 @@ Json vec3(const Eigen::Vector3d& v) { return Json::array({v(0), v(1), v(2)}); }
 
 std::string manifest_json(const Model& model, const ModelSizes& sizes,
                           const sym::BaseParameters& base, const std::vector<EntryPoint>& entries,
-                          const std::vector<KernelReport>& kernels) {
+                          const std::vector<KernelReport>& kernels,
+                          const std::vector<std::string>& sources) {
   Json j;
   j["name"] = model.name;
   j["generator_version"] = ARS_VERSION;
@@ -76,6 +77,7 @@ std::string manifest_json(const Model& model, const ModelSizes& sizes,
   j["num_params"] = sizes.num_params;
   j["num_points"] = sizes.num_points;
   j["num_base_params"] = sizes.num_base_params;
+  j["sources"] = sources;
   if (model.base_kind == gen::BaseKind::kQuaternion) {
     Json coordinates = Json::array({"x", "y", "z", "qw", "qx", "qy", "qz"});
     Json velocity = Json::array({"v_x_W", "v_y_W", "v_z_W", "omega_x_B", "omega_y_B", "omega_z_B"});

@@ -19,9 +19,11 @@ struct EntryPoint {
   Precision precision = Precision::kDouble;  // of every array argument
 };
 
-// `base`: the base parameters the derivation found (named as combinations of theta's names).
+// `base`: the base parameters the derivation found (named as combinations of theta's names);
+// `sources`: the C files to compile (NAME.c, the NAME_partsK.c, NAME_float.c).
 std::string manifest_json(const Model& model, const ModelSizes& sizes,
                           const sym::BaseParameters& base, const std::vector<EntryPoint>& entries,
-                          const std::vector<KernelReport>& kernels);
+                          const std::vector<KernelReport>& kernels,
+                          const std::vector<std::string>& sources);
 
 }  // namespace ars::gen::emit

@@ -89,7 +89,8 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK(r.status == 2);
   CHECK(r.err ==
         "ars-gen: expected one of --out, --check, --float, --mjcf, --quiet, "
-        "--allow-singular, --max-function-ops, --abi, --version, found unknown option "
+        "--allow-singular, --max-function-ops, --translation-units, --abi, --version, found "
+        "unknown option "
         "'--bogus'; see ars-gen --help\n");
   r = ars_gen("--version", "version");
   CHECK(r.status == 0);
@@ -107,6 +108,10 @@ TEST_CASE("cli: a missing file and bad options are reported, not crashed on", "[
   CHECK(r.status == 2);
   CHECK(r.err ==
         "ars-gen: expected one of --out DIR, --check DIR, found both; see ars-gen --help\n");
+  r = ars_gen(yaml + " --out " + out.string() + " --translation-units 0", "no_units");
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Catch::Matchers::StartsWith("ars-gen: --translation-units: expected"));
+  CHECK_THAT(r.err, Catch::Matchers::Contains("found '0'"));
   r = ars_gen(yaml + " --mjcf", "no_value");
   CHECK(r.status == 2);
   CHECK(r.err == "ars-gen: --mjcf: expected FILE.xml, found none; see ars-gen --help\n");
@@ -125,9 +130,9 @@ TEST_CASE("cli: ars-gen --help prints its usage on stdout and exits 0", "[cli]")
     std::stringstream usage;
     usage << is.rdbuf();
     CHECK_THAT(usage.str(), Catch::Matchers::StartsWith("Generates the dynamic-model kernels"));
-    for (const char* o :
-         {"Usage: ars-gen [OPTIONS] [DESCRIPTION]", "--out DIR", "--check DIR", "--float",
-          "--mjcf FILE.xml", "--quiet", "--abi DIR", "--max-function-ops N"})
+    for (const char* o : {"Usage: ars-gen [OPTIONS] [DESCRIPTION]", "--out DIR", "--check DIR",
+                          "--float", "--mjcf FILE.xml", "--quiet", "--abi DIR",
+                          "--max-function-ops N", "--translation-units N"})
       CHECK_THAT(usage.str(), Catch::Matchers::Contains(o));
   }
 }
@@ -148,6 +153,30 @@ TEST_CASE("cli: --check tells a current folder from a stale one, writing nothing
   CHECK(r.status != 0);
   CHECK_THAT(r.err, Catch::Matchers::Contains("reference.c is stale: run build/bin/ars-gen"));
   CHECK_THAT(r.err, Catch::Matchers::Contains("--out " + out.string()));
+}
+
+TEST_CASE("cli: --check with the parts in several translation units", "[cli]") {
+  const fs::path out = fresh_dir("ars_cli_check_units");
+  const std::string yaml = std::string(ARS_SOURCE_DIR) + "/models/reference.yaml";
+  const std::string flags = " --max-function-ops 2000 --translation-units 3";
+  REQUIRE(ars_gen(yaml + " --out " + out.string() + flags + " --quiet", "units_gen").status == 0);
+  CHECK(fs::exists(out / "reference_parts1.c"));
+  CHECK(fs::exists(out / "reference_parts2.c"));
+  CHECK(ars_gen(yaml + " --check " + out.string() + flags, "units_ok").status == 0);
+  // A parts file changed, or one this generation would not write, is stale.
+  {
+    std::ofstream f(out / "reference_parts2.c", std::ios::app);
+    f << "\n";
+  }
+  Run r = ars_gen(yaml + " --check " + out.string() + flags, "units_changed");
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Catch::Matchers::Contains("reference_parts2.c is stale"));
+  REQUIRE(ars_gen(yaml + " --out " + out.string() + flags + " --quiet", "units_again").status == 0);
+  std::ofstream(out / "reference_parts3.c") << "/* left over */\n";
+  r = ars_gen(yaml + " --check " + out.string() + flags, "units_extra");
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Catch::Matchers::Contains(
+                        "reference_parts3.c is stale (this generation does not write it)"));
 }
 
 TEST_CASE("cli: ars-gen --abi DIR writes the ABI header, without a description", "[cli]") {

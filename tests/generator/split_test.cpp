@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -23,11 +24,13 @@ namespace {
 
 const fs::path kScratch = fs::path(ARS_BINARY_DIR) / "test-gen-split";
 
-ars::gen::Generated generate_reference(int max_function_ops, const fs::path& out) {
+ars::gen::Generated generate_reference(int max_function_ops, const fs::path& out,
+                                       int translation_units = 1) {
   const ars::gen::Model model =
       ars::gen::load_description(std::string(ARS_SOURCE_DIR) + "/models/reference.yaml");
   ars::gen::GenerateOptions options{"models/reference.yaml", "out"};
   options.max_function_ops = max_function_ops;
+  options.translation_units = translation_units;
   ars::gen::Generated gen = ars::gen::generate(model, options);
   ars::gen::write_atomically(gen, out.string());
   return gen;
@@ -55,6 +58,16 @@ std::vector<Function> functions_of(const std::string& c) {
     }
   }
   return out;
+}
+
+// Whether a function is a split kernel's part (SYMBOL_partK).
+bool is_part(const Function& f) {
+  for (size_t at = f.signature.find("_part"); at != std::string::npos;
+       at = f.signature.find("_part", at + 1))
+    if (at + 5 < f.signature.size() &&
+        std::isdigit(static_cast<unsigned char>(f.signature[at + 5])))
+      return true;
+  return false;
 }
 
 // A program that evaluates the kernels of `reference.c` at seeded states and prints every
@@ -106,14 +119,16 @@ int main(void) {
 }
 )";
 
-// Builds `dir`/reference.c with the driver (this build's C compiler, every warning an error)
+// Builds `dir`'s `sources` with the driver (this build's C compiler, every warning an error)
 // and returns what it printed.
-std::string evaluate(const fs::path& dir) {
+std::string evaluate(const fs::path& dir,
+                     const std::vector<std::string>& sources = {"reference.c"}) {
   std::ofstream(dir / "driver.c") << kDriver;
+  std::string files;
+  for (const std::string& f : sources) files += (dir / f).string() + " ";
   const std::string cc = std::string(ARS_CC) + " -std=c99 -O1 -Wall -Wextra -Werror -I" +
-                         (dir.string()) + " -I" + ARS_SOURCE_DIR + "/generated/abi " +
-                         (dir / "reference.c").string() + " " + (dir / "driver.c").string() +
-                         " -lm -o " + (dir / "driver").string();
+                         (dir.string()) + " -I" + ARS_SOURCE_DIR + "/generated/abi " + files +
+                         (dir / "driver.c").string() + " -lm -o " + (dir / "driver").string();
   const ars::test::CommandResult built = run_command(cc, dir);
   INFO(built.err);
   REQUIRE(built.status == 0);
@@ -174,4 +189,60 @@ TEST_CASE("split kernels: regeneration is byte-identical", "[generator][split]")
     INFO(f);
     CHECK(ars::test::slurp(a / f) == ars::test::slurp(b / f));
   }
+}
+
+TEST_CASE("split kernels in several translation units: the same values, the file set follows",
+          "[generator][split]") {
+  constexpr int kBudget = 300;
+  const fs::path whole = fresh_folder(kScratch, "tu_whole"), tu = fresh_folder(kScratch, "tu");
+  generate_reference(0, whole);
+  const ars::gen::Generated g = generate_reference(kBudget, tu, 4);
+  const std::vector<std::string> sources = {"reference.c", "reference_parts1.c",
+                                            "reference_parts2.c", "reference_parts3.c"};
+  // The manifest lists the sources; reference.c defines no part, the parts files do, each
+  // within the budget and with a share of the operations.
+  const std::string manifest = ars::test::slurp(tu / "reference.json");
+  CHECK(manifest.find(R"("sources": ["reference.c", "reference_parts1.c", "reference_parts2.c", )"
+                      R"("reference_parts3.c"])") != std::string::npos);
+  const std::string main_c = ars::test::slurp(tu / "reference.c");
+  for (const Function& f : functions_of(main_c)) {
+    INFO(f.signature);
+    CHECK_FALSE(is_part(f));
+  }
+  CHECK(main_c.find("--translation-units 4") != std::string::npos);
+  int total_ops = 0, kernel_ops = 0;
+  std::vector<int> file_ops;
+  for (size_t k = 1; k < sources.size(); ++k) {
+    INFO(sources[k]);
+    const std::vector<Function> fns = functions_of(ars::test::slurp(tu / sources[k]));
+    int ops = 0;
+    for (const Function& f : fns) {
+      INFO(f.signature);
+      CHECK(is_part(f));
+      CHECK(f.operations <= kBudget);
+      ops += f.operations;
+    }
+    file_ops.push_back(ops);
+    total_ops += ops;
+  }
+  for (const ars::gen::KernelReport& r : g.kernels)
+    if (r.functions > 1) kernel_ops += r.ops.total();
+  CHECK(total_ops >= kernel_ops);  // every split kernel's operations are in the parts files
+  for (const int ops : file_ops) {
+    CHECK(ops > total_ops / 6);  // about a third each
+    CHECK(ops < total_ops / 2);
+  }
+  // Bit for bit the unsplit kernels' values.
+  const std::string v0 = evaluate(whole), vt = evaluate(tu, sources);
+  CHECK(std::count(v0.begin(), v0.end(), '\n') == 3 * 23);
+  CHECK(vt == v0);
+
+  // Regenerated into the same folder with fewer units: the extra parts files are removed.
+  generate_reference(kBudget, tu, 2);
+  CHECK(fs::exists(tu / "reference_parts1.c"));
+  CHECK_FALSE(fs::exists(tu / "reference_parts2.c"));
+  CHECK_FALSE(fs::exists(tu / "reference_parts3.c"));
+  CHECK(evaluate(tu, {"reference.c", "reference_parts1.c"}) == v0);
+  generate_reference(kBudget, tu, 1);
+  CHECK_FALSE(fs::exists(tu / "reference_parts1.c"));
 }
