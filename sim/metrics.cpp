@@ -105,12 +105,14 @@ VisualServoMetrics visual_servo_metrics(const Simulation& sim) {
   out.thrust_variation /= T, out.torque_variation /= T, out.reference_variation /= T;
   if (log.rows() > 0) {
     out.error_norm_end = log.at(log.rows() - 1, e_col);
+    out.all_points_at_end = log.at(log.rows() - 1, used_col) == m;
     out.error3d_end = log.at(log.rows() - 1, max_col);
   }
   out.time_to_tolerance =
       last_above < 0 ? 0 : (last_above < end - 1e-9 ? last_above - v.warmup : std::nan(""));
   out.rms3d_final = n3d ? std::sqrt(sum3d / n3d) : std::nan("");
-  out.reached = !sim.outcome().diverged && out.rms3d_final < v.tolerance;
+  out.diverged = sim.outcome().diverged;
+  out.reached = !out.diverged && out.rms3d_final < v.tolerance;
   if (c0) out.uav_weight_start = wu0 / c0, out.arm_weight_start = wa0 / c0;
   if (c1) out.uav_weight_end = wu1 / c1, out.arm_weight_end = wa1 / c1;
   out.joints_within_limits = true;
@@ -256,11 +258,9 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
                       {"bodies", bodies},
                       {"total_mass_true_kg", m_true},
                       {"total_mass_controller_kg", sim.controller().model().total_mass()}};
-  j["outcome"] = {{"diverged", o.diverged},
-                  {"interrupted", o.interrupted},
-                  {"message", o.message},
-                  {"end_time_s", o.end_time},
-                  {"duration_s", s.duration}};
+  j["outcome"] = {
+      {"finished", true},     {"diverged", o.diverged},   {"interrupted", o.interrupted},
+      {"message", o.message}, {"end_time_s", o.end_time}, {"duration_s", s.duration}};
   Json channels = Json::array();
   for (const ChannelMetrics& c : summary.channels)
     channels.push_back({{"channel", c.name},
@@ -353,6 +353,27 @@ std::string summary_json(const Simulation& sim, const Summary& summary, double w
   j["timing"] = {{"steps", sim.steps()},
                  {"wall_s", wall_seconds},
                  {"real_time_factor", wall_seconds > 0 ? o.end_time / wall_seconds : std::nan("")}};
+  return io::to_text(j);
+}
+
+std::string unfinished_summary_json(const Simulation& sim) {
+  using io::Json;
+  const Scenario& s = sim.scenario();
+  Json j;
+  j["scenario"] = s.name;
+  j["file"] = s.file;
+  j["model"] = s.model;
+  j["outcome"] = {
+      {"finished", false},
+      {"diverged", false},
+      {"interrupted", true},
+      {"message",
+       "the run has not finished: this summary is written as it starts and replaced as it ends; "
+       "found after the run, the run was stopped (killed, or the disk full) and log.csv.partial "
+       "holds its rows up to the last block written"},
+      {"end_time_s", nullptr},
+      {"duration_s", s.duration}};
+  j["log"] = "log.csv.partial";
   return io::to_text(j);
 }
 
