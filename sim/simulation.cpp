@@ -90,7 +90,7 @@ Simulation::Simulation(const Scenario& scenario, const std::string& log_dir)
     options.camera_position_offset = scenario.kinematic_error.camera_position;
     options.camera_rpy_offset = scenario.kinematic_error.camera_rpy;
     servo_.emplace(kernels_, options);
-    camera_.emplace(kernels_, v.target, v.camera, v.noise, scenario.camera_seed());
+    camera_.emplace(plant_.integrated(), v.target, v.camera, v.noise, scenario.camera_seed());
   }
   if (scenario.physical.enforce) {
     // The actuators on the commands, the joint stops in the plant (sim/physical_limits.hpp).
@@ -255,9 +255,9 @@ void Simulation::update_point_errors() {
   // The part's true points in W, from the camera frame: p_W = p_WS + R_WS p_S.
   Eigen::Vector3d p_WS;
   Eigen::Matrix3d R_WS;
-  const Eigen::VectorXd& xi = plant_.xi();
-  kernels_->camera_pose(xi.data(), p_WS.data(), R_WS.data());
-  kernels_->part_points_camera(xi.data(), part_S_.data());
+  const Eigen::VectorXd& x = true_configuration();
+  plant_.integrated()->camera_pose(x.data(), p_WS.data(), R_WS.data());
+  plant_.integrated()->part_points_camera(x.data(), part_S_.data());
   for (Eigen::Index i = 0; i < part_S_.cols(); ++i)
     point_errors_(i) = (p_WS + R_WS * part_S_.col(i) - camera_->target().col(i)).norm();
 }
@@ -303,7 +303,7 @@ bool Simulation::step() {
   } else if (k_ % camera_every_ == 0 || (servo_ && !servo_started_)) {
     if (servo_) {
       servo_started_ = true;
-      const CameraFrame& frame = camera_->capture(plant_.xi());
+      const CameraFrame& frame = camera_->capture(true_configuration());
       reference_ = servo_->update(frame.measured, measurement_);
     } else {
       const References& r = scenario_.references;

@@ -125,6 +125,12 @@ class Simulation {
                         bool flipping);
   void flip_inputs(double t);  // the manoeuvre's inputs at t into flip_u_
   void update_point_errors();
+  /// The true geometry (the camera's image, the part's points) comes from the kernels the
+  /// plant integrates, on their configuration: a plant from another description (other link
+  /// lengths, plant.model_library) moves the real part where the controllers' model does not.
+  const Eigen::VectorXd& true_configuration() const {
+    return plant_.integrated() != kernels_ ? plant_.state_xi() : plant_.xi();
+  }
   void offset_joints();  // the kinematic error's joint offsets on measurement_.q
 
   Scenario scenario_;
