@@ -28,15 +28,15 @@ vary:
   k2: [1, 100]
   alpha2: [0.1, 100]
   # The joint-rate loops, eta_tilde_dot = -K_r eta_tilde - alpha_r sigma_r with the model's
-  # inertia: sampled at dt = 1 ms the loop needs K_r dt (B_true / B_model) < 2, and a 30% error
-  # makes the ratio up to 1.3 (1 / 0.7 for the wrong side), so K_r < 2000 / 1.3 = 1538 at best.
-  # (38) does not cover this discrete-time limit of the inner loop: the bound 1200 does, with a
-  # 22% margin (an upper bound of 1900 let one held-out seed diverge in 12 ms; docs/tuning.md).
-  K_r[3]: [100, 1200]
-  K_r[4]: [100, 1200]
-  K_r[5]: [100, 1200]
-  K_r[6]: [100, 1200]
-  K_r[7]: [100, 1200]
+  # inertia, sampled at dt = 1 ms: their stability under the scenario's 30% model error is the
+  # constraint inner_stability below (the sampled map's spectral radius at the error's worst
+  # vertices over the workspace), not a hand bound: the worst vertex makes the model's
+  # inertia about 2.1x the plant's in one direction, where K_r = 1000 is already unstable.
+  K_r[3]: [100, 3000]
+  K_r[4]: [100, 3000]
+  K_r[5]: [100, 3000]
+  K_r[6]: [100, 3000]
+  K_r[7]: [100, 3000]
   alpha_r[3]: [10, 100000]
   alpha_r[4]: [10, 100000]
   alpha_r[5]: [10, 100000]
@@ -49,6 +49,10 @@ stability:
   seed: 1
   attitudes: [[0, 0, 0]] # the paper's derivation is at hover
   # payload_masses: default 0 and the scenario's grasped 0.15 kg
+
+# The inner loop at the control rate: rho <= 1 with the model's gain M scaled by 1.1, on the
+# 4 worst (configuration, model-error vertex) cases for each of three probe gain sets.
+inner_stability: {margin: 0.1, cases: 4}
 
 # Ends at Ipopt's tolerance, or when 3 iterations in a row change the cost by < 0.1% with the
 # scaled NLP error below 1e-2, or when the best cost holding (38) improved by < 0.1% over 4

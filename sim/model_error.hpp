@@ -33,4 +33,13 @@ std::vector<BodyError> perturb_parameters(Eigen::VectorXd& theta,
                                           const ars_parameter_layout& layout, double fraction,
                                           std::uint64_t seed);
 
+/// The factors perturb_parameters() draws from `seed` for `num_bodies` bodies (mass, com,
+/// inertia of body 0, then body 1, ...), without applying them.
+std::vector<BodyError> draw_body_errors(int num_bodies, double fraction, std::uint64_t seed);
+
+/// Applies given factors (one per body of `layout`) as perturb_parameters() does: any vertex of
+/// the model error, not only a drawn one. Throws std::invalid_argument on a size mismatch.
+void apply_body_errors(Eigen::VectorXd& theta, const ars_parameter_layout& layout,
+                       const std::vector<BodyError>& factors);
+
 }  // namespace ars::sim

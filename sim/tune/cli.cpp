@@ -39,7 +39,8 @@ constexpr const char* kDescription =
     "Tunes the controller's gains with Ipopt on the job's training runs under the stability\n"
     "bound (38), evaluates them on the held-out seeds, and writes DIR/gains.yaml,\n"
     "DIR/<scenario>_tuned.yaml, DIR/report.md, DIR/history.csv and DIR/*.png. Exit status 4:\n"
-    "the job's bounds contradict (38); 3: the tuned gains do not hold (38) with the margin.";
+    "the job's bounds contradict (38); 3: the tuned gains do not hold (38) with the margin or the\n"
+    "inner loop's rho <= 1.";
 
 }  // namespace
 
@@ -69,19 +70,23 @@ int tune_command(const TuneArgs& args) {
     ars::tune::Job job = ars::tune::load_job(job_path);
     if (quiet || !root) job.ipopt.print_level = 0;
     const ars::tune::JobResult r = ars::tune::run_job(job, quiet || !root ? nullptr : stderr);
-    if (!root) return r.bound_holds ? 0 : 3;
+    const bool holds = r.bound_holds && r.inner_holds;
+    if (!root) return holds ? 0 : 3;
     const std::string files = ars::tune::write_outputs(r, out_dir);
     if (!quiet)
       fmt::print(
           "ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "
           "diverged with the tuned gains); (38) with "
-          "margin {:.3g}: {} (slacks {:.4f}, {:.4f}, {:.4f}); Ipopt {} after {} iterations; "
-          "job wall time {:.1f} s\n  outputs in {}: {}\n",
+          "margin {:.3g}: {} (slacks {:.4f}, {:.4f}, {:.4f}); inner loop rho <= 1: {}; Ipopt {} "
+          "after {} iterations; job wall time {:.1f} s\n  outputs in {}: {}\n",
           job.name, r.held_out_start, r.held_out_tuned, -100 * r.reduction, r.held_out.size(),
           r.held_out_diverged_tuned, r.constraints.margin, r.bound_holds ? "holds" : "VIOLATED",
-          r.tuning.slacks[0], r.tuning.slacks[1], r.tuning.slacks[2], r.tuning.status,
-          r.tuning.iterations, r.wall, out_dir, files);
-    return r.bound_holds ? 0 : 3;
+          r.tuning.slacks[0], r.tuning.slacks[1], r.tuning.slacks[2],
+          r.inner.cases.empty() ? "not a constraint"
+          : r.inner_holds       ? fmt::format("holds ({:.6f})", r.tuning.inner_rho)
+                                : fmt::format("VIOLATED ({:.6f})", r.tuning.inner_rho),
+          r.tuning.status, r.tuning.iterations, r.wall, out_dir, files);
+    return holds ? 0 : 3;
   } catch (const ars::tune::InfeasibleError& e) {
     if (campaign::rank() != 0) return 4;
     fmt::print(stderr, "ars tune: {}: infeasible job: {}\n", job_path, e.what());

@@ -137,7 +137,7 @@ Job read_job(const Node& top) {
   Job job;
   job.file = file;
   top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "vary",
-                    "stability", "ipopt", "gradient"});
+                    "stability", "inner_stability", "ipopt", "gradient"});
   job.name = top.required("name", "a string").string("");
   job.description = top.get("description").string("");
 
@@ -245,6 +245,13 @@ Job read_job(const Node& top) {
         if (!(job.payload_masses.back() >= 0)) item.fail("expected a mass >= 0 kg");
       }
     }
+  }
+  if (const Node s = top.get("inner_stability"); s.present()) {
+    s.require_keys({"enabled", "margin", "cases"});
+    job.inner_enabled = s.get("enabled").boolean(job.inner_enabled);
+    job.inner_margin =
+        s.get("margin").in_range(job.inner_margin, 0, 10, "a gain margin in [0, 10]");
+    job.inner_cases = static_cast<int>(s.get("cases").integer(job.inner_cases, 1, 1000));
   }
   if (const Node i = top.get("ipopt"); i.present()) {
     i.require_keys({"max_iter", "tol", "acceptable_tol", "acceptable_iter",

@@ -90,6 +90,12 @@ struct Job {
   std::vector<Eigen::Vector3d> attitudes{Eigen::Vector3d::Zero()};
   std::vector<double> payload_masses;  ///< empty: 0 and each scenario's grasped total
 
+  // The inner loop's discrete-time stability (sim/tune/inner_stability.hpp), a constraint when
+  // a K_r or alpha_r entry varies.
+  bool inner_enabled = true;
+  double inner_margin = 0.1;  ///< gain margin mu: rho is evaluated with (1 + mu) M
+  int inner_cases = 4;        ///< worst cases kept per probe gain set
+
   IpoptOptions ipopt;
   GradientOptions gradient;
 };

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -44,6 +46,43 @@ std::string vec_text(const Eigen::VectorXd& v, int digits = 3) {
   std::string s;
   for (Eigen::Index i = 0; i < v.size(); ++i)
     s += fmt::format("{}{:.{}f}", i ? ", " : "", v(i), digits);
+  return s;
+}
+
+std::string error_text(const std::vector<sim::BodyError>& e) {
+  std::string s;
+  for (size_t b = 0; b < e.size(); ++b)
+    s += fmt::format("{}{:+.0f}/{:+.0f}/{:+.0f}", b ? " " : "", 100 * (e[b].mass - 1),
+                     100 * (e[b].com - 1), 100 * (e[b].inertia - 1));
+  return s;
+}
+
+std::string inner_section(const JobResult& r) {
+  const InnerStability& in = r.inner;
+  if (in.cases.empty()) return {};
+  std::string s = "## The inner loop at the control rate\n\n";
+  s += fmt::format(
+      "Spectral radius rho of the sampled map of the attitude-rate and joint-rate loops of (27) "
+      "at dt = {:g} s, with the true-to-model gain M = G^-1 S_t^-1 S_m G scaled by 1 + {:.3g} "
+      "(gain margin); each case below is a constraint rho <= 1. Cases: {}.\n\n",
+      in.dt, in.margin, in.sampling);
+  s += "| case | found with | q (rad) | payload (kg) | model error per body, % (mass/com/inertia) "
+       "| largest eig(M) | rho, start | rho, tuned |\n|---|---|---|---|---|---|---|---|\n";
+  for (size_t c = 0; c < in.cases.size(); ++c) {
+    const InnerCase& k = in.cases[c];
+    const Eigen::VectorXcd ev = k.M.eigenvalues();
+    double top = 0;
+    for (Eigen::Index i = 0; i < ev.size(); ++i) top = std::max(top, ev(i).real());
+    InnerStability one = in;
+    one.cases = {k};
+    s += fmt::format("| {} | {} | {} | {:.3g} | {} | {:.4f} | {:.6f} | {:.6f} |\n", c + 1, k.probe,
+                     vec_text(k.q), k.payload, error_text(k.error), top,
+                     one.worst(r.job.start.inner), one.worst(r.tuning.gains.inner));
+  }
+  s += fmt::format(
+      "\nLargest rho: start {:.6f}, tuned {:.6f}; the tuned gains hold rho <= 1 on every case: "
+      "**{}**.\n\n",
+      in.worst(r.job.start.inner), in.worst(r.tuning.gains.inner), r.inner_holds ? "yes" : "NO");
   return s;
 }
 
@@ -131,14 +170,14 @@ std::string tuned_scenario_text(const std::string& text, const std::string& file
 std::string history_csv(const JobResult& r) {
   std::string s = "iteration,cost,cost_vs_start,inf_pr,inf_du,mu,alpha_pr";
   for (const GainVariable& v : r.job.variables) s += fmt::format(",{}", v.name());
-  s += ",slack_38a,slack_38b,slack_condensed,min_slack,wall_s,cost_evaluations\n";
+  s += ",slack_38a,slack_38b,slack_condensed,min_slack,wall_s,cost_evaluations,inner_rho\n";
   for (const IterationRecord& h : r.tuning.history) {
     s += fmt::format("{},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g}", h.iteration, h.cost,
                      h.cost / r.tuning.start_cost, h.inf_pr, h.inf_du, h.mu, h.alpha_pr);
     for (const GainVariable& v : r.job.variables) s += fmt::format(",{:.9g}", v.get(h.gains));
-    s += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g},{:.3f},{}\n", h.slacks[0], h.slacks[1],
+    s += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g},{:.3f},{},{:.9g}\n", h.slacks[0], h.slacks[1],
                      h.slacks[2], *std::min_element(h.slacks.begin(), h.slacks.end()), h.wall,
-                     h.cost_evaluations);
+                     h.cost_evaluations, h.inner_rho);
   }
   return s;
 }
@@ -220,6 +259,8 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
                      s1[i] >= c.margin ? "yes" : "NO");
   s += fmt::format("\nk1(k1+k2)+alpha1: start {:.5g}, tuned {:.5g} (> 0 required).\n\n",
                    gain_combination(g0.outer), gain_combination(g1.outer));
+
+  s += inner_section(r);
 
   s += "## Held-out runs (full duration)\n\n| scenario | seed | J start | J tuned | change |\n"
        "|---|---|---|---|---|\n";

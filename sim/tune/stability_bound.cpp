@@ -91,15 +91,9 @@ std::string WorkspaceOptions::check(int num_joints) const {
   return {};
 }
 
-WorkspaceBound evaluate_workspace(const ars_kernels* kernels, const Eigen::VectorXd& theta,
-                                  const WorkspaceOptions& options) {
-  const int n = kernels->num_joints, dof = kernels->dof;
-  if (std::string m = options.check(n); !m.empty()) throw std::invalid_argument(m);
-  if (theta.size() != kernels->num_params)
-    throw std::invalid_argument(fmt::format("evaluate_workspace: expected {} parameters, found {}",
-                                            kernels->num_params, theta.size()));
-  const int payload_index = kernels->params.payload_mass, gravity_index = kernels->params.gravity;
-
+std::vector<Eigen::VectorXd> workspace_configurations(const WorkspaceOptions& options,
+                                                      long* grid_size) {
+  const int n = static_cast<int>(options.joints.size());
   // The configurations: a grid over the joint box (per joint its lower and upper limit, the
   // midpoint, and 0 when inside: the stretched arm, where the centre of mass is farthest from
   // the UAV origin), the extras, then uniform draws.
@@ -133,6 +127,24 @@ WorkspaceBound evaluate_workspace(const ars_kernels* kernels, const Eigen::Vecto
     for (int j = 0; j < n; ++j) q(j) = lo(j) + (hi(j) - lo(j)) * rng.uniform();
     qs.push_back(q);
   }
+
+  if (grid_size) *grid_size = grid;
+  return qs;
+}
+
+WorkspaceBound evaluate_workspace(const ars_kernels* kernels, const Eigen::VectorXd& theta,
+                                  const WorkspaceOptions& options) {
+  const int n = kernels->num_joints, dof = kernels->dof;
+  if (std::string m = options.check(n); !m.empty()) throw std::invalid_argument(m);
+  if (theta.size() != kernels->num_params)
+    throw std::invalid_argument(fmt::format("evaluate_workspace: expected {} parameters, found {}",
+                                            kernels->num_params, theta.size()));
+  const int payload_index = kernels->params.payload_mass, gravity_index = kernels->params.gravity;
+
+  long grid = 0;
+  const std::vector<Eigen::VectorXd> qs = workspace_configurations(options, &grid);
+  Eigen::VectorXd lo(n), hi(n);
+  for (int j = 0; j < n; ++j) lo(j) = options.joints[j].lower, hi(j) = options.joints[j].upper;
 
   WorkspaceBound w;
   w.g = theta(gravity_index);

@@ -99,6 +99,12 @@ struct WorkspaceBound {
   std::string sampling;                    ///< one line saying how the workspace was sampled
 };
 
+/// The joint configurations evaluate_workspace() evaluates before its refinement, in order: the
+/// grid over the joint box, the extra configurations, the uniform draws. `grid_size` (may be
+/// null) receives the grid's size. Throws std::invalid_argument for a grid above 10^6 points.
+std::vector<Eigen::VectorXd> workspace_configurations(const WorkspaceOptions& options,
+                                                      long* grid_size);
+
 /// Evaluates bound_terms() at: a grid over the joint box (each joint at its lower and upper
 /// limit, its midpoint, and 0 when inside: the stretched arm), the extra configurations and
 /// `samples` uniform draws (fixed seed), each at every attitude and payload mass, with the

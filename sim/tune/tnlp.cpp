@@ -34,6 +34,15 @@ std::array<int, 3> outer_positions(const std::vector<GainVariable>& vars) {
   return pos;
 }
 
+// Positions of the varied K_r / alpha_r entries.
+std::vector<int> inner_positions(const std::vector<GainVariable>& vars) {
+  std::vector<int> pos;
+  for (size_t i = 0; i < vars.size(); ++i)
+    if (vars[i].kind == GainVariable::Kind::K_r || vars[i].kind == GainVariable::Kind::alpha_r)
+      pos.push_back(static_cast<int>(i));
+  return pos;
+}
+
 // The starting gains clipped into the bounds.
 runtime::Gains clipped_start(const TuningProblem& p) {
   runtime::Gains g = p.start;
@@ -85,6 +94,10 @@ class TuningTnlp : public Ipopt::TNLP {
       : p_(p),
         forms_(active_forms(p.variables)),
         outer_(outer_positions(p.variables)),
+        inner_vars_(inner_positions(p.variables)),
+        inner_rows_(inner_constrained(p)
+                        ? static_cast<int>(p.inner.cases.size()) * p.inner.rows_per_case()
+                        : 0),
         result_(result),
         progress_(progress),
         f0_(f0),
@@ -95,9 +108,10 @@ class TuningTnlp : public Ipopt::TNLP {
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
                     Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
     n = static_cast<Ipopt::Index>(p_.variables.size());
-    m = static_cast<Ipopt::Index>(forms_.size());
+    m = static_cast<Ipopt::Index>(forms_.size() + inner_rows_);
     nnz_jac_g = 0;
     for (int f : forms_) nnz_jac_g += static_cast<Ipopt::Index>(jac_columns(f).size());
+    nnz_jac_g += static_cast<Ipopt::Index>(inner_rows_ * inner_vars_.size());
     nnz_h_lag = 0;  // limited-memory Hessian
     index_style = C_STYLE;
     return true;
@@ -111,10 +125,13 @@ class TuningTnlp : public Ipopt::TNLP {
     }
     // Each form <= 1 - margin, with a 1e-7 guard so that Ipopt's constraint tolerance never
     // leaves the final point on the wrong side of the margin.
-    for (Ipopt::Index j = 0; j < m; ++j) {
+    const Ipopt::Index nf = static_cast<Ipopt::Index>(forms_.size());
+    for (Ipopt::Index j = 0; j < nf; ++j) {
       g_l[j] = forms_[j] == 2 ? 0.0 : -2e19;
       g_u[j] = 1 - p_.constraints.margin - 1e-7;
     }
+    // The inner loop's cases: rho (with the gain margin in M) <= 1, the same guard.
+    for (Ipopt::Index j = nf; j < m; ++j) g_l[j] = -2e19, g_u[j] = 1 - 1e-7;
     return true;
   }
 
@@ -196,27 +213,48 @@ class TuningTnlp : public Ipopt::TNLP {
 
   bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m,
               Ipopt::Number* g) override {
-    const auto v = p_.constraints.values(gains_at(p_.variables, base_, x).outer);
+    const runtime::Gains gains = gains_at(p_.variables, base_, x);
+    const auto v = p_.constraints.values(gains.outer);
     (void)n;
-    for (Ipopt::Index j = 0; j < m; ++j) g[j] = v[forms_[j]];
+    const Ipopt::Index nf = static_cast<Ipopt::Index>(forms_.size());
+    for (Ipopt::Index j = 0; j < nf; ++j) g[j] = v[forms_[j]];
+    if (inner_rows_ > 0) {
+      Ipopt::Index j = nf;
+      for (size_t c = 0; c < p_.inner.cases.size(); ++c)
+        for (const SpectralRadius& row : p_.inner.rows(c, gains.inner, false)) g[j++] = row.rho;
+      (void)m;
+    }
     return true;
   }
 
   bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index,
                   Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override {
     Ipopt::Index k = 0;
+    const Ipopt::Index nf = static_cast<Ipopt::Index>(forms_.size());
     if (!values) {
-      for (Ipopt::Index j = 0; j < m; ++j)
+      for (Ipopt::Index j = 0; j < nf; ++j)
         for (int col : jac_columns(forms_[j])) iRow[k] = j, jCol[k] = col, ++k;
+      for (Ipopt::Index j = nf; j < m; ++j)
+        for (int col : inner_vars_) iRow[k] = j, jCol[k] = col, ++k;
       return true;
     }
     // Chain rule through gain = exp(x): d/dx = gain d/dgain.
     const runtime::Gains g = gains_at(p_.variables, base_, x);
     const auto J = p_.constraints.jacobian(g.outer);
     const std::array<double, 3> outer = {g.outer.k1, g.outer.alpha1, g.outer.k2};
-    for (Ipopt::Index j = 0; j < m; ++j)
+    for (Ipopt::Index j = 0; j < nf; ++j)
       for (int o = 0; o < 3; ++o)
         if (outer_[o] >= 0 && (forms_[j] != 0 || o == 1)) values[k++] = J[forms_[j]][o] * outer[o];
+    // d rho / d x = gain d rho / d gain, the exact eigenvalue derivative.
+    if (inner_rows_ > 0)
+      for (size_t c = 0; c < p_.inner.cases.size(); ++c)
+        for (const SpectralRadius& row : p_.inner.rows(c, g.inner, true))
+          for (int col : inner_vars_) {
+            const GainVariable& v = p_.variables[static_cast<size_t>(col)];
+            const double d =
+                v.kind == GainVariable::Kind::K_r ? row.d_K(v.index) : row.d_alpha(v.index);
+            values[k++] = d * v.get(g);
+          }
     return true;
   }
 
@@ -250,6 +288,7 @@ class TuningTnlp : public Ipopt::TNLP {
     r.inf_pr = inf_pr, r.inf_du = inf_du, r.mu = mu, r.alpha_pr = alpha_pr;
     r.gains = x.size() == n ? gains_at(p_.variables, base_, x.data()) : base_;
     r.slacks = p_.constraints.slacks(r.gains.outer);
+    r.inner_rho = inner_rows_ > 0 ? p_.inner.worst(r.gains.inner) : 0;
     r.wall = seconds();
     r.cost_evaluations = evaluations_;
     result_.history.push_back(r);
@@ -259,11 +298,13 @@ class TuningTnlp : public Ipopt::TNLP {
       for (const GainVariable& v : p_.variables)
         gains += fmt::format(" {}={:.4g}", v.name(), v.get(r.gains));
       const double min_slack = *std::min_element(r.slacks.begin(), r.slacks.end());
+      const std::string inner =
+          inner_rows_ > 0 ? fmt::format(", inner-loop rho {:.5f} (<= 1)", r.inner_rho) : "";
       fmt::print(progress_,
                  "ars-tune iter {:3d}: cost {:.5e} ({:+.1f}% vs start), min slack of "
-                 "(38) {:.3f} (margin {:.3g}), {} evaluations, {:.1f} s{}:{}\n",
+                 "(38) {:.3f} (margin {:.3g}){}, {} evaluations, {:.1f} s{}:{}\n",
                  r.iteration, r.cost, 100 * (r.cost / f0_ - 1), min_slack, p_.constraints.margin,
-                 r.cost_evaluations, r.wall,
+                 inner, r.cost_evaluations, r.wall,
                  mode == Ipopt::RestorationPhaseMode ? " (restoration)" : "", gains);
       std::fflush(progress_);
     }
@@ -339,7 +380,7 @@ class TuningTnlp : public Ipopt::TNLP {
       const runtime::Gains g = gains_at(p_.variables, base_, x);
       remember(n, x, evaluate({g})[0]);
       // The best point evaluated so far that holds (38) with the margin.
-      if (std::isfinite(cache_f_) && cache_f_ < best_cost_ && p_.constraints.hold(g.outer))
+      if (std::isfinite(cache_f_) && cache_f_ < best_cost_ && feasible(p_, g))
         best_cost_ = cache_f_, best_gains_ = g;
     }
     return cache_f_;
@@ -351,7 +392,7 @@ class TuningTnlp : public Ipopt::TNLP {
   const runtime::Gains& best_gains() const { return best_gains_; }
   /// A point evaluated outside Ipopt's iterations (kept when it holds (38) with the margin).
   void offer_best(const runtime::Gains& g, double cost) {
-    if (std::isfinite(cost) && cost < best_cost_ && p_.constraints.hold(g.outer))
+    if (std::isfinite(cost) && cost < best_cost_ && feasible(p_, g))
       best_cost_ = cost, best_gains_ = g;
   }
 
@@ -359,6 +400,8 @@ class TuningTnlp : public Ipopt::TNLP {
   const TuningProblem& p_;
   std::vector<int> forms_;
   std::array<int, 3> outer_;
+  std::vector<int> inner_vars_;
+  int inner_rows_ = 0;
   TuningResult& result_;
   std::FILE* progress_;
   double f0_;
@@ -375,6 +418,14 @@ class TuningTnlp : public Ipopt::TNLP {
 };
 
 }  // namespace
+
+bool inner_constrained(const TuningProblem& p) {
+  return !p.inner.cases.empty() && !inner_positions(p.variables).empty();
+}
+
+bool feasible(const TuningProblem& p, const runtime::Gains& g) {
+  return p.constraints.hold(g.outer) && (!inner_constrained(p) || p.inner.hold(g.inner));
+}
 
 std::vector<int> active_forms(const std::vector<GainVariable>& variables) {
   const std::array<int, 3> pos = outer_positions(variables);
@@ -462,7 +513,7 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   const runtime::Gains last = !tnlp->final_x().empty()  ? result.gains
                               : !result.history.empty() ? result.history.back().gains
                                                         : g0;
-  if (!p.constraints.hold(last.outer) && std::isfinite(tnlp->best_cost())) {
+  if (!feasible(p, last) && std::isfinite(tnlp->best_cost())) {
     const runtime::Gains a = tnlp->best_gains();
     auto blend = [&](double t) {
       runtime::Gains g = a;
@@ -473,7 +524,7 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
     double lo = 0, hi = 1;
     for (int i = 0; i < 60; ++i) {
       const double mid = 0.5 * (lo + hi);
-      (p.constraints.hold(blend(mid).outer) ? lo : hi) = mid;
+      (feasible(p, blend(mid)) ? lo : hi) = mid;
     }
     if (lo > 0) {
       const runtime::Gains g = blend(lo);
@@ -481,8 +532,9 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
       ++result.cost_evaluations;
       if (progress)
         fmt::print(progress,
-                   "ars-tune: the last iterate breaks the margin of (38); on the margin "
-                   "between it and the best feasible point (t = {:.4f}) the cost is {:.6e} (best "
+                   "ars-tune: the last iterate breaks a constraint ((38) with its margin, or "
+                   "the inner loop's rho <= 1); on the boundary between it and the best feasible "
+                   "point (t = {:.4f}) the cost is {:.6e} (best "
                    "feasible so far {:.6e})\n",
                    lo, c, tnlp->best_cost());
       tnlp->offer_best(g, c);
@@ -491,16 +543,22 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   // The result is the best evaluated point that holds (38) with the margin (the final iterate
   // unless Ipopt stopped after a worse trial point).
   if (tnlp->best_cost() < result.cost || !std::isfinite(result.cost) ||
-      !p.constraints.hold(result.gains.outer)) {
+      !feasible(p, result.gains)) {
     if (std::isfinite(tnlp->best_cost()))
       result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
   }
   // Never a point that breaks the margin when the start holds it.
-  if (!p.constraints.hold(result.gains.outer) && p.constraints.hold(g0.outer))
+  if (!feasible(p, result.gains) && feasible(p, g0))
     result.gains = g0, result.cost = result.start_cost;
   result.slacks = p.constraints.slacks(result.gains.outer);
+  result.inner_rho = inner_constrained(p) ? p.inner.worst(result.gains.inner) : 0;
   result.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (status == Ipopt::Infeasible_Problem_Detected) {
+    if (inner_constrained(p) && result.inner_rho > 1)
+      throw InfeasibleError(fmt::format(
+          "Ipopt: {}: the inner loop's sampled stability rho <= 1 (gain margin {:.3g}) cannot be "
+          "met within the bounds of K_r and alpha_r (rho {:.6g} at the last iterate)",
+          result.status, p.inner.margin, result.inner_rho));
     int worst = 0;
     for (int i = 1; i < StabilityConstraints::kCount; ++i)
       if (result.slacks[i] < result.slacks[worst]) worst = i;

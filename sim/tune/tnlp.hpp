@@ -14,6 +14,7 @@
 // so gains of 3 and of 12500 are treated alike.
 #pragma once
 
+#include "sim/tune/inner_stability.hpp"
 #include "sim/tune/job.hpp"
 #include "sim/tune/objective.hpp"
 #include "sim/tune/stability_bound.hpp"
@@ -38,7 +39,10 @@ struct TuningProblem {
   std::vector<GainVariable> variables;  ///< what varies, with bounds
   runtime::Gains start;              ///< fixed gains, and the starting values (clipped to bounds)
   StabilityConstraints constraints;  ///< (38) with its margin
-  BatchCost cost;                    ///< J for a batch of candidates (NaN: failed)
+  /// The inner loop's sampled stability, rho <= 1 per case (a constraint when a K_r or alpha_r
+  /// entry varies and it has cases).
+  InnerStability inner;
+  BatchCost cost;  ///< J for a batch of candidates (NaN: failed)
   GradientOptions gradient;
   IpoptOptions ipopt;
 };
@@ -50,7 +54,8 @@ struct IterationRecord {
   double inf_pr = 0, inf_du = 0, mu = 0, alpha_pr = 0;
   runtime::Gains gains;                                       ///< the iterate
   std::array<double, StabilityConstraints::kCount> slacks{};  ///< 1 - value of each form
-  double wall = 0;                                            ///< s since the solve started
+  double inner_rho = 0;       ///< the largest rho of the inner loop's cases (0 without cases)
+  double wall = 0;            ///< s since the solve started
   long cost_evaluations = 0;  ///< candidates evaluated so far (each = one batch entry)
 };
 
@@ -64,7 +69,8 @@ struct TuningResult {
   int iterations = 0;
   std::vector<IterationRecord> history;
   std::array<double, StabilityConstraints::kCount> slacks{};
-  double wall = 0;  ///< s
+  double inner_rho = 0;  ///< the largest rho of the inner loop's cases at the result
+  double wall = 0;       ///< s
   long cost_evaluations = 0;
 };
 
@@ -74,6 +80,12 @@ struct TuningResult {
 ///  at the smallest gains the bounds allow (k1 = 20, alpha1 = 5, k2 = 40) ...".
 /// Every form increases with k1, alpha1 and k2, so the smallest gains are the best case.
 std::string infeasibility(const TuningProblem& problem);
+
+/// True when the gains hold every form of (38) with the margin and, when the inner loop is a
+/// constraint (inner_constrained), rho <= 1 for every case.
+bool feasible(const TuningProblem& problem, const runtime::Gains& gains);
+/// Whether the inner loop's condition is a constraint of the problem.
+bool inner_constrained(const TuningProblem& problem);
 
 /// Which constraint indices (forms of (38)) depend on a varied gain.
 std::vector<int> active_forms(const std::vector<GainVariable>& variables);

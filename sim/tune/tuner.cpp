@@ -1,5 +1,6 @@
 #include "sim/tune/tuner.hpp"
 
+#include "runtime/model.hpp"
 #include "sim/scenario.hpp"
 
 #include <fmt/format.h>
@@ -17,14 +18,9 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-WorkspaceBound job_workspace(const Job& job) {
-  const sim::Scenario& first = job.scenarios.front();
-  const ars_kernels* kernels = sim::find_model(first.model);
-  if (!kernels)
-    throw JobError(fmt::format("{}: model '{}' is not built in", job.file, first.model));
-  Eigen::VectorXd theta(kernels->num_params);
-  kernels->default_parameters(theta.data());
+namespace {
 
+WorkspaceOptions workspace_options(const Job& job, const ars_kernels* kernels) {
   WorkspaceOptions w;
   w.joints = joint_ranges(kernels);
   w.samples = job.workspace_samples;
@@ -43,6 +39,59 @@ WorkspaceBound job_workspace(const Job& job) {
     }
   }
   for (const sim::Scenario& s : job.scenarios) w.extra_configurations.push_back(s.q0);
+  return w;
+}
+
+const ars_kernels* job_kernels(const Job& job) {
+  const sim::Scenario& first = job.scenarios.front();
+  const ars_kernels* kernels = sim::find_model(first.model);
+  if (!kernels)
+    throw JobError(fmt::format("{}: model '{}' is not built in", job.file, first.model));
+  return kernels;
+}
+
+}  // namespace
+
+InnerStability job_inner_stability(const Job& job) {
+  bool varies = false;
+  for (const GainVariable& v : job.variables)
+    varies |= v.kind == GainVariable::Kind::K_r || v.kind == GainVariable::Kind::alpha_r;
+  if (!varies || !job.inner_enabled) return {};
+  const ars_kernels* kernels = job_kernels(job);
+  Eigen::VectorXd theta(kernels->num_params);
+  kernels->default_parameters(theta.data());
+  InnerOptions o;
+  o.margin = job.inner_margin;
+  o.cases = job.inner_cases;
+  o.dt = 0;
+  for (const sim::Scenario& s : job.scenarios) {
+    o.fraction = std::max(o.fraction, s.model_error);
+    o.dt = std::max(o.dt, 1 / s.control_rate);
+  }
+  Eigen::Vector3d p_BS;
+  runtime::camera_in_body(kernels, p_BS, o.R_BS);
+  // Probes: the start, the stiffest gains the bounds allow, and the integral's corner (K_r low,
+  // alpha_r high: the slow poles' limit dt alpha < K).
+  runtime::Gains upper = job.start, corner = job.start;
+  for (const GainVariable& v : job.variables) {
+    if (v.kind == GainVariable::Kind::K_r) v.set(upper, v.upper), v.set(corner, v.lower);
+    if (v.kind == GainVariable::Kind::alpha_r) v.set(upper, v.upper), v.set(corner, v.upper);
+  }
+  return find_inner_cases(kernels, theta, workspace_options(job, kernels), o,
+                          {{"start", job.start.inner},
+                           {"upper bounds", upper.inner},
+                           {"K_r lower, alpha_r upper", corner.inner}});
+}
+
+WorkspaceBound job_workspace(const Job& job) {
+  const sim::Scenario& first = job.scenarios.front();
+  const ars_kernels* kernels = sim::find_model(first.model);
+  if (!kernels)
+    throw JobError(fmt::format("{}: model '{}' is not built in", job.file, first.model));
+  Eigen::VectorXd theta(kernels->num_params);
+  kernels->default_parameters(theta.data());
+
+  const WorkspaceOptions w = workspace_options(job, kernels);
   return evaluate_workspace(kernels, theta, w);
 }
 
@@ -80,6 +129,7 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   out.constraints.k = out.workspace.k;
   out.constraints.g = out.workspace.g;
   out.constraints.margin = job.margin;
+  out.inner = job_inner_stability(job);
   if (progress)
     fmt::print(progress,
                "ars-tune {}: bound (38) over the workspace: beta = (1/u)|B12 A^+| <= {:.5g} s^2, "
@@ -95,6 +145,13 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   problem.variables = job.variables;
   problem.start = job.start;
   problem.constraints = out.constraints;
+  problem.inner = out.inner;
+  if (progress && !out.inner.cases.empty())
+    fmt::print(progress,
+               "ars-tune {}: inner loop at dt = {:g} s: rho <= 1 with gain margin {:.3g} on {} "
+               "worst cases; rho at the start gains {:.6f}\n  {}\n",
+               job.name, out.inner.dt, out.inner.margin, out.inner.cases.size(),
+               out.inner.worst(job.start.inner), out.inner.sampling);
   problem.cost = [&objective](const std::vector<runtime::Gains>& c) { return objective(c); };
   problem.gradient = job.gradient;
   problem.ipopt = job.ipopt;
@@ -118,6 +175,7 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   }
   out.tuning_wall = since(t_tune);
   out.bound_holds = out.constraints.hold(out.tuning.gains.outer);
+  out.inner_holds = out.inner.hold(out.tuning.gains.inner);
 
   // Training runs at both gain sets (for the report), then the held-out runs at full length.
   out.training_start = objective.runs(job.start);

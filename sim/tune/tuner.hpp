@@ -26,6 +26,7 @@ struct JobResult {
   Job job;
   WorkspaceBound workspace;
   StabilityConstraints constraints;
+  InnerStability inner;  ///< the inner loop's worst cases (none when no inner gain varies)
   TuningResult tuning;
   std::vector<RunCost> training_start, training_tuned;  ///< per training run
   std::vector<HeldOutRun> held_out;
@@ -33,6 +34,7 @@ struct JobResult {
   double reduction = 0;                           ///< 1 - tuned / start on the held-out runs
   int held_out_diverged_start = 0, held_out_diverged_tuned = 0;  ///< runs that diverged
   bool bound_holds = false;  ///< every form of (38) with the margin, at the tuned gains
+  bool inner_holds = true;   ///< the inner loop's rho <= 1 for every case, at the tuned gains
   double wall = 0;           ///< s, the whole job (bound, tuning, held-out evaluation)
   double tuning_wall = 0;    ///< s, the Ipopt solve alone
   double held_out_wall = 0;
@@ -42,6 +44,12 @@ struct JobResult {
 /// kernel table, the job's attitudes and payload masses (default 0 and each scenario's total
 /// grasped mass), the scenarios' initial configurations included.
 WorkspaceBound job_workspace(const Job& job);
+
+/// The inner loop's worst cases for a job (when it varies a K_r or alpha_r entry and
+/// inner_stability is enabled; otherwise none): the workspace of (38) without its refinement,
+/// the largest model-error fraction and control period of the scenarios, probes at the start
+/// gains, at the varied inner gains' upper bounds, and at K_r's lower with alpha_r's upper bounds.
+InnerStability job_inner_stability(const Job& job);
 
 /// The training runs: each scenario at each training seed, with the training duration.
 std::vector<sim::Scenario> training_runs(const Job& job);

@@ -124,3 +124,29 @@ TEST_CASE("a diverging trial point is an evaluation error, not a result", "[tnlp
   CHECK(r.gains.outer.k1 > 6);
   CHECK(std::isfinite(r.cost));
 }
+
+TEST_CASE("an optimum on the inner loop's sampled stability ends on rho = 1", "[tnlp][inner]") {
+  // J = sum_j 1 / K_r[j] over two joints improves with stiffer joint loops, whose box allows up
+  // to 5000; one inner-loop case with M = 1.6 I (the model 1.6 times too heavy) and gain margin
+  // 0.25 caps them: per channel rho = 1 where dt 2 K = 2 + dt^2 2 alpha / 2 (Jury, scalar
+  // m = 1.6 x 1.25 = 2), i.e. K = (2 + dt^2 alpha) / (2 dt) with the paper's alpha = 2500.
+  const Job job =
+      parse_job(job_text("{\"K_r[3]\": [100, 5000], \"K_r[4]\": [100, 5000]}", 0.1), "t.yaml");
+  TuningProblem p = problem_of(job, 1e-4, 100, each([](const ars::runtime::Gains& g) {
+                                 return 1 / g.inner.K_r(3) + 1 / g.inner.K_r(4);
+                               }));
+  InnerCase c;
+  c.M = 1.6 * Eigen::MatrixXd::Identity(8, 8);
+  p.inner.cases = {c};
+  p.inner.dt = 1e-3;
+  p.inner.margin = 0.25;
+  REQUIRE(inner_constrained(p));
+  const TuningResult r = solve(p, nullptr);
+  CHECK(r.converged);
+  const double K_max = (2 + 1e-6 * 2500) / (2 * 1e-3);
+  CHECK_THAT(r.gains.inner.K_r(3), WithinRel(K_max, 1e-5));
+  CHECK_THAT(r.gains.inner.K_r(4), WithinRel(K_max, 1e-5));
+  CHECK(r.inner_rho <= 1);
+  CHECK_THAT(r.inner_rho, WithinAbs(1, 1e-6));
+  CHECK(feasible(p, r.gains));
+}
