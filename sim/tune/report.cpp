@@ -86,6 +86,56 @@ std::string inner_section(const JobResult& r) {
   return s;
 }
 
+std::string optimiser_section(const JobResult& r) {
+  const TuningResult& t = r.tuning;
+  std::string s;
+  s += fmt::format(
+      "Final KKT error (Ipopt's NLP error at its last point): {:.3e} scaled (the objective "
+      "scaled by 1 / J(start)), {:.3e} unscaled. Ipopt's trial points: {} evaluated, {} "
+      "diverged (an evaluation error: Ipopt cuts its step back); finite-difference stencil "
+      "points: {} evaluated, {} diverged.\n\n",
+      t.kkt_error, t.kkt_error_unscaled, t.trial_points, t.trial_diverged, t.stencil_points,
+      t.stencil_diverged);
+  if (t.final_x.size() != r.job.variables.size()) return s;
+  const runtime::Gains& g1 = t.gains;
+  std::string bounds;
+  for (size_t i = 0; i < r.job.variables.size(); ++i) {
+    const GainVariable& v = r.job.variables[i];
+    const double lo = std::log(v.lower), hi = std::log(v.upper), x = t.final_x[i];
+    const double zl = i < t.z_lower.size() ? t.z_lower[i] : std::nan("");
+    const double zu = i < t.z_upper.size() ? t.z_upper[i] : std::nan("");
+    if (x - lo < 1e-3)
+      bounds += fmt::format("| {} | lower {:.6g} | {:.6g} | {:.3e} |\n", v.name(), v.lower,
+                            std::exp(x), zl);
+    else if (hi - x < 1e-3)
+      bounds += fmt::format("| {} | upper {:.6g} | {:.6g} | {:.3e} |\n", v.name(), v.upper,
+                            std::exp(x), zu);
+  }
+  s += "Active variable bounds at Ipopt's final point (within 0.1% of the bound; z: Ipopt's "
+       "bound multiplier, scaled):\n\n";
+  s += bounds.empty() ? "none\n\n"
+                      : "| gain | bound | value | z |\n|---|---|---|---|\n" + bounds + "\n";
+  std::string rows;
+  for (size_t j = 0; j < t.g.size() && j < t.g_upper.size(); ++j) {
+    const double lam = j < t.lambda.size() ? t.lambda[j] : std::nan("");
+    if (t.g_upper[j] - t.g[j] < 1e-3 || std::abs(lam) > 1e-6)
+      rows += fmt::format("| {} | {:.8g} | {:.8g} | {:.3e} |\n",
+                          cell(j < t.constraint_names.size() ? t.constraint_names[j] : "?"), t.g[j],
+                          t.g_upper[j], lam);
+  }
+  s += "Active constraints at Ipopt's final point (within 1e-3 of the upper bound, or a "
+       "multiplier above 1e-6; lambda scaled):\n\n";
+  s += rows.empty()
+           ? "none\n\n"
+           : "| constraint | value | upper bound | lambda |\n|---|---|---|---|\n" + rows + "\n";
+  const bool same = gains_yaml_map(g1) ==
+                    gains_yaml_map(gains_at(r.job.variables, r.job.start, t.final_x.data()));
+  s += same ? "The result is Ipopt's final point.\n\n"
+            : "The result is not Ipopt's final point but the best evaluated point that holds every "
+              "constraint (docs/tuning.md, \"Stopping\").\n\n";
+  return s;
+}
+
 }  // namespace
 
 std::string gains_yaml_map(const runtime::Gains& g) {
@@ -295,6 +345,7 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
       "3.11", job.ipopt.limited_memory_max_history, job.gradient.central ? "central" : "forward",
       job.gradient.step, job.gradient.threads, job.ipopt.tol, job.ipopt.acceptable_tol,
       job.ipopt.max_iter, r.tuning.status, r.tuning.iterations);
+  s += optimiser_section(r);
   s += "## Plots\n\n" + plots + "\n\n";
   s += "![cost](cost.png)\n\n![slack](slack.png)\n\n![convergence](convergence.png)\n\n"
        "![gains](gains.png)\n";

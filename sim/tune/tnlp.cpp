@@ -2,6 +2,7 @@
 
 #include <IpDenseVector.hpp>
 #include <IpIpoptApplication.hpp>
+#include <IpIpoptCalculatedQuantities.hpp>
 #include <IpIpoptData.hpp>
 #include <IpTNLP.hpp>
 
@@ -143,7 +144,9 @@ class TuningTnlp : public Ipopt::TNLP {
   }
 
   bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
+    const bool fresh = !cached(n, x);
     const double f = cost_at(n, x);
+    if (fresh) ++result_.trial_points, result_.trial_diverged += !std::isfinite(f);
     if (!std::isfinite(f)) return false;
     obj_value = f;
     return true;
@@ -172,6 +175,8 @@ class TuningTnlp : public Ipopt::TNLP {
       xs[i] = x[i];
     }
     const std::vector<double> c = evaluate(batch);
+    for (size_t j = have_f ? 0 : 1; j < c.size(); ++j)
+      ++result_.stencil_points, result_.stencil_diverged += !std::isfinite(c[j]);
     size_t k = 0;
     if (!have_f) remember(n, x, c[k++]);
     const double f = cache_f_;
@@ -193,7 +198,9 @@ class TuningTnlp : public Ipopt::TNLP {
         }
       if (!retry.empty()) {
         const std::vector<double> r = evaluate(retry);
-        for (size_t j = 0; j < which.size(); ++j) minus[which[j]] = r[j];
+        for (size_t j = 0; j < which.size(); ++j)
+          minus[which[j]] = r[j], ++result_.stencil_points,
+          result_.stencil_diverged += !std::isfinite(r[j]);
       }
     }
     for (Ipopt::Index i = 0; i < n; ++i) {
@@ -341,15 +348,42 @@ class TuningTnlp : public Ipopt::TNLP {
   }
 
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number obj_value,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+                         const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
+                         const Ipopt::Number* g, const Ipopt::Number* lambda,
+                         Ipopt::Number obj_value, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities* ip_cq) override {
+    // Multipliers and KKT error of the final point, for the report (in Ipopt's scaling: the
+    // objective is scaled by 1 / J(start)).
+    result_.final_x.assign(x, x + n);
+    if (z_L) result_.z_lower.assign(z_L, z_L + n);
+    if (z_U) result_.z_upper.assign(z_U, z_U + n);
+    if (g) result_.g.assign(g, g + m);
+    if (lambda) result_.lambda.assign(lambda, lambda + m);
+    std::vector<Ipopt::Number> xl(static_cast<size_t>(n)), xu(static_cast<size_t>(n)),
+        gl(static_cast<size_t>(m)), gu(static_cast<size_t>(m));
+    get_bounds_info(n, xl.data(), xu.data(), m, gl.data(), gu.data());
+    result_.g_upper.assign(gu.begin(), gu.end());
+    result_.constraint_names = constraint_names();
+    if (ip_cq) {
+      result_.kkt_error = ip_cq->curr_nlp_error();
+      result_.kkt_error_unscaled = ip_cq->unscaled_curr_nlp_error();
+    }
     result_.gains = gains_at(p_.variables, base_, x);
     result_.cost = cached(n, x) ? cache_f_ : obj_value;
     final_x_.assign(x, x + n);
   }
 
   const std::vector<double>& final_x() const { return final_x_; }
+  /// One name per constraint row.
+  std::vector<std::string> constraint_names() const {
+    std::vector<std::string> names;
+    for (int f : forms_) names.push_back(StabilityConstraints::name(f));
+    if (inner_rows_ > 0)
+      for (size_t c = 0; c < p_.inner.cases.size(); ++c)
+        for (int j = 0; j < p_.inner.rows_per_case(); ++j)
+          names.push_back(fmt::format("inner case {} |lambda_{}| <= 1", c + 1, j + 1));
+    return names;
+  }
   long evaluations() const { return evaluations_; }
   double seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();

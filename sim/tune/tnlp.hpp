@@ -20,6 +20,7 @@
 #include "sim/tune/stability_bound.hpp"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -72,6 +73,15 @@ struct TuningResult {
   double inner_rho = 0;  ///< the largest rho of the inner loop's cases at the result
   double wall = 0;       ///< s
   long cost_evaluations = 0;
+  // What Ipopt reported at its final point (empty / NaN when it reported none).
+  double kkt_error = std::nan("");  ///< Ipopt's scaled NLP error (its KKT measure) at the end
+  double kkt_error_unscaled = std::nan("");
+  std::vector<double> final_x;                    ///< log(gain) per variable
+  std::vector<double> z_lower, z_upper;           ///< bound multipliers per variable
+  std::vector<double> g, g_upper, lambda;         ///< constraint values, upper bounds, multipliers
+  std::vector<std::string> constraint_names;      ///< one per constraint row
+  long trial_points = 0, trial_diverged = 0;      ///< Ipopt's trial points (eval_f), failures
+  long stencil_points = 0, stencil_diverged = 0;  ///< finite-difference points, failures
 };
 
 /// Empty when some point within the bounds satisfies every form of (38) with the margin;

@@ -123,6 +123,10 @@ TEST_CASE("a diverging trial point is an evaluation error, not a result", "[tnlp
   CHECK(r.gains.outer.k1 <= 8);
   CHECK(r.gains.outer.k1 > 6);
   CHECK(std::isfinite(r.cost));
+  // The report's counts: some trial points diverged, and none counts as a result.
+  CHECK(r.trial_diverged >= 1);
+  CHECK(r.trial_diverged < r.trial_points);
+  CHECK(r.stencil_points > 0);
 }
 
 TEST_CASE("an optimum on the inner loop's sampled stability ends on rho = 1", "[tnlp][inner]") {
@@ -149,4 +153,21 @@ TEST_CASE("an optimum on the inner loop's sampled stability ends on rho = 1", "[
   CHECK(r.inner_rho <= 1);
   CHECK_THAT(r.inner_rho, WithinAbs(1, 1e-6));
   CHECK(feasible(p, r.gains));
+  // What the report shows: Ipopt's KKT error at the end, and the active rows with positive
+  // multipliers (the two joints' fast poles at -1; cost decreasing in K_r pushes on them).
+  CHECK(r.kkt_error <= 1e-8);
+  REQUIRE(r.lambda.size() == r.constraint_names.size());
+  int active = 0;
+  for (size_t j = 0; j < r.lambda.size(); ++j)
+    if (r.g_upper[j] - r.g[j] < 1e-6) {
+      ++active;
+      CHECK(r.lambda[j] > 0);
+      CHECK_THAT(r.constraint_names[j], Contains("inner case 1"));
+    }
+  CHECK(active == 2);
+  // Neither variable sits at its bound (100 and 5000 are far from 1001.25).
+  for (size_t i = 0; i < r.final_x.size(); ++i) {
+    CHECK(r.final_x[i] > std::log(100.0) + 0.1);
+    CHECK(r.final_x[i] < std::log(5000.0) - 0.1);
+  }
 }
