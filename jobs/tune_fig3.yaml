@@ -54,6 +54,18 @@ stability:
 # 4 worst (configuration, model-error vertex) cases for each of three probe gain sets.
 inner_stability: {margin: 0.1, cases: 4}
 
+# The check after tuning: 100 fresh seeds (never trained on or held out), at the scenario's
+# conditions and with a 0.25 kg grasp, a 20% model error, and sensor noise; the start and the
+# tuned gains side by side in report.md.
+validation:
+  seeds: {first: 1000, count: 100}
+  conditions:
+    - {name: "payload 0.25 kg", payload_mass: 0.25}
+    - {name: "20% model error", model_error: 0.2}
+    - name: "sensor noise"
+      noise: {attitude: 0.005, angular_velocity: 0.01, velocity: 0.01, joint_angle: 0.001,
+              joint_rate: 0.01}
+
 # Ends at Ipopt's tolerance, or when 3 iterations in a row change the cost by < 0.1% with the
 # scaled NLP error below 1e-2, or when the best cost holding (38) improved by < 0.1% over 4
 # iterations (the finite differences' plateau), or at 30 iterations, or between iterations

@@ -137,7 +137,7 @@ Job read_job(const Node& top) {
   Job job;
   job.file = file;
   top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "vary",
-                    "stability", "inner_stability", "ipopt", "gradient"});
+                    "stability", "inner_stability", "validation", "ipopt", "gradient"});
   job.name = top.required("name", "a string").string("");
   job.description = top.get("description").string("");
 
@@ -252,6 +252,46 @@ Job read_job(const Node& top) {
     job.inner_margin =
         s.get("margin").in_range(job.inner_margin, 0, 10, "a gain margin in [0, 10]");
     job.inner_cases = static_cast<int>(s.get("cases").integer(job.inner_cases, 1, 1000));
+  }
+  if (const Node v = top.get("validation"); v.present()) {
+    v.require_keys({"seeds", "conditions"});
+    const Node s = v.required("seeds", "{first: seed, count: N}");
+    s.require_keys({"first", "count"});
+    const long seed0 = s.required("first", "a seed").integer(0, 0, 1L << 53);
+    const long count = s.required("count", "a number of seeds").integer(0, 1, 1000000);
+    for (long i = 0; i < count; ++i)
+      job.validation.seeds.push_back(static_cast<std::uint64_t>(seed0 + i));
+    for (std::uint64_t x : job.validation.seeds) {
+      const bool training = std::find(job.training_seeds.begin(), job.training_seeds.end(), x) !=
+                            job.training_seeds.end();
+      const bool held = std::find(job.held_out_seeds.begin(), job.held_out_seeds.end(), x) !=
+                        job.held_out_seeds.end();
+      if (training || held)
+        s.fail(fmt::format("expected fresh seeds, found {} in {}", x,
+                           training ? "training.seeds" : "held_out.seeds"));
+    }
+    job.validation.conditions.push_back({"nominal", {}, {}, {}});
+    if (const Node cs = v.get("conditions"); cs.present())
+      for (const Node& c : cs.items()) {
+        c.require_keys({"name", "payload_mass", "model_error", "noise"});
+        ValidationCondition vc;
+        vc.name = c.required("name", "a string").string("");
+        if (c.get("payload_mass").present())
+          vc.payload_mass = c.get("payload_mass").in_range(0, 0, 100, "a mass in [0, 100] kg");
+        if (c.get("model_error").present())
+          vc.model_error = c.get("model_error").in_range(0, 0, 0.95, "a fraction in [0, 0.95]");
+        if (const Node z = c.get("noise"); z.present()) {
+          z.require_keys({"attitude", "angular_velocity", "velocity", "joint_angle", "joint_rate"});
+          sim::SensorNoise noise;
+          noise.attitude = z.get("attitude").in_range(0, 0, 1, "rad in [0, 1]");
+          noise.angular_velocity = z.get("angular_velocity").in_range(0, 0, 10, "rad/s in [0, 10]");
+          noise.velocity = z.get("velocity").in_range(0, 0, 10, "m/s in [0, 10]");
+          noise.joint_angle = z.get("joint_angle").in_range(0, 0, 1, "rad in [0, 1]");
+          noise.joint_rate = z.get("joint_rate").in_range(0, 0, 10, "rad/s in [0, 10]");
+          vc.noise = noise;
+        }
+        job.validation.conditions.push_back(vc);
+      }
   }
   if (const Node i = top.get("ipopt"); i.present()) {
     i.require_keys({"max_iter", "tol", "acceptable_tol", "acceptable_iter",

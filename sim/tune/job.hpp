@@ -7,6 +7,7 @@
 #include "io/error.hpp"
 #include "runtime/gains.hpp"
 #include "sim/scenario.hpp"
+#include "sim/tune/validation.hpp"
 
 #include <Eigen/Core>
 
@@ -95,6 +96,9 @@ struct Job {
   bool inner_enabled = true;
   double inner_margin = 0.1;  ///< gain margin mu: rho is evaluated with (1 + mu) M
   int inner_cases = 4;        ///< worst cases kept per probe gain set
+
+  /// The Monte Carlo check after tuning (none when the job has no `validation:`).
+  ValidationOptions validation;
 
   IpoptOptions ipopt;
   GradientOptions gradient;

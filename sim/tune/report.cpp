@@ -86,6 +86,48 @@ std::string inner_section(const JobResult& r) {
   return s;
 }
 
+std::string validation_section(const JobResult& r) {
+  const ValidationResult& v = r.validation;
+  if (v.rows.empty()) return {};
+  const ValidationOptions& o = r.job.validation;
+  std::string s = "## Validation on fresh seeds\n\n";
+  s += fmt::format(
+      "{} seeds ({}..{}), none used in training or held out, per scenario and condition, at the "
+      "scenarios' full duration, the start and the tuned gains on the same seeds (the campaign "
+      "engine; {} simulations, {:.1f} s). A failure is a run that diverged (the simulator's "
+      "divergence limits). J as above, over the runs that did not fail.\n\n",
+      o.seeds.size(), o.seeds.front(), o.seeds.back(), v.simulations, v.wall);
+  s += "| condition | failures, start | failures, tuned | median J, start | median J, tuned | "
+       "median change | 90% J, start | 90% J, tuned | worst J, start | worst J, tuned |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
+  bool nominal_ok = true, failures_ok = true, median_ok = true;
+  for (size_t i = 0; i < v.rows.size(); ++i) {
+    const ValidationRow& w = v.rows[i];
+    s += fmt::format(
+        "| {} | {} / {} | {} / {} | {:.4e} | {:.4e} | {} | {:.4e} | {:.4e} | {:.4e} | "
+        "{:.4e} |\n",
+        cell(w.condition), w.start.failures, w.start.runs, w.tuned.failures, w.tuned.runs,
+        w.start.median, w.tuned.median, pct(w.tuned.median / w.start.median - 1), w.start.p90,
+        w.tuned.p90, w.start.worst, w.tuned.worst);
+    if (i == 0) nominal_ok = w.tuned.failures == 0;
+    if (i > 0) failures_ok = failures_ok && w.tuned.failures <= w.start.failures;
+    median_ok = median_ok && w.tuned.median <= 0.5 * w.start.median;
+  }
+  s += fmt::format(
+      "\nTargets: no failure of the tuned gains at the nominal conditions: **{}**; at every "
+      "variation no more failures than the start gains: **{}**; median J at least 50% below "
+      "the start gains' everywhere: **{}**.\n\n",
+      nominal_ok ? "met" : "NOT met", failures_ok ? "met" : "NOT met",
+      median_ok ? "met" : "NOT met");
+  for (const ValidationRow& w : v.rows)
+    if (!w.tuned.failed_seeds.empty() || !w.start.failed_seeds.empty())
+      s +=
+          fmt::format("Failed seeds, {}: start [{}], tuned [{}].\n\n", w.condition,
+                      fmt::join(w.start.failed_seeds, ", "), fmt::join(w.tuned.failed_seeds, ", "));
+  s += "![validation](validation.png)\n\n";
+  return s;
+}
+
 std::string optimiser_section(const JobResult& r) {
   const TuningResult& t = r.tuning;
   std::string s;
@@ -346,6 +388,7 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
       job.gradient.step, job.gradient.threads, job.ipopt.tol, job.ipopt.acceptable_tol,
       job.ipopt.max_iter, r.tuning.status, r.tuning.iterations);
   s += optimiser_section(r);
+  s += validation_section(r);
   s += "## Plots\n\n" + plots + "\n\n";
   s += "![cost](cost.png)\n\n![slack](slack.png)\n\n![convergence](convergence.png)\n\n"
        "![gains](gains.png)\n";
@@ -383,6 +426,25 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
   for (const GainVariable& v : r.job.variables)
     gains += fmt::format("\"{}\" {:.9g}\n", v.name(), v.get(r.tuning.gains) / v.get(r.job.start));
   sim::write_file_atomically(tmp + "/gains.dat", gains);
+  // Validation: the sorted costs per condition and gain set (an empirical distribution).
+  std::string vplot;
+  for (size_t c = 0; c < r.validation.rows.size(); ++c) {
+    const ValidationRow& w = r.validation.rows[c];
+    for (int which = 0; which < 2; ++which) {
+      const ValidationStats& st = which == 0 ? w.start : w.tuned;
+      std::string d = "# J fraction_of_runs\n";
+      for (size_t i = 0; i < st.costs.size(); ++i)
+        d += fmt::format("{:.9g} {:.6g}\n", st.costs[i],
+                         static_cast<double>(i + 1) / static_cast<double>(st.runs));
+      const std::string f = fmt::format("v{}_{}.dat", c, which);
+      sim::write_file_atomically(tmp + "/" + f, d.size() > 22 ? d : d + "nan nan\n");
+      vplot += fmt::format(
+          "{}'{}' using 1:2 with steps lw 2 dt {} lc {} title '{} ({}, {} "
+          "failed)'",
+          vplot.empty() ? "" : ", ", f, which == 0 ? 2 : 1, c + 1, w.condition,
+          which == 0 ? "start" : "tuned", st.failures);
+    }
+  }
   sim::write_file_atomically(tmp + "/history.csv",
                              fmt::format("#{}", history_csv(r)));  // header as a comment
 
@@ -418,13 +480,24 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
       std::to_string(11 + r.job.variables.size()) + " axes x1y2 lw 2 title 'smallest slack', " +
       fmt::format("{:.9g}", r.constraints.margin) +
       " axes x1y2 with lines dt 2 lc rgb 'red' title 'margin'\n";
+  if (!vplot.empty())
+    gp +=
+        "set output 'validation.png'\nunset y2tics\nunset y2label\nset ytics mirror\n"
+        "set datafile separator whitespace\nset logscale x\nunset logscale y\n"
+        "set yrange [0:1.02]\nset key bottom right\nset xlabel 'J (tracking cost)'\n"
+        "set ylabel 'fraction of runs with J <= x (failed runs never)'\n"
+        "set title 'validation on fresh seeds: cost distribution, start (dashed) vs tuned'\n"
+        "plot " +
+        vplot + "\n";
   gp += "unset output\n";
   sim::write_file_atomically(tmp + "/plots.gp", gp);
   const std::string cmd = fmt::format("cd '{}' && gnuplot plots.gp > gnuplot.log 2>&1", tmp);
   if (std::system(cmd.c_str()) != 0)
     return fmt::format("Plots skipped: gnuplot failed or is missing (see {}/gnuplot.log).", tmp);
   std::string written;
-  for (const char* f : {"cost.png", "slack.png", "gains.png", "convergence.png"}) {
+  std::vector<std::string> pngs = {"cost.png", "slack.png", "gains.png", "convergence.png"};
+  if (!vplot.empty()) pngs.push_back("validation.png");
+  for (const std::string& f : pngs) {
     std::error_code ec;
     fs::rename(tmp + "/" + f, dir + "/" + f, ec);
     if (ec) return fmt::format("Plots skipped: gnuplot wrote no {}.", f);

@@ -208,6 +208,15 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   }
   out.reduction = 1 - out.held_out_tuned / out.held_out_start;
   out.held_out_wall = since(t_held);
+  if (job.validation.enabled()) {
+    if (progress)
+      fmt::print(progress,
+                 "ars-tune {}: validation on {} fresh seeds x {} condition(s) at the start and the "
+                 "tuned gains (full duration)\n",
+                 job.name, job.validation.seeds.size(), job.validation.conditions.size());
+    out.validation = validate(job.scenarios, job.validation, job.start, out.tuning.gains,
+                              job.cost_transient, job.gradient.threads, progress);
+  }
   out.wall = since(t0);
   return out;
 }

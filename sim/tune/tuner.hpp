@@ -38,6 +38,7 @@ struct JobResult {
   double wall = 0;           ///< s, the whole job (bound, tuning, held-out evaluation)
   double tuning_wall = 0;    ///< s, the Ipopt solve alone
   double held_out_wall = 0;
+  ValidationResult validation;  ///< the Monte Carlo check (empty without `validation:`)
 };
 
 /// The worst case of (38) for a job: the model's default parameters, its joint limits from its

@@ -73,8 +73,8 @@ TEST_CASE("gain names parse and print back", "[job]") {
 TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
   CHECK(error_of(job("bogus: 1\n")) ==
         "j.yaml:6: (top level): expected one of name, description, scenarios, training, "
-        "held_out, cost, vary, stability, inner_stability, ipopt, gradient, found unknown key "
-        "'bogus'");
+        "held_out, cost, vary, stability, inner_stability, validation, ipopt, gradient, found "
+        "unknown key 'bogus'");
   CHECK(
       error_of(job("", "{k3: [1, 2]}")) ==
       "j.yaml:5: vary.k3: expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found 'k3'");

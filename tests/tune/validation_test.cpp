@@ -1,0 +1,112 @@
+// The Monte Carlo check after tuning: conditions replace what they say, the statistics of a set
+// of runs, the same gains on the same fresh seeds give the same distribution, and the job's
+// `validation:` keys (fresh seeds only).
+#include "sim/tune/validation.hpp"
+
+#include "sim/tune/job.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace ars::tune;
+using Catch::Matchers::Contains;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+std::string job_text(const std::string& validation) {
+  return "name: t\n"
+         "scenarios: [" ARS_SOURCE_DIR
+         "/scenarios/fig3_velocity_robust.yaml]\n"
+         "training: {seeds: [1, 2]}\n"
+         "held_out: {seeds: [3]}\n"
+         "vary: {k1: [1, 10]}\n" +
+         validation;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_job(text, "j.yaml");
+  } catch (const JobError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("a validation condition replaces the payload, the model error and the noise",
+          "[validation]") {
+  ars::sim::Scenario s =
+      ars::sim::load_scenario(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
+  s.events.push_back({12, 0.05});  // 0.15 + 0.05 = 0.2 kg in all
+  ValidationCondition c;
+  c.payload_mass = 0.25;
+  const ars::sim::Scenario p = c.apply(s);
+  REQUIRE(p.events.size() == 2);
+  CHECK_THAT(p.events[0].mass + p.events[1].mass, WithinRel(0.25, 1e-12));
+  CHECK_THAT(p.events[0].mass / p.events[1].mass, WithinRel(3.0, 1e-12));  // shares kept
+  CHECK(p.model_error == s.model_error);
+  c = {};
+  c.model_error = 0.2;
+  ars::sim::SensorNoise n;
+  n.velocity = 0.01;
+  c.noise = n;
+  const ars::sim::Scenario m = c.apply(s);
+  CHECK(m.model_error == 0.2);
+  CHECK(m.noise.velocity == 0.01);
+  CHECK(m.events[0].mass == s.events[0].mass);
+}
+
+TEST_CASE("validation statistics: failures, sorted costs and quantiles", "[validation]") {
+  std::vector<RunCost> runs(5);
+  const double j[5] = {4, 1, 3, 2, 0};
+  for (int i = 0; i < 5; ++i) runs[i].cost = j[i];
+  runs[4].diverged = true, runs[4].cost = std::nan("");
+  const ValidationStats st = validation_stats(runs, {10, 11, 12, 13, 14});
+  CHECK(st.runs == 5);
+  CHECK(st.failures == 1);
+  REQUIRE(st.failed_seeds.size() == 1);
+  CHECK(st.failed_seeds[0] == 14);
+  CHECK(st.costs == std::vector<double>{1, 2, 3, 4});
+  CHECK(st.median == 2.5);  // between the 2nd and 3rd of 4
+  CHECK_THAT(st.p90, WithinRel(3.7, 1e-12));
+  CHECK(st.worst == 4);
+}
+
+TEST_CASE("the same gains on the same fresh seeds give the same distribution", "[validation]") {
+  ars::sim::Scenario s =
+      ars::sim::load_scenario(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
+  s.duration = 3;
+  ValidationOptions o;
+  o.seeds = {500, 501};
+  o.conditions = {{"nominal", {}, {}, {}}, {"20% model error", {}, 0.2, {}}};
+  const ValidationResult r = validate({s}, o, s.gains, s.gains, 1, 2, nullptr);
+  REQUIRE(r.rows.size() == 2);
+  CHECK(r.simulations == 8);
+  for (const ValidationRow& w : r.rows) {
+    CHECK(w.start.runs == 2);
+    CHECK(w.start.costs == w.tuned.costs);
+    CHECK(w.start.failures == 0);
+  }
+  // Another model error is another run: the costs differ.
+  CHECK(r.rows[0].start.costs != r.rows[1].start.costs);
+}
+
+TEST_CASE("validation seeds must be fresh, conditions strict", "[validation][job]") {
+  const Job job = parse_job(job_text("validation:\n  seeds: {first: 100, count: 3}\n  "
+                                     "conditions: [{name: heavy, payload_mass: 0.25}]\n"),
+                            "j.yaml");
+  CHECK(job.validation.seeds == std::vector<std::uint64_t>{100, 101, 102});
+  REQUIRE(job.validation.conditions.size() == 2);
+  CHECK(job.validation.conditions[0].name == "nominal");
+  CHECK(job.validation.conditions[1].payload_mass == 0.25);
+  CHECK_THAT(error_of(job_text("validation: {seeds: {first: 2, count: 3}}\n")),
+             Contains("expected fresh seeds, found 2 in training.seeds"));
+  CHECK_THAT(error_of(job_text("validation: {seeds: {first: 3, count: 1}}\n")),
+             Contains("expected fresh seeds, found 3 in held_out.seeds"));
+  CHECK_THAT(error_of(job_text("validation: {seeds: {first: 9, count: 1}, conditions: "
+                               "[{name: x, mass: 1}]}\n")),
+             Contains("unknown key 'mass'"));
+}
