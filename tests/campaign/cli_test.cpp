@@ -188,6 +188,9 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
                                    "cost: {transient: 0.5}\n"
                                    "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
                                    "stability: {margin: 0.1, samples: 16}\n"
+                                   // the paper's gains break the inner loop's condition; two
+                                   // iterations do not restore it (exit 3): off for this test
+                                   "inner_stability: {enabled: false}\n"
                                    "ipopt: {max_iter: 2, print_level: 0}\n"
                                    "gradient: {scheme: forward, threads: 1}\n";
   const std::string job = (d / "job.yaml").string();
