@@ -7,6 +7,7 @@
 #include "io/error.hpp"
 #include "runtime/gains.hpp"
 #include "sim/scenario.hpp"
+#include "sim/tune/validation.hpp"
 
 #include <Eigen/Core>
 
@@ -89,6 +90,15 @@ struct Job {
   std::uint64_t workspace_seed = 1;
   std::vector<Eigen::Vector3d> attitudes{Eigen::Vector3d::Zero()};
   std::vector<double> payload_masses;  ///< empty: 0 and each scenario's grasped total
+
+  // The inner loop's discrete-time stability (sim/tune/inner_stability.hpp), a constraint when
+  // a K_r or alpha_r entry varies.
+  bool inner_enabled = true;
+  double inner_margin = 0.1;  ///< gain margin mu: rho is evaluated with (1 + mu) M
+  int inner_cases = 4;        ///< worst cases kept per probe gain set
+
+  /// The Monte Carlo check after tuning (none when the job has no `validation:`).
+  ValidationOptions validation;
 
   IpoptOptions ipopt;
   GradientOptions gradient;
