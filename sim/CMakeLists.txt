@@ -10,6 +10,7 @@ target_link_libraries(ars_sim PUBLIC ars::io ars::runtime ars::model_reference a
 target_compile_features(ars_sim PUBLIC cxx_std_20)
 
 add_subdirectory(campaign)
+add_subdirectory(identify)
 
 add_executable(ars main.cpp)
-target_link_libraries(ars PRIVATE ars::sim ars::campaign ars::tune ars::io fmt::fmt ars::warnings)  # ars tune: sim/tune
+target_link_libraries(ars PRIVATE ars::sim ars::campaign ars::tune ars::identify ars::io fmt::fmt ars::warnings)  # ars tune: sim/tune

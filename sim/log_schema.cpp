@@ -52,6 +52,8 @@ const std::vector<LogEntry>& log_schema() {
      [](S s, O o) { o.put(s.measurement->omega_B); }},
     {"qdot_meas", "qdot_meas_{}", joints, "rad/s", "", "measured joint rates (encoders)", false,
      [](S s, O o) { o.put(s.measurement->q_dot); }},
+    {"q_meas", "q_meas_{}", joints, "rad", "", "measured joint angles (encoders)", false,
+     [](S s, O o) { o.put(s.measurement->q); }},
     // The plant's pose.
     {"p", "p_{}_W", axes, "m", "W", "true position of the body origin", false,
      [](S s, O o) { o.put(s.xi->head<3>()); }},
@@ -68,6 +70,8 @@ const std::vector<LogEntry>& log_schema() {
     // The controller, eqs. (4)-(27).
     {"u", "u", scalar, "N", "B", "thrust applied over the next period", false,
      [](S s, O o) { o.put(s.controller->u); }},
+    {"F", "F_{}_W", axes, "N", "W", "thrust force u R_WB e3 applied, u_bar's first three, eq. (3)",
+     false, [](S s, O o) { o.put(s.controller->u_bar.head<3>()); }},
     {"u_dot_star", "u_dot_star", scalar, "N/s", "", "thrust rate u_dot*, eq. (15)", false,
      [](S s, O o) { o.put(s.controller->u_dot_star); }},
     {"omega_star", "omega_star_{}_B", axes, "rad/s", "B", "desired body rates", false,

@@ -1,7 +1,8 @@
 // The `ars` command line: closed-loop runs of scenario files, and gain-tuning jobs.
 //
 //   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--plant-base B] [--no-plots]
-//   [--quiet] ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]
+//   [--quiet] ars identify LOG.csv --out DIR [--model NAME] (sim/identify/cli.hpp)
+//   ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]
 //   (sim/campaign/cli.hpp) ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume]
 //   [--quiet] ars reproduce --out DIR [--seeds N] [--plant-base B] [--quiet] ars tune JOB.yaml
 //   --out DIR [--quiet]          (sim/tune/cli.hpp) ars [COMMAND] --help (usage on stdout, exit 0)
@@ -18,6 +19,7 @@
 #include "sim/campaign/engine.hpp"
 #include "sim/data_dir.hpp"
 #include "sim/experiments.hpp"
+#include "sim/identify/cli.hpp"
 #include "sim/metrics.hpp"
 #include "sim/output.hpp"
 #include "sim/reproduce.hpp"
@@ -270,12 +272,15 @@ int main(int argc, char** argv) {
   ars::campaign::CampaignArgs campaign_args;
   ReproduceArgs reproduce_args;
   ars::tune::TuneArgs tune_args;
+  ars::identify::IdentifyArgs identify_args;
   const CLI::App* sim = add_sim(app, sim_args);
   const CLI::App* campaign = ars::campaign::add_campaign(app, campaign_args);
   const CLI::App* reproduce = add_reproduce(app, reproduce_args);
   const CLI::App* tune = ars::tune::add_tune(app, tune_args);
+  const CLI::App* identify = ars::identify::add_identify(app, identify_args);
   if (const int status = ars::io::parse(app, argc, argv); status >= 0) return status;
   if (*sim) return sim_command(sim_args);
+  if (*identify) return ars::identify::identify_command(identify_args);
   // Under mpirun or srun every rank runs the campaign or the tuning job (sim/campaign/engine.hpp).
   if (const std::string problem = ars::campaign::launch_problem(); !problem.empty()) {
     fmt::print(stderr, "ars: {}\n", problem);

@@ -376,6 +376,7 @@ void Simulation::flip_inputs(double t) {
   flip_state_.u = thrust;
   flip_state_.tau.head<3>() = tau;
   flip_state_.tau.tail(n_) = flip_u_.tail(n_);
+  flip_state_.u_bar.head<3>() = flip_u_.head<3>();  // the world force, on either base
 }
 
 Outcome Simulation::run(const std::function<void(double, double)>& progress) {

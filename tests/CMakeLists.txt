@@ -55,6 +55,7 @@ ars_add_test_suite(ars_generated_tests generated LIBS ars::model_reference ars::
 set_target_properties(ars_generated_tests PROPERTIES ENABLE_EXPORTS ON)
 ars_add_test_suite(ars_runtime_tests runtime LIBS ars::runtime ars::model_reference)
 ars_add_test_suite(ars_sim_tests sim LIBS ars::sim ars::campaign ars::model_reference ars::model_reference_quat)
+ars_add_test_suite(ars_identify_tests identify LIBS ars::identify ars::sim ars::model_reference)
 ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::campaign ars::model_reference)
 # The one reader and every format through it: description, scenario, gains file, job.
 ars_add_test_suite(ars_io_tests io LIBS ars::io ars::generator ars::tune ars::model_reference)
