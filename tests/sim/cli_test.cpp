@@ -168,10 +168,10 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
   };
   const Case cases[] = {
       {"",
-       "ars: expected a command (one of sim, campaign, reproduce, tune), found none; see ars "
-       "--help"},
+       "ars: expected a command (one of sim, campaign, reproduce, tune, identify), found none; see "
+       "ars --help"},
       {"simulate",
-       "ars: expected one of sim, campaign, reproduce, tune, found unknown command "
+       "ars: expected one of sim, campaign, reproduce, tune, identify, found unknown command "
        "'simulate'; see ars --help"},
       {"sim s.yaml --out o --bogus",
        "ars sim: expected one of --out, --gains, --no-integral, --plant-base, --no-plots, "
