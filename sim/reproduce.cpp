@@ -298,7 +298,7 @@ std::string run_limits_text(const LimitsMetrics& l) {
   std::string rotors;
   for (size_t i = 0; i < l.rotors.size(); ++i)
     if (l.rotors[i].saturated_s > 0)
-      rotors += fmt::format("{}rotor {} {:.2f} s", rotors.empty() ? "" : ", ", i + 1,
+      rotors += fmt::format("{}rotor {} {:.3g} s", rotors.empty() ? "" : ", ", i + 1,
                             l.rotors[i].saturated_s);
   return fmt::format("{}; rotors ({}, {:g} N each) {}{}",
                      joints.empty() ? "joints within every limit" : joints, l.layout, l.max_thrust,
@@ -353,9 +353,10 @@ std::string limits_markdown(const std::vector<ExperimentResult>& results) {
           "docs/closed-loop.md, \"Physical limits\"), beside the run without them. The "
           "limits are measured in both.\n\n"
           "| experiment | | without the limits | with the limits |\n|---|---|---|---|\n";
+    const int seeds = unlimited->campaign ? static_cast<int>(unlimited->campaign->runs.size()) : 0;
     std::string first =
-        fmt::format("{} (`{}/`, `{}/`)", unlimited->experiment->title(unlimited->scenario, 0), base,
-                    lim.experiment->name);
+        fmt::format("{} (`{}/`, `{}/`)", unlimited->experiment->title(unlimited->scenario, seeds),
+                    base, lim.experiment->name);
     auto row = [&](const std::string& what, const std::string& a, const std::string& b) {
       md += fmt::format("| {} | {} | {} | {} |\n", first, what, a, b);
       first.clear();
