@@ -232,7 +232,7 @@ const std::vector<Criterion>& criteria() {
          const VisualServoMetrics& v = *m.visual_servo;
          // A diverged run, or one whose servo lost the target (e = 0 once no point is seen),
          // has not converged, whatever its last norm(e) reads.
-         const char* why = v.diverged                ? " (the run diverged)"
+         const char* why = v.diverged             ? " (the run diverged)"
                            : !v.all_points_at_end ? " (the target left the image)"
                                                   : "";
          return Verdict{

@@ -64,8 +64,8 @@ struct VisualServoMetrics {
   /// holds every target point (a servo that lost the target stops with e = 0).
   bool diverged = false;
   bool all_points_at_end = false;
-  double error3d_start = 0, error3d_end = 0;        ///< max over the points of |p_ri - p_oi|, m
-  double tolerance = 0;                             ///< m, from the scenario
+  double error3d_start = 0, error3d_end = 0;  ///< max over the points of |p_ri - p_oi|, m
+  double tolerance = 0;                       ///< m, from the scenario
   double time_to_tolerance =
       0;  ///< s from the start until the max 3D error stays below tolerance (NaN: never)
   double final_window = 0;  ///< s

@@ -608,11 +608,10 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
 
 const std::vector<std::string>& run_output_files() {
   static const std::vector<std::string> files = {
-      "log.csv",      "log.csv.partial", "summary.json",     "plots.gp",
-      ".gnuplot.log", "velocity.png",    "joint_rates.png",  "thrust.png",
-      "attitude.png", "grasp.png",       "visual_error.png", "error_3d.png",
-      "weights.png",  "image.png",       "paths_3d.png",     "joints.png",
-      "tracking_error.png", "flip.png"};
+      "log.csv",          "log.csv.partial",    "summary.json", "plots.gp",     ".gnuplot.log",
+      "velocity.png",     "joint_rates.png",    "thrust.png",   "attitude.png", "grasp.png",
+      "visual_error.png", "error_3d.png",       "weights.png",  "image.png",    "paths_3d.png",
+      "joints.png",       "tracking_error.png", "flip.png"};
   return files;
 }
 

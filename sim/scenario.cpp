@@ -526,8 +526,7 @@ Scenario read_scenario(const Node& top) {
       std::filesystem::path path = lib.string("");
       if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
       s.plant_model_library = std::filesystem::absolute(path).lexically_normal().string();
-      if (std::string why = load_model_library(s.plant_model_library, s.plant_model);
-          !why.empty())
+      if (std::string why = load_model_library(s.plant_model_library, s.plant_model); !why.empty())
         lib.fail(why);
     }
     if (s.plant_base == "quaternion")

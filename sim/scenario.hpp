@@ -148,7 +148,7 @@ struct Scenario {
   /// itself). A scenario file that does not say it gets the quaternion plant when its model's
   /// twin is known, else the Euler plant (load_scenario()).
   std::string plant_base = "quaternion";
-  std::string plant_model;     ///< the quaternion twin (default: model + "_quat")
+  std::string plant_model;  ///< the quaternion twin (default: model + "_quat")
   /// The shared library plant_model was loaded from (`plant: {model_library: PATH}`; "" built
   /// in or the scenario's own): a plant with other link lengths, joint axes or part points
   /// than the controllers' model, the kinematic errors the kernels compile in.

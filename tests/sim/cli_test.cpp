@@ -269,10 +269,9 @@ TEST_CASE("summary.json is JSON with the documented keys, values from the run", 
   const auto ordered = nlohmann::ordered_json::parse(slurp(d / "out" / "summary.json"));
   for (const auto& [k, v] : ordered.items()) keys.push_back(k);
   CHECK(keys == std::vector<std::string>{
-                    "scenario", "file", "model", "integral_terms", "deviations_from_paper",
-                    "gains", "rates", "plant", "seeds", "noise_sd", "kinematic_model_error",
-                    "model_error", "outcome", "rms_after_transient", "events", "physical_limits",
-                    "timing"});
+                    "scenario", "file", "model", "integral_terms", "deviations_from_paper", "gains",
+                    "rates", "plant", "seeds", "noise_sd", "kinematic_model_error", "model_error",
+                    "outcome", "rms_after_transient", "events", "physical_limits", "timing"});
   // A velocity scenario as the paper runs it: no deviation.
   CHECK(j.at("deviations_from_paper").empty());
   // The plant's base (the default: the model's quaternion twin, renormalised each step).

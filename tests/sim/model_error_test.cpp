@@ -137,8 +137,9 @@ TEST_CASE("link-length error: a plant from another description, the servo ends o
   // pseudo-image on the target, the real part hangs further out by about the links' excess.
   std::ifstream in(ARS_SOURCE_DIR "/scenarios/fig4_visual_servo_ideal.yaml");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string plant = "plant: {base: quaternion, model: reference_long_quat, model_library: " +
-                            std::string(ARS_REFERENCE_LONG_QUAT_MODULE) + "}\n";
+  const std::string plant =
+      "plant: {base: quaternion, model: reference_long_quat, model_library: " +
+      std::string(ARS_REFERENCE_LONG_QUAT_MODULE) + "}\n";
   const std::string file = ARS_SOURCE_DIR "/scenarios/x.yaml";
   const ars::sim::Scenario exact = ars::sim::parse_scenario(text, file);
   const ars::sim::Scenario longer = ars::sim::parse_scenario(text + plant, file);
@@ -150,8 +151,8 @@ TEST_CASE("link-length error: a plant from another description, the servo ends o
     return ars::sim::compute_summary(sim).visual_servo->rms3d_final;
   };
   const double e_exact = final_error(exact), e_long = final_error(longer);
-  INFO("RMS 3D error over the last 5 s: exact plant " << e_exact << " m, links 2% longer "
-                                                      << e_long << " m");
+  INFO("RMS 3D error over the last 5 s: exact plant " << e_exact << " m, links 2% longer " << e_long
+                                                      << " m");
   CHECK(e_exact < 1e-3);
   CHECK(e_long > 2e-3);
   CHECK(e_long < 2e-2);

@@ -191,8 +191,7 @@ TEST_CASE("Each run's deviations from the paper come from its scenario, and pape
   const Scenario fig4 = experiment_scenario(experiment("fig4"));
   CHECK(ids(fig4) == V{"anchor", "compensation", "damping", "bounds", "W"});
   const Scenario fig5 = experiment_scenario(experiment("fig5"));
-  CHECK(ids(fig5) ==
-        V{"anchor", "compensation", "damping", "warmup", "bounds", "W"});
+  CHECK(ids(fig5) == V{"anchor", "compensation", "damping", "warmup", "bounds", "W"});
   // The values are the scenario's.
   CHECK(active_deviations(fig4)[1].what == "c = min(1, 0.45 m / Z)");
   CHECK(active_deviations(fig5)[3].what == "5 s pose hold first");

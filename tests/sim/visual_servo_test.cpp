@@ -114,8 +114,8 @@ TEST_CASE("norm(e) converges: a run that loses the target or diverges does not c
   const Summary summary = run_summary(s, &o);
   const VisualServoMetrics& v = *summary.visual_servo;
   const Verdict verdict = criterion("fig4.visual_error").judge(s, summary);
-  INFO("norm(e) " << v.error_norm_start << " -> " << v.error_norm_end << ", diverged "
-                  << o.diverged << ", every point at the end " << v.all_points_at_end << ": "
+  INFO("norm(e) " << v.error_norm_start << " -> " << v.error_norm_end << ", diverged " << o.diverged
+                  << ", every point at the end " << v.all_points_at_end << ": "
                   << verdict.measured);
   REQUIRE((o.diverged || !v.all_points_at_end));
   CHECK_FALSE(verdict.met);
