@@ -164,7 +164,17 @@ Job read_job(const Node& top) {
   {
     const Node t = top.required("training", "the training seeds");
     t.require_keys({"seeds", "duration"});
-    job.training_seeds = t.required("seeds", "a list of seeds").seeds();
+    const Node seeds = t.required("seeds", "a list of seeds or {first: seed, count: N}");
+    if (seeds.yaml().IsMap()) {
+      // N consecutive draws: each seed draws a model error and a noise realisation.
+      seeds.require_keys({"first", "count"});
+      const long seed0 = seeds.required("first", "a seed").integer(0, 0, 1L << 53);
+      const long count = seeds.required("count", "a number of seeds").integer(0, 1, 100000);
+      for (long i = 0; i < count; ++i)
+        job.training_seeds.push_back(static_cast<std::uint64_t>(seed0 + i));
+    } else {
+      job.training_seeds = seeds.seeds();
+    }
     job.training_duration = t.get("duration").in_range(0, 0, 1e6, "a duration >= 0 s");
     // It shortens the training runs; it cannot lengthen one.
     for (const sim::Scenario& sc : job.scenarios)
@@ -189,8 +199,33 @@ Job read_job(const Node& top) {
                           s));
   }
   if (const Node c = top.get("cost"); c.present()) {
-    c.require_keys({"transient"});
-    job.cost_transient = c.get("transient").in_range(-1, 0, 1e6, "a time >= 0 s");
+    c.require_keys({"transient", "aggregate", "cvar_tail", "weights", "normalise", "effort"});
+    if (c.get("transient").present())
+      job.cost_transient = c.get("transient").in_range(-1, 0, 1e6, "a time >= 0 s");
+    if (const Node a = c.get("aggregate"); a.present()) {
+      const std::string name = a.string("");
+      if (name == "mean")
+        job.cost.aggregate = CostOptions::Aggregate::mean;
+      else if (name == "worst")
+        job.cost.aggregate = CostOptions::Aggregate::worst;
+      else if (name == "cvar")
+        job.cost.aggregate = CostOptions::Aggregate::cvar;
+      else
+        a.fail(fmt::format("expected mean, worst or cvar, found '{}'", name));
+    }
+    job.cost.cvar_tail = c.get("cvar_tail").in_range(0.25, 1e-6, 1, "a tail fraction in (0, 1]");
+    if (const Node w = c.get("weights"); w.present()) {
+      for (const Node& x : w.items())
+        job.cost.weights.push_back(x.in_range(1, 0, 1e12, "a weight >= 0"));
+      if (job.cost.weights.size() != job.scenarios.size())
+        w.fail(fmt::format("expected one weight per scenario ({}), found {}", job.scenarios.size(),
+                           job.cost.weights.size()));
+      double sum = 0;
+      for (double x : job.cost.weights) sum += x;
+      if (!(sum > 0)) w.fail("expected weights with a positive sum, found all 0");
+    }
+    job.cost.normalise = c.get("normalise").boolean(false);
+    job.cost.effort = c.get("effort").in_range(0, 0, 1e12, "a weight >= 0 (s^2)");
   }
   {
     const Node v = top.required("vary", "a map of gain: [lower, upper]");
@@ -247,14 +282,17 @@ Job read_job(const Node& top) {
     }
   }
   if (const Node s = top.get("inner_stability"); s.present()) {
-    s.require_keys({"enabled", "margin", "cases"});
+    s.require_keys({"enabled", "margin", "cases", "rounds"});
+    job.inner_rounds = static_cast<int>(s.get("rounds").integer(job.inner_rounds, 1, 100));
     job.inner_enabled = s.get("enabled").boolean(job.inner_enabled);
     job.inner_margin =
         s.get("margin").in_range(job.inner_margin, 0, 10, "a gain margin in [0, 10]");
     job.inner_cases = static_cast<int>(s.get("cases").integer(job.inner_cases, 1, 1000));
   }
   if (const Node v = top.get("validation"); v.present()) {
-    v.require_keys({"seeds", "conditions"});
+    v.require_keys({"seeds", "conditions", "max_rotor_saturation"});
+    job.validation.max_rotor_saturation =
+        v.get("max_rotor_saturation").in_range(0, 0, 1e6, "a time in s, >= 0");
     const Node s = v.required("seeds", "{first: seed, count: N}");
     s.require_keys({"first", "count"});
     const long seed0 = s.required("first", "a seed").integer(0, 0, 1L << 53);

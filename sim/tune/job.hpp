@@ -7,6 +7,7 @@
 #include "io/error.hpp"
 #include "runtime/gains.hpp"
 #include "sim/scenario.hpp"
+#include "sim/tune/objective.hpp"
 #include "sim/tune/validation.hpp"
 
 #include <Eigen/Core>
@@ -81,6 +82,7 @@ struct Job {
   std::vector<std::uint64_t> held_out_seeds;
   double training_duration = 0;  ///< s; 0 = the scenarios' own duration
   double cost_transient = -1;    ///< s; < 0 = each scenario's metrics.transient
+  CostOptions cost;              ///< aggregation over draws, scenario weights, effort term
   std::vector<GainVariable> variables;
   runtime::Gains start;  ///< the starting point (the first scenario's gains)
 
@@ -96,6 +98,10 @@ struct Job {
   bool inner_enabled = true;
   double inner_margin = 0.1;  ///< gain margin mu: rho is evaluated with (1 + mu) M
   int inner_cases = 4;        ///< worst cases kept per probe gain set
+  /// Cutting-plane rounds: at most this many solves; after each, the worst cases are searched
+  /// again at its result, and when one breaks rho <= 1 they join the constraint and Ipopt starts
+  /// again from that result.
+  int inner_rounds = 3;
 
   /// The Monte Carlo check after tuning (none when the job has no `validation:`).
   ValidationOptions validation;

@@ -1,12 +1,16 @@
 #include "sim/tune/objective.hpp"
 
 #include "sim/campaign/engine.hpp"
+#include "sim/metrics.hpp"
+#include "sim/physical_limits.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -37,7 +41,50 @@ RunCost tracking_cost(const sim::Simulation& sim, double t0) {
     total += c;
   }
   out.cost = out.channels.empty() ? 0 : total / static_cast<double>(out.channels.size());
+  // The control effort: squared rates of the thrust and the joint torques, each normalised.
+  {
+    const size_t u_col = log.column("u");
+    const sim::LogGroup& tau = log.group("tau");
+    const ars_kernels* k = sim.plant().kernels();
+    const sim::JointLimits limits(k);
+    double mean_u = 0;
+    long rows = 0;
+    for (size_t r = 0; r < log.rows(); ++r)
+      if (log.at(r, t_col) >= t0) mean_u += std::abs(log.at(r, u_col)), ++rows;
+    mean_u = rows ? mean_u / static_cast<double>(rows) : 0;
+    double sum_u = 0, sum_tau = 0;
+    long steps = 0;
+    for (size_t r = 1; r < log.rows(); ++r) {
+      if (log.at(r - 1, t_col) < t0) continue;
+      const double dt = log.at(r, t_col) - log.at(r - 1, t_col);
+      if (!(dt > 0)) continue;
+      const double du = (log.at(r, u_col) - log.at(r - 1, u_col)) / dt / (mean_u > 0 ? mean_u : 1);
+      sum_u += du * du;
+      double s_tau = 0;
+      for (size_t j = 0; j < tau.width; ++j) {
+        const double e = limits.effort(static_cast<Eigen::Index>(j));
+        const double d = (log.at(r, tau[j]) - log.at(r - 1, tau[j])) / dt / (e > 0 ? e : 1);
+        s_tau += d * d;
+      }
+      sum_tau += tau.width ? s_tau / static_cast<double>(tau.width) : 0;
+      ++steps;
+    }
+    out.effort = steps ? (sum_u + sum_tau) / static_cast<double>(steps) : 0;
+  }
   if (out.diverged) out.cost = std::nan("");
+  return out;
+}
+
+RunLimits run_limits(const sim::Simulation& sim) {
+  const sim::LimitsMetrics l = sim::compute_summary(sim).limits;
+  RunLimits out;
+  out.joints_beyond_position = l.joints_beyond_position;
+  out.joints_beyond_velocity = l.joints_beyond_velocity;
+  out.joints_at_effort = l.joints_at_effort;
+  out.rotors_saturated_s = l.rotors_saturated_s;
+  for (const sim::JointLimitMetrics& j : l.joints)
+    if (std::isfinite(j.peak_rate_ratio))
+      out.peak_rate_ratio = std::max(out.peak_rate_ratio, j.peak_rate_ratio);
   return out;
 }
 
@@ -46,6 +93,7 @@ RunCost simulate_cost(const sim::Scenario& scenario, double t0) {
   sim::Simulation sim(scenario);
   sim.run();
   RunCost c = tracking_cost(sim, t0 < 0 ? scenario.metrics.transient : t0);
+  c.limits = run_limits(sim);
   c.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return c;
 }
@@ -55,8 +103,11 @@ namespace {
 // A RunCost as one line of text, numbers with 17 significant digits (read back bit for bit),
 // so that the campaign engine can carry it between MPI ranks.
 std::string cost_text(const RunCost& c) {
-  std::string t = fmt::format("{:.17g} {} {:.17g} {:.17g} {}", c.cost, c.diverged ? 1 : 0,
-                              c.end_time, c.wall, c.channels.size());
+  const RunLimits& l = c.limits;
+  std::string t = fmt::format(
+      "{:.17g} {} {:.17g} {:.17g} {:.17g} {} {} {} {:.17g} {:.17g} {}", c.cost, c.diverged ? 1 : 0,
+      c.end_time, c.wall, c.effort, l.joints_beyond_position, l.joints_beyond_velocity,
+      l.joints_at_effort, l.rotors_saturated_s, l.peak_rate_ratio, c.channels.size());
   for (size_t i = 0; i < c.channels.size(); ++i)
     t += fmt::format(" {} {:.17g}", c.channels[i], c.channel_costs[i]);
   return t + "\n" + c.message;
@@ -66,10 +117,15 @@ RunCost cost_from_text(const std::string& text) {
   const size_t nl = text.find('\n');
   std::istringstream in(text.substr(0, nl));
   RunCost c;
-  std::string cost, end, wall;
+  std::string cost, end, wall, effort, saturated, peak;
   int diverged = 0;
   size_t n = 0;
-  in >> cost >> diverged >> end >> wall >> n;
+  RunLimits& l = c.limits;
+  in >> cost >> diverged >> end >> wall >> effort >> l.joints_beyond_position >>
+      l.joints_beyond_velocity >> l.joints_at_effort >> saturated >> peak >> n;
+  l.rotors_saturated_s = std::strtod(saturated.c_str(), nullptr);
+  c.effort = std::strtod(effort.c_str(), nullptr);
+  l.peak_rate_ratio = std::strtod(peak.c_str(), nullptr);
   c.cost = std::strtod(cost.c_str(), nullptr);  // strtod reads nan, which >> does not
   c.diverged = diverged != 0;
   c.end_time = std::strtod(end.c_str(), nullptr);
@@ -100,8 +156,94 @@ std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios,
   return out;
 }
 
-TrackingObjective::TrackingObjective(std::vector<sim::Scenario> runs, double t0, int threads)
-    : runs_(std::move(runs)), t0_(t0), threads_(std::max(1, threads)) {}
+const char* CostOptions::name(Aggregate a) {
+  switch (a) {
+    case Aggregate::mean:
+      return "mean";
+    case Aggregate::worst:
+      return "worst";
+    case Aggregate::cvar:
+      return "cvar";
+  }
+  return "?";
+}
+
+double cvar(std::vector<double> costs, double beta) {
+  if (costs.empty()) return std::nan("");
+  if (!(beta > 0 && beta <= 1)) throw std::invalid_argument("cvar: expected beta in (0, 1]");
+  for (double c : costs)
+    if (!std::isfinite(c)) return std::nan("");
+  std::sort(costs.begin(), costs.end(), std::greater<>());
+  const double k = std::max(1.0, beta * static_cast<double>(costs.size()));
+  const size_t whole = static_cast<size_t>(std::floor(k));
+  double sum = 0;
+  for (size_t i = 0; i < whole; ++i) sum += costs[i];
+  if (whole < costs.size()) sum += (k - static_cast<double>(whole)) * costs[whole];
+  return sum / k;
+}
+
+double aggregate(const std::vector<double>& costs, const CostOptions& options) {
+  if (costs.empty()) return std::nan("");
+  for (double c : costs)
+    if (!std::isfinite(c)) return std::nan("");
+  switch (options.aggregate) {
+    case CostOptions::Aggregate::mean: {
+      double s = 0;
+      for (double c : costs) s += c;
+      return s / static_cast<double>(costs.size());
+    }
+    case CostOptions::Aggregate::worst:
+      return *std::max_element(costs.begin(), costs.end());
+    case CostOptions::Aggregate::cvar:
+      return cvar(costs, options.cvar_tail);
+  }
+  return std::nan("");
+}
+
+TrackingObjective::TrackingObjective(std::vector<sim::Scenario> runs, double t0, int threads,
+                                     std::vector<int> groups, CostOptions options)
+    : runs_(std::move(runs)),
+      t0_(t0),
+      threads_(std::max(1, threads)),
+      groups_(std::move(groups)),
+      options_(std::move(options)) {
+  if (groups_.empty()) groups_.assign(runs_.size(), 0);
+  if (groups_.size() != runs_.size())
+    throw std::invalid_argument("TrackingObjective: expected one group per run");
+  groups_count_ = 0;
+  for (int g : groups_) groups_count_ = std::max(groups_count_, g + 1);
+  scales_.assign(static_cast<size_t>(groups_count_), 1.0);
+  if (!options_.weights.empty() && options_.weights.size() != scales_.size())
+    throw std::invalid_argument("TrackingObjective: expected one weight per scenario");
+}
+
+double TrackingObjective::combine(const std::vector<RunCost>& costs) const {
+  double total = 0, weights = 0;
+  for (int g = 0; g < groups_count_; ++g) {
+    std::vector<double> c;
+    for (size_t r = 0; r < runs_.size(); ++r)
+      if (groups_[r] == g) c.push_back(costs[r].cost + options_.effort * costs[r].effort);
+    const double w = options_.weights.empty() ? 1.0 : options_.weights[static_cast<size_t>(g)];
+    total += w * aggregate(c, options_) / scales_[static_cast<size_t>(g)];
+    weights += w;
+  }
+  return total / weights;
+}
+
+std::vector<double> TrackingObjective::normalise_at(const runtime::Gains& start) {
+  const std::vector<RunCost> costs = runs(start);
+  std::vector<double> out;
+  for (int g = 0; g < groups_count_; ++g) {
+    std::vector<double> c;
+    for (size_t r = 0; r < runs_.size(); ++r)
+      if (groups_[r] == g) c.push_back(costs[r].cost + options_.effort * costs[r].effort);
+    out.push_back(aggregate(c, options_));
+  }
+  if (options_.normalise)
+    for (size_t g = 0; g < out.size(); ++g)
+      scales_[g] = std::isfinite(out[g]) && out[g] > 0 ? out[g] : 1.0;
+  return out;
+}
 
 std::vector<double> TrackingObjective::operator()(
     const std::vector<runtime::Gains>& candidates) const {
@@ -117,10 +259,10 @@ std::vector<double> TrackingObjective::operator()(
   const std::vector<RunCost> costs = simulate_costs(all, t0_, threads_);
   *simulations_ += static_cast<long>(all.size());
   std::vector<double> out(candidates.size(), 0.0);
-  for (size_t c = 0; c < candidates.size(); ++c) {
-    for (size_t r = 0; r < runs_.size(); ++r) out[c] += costs[c * runs_.size() + r].cost;
-    out[c] /= static_cast<double>(runs_.size());
-  }
+  for (size_t c = 0; c < candidates.size(); ++c)
+    out[c] =
+        combine(std::vector<RunCost>(costs.begin() + static_cast<long>(c * runs_.size()),
+                                     costs.begin() + static_cast<long>((c + 1) * runs_.size())));
   return out;
 }
 

@@ -79,10 +79,16 @@ std::string inner_section(const JobResult& r) {
                      vec_text(k.q), k.payload, error_text(k.error), top,
                      one.worst(r.job.start.inner), one.worst(r.tuning.gains.inner));
   }
+  if (!r.inner_rounds.empty()) {
+    s += "\nCutting-plane rounds (after each solve the worst cases are searched again at its "
+         "result; those that break rho <= 1 join the constraint and Ipopt restarts there):\n\n";
+    for (const std::string& line : r.inner_rounds) s += "- " + line + "\n";
+  }
   s += fmt::format(
-      "\nLargest rho: start {:.6f}, tuned {:.6f}; the tuned gains hold rho <= 1 on every case: "
-      "**{}**.\n\n",
-      in.worst(r.job.start.inner), in.worst(r.tuning.gains.inner), r.inner_holds ? "yes" : "NO");
+      "\nLargest rho: start {:.6f}, tuned {:.6f} (the last search at the tuned gains: {:.6f}); "
+      "the tuned gains hold rho <= 1 on every case: **{}**.\n\n",
+      in.worst(r.job.start.inner), in.worst(r.tuning.gains.inner), r.inner_search_worst,
+      r.inner_holds ? "yes" : "NO");
   return s;
 }
 
@@ -95,8 +101,12 @@ std::string validation_section(const JobResult& r) {
       "{} seeds ({}..{}), none used in training or held out, per scenario and condition, at the "
       "scenarios' full duration, the start and the tuned gains on the same seeds (the campaign "
       "engine; {} simulations, {:.1f} s). A failure is a run that diverged (the simulator's "
-      "divergence limits). J as above, over the runs that did not fail.\n\n",
-      o.seeds.size(), o.seeds.front(), o.seeds.back(), v.simulations, v.wall);
+      "divergence limits) or broke a physical limit, measured whether or not the plant applies "
+      "them: a joint beyond its position limits or faster than its velocity limit, a commanded "
+      "joint torque at its effort limit, or the rotors' demand outside [0, max_thrust] for "
+      "longer than {:g} s. J as above, over the runs that did not diverge.\n\n",
+      o.seeds.size(), o.seeds.front(), o.seeds.back(), v.simulations, v.wall,
+      o.max_rotor_saturation);
   s += "| condition | failures, start | failures, tuned | median J, start | median J, tuned | "
        "median change | 90% J, start | 90% J, tuned | worst J, start | worst J, tuned |\n"
        "|---|---|---|---|---|---|---|---|---|---|\n";
@@ -119,11 +129,25 @@ std::string validation_section(const JobResult& r) {
       "the start gains' everywhere: **{}**.\n\n",
       nominal_ok ? "met" : "NOT met", failures_ok ? "met" : "NOT met",
       median_ok ? "met" : "NOT met");
+  s += "Failures by cause (diverged / joint position / joint velocity / joint effort / rotor "
+       "saturation; a run may have several):\n\n| condition | start | tuned |\n|---|---|---|\n";
+  auto causes = [](const ValidationStats& st) {
+    return fmt::format("{} / {} / {} / {} / {}", st.diverged, st.joint_position, st.joint_velocity,
+                       st.joint_effort, st.rotor_saturation);
+  };
+  for (const ValidationRow& w : v.rows)
+    s += fmt::format("| {} | {} | {} |\n", cell(w.condition), causes(w.start), causes(w.tuned));
+  s += "\n";
+  auto failed = [](const ValidationStats& st) {
+    std::vector<std::string> t;
+    for (size_t k = 0; k < st.failed_seeds.size(); ++k)
+      t.push_back(fmt::format("{} ({})", st.failed_seeds[k], st.failed_causes[k]));
+    return fmt::format("{}", fmt::join(t, ", "));
+  };
   for (const ValidationRow& w : v.rows)
     if (!w.tuned.failed_seeds.empty() || !w.start.failed_seeds.empty())
-      s +=
-          fmt::format("Failed seeds, {}: start [{}], tuned [{}].\n\n", w.condition,
-                      fmt::join(w.start.failed_seeds, ", "), fmt::join(w.tuned.failed_seeds, ", "));
+      s += fmt::format("Failed seeds, {}: start [{}], tuned [{}].\n\n", w.condition,
+                       failed(w.start), failed(w.tuned));
   s += "![validation](validation.png)\n\n";
   return s;
 }

@@ -52,7 +52,8 @@ const ars_kernels* job_kernels(const Job& job) {
 
 }  // namespace
 
-InnerStability job_inner_stability(const Job& job) {
+InnerStability job_inner_stability(
+    const Job& job, const std::vector<std::pair<std::string, runtime::InnerGains>>& probes) {
   bool varies = false;
   for (const GainVariable& v : job.variables)
     varies |= v.kind == GainVariable::Kind::K_r || v.kind == GainVariable::Kind::alpha_r;
@@ -77,6 +78,8 @@ InnerStability job_inner_stability(const Job& job) {
     if (v.kind == GainVariable::Kind::K_r) v.set(upper, v.upper), v.set(corner, v.lower);
     if (v.kind == GainVariable::Kind::alpha_r) v.set(upper, v.upper), v.set(corner, v.upper);
   }
+  if (!probes.empty())
+    return find_inner_cases(kernels, theta, workspace_options(job, kernels), o, probes);
   return find_inner_cases(kernels, theta, workspace_options(job, kernels), o,
                           {{"start", job.start.inner},
                            {"upper bounds", upper.inner},
@@ -140,7 +143,12 @@ JobResult run_job(const Job& job, std::FILE* progress) {
                out.workspace.sampling);
 
   // The tuning on the training runs.
-  const TrackingObjective objective(training_runs(job), job.cost_transient, job.gradient.threads);
+  std::vector<int> groups;
+  for (size_t sc = 0; sc < job.scenarios.size(); ++sc)
+    for (size_t k = 0; k < job.training_seeds.size(); ++k) groups.push_back(static_cast<int>(sc));
+  TrackingObjective objective(training_runs(job), job.cost_transient, job.gradient.threads, groups,
+                              job.cost);
+  if (job.cost.normalise) out.scenario_scales = objective.normalise_at(job.start);
   TuningProblem problem;
   problem.variables = job.variables;
   problem.start = job.start;
@@ -157,7 +165,51 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   problem.ipopt = job.ipopt;
   const auto t_tune = std::chrono::steady_clock::now();
   try {
-    out.tuning = solve(problem, progress);
+    // Cutting planes on the inner loop: the cases were searched at probe gains, and the
+    // optimiser may move to gains whose own worst (configuration, vertex) is none of them.
+    // After each solve the search runs again at its result; the cases it finds that break
+    // rho <= 1 join the constraint, and Ipopt starts again from that result.
+    for (int round = 1;; ++round) {
+      TuningResult t = solve(problem, progress);
+      if (round > 1) {
+        // One record of the whole solve: counts add up, the history continues.
+        TuningResult& a = out.tuning;
+        const int offset = a.history.empty() ? 0 : a.history.back().iteration + 1;
+        for (IterationRecord& h : t.history) h.iteration += offset;
+        t.history.insert(t.history.begin(), a.history.begin(), a.history.end());
+        t.start_cost = a.start_cost;
+        t.iterations += offset;
+        t.trial_points += a.trial_points, t.trial_diverged += a.trial_diverged;
+        t.stencil_points += a.stencil_points, t.stencil_diverged += a.stencil_diverged;
+        t.cost_evaluations += a.cost_evaluations;
+        t.wall += a.wall;
+      }
+      out.tuning = std::move(t);
+      if (!inner_constrained(problem)) break;
+      const runtime::InnerGains& at = out.tuning.gains.inner;
+      InnerStability found =
+          job_inner_stability(job, {{fmt::format("round {} result", round), at}});
+      const double before = problem.inner.worst(at), after = found.worst(at);
+      std::string line = fmt::format(
+          "round {}: {} cases, rho at the result {:.6f}; the search at the result finds {:.6f}",
+          round, problem.inner.cases.size(), before, after);
+      const bool breaks = after > 1;
+      out.inner_search_worst = after;
+      if (breaks && round < job.inner_rounds) {
+        const std::vector<double> values = found.values(at);
+        for (size_t c = 0; c < found.cases.size(); ++c)
+          if (values[c] > 1) problem.inner.cases.push_back(found.cases[c]);
+        line += fmt::format(" > 1: its cases that break it join the constraint ({} in all)",
+                            problem.inner.cases.size());
+      } else {
+        line += breaks ? " > 1, and no round is left (inner_stability.rounds)" : " <= 1: done";
+      }
+      out.inner_rounds.push_back(line);
+      if (progress) fmt::print(progress, "ars-tune {}: inner loop {}\n", job.name, line);
+      if (!breaks || round >= job.inner_rounds) break;
+      problem.start = out.tuning.gains;
+    }
+    out.inner = problem.inner;
   } catch (const InfeasibleError&) {
     throw;
   } catch (const std::runtime_error&) {
@@ -175,7 +227,7 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   }
   out.tuning_wall = since(t_tune);
   out.bound_holds = out.constraints.hold(out.tuning.gains.outer);
-  out.inner_holds = out.inner.hold(out.tuning.gains.inner);
+  out.inner_holds = out.inner.hold(out.tuning.gains.inner) && out.inner_search_worst <= 1;
 
   // Training runs at both gain sets (for the report), then the held-out runs at full length.
   out.training_start = objective.runs(job.start);

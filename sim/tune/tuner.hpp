@@ -34,11 +34,20 @@ struct JobResult {
   double reduction = 0;                           ///< 1 - tuned / start on the held-out runs
   int held_out_diverged_start = 0, held_out_diverged_tuned = 0;  ///< runs that diverged
   bool bound_holds = false;  ///< every form of (38) with the margin, at the tuned gains
-  bool inner_holds = true;   ///< the inner loop's rho <= 1 for every case, at the tuned gains
-  double wall = 0;           ///< s, the whole job (bound, tuning, held-out evaluation)
-  double tuning_wall = 0;    ///< s, the Ipopt solve alone
+  /// The inner loop's rho <= 1 for every case at the tuned gains, and for the cases the last
+  /// search at the tuned gains found.
+  bool inner_holds = true;
+  double wall = 0;         ///< s, the whole job (bound, tuning, held-out evaluation)
+  double tuning_wall = 0;  ///< s, the Ipopt solve alone
   double held_out_wall = 0;
   ValidationResult validation;  ///< the Monte Carlo check (empty without `validation:`)
+  /// The inner loop's cutting-plane rounds, one line each (what the search at the round's
+  /// result found; empty when the inner loop is not a constraint).
+  std::vector<std::string> inner_rounds;
+  /// Per scenario, the aggregate cost at the start gains each is divided by (cost.normalise).
+  std::vector<double> scenario_scales;
+  /// The largest rho the last search at the result found (0 without the inner constraint).
+  double inner_search_worst = 0;
 };
 
 /// The worst case of (38) for a job: the model's default parameters, its joint limits from its
@@ -50,7 +59,10 @@ WorkspaceBound job_workspace(const Job& job);
 /// inner_stability is enabled; otherwise none): the workspace of (38) without its refinement,
 /// the largest model-error fraction and control period of the scenarios, probes at the start
 /// gains, at the varied inner gains' upper bounds, and at K_r's lower with alpha_r's upper bounds.
-InnerStability job_inner_stability(const Job& job);
+/// With `probes` given, those gain sets are the probes instead (the cutting-plane rounds: the
+/// worst cases at a solve's result).
+InnerStability job_inner_stability(
+    const Job& job, const std::vector<std::pair<std::string, runtime::InnerGains>>& probes = {});
 
 /// The training runs: each scenario at each training seed, with the training duration.
 std::vector<sim::Scenario> training_runs(const Job& job);

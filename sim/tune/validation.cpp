@@ -1,6 +1,7 @@
 #include "sim/tune/validation.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,17 +22,42 @@ sim::Scenario ValidationCondition::apply(const sim::Scenario& s) const {
   return r;
 }
 
+std::string FailureCauses::text() const {
+  std::vector<std::string> t;
+  if (diverged) t.push_back("diverged");
+  if (joint_position) t.push_back("joint position");
+  if (joint_velocity) t.push_back("joint velocity");
+  if (joint_effort) t.push_back("joint effort");
+  if (rotor_saturation) t.push_back("rotor saturation");
+  return fmt::format("{}", fmt::join(t, ", "));
+}
+
+FailureCauses failure_causes(const RunCost& run, double max_rotor_saturation) {
+  FailureCauses f;
+  f.diverged = run.diverged || !std::isfinite(run.cost);
+  f.joint_position = run.limits.joints_beyond_position > 0;
+  f.joint_velocity = run.limits.joints_beyond_velocity > 0;
+  f.joint_effort = run.limits.joints_at_effort > 0;
+  f.rotor_saturation = run.limits.rotors_saturated_s > max_rotor_saturation;
+  return f;
+}
+
 ValidationStats validation_stats(const std::vector<RunCost>& runs,
-                                 const std::vector<std::uint64_t>& seeds) {
+                                 const std::vector<std::uint64_t>& seeds,
+                                 double max_rotor_saturation) {
   ValidationStats st;
   for (size_t i = 0; i < runs.size(); ++i) {
     ++st.runs;
-    if (runs[i].diverged || !std::isfinite(runs[i].cost)) {
+    const FailureCauses f = failure_causes(runs[i], max_rotor_saturation);
+    st.diverged += f.diverged, st.joint_position += f.joint_position;
+    st.joint_velocity += f.joint_velocity, st.joint_effort += f.joint_effort;
+    st.rotor_saturation += f.rotor_saturation;
+    if (f.any()) {
       ++st.failures;
       st.failed_seeds.push_back(seeds[i]);
-    } else {
-      st.costs.push_back(runs[i].cost);
+      st.failed_causes.push_back(f.text());
     }
+    if (!f.diverged) st.costs.push_back(runs[i].cost);
   }
   std::sort(st.costs.begin(), st.costs.end());
   auto quantile = [&](double p) {
@@ -69,13 +95,14 @@ ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
     out.simulations += static_cast<long>(costs.size());
     std::vector<RunCost> a, b;
     for (size_t i = 0; i < costs.size(); i += 2) a.push_back(costs[i]), b.push_back(costs[i + 1]);
-    ValidationRow row{c.name, validation_stats(a, seeds), validation_stats(b, seeds)};
+    ValidationRow row{c.name, validation_stats(a, seeds, options.max_rotor_saturation),
+                      validation_stats(b, seeds, options.max_rotor_saturation)};
     if (progress)
       fmt::print(progress,
-                 "ars-tune validation '{}': {} runs per gain set; failures start {}, tuned {}; "
-                 "median J start {:.4e}, tuned {:.4e}; {:.1f} s\n",
-                 c.name, row.start.runs, row.start.failures, row.tuned.failures, row.start.median,
-                 row.tuned.median,
+                 "ars-tune validation '{}': {} runs per gain set; failures start {} ({} diverged), "
+                 "tuned {} ({} diverged); median J start {:.4e}, tuned {:.4e}; {:.1f} s\n",
+                 c.name, row.start.runs, row.start.failures, row.start.diverged, row.tuned.failures,
+                 row.tuned.diverged, row.start.median, row.tuned.median,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t_c).count());
     out.rows.push_back(std::move(row));
   }

@@ -32,15 +32,39 @@ struct ValidationCondition {
 struct ValidationOptions {
   std::vector<std::uint64_t> seeds;             ///< fresh seeds (>= 1 when enabled)
   std::vector<ValidationCondition> conditions;  ///< "nominal" first
+  /// s: a run whose rotors' demand is outside [0, max_thrust] for longer than this fails
+  /// (default 0: any saturation is a failure).
+  double max_rotor_saturation = 0;
   bool enabled() const { return !seeds.empty(); }
 };
 
+/// Why a run fails the validation (a run may have several causes).
+struct FailureCauses {
+  bool diverged = false;          ///< the simulator's divergence limits
+  bool joint_position = false;    ///< a joint beyond its position limits (a stop)
+  bool joint_velocity = false;    ///< a joint faster than its velocity limit
+  bool joint_effort = false;      ///< a commanded joint torque at or beyond its effort limit
+  bool rotor_saturation = false;  ///< rotors saturated longer than max_rotor_saturation
+  bool any() const {
+    return diverged || joint_position || joint_velocity || joint_effort || rotor_saturation;
+  }
+  /// "diverged, joint velocity", ... ("" when none).
+  std::string text() const;
+};
+
+/// The failure causes of a run.
+FailureCauses failure_causes(const RunCost& run, double max_rotor_saturation);
+
 /// The statistics of one gain set under one condition.
 struct ValidationStats {
-  int runs = 0, failures = 0;  ///< failures: runs that diverged
-  std::vector<double> costs;   ///< J of the runs that did not fail, sorted
+  int runs = 0;
+  int failures = 0;  ///< runs that diverged or broke a physical limit (failure_causes)
+  /// Runs per cause (a run with several causes counts in each).
+  int diverged = 0, joint_position = 0, joint_velocity = 0, joint_effort = 0, rotor_saturation = 0;
+  std::vector<double> costs;  ///< J of the runs that did not diverge, sorted
   std::vector<std::uint64_t> failed_seeds;
-  double median = 0, p90 = 0, worst = 0;  ///< over `costs` (NaN when empty)
+  std::vector<std::string> failed_causes;  ///< per failed seed, FailureCauses::text()
+  double median = 0, p90 = 0, worst = 0;   ///< over `costs` (NaN when empty)
 };
 
 struct ValidationRow {
@@ -56,7 +80,8 @@ struct ValidationResult {
 
 /// Statistics of a set of run costs.
 ValidationStats validation_stats(const std::vector<RunCost>& runs,
-                                 const std::vector<std::uint64_t>& seeds);
+                                 const std::vector<std::uint64_t>& seeds,
+                                 double max_rotor_saturation = 0);
 
 /// Runs every (condition, scenario, seed) at the start and the tuned gains at full duration on
 /// `threads` threads (and every MPI rank); one progress line per condition to `progress`.

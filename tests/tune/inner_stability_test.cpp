@@ -4,6 +4,10 @@
 // the closed-loop simulation on the worst model-error draw.
 #include "sim/tune/inner_stability.hpp"
 
+#include "runtime/model.hpp"
+#include "sim/rng.hpp"
+#include "sim/tune/tuner.hpp"
+
 #include "reference.h"
 #include "sim/model_error.hpp"
 #include "sim/scenario.hpp"
@@ -207,4 +211,56 @@ TEST_CASE("gains the condition rejects diverge on the worst draw, gains it accep
   INFO("accepted: " << accepted.message << "; rejected: " << rejected.message);
   CHECK_FALSE(accepted.diverged);
   CHECK(rejected.diverged);
+}
+
+TEST_CASE("cases found at probe gains miss what tuned gains break; the search at them finds it",
+          "[inner][tuner]") {
+  // The gains the shipped job returned before the cutting-plane rounds (its result of
+  // 2026-12-16): they hold rho <= 1 on the cases found at the job's three probes, yet seed 1058's
+  // draw makes the wrist loops unstable at the start posture, and joint-rate noise (0.01 rad/s)
+  // grows into a divergence within a second. The search at these gains (what a cutting-plane
+  // round runs) finds a case at least as bad as that draw.
+  const Job job = load_job(ARS_SOURCE_DIR "/jobs/tune_fig3.yaml");
+  ars::runtime::Gains tuned = job.start;
+  const double K[5] = {547.29, 678.03, 627.30, 1031.52, 1404.89};
+  const double a[5] = {5269.7, 4927.4, 17381.5, 30808.4, 89098.0};
+  for (int i = 0; i < 5; ++i) tuned.inner.K_r(3 + i) = K[i], tuned.inner.alpha_r(3 + i) = a[i];
+  const InnerStability probes = job_inner_stability(job);
+  CHECK(probes.hold(tuned.inner));
+
+  const ars_kernels* k = reference();
+  const Eigen::VectorXd theta = reference_theta();
+  Eigen::VectorXd model = theta;
+  ars::sim::Scenario s = job.scenarios[0];
+  s.seed = 1058;
+  ars::sim::perturb_parameters(model, k->params, s.model_error, s.model_error_seed());
+  Eigen::Vector3d p_BS;
+  Eigen::Matrix3d R_BS;
+  ars::runtime::camera_in_body(k, p_BS, R_BS);
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(k->dof);
+  xi.tail(k->num_joints) = s.q0;
+  const Eigen::MatrixXd M = inner_loop_gain(k, theta, model, xi, R_BS);
+  const double rho_1058 =
+      inner_loop_radius(M, tuned.inner.K_r, tuned.inner.alpha_r, 1 / s.control_rate, false).rho;
+  const double rho_1058_margin = inner_loop_radius((1 + job.inner_margin) * M, tuned.inner.K_r,
+                                                   tuned.inner.alpha_r, 1 / s.control_rate, false)
+                                     .rho;
+  CHECK(rho_1058 > 1);
+
+  s.duration = 1.5;
+  s.noise.joint_rate = 0.01;
+  auto run = [&](const ars::sim::Scenario& r) {
+    ars::sim::Simulation sim(r);
+    return sim.run();
+  };
+  ars::sim::Scenario with_tuned = s;
+  with_tuned.gains = tuned;
+  const ars::sim::Outcome t = run(with_tuned), paper = run(s);
+  INFO("tuned: " << t.message << "; paper: " << paper.message);
+  CHECK(t.diverged);
+  CHECK_FALSE(paper.diverged);
+
+  const InnerStability at = job_inner_stability(job, {{"tuned", tuned.inner}});
+  CHECK(at.worst(tuned.inner) >= rho_1058_margin);
+  CHECK(at.worst(tuned.inner) > 1);
 }

@@ -127,3 +127,31 @@ TEST_CASE("the tuned scenario copy keeps the file and reads back with the tuned 
   CHECK(b.gains.outer.k1 == g.outer.k1);
   CHECK(b.min_thrust == 0.1);
 }
+
+TEST_CASE("the cost's aggregation, weights, effort and draws as a seed range", "[job]") {
+  const Job j =
+      parse_job("name: t\nscenarios: [" + kScenario +
+                    "]\ntraining: {seeds: {first: 200, count: 32}}\nheld_out: {seeds: [3]}\n"
+                    "vary: {k1: [1, 10]}\ncost: {aggregate: cvar, cvar_tail: 0.2, weights: [2], "
+                    "normalise: true, effort: 1e-6}\ninner_stability: {rounds: 5}\n"
+                    "validation: {seeds: {first: 900, count: 2}, max_rotor_saturation: 0.05}\n",
+                "j.yaml");
+  REQUIRE(j.training_seeds.size() == 32);
+  CHECK(j.training_seeds.front() == 200);
+  CHECK(j.training_seeds.back() == 231);
+  CHECK(j.cost.aggregate == CostOptions::Aggregate::cvar);
+  CHECK(j.cost.cvar_tail == 0.2);
+  CHECK(j.cost.weights == std::vector<double>{2});
+  CHECK(j.cost.normalise);
+  CHECK(j.cost.effort == 1e-6);
+  CHECK(j.inner_rounds == 5);
+  CHECK(j.validation.max_rotor_saturation == 0.05);
+  CHECK_THAT(error_of(job("cost: {aggregate: median}\n")),
+             Contains("j.yaml:6: cost.aggregate: expected mean, worst or cvar, found 'median'"));
+  CHECK_THAT(error_of(job("cost: {aggregate: cvar, cvar_tail: 0}\n")),
+             Contains("cost.cvar_tail: expected a tail fraction in (0, 1], found 0"));
+  CHECK_THAT(error_of(job("cost: {weights: [1, 2]}\n")),
+             Contains("cost.weights: expected one weight per scenario (1), found 2"));
+  CHECK_THAT(error_of(job("cost: {weights: [0]}\n")),
+             Contains("cost.weights: expected weights with a positive sum"));
+}

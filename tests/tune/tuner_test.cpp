@@ -44,6 +44,13 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   REQUIRE(r.held_out.size() == 1);
   CHECK(r.held_out[0].seed == 101);
   CHECK(std::isfinite(r.held_out_start));
+  // The inner loop's cutting-plane rounds: the last search ran at the result, and the verdict
+  // agrees with a fresh search there.
+  REQUIRE_FALSE(r.inner_rounds.empty());
+  const double fresh =
+      job_inner_stability(job, {{"fresh", r.tuning.gains.inner}}).worst(r.tuning.gains.inner);
+  CHECK(r.inner_search_worst == fresh);
+  CHECK(r.inner_holds == (fresh <= 1 && r.inner.hold(r.tuning.gains.inner)));
 
   const std::string files = write_outputs(r, (dir / "out").string());
   CHECK_THAT(files, Contains("gains.yaml"));

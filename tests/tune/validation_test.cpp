@@ -4,9 +4,12 @@
 #include "sim/tune/validation.hpp"
 
 #include "sim/tune/job.hpp"
+#include "sim/physical_limits.hpp"
+#include "sim/simulation.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace ars::tune;
@@ -109,4 +112,62 @@ TEST_CASE("validation seeds must be fresh, conditions strict", "[validation][job
   CHECK_THAT(error_of(job_text("validation: {seeds: {first: 9, count: 1}, conditions: "
                                "[{name: x, mass: 1}]}\n")),
              Contains("unknown key 'mass'"));
+}
+
+TEST_CASE("limit violations are failures, by cause; the cost counts while the run lasted",
+          "[validation]") {
+  std::vector<RunCost> runs(6);
+  for (int i = 0; i < 6; ++i) runs[i].cost = i + 1;
+  runs[1].limits.joints_beyond_position = 1;
+  runs[2].limits.joints_beyond_velocity = 2;
+  runs[3].limits.joints_at_effort = 1;
+  runs[4].limits.rotors_saturated_s = 0.02;
+  runs[5].diverged = true, runs[5].cost = std::nan("");
+  runs[5].limits.joints_beyond_velocity = 1;
+  const ValidationStats strict = validation_stats(runs, {0, 1, 2, 3, 4, 5});
+  CHECK(strict.failures == 5);
+  CHECK(strict.diverged == 1);
+  CHECK(strict.joint_position == 1);
+  CHECK(strict.joint_velocity == 2);  // runs 2 and 5
+  CHECK(strict.joint_effort == 1);
+  CHECK(strict.rotor_saturation == 1);
+  CHECK(strict.failed_seeds == std::vector<std::uint64_t>{1, 2, 3, 4, 5});
+  CHECK(strict.failed_causes[4] == "diverged, joint velocity");
+  // The runs that broke a limit but did not diverge still have a cost.
+  CHECK(strict.costs == std::vector<double>{1, 2, 3, 4, 5});
+  // 20 ms of saturation within a 50 ms tolerance is no failure.
+  const ValidationStats tolerant = validation_stats(runs, {0, 1, 2, 3, 4, 5}, 0.05);
+  CHECK(tolerant.failures == 4);
+  CHECK(tolerant.rotor_saturation == 0);
+}
+
+TEST_CASE("a run whose joint passes its stop counts it, through the campaign engine too",
+          "[validation]") {
+  // Fig. 3 with the paper's gains at seed 1001: the wrist (q5) drifts past its +-2.79 rad stop
+  // after the grasp (the limits are measured, not applied). The check against the log: q5's
+  // largest |q| against the description's limit, read here and not from the metrics.
+  ars::sim::Scenario s =
+      ars::sim::load_scenario(ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml");
+  s.seed = 1001;
+  ars::sim::Simulation sim(s);
+  sim.run();
+  const ars::sim::JointLimits limits(sim.plant().kernels());
+  const ars::sim::Log& log = sim.log();
+  const ars::sim::LogGroup& q = log.group("q");
+  int beyond = 0;
+  for (int j = 0; j < static_cast<int>(q.width); ++j) {
+    double lo = 1e9, hi = -1e9;
+    for (size_t r = 0; r < log.rows(); ++r)
+      lo = std::min(lo, log.at(r, q[static_cast<size_t>(j)])),
+      hi = std::max(hi, log.at(r, q[static_cast<size_t>(j)]));
+    beyond += (hi > limits.upper(j) + 1e-9 || lo < limits.lower(j) - 1e-9) ? 1 : 0;
+  }
+  REQUIRE(beyond >= 1);
+  const RunLimits l = run_limits(sim);
+  CHECK(l.joints_beyond_position == beyond);
+  const std::vector<RunCost> viaengine = simulate_costs({s}, -1, 1);
+  CHECK(viaengine[0].limits.joints_beyond_position == beyond);
+  CHECK(viaengine[0].limits.peak_rate_ratio == l.peak_rate_ratio);
+  CHECK(failure_causes(viaengine[0], 0).joint_position);
+  CHECK_FALSE(failure_causes(viaengine[0], 0).diverged);
 }
