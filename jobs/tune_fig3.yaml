@@ -51,12 +51,14 @@ stability:
   # payload_masses: default 0 and the scenario's grasped 0.15 kg
 
 # The inner loop at the control rate: rho <= 1 with the model's gain M scaled by 1.1, on the
-# 4 worst (configuration, model-error vertex) cases for each of three probe gain sets.
-inner_stability: {margin: 0.1, cases: 4}
+# 4 worst (configuration, model-error vertex) cases for each of three probe gain sets, and
+# after each solve the search again at its result: up to 3 solves (cutting-plane rounds).
+inner_stability: {margin: 0.1, cases: 4, rounds: 3}
 
 # The check after tuning: 100 fresh seeds (never trained on or held out), at the scenario's
 # conditions and with a 0.25 kg grasp, a 20% model error, and sensor noise; the start and the
-# tuned gains side by side in report.md.
+# tuned gains side by side in report.md. A failure: a divergence, or a physical limit broken
+# (joint position, velocity, effort; any rotor saturation).
 validation:
   seeds: {first: 1000, count: 100}
   conditions:
