@@ -60,14 +60,16 @@ constexpr const char* kPropagate = R"(    for (j = 0; j < {{M}}; ++j)
       }
 )";
 
-constexpr const char* kAccumulate = R"(    for (j = 0; j < {{M}}; ++j)
-      for (i = 0; i < {{N}}; ++i) {
-        const int ij = i + {{N}} * j;
-        {{T}} sum = j < {{N2}} ? {{ZERO}} : Bi[ij - {{N2N}}];
-        for (k = 0; k < {{N}}; ++k)
-          sum += Aq[i + {{N}} * k] * Q[k + {{N}} * j] + Av[i + {{N}} * k] * V[k + {{N}} * j];
-        D[ij] = sum;
+// D = [Aq Av] [Q; V] (+ Bi in the u_bar columns), a column of D at a time with the row index
+// innermost (contiguous, so the compiler vectorises it); each entry sums its k terms in order.
+constexpr const char* kAccumulate = R"(    for (j = 0; j < {{M}}; ++j) {
+      {{T}}* const d = D + {{N}} * j;
+      for (i = 0; i < {{N}}; ++i) d[i] = j < {{N2}} ? {{ZERO}} : Bi[i + {{N}} * j - {{N2N}}];
+      for (k = 0; k < {{N}}; ++k) {
+        const {{T}} qk = Q[k + {{N}} * j], vk = V[k + {{N}} * j];
+        for (i = 0; i < {{N}}; ++i) d[i] += Aq[i + {{N}} * k] * qk + Av[i + {{N}} * k] * vk;
       }
+    }
     {
       const {{T}} w = s < 3 ? {{TWO}} : {{ONE}};
       for (i = 0; i < {{NM}}; ++i) {

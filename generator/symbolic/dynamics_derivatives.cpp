@@ -19,6 +19,7 @@ DynamicsGraph dynamics_graph(SymbolicModel& sm, int num_params, int gravity_inde
   m.tau = sm.inverse_dynamics;
   m.bias = sm.bias;
   m.mass_matrix = sm.mass_matrix;
+  if (sm.base == BaseKind::kEulerZyx) m.christoffel = sm.coriolis_matrix;
   return m;
 }
 
@@ -38,7 +39,14 @@ std::vector<Id> jacobian(Graph& g, const std::vector<Id>& outputs, const std::ve
 }  // namespace
 
 InverseDynamicsDerivatives inverse_dynamics_derivatives(Graph& g, const DynamicsGraph& m) {
-  return {jacobian(g, m.tau, m.q), jacobian(g, m.tau, m.v)};
+  if (m.christoffel.empty()) return {jacobian(g, m.tau, m.q), jacobian(g, m.tau, m.v)};
+  // d tau/dv = d(C(q, v) v)/dv = 2 C: h_i = sum_jk Gamma_ijk v_j v_k with Gamma symmetric in
+  // j, k, so dh_i/dv_l = 2 sum_k Gamma_ilk v_k = 2 C_il. The C matrix shares D = dp/dq and B_dot
+  // with d tau/dq's graph, which forward mode along each v_l does not.
+  std::vector<Id> dtau_dv(m.christoffel.size());
+  for (size_t i = 0; i < dtau_dv.size(); ++i)
+    dtau_dv[i] = g.add(m.christoffel[i], m.christoffel[i]);
+  return {jacobian(g, m.tau, m.q), dtau_dv};
 }
 
 ForwardDynamicsDerivatives forward_dynamics_derivatives(Graph& g, const DynamicsGraph& m,
@@ -68,11 +76,17 @@ ForwardDynamicsDerivatives forward_dynamics_derivatives(Graph& g, const Dynamics
   };
   out.da_dq = columns(id.dtau_dq, nq);
   out.da_dv = columns(id.dtau_dv, nv);
+  // B^-1 is symmetric: its lower triangle from the unit columns' solves, the upper mirrored.
+  // Rows i >= c of column c need only the back substitution's rows i >= c (and no base rows
+  // for a joint column), so the other rows' operations are never emitted.
+  out.B_inv.assign(static_cast<size_t>(nv * nv), g.zero());
   for (int c = 0; c < nv; ++c) {
     std::vector<Id> e(static_cast<size_t>(nv), g.zero());
     e[c] = g.one();
     const std::vector<Id> col = solve(g, f, e);
-    out.B_inv.insert(out.B_inv.end(), col.begin(), col.end());
+    for (int i = c; i < nv; ++i)
+      out.B_inv[static_cast<size_t>(i + nv * c)] = out.B_inv[static_cast<size_t>(c + nv * i)] =
+          col[static_cast<size_t>(i)];
   }
   return out;
 }

@@ -5,8 +5,9 @@
 // functions do not know the coordinates (Euler angles, a quaternion, ...): a model with
 // another configuration graph builds its own DynamicsGraph and applies them unchanged.
 //
-// - d tau/dq and d tau/dv: forward mode along each coordinate (structural zeros, such as the
-//   base position's columns, cost nothing).
+// - d tau/dq: forward mode along each coordinate (structural zeros, such as the base position's
+//   columns, cost nothing); d tau/dv = 2 C (the Christoffel matrix) where v is the rate of q,
+//   else forward mode along each velocity too.
 // - Forward dynamics derivatives: differentiating B(q) a(q, v, u) + h(q, v) = u gives
 //   d a/dx = -B^-1 (d tau/dx) evaluated at a = the forward dynamics' xi_ddot, so they reuse
 //   the inverse-dynamics derivative graph and one factorisation of B; d a/du = B^-1.
@@ -32,6 +33,10 @@ struct DynamicsGraph {
   std::vector<Id> tau;          // nv, inverse dynamics tau(theta, q, v, a)
   std::vector<Id> bias;         // nv, tau at a = 0
   std::vector<Id> mass_matrix;  // nv x nv, column-major
+  // nv x nv, the Christoffel C(q, v) when v is the rate of q (Lagrange's equations; so the
+  // Euler base), else empty (the quaternion base's quasi-velocities, whose C is not symmetric in
+  // that sense)
+  std::vector<Id> christoffel;
 };
 
 // The DynamicsGraph of the model derive() builds: q = xi (nq), v = xi_dot (nv). With the
