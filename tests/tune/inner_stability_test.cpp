@@ -213,7 +213,7 @@ TEST_CASE("gains the condition rejects diverge on the worst draw, gains it accep
   CHECK(rejected.diverged);
 }
 
-TEST_CASE("cases found at probe gains miss what tuned gains break; the search at them finds it",
+TEST_CASE("cases found at probe gains miss what tuned gains break, the search at them finds it",
           "[inner][tuner]") {
   // The gains the shipped job returned before the cutting-plane rounds (its result of
   // 2026-12-16): they hold rho <= 1 on the cases found at the job's three probes, yet seed 1058's

@@ -114,7 +114,7 @@ TEST_CASE("validation seeds must be fresh, conditions strict", "[validation][job
              Contains("unknown key 'mass'"));
 }
 
-TEST_CASE("limit violations are failures, by cause; the cost counts while the run lasted",
+TEST_CASE("limit violations are failures by cause and the cost counts while the run lasted",
           "[validation]") {
   std::vector<RunCost> runs(6);
   for (int i = 0; i < 6; ++i) runs[i].cost = i + 1;
