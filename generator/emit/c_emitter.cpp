@@ -13,6 +13,7 @@
 #include <limits>
 #include <set>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace ars::gen::emit {
 
@@ -52,6 +53,12 @@ bool reads_array(const std::string& code, const std::string& name) {
   }
   return false;
 }
+
+// Early stores (emit_body) when a kernel writes more than 3 outputs per 2 inputs it reads:
+// measured on the reference models, the regressor (24 per input) ran 10-15% faster, the
+// quaternion B (1.7) 8%, the derivatives (2.6-3.5) and the Euler B (1.75) within 2%, and the
+// kernels of a few outputs (bias, forward dynamics) 3-7% slower with their inputs read first.
+constexpr size_t kEarlyStoreOutputs = 3, kEarlyStoreInputs = 2;
 
 }  // namespace
 
@@ -256,7 +263,50 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     return q >= 0 && q != p ? fmt::format("w[{}]", slot[static_cast<size_t>(id)]) : text(id);
   };
 
+  // A kernel of many outputs for its inputs (B, C, the derivatives, the regressor) reads every
+  // input into a local first and then stores each output as soon as its value is computed:
+  // stored at the end, as the other kernels do, each output value stays live through the whole
+  // body and the compiler spills most of them (an output might alias an input, so it cannot
+  // move the stores up itself). Reading the inputs first keeps what the end-stores guarantee:
+  // every input is read before any output is written. Same operations, same values.
+  std::vector<Id> leaves;
+  size_t num_stores = 0;
+  for (Id i = 0; i <= last; ++i)
+    if (need[static_cast<size_t>(i)] && g.node(i).op == Op::kVar) leaves.push_back(i);
+  for (const OutputArray& o : outputs)
+    for (size_t k = 0; k < o.ids.size(); ++k) num_stores += o.skip.empty() || !o.skip[k];
+  const bool early_stores =
+      num_parts == 1 && kEarlyStoreInputs * num_stores > kEarlyStoreOutputs * leaves.size();
   std::vector<std::string> code(static_cast<size_t>(num_parts));
+  // early_stores: the outputs (array, entry) each operation's value goes to
+  std::unordered_map<Id, std::vector<std::pair<const OutputArray*, size_t>>> stores_of;
+  auto store_text = [&](const OutputArray& o, size_t i, const std::string& v) {
+    return o.rows > 0
+               ? fmt::format("  {}[{}] = {}; /* ({}, {}) */\n", o.array, i, v,
+                             i % static_cast<size_t>(o.rows), i / static_cast<size_t>(o.rows))
+               : fmt::format("  {}[{}] = {};\n", o.array, i, v);
+  };
+  if (early_stores) {
+    std::sort(leaves.begin(), leaves.end(), [&](Id x, Id y) {
+      const Node &a = g.node(x), &b = g.node(y);
+      return std::make_pair(static_cast<int>(a.input), a.index) <
+             std::make_pair(static_cast<int>(b.input), b.index);
+    });
+    for (Id x : leaves) {
+      const std::string local =
+          fmt::format("{}_{}", text(x).substr(0, text(x).find('[')), g.node(x).index);
+      code[0] += fmt::format("  const {} {} = {};\n", type, local, text(x));
+      name[static_cast<size_t>(x)] = local;
+    }
+    for (const OutputArray& o : outputs)
+      for (size_t i = 0; i < o.ids.size(); ++i) {
+        if (!(o.skip.empty() || !o.skip[i])) continue;
+        if (is_op(o.ids[i]))
+          stores_of[o.ids[i]].push_back({&o, i});
+        else
+          code[0] += store_text(o, i, text(o.ids[i]));
+      }
+  }
   std::vector<int> part_ops(static_cast<size_t>(num_parts), 0);
   int next = 0;
   for (Id i : order) {
@@ -307,18 +357,17 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
       c += fmt::format("  w[{}] = {};\n", slot[static_cast<size_t>(i)],
                        name[static_cast<size_t>(i)]);
     ++part_ops[static_cast<size_t>(p)];
+    if (early_stores) {
+      const auto it = stores_of.find(i);
+      if (it != stores_of.end())
+        for (const auto& [o, k] : it->second) c += store_text(*o, k, name[static_cast<size_t>(i)]);
+    }
   }
   std::string& stores = code.back();
   for (const OutputArray& o : outputs)
-    for (size_t i = 0; i < o.ids.size(); ++i)
-      if (o.skip.empty() || !o.skip[i]) {
-        const std::string v = operand(o.ids[i], num_parts - 1);
-        if (o.rows > 0)
-          stores += fmt::format("  {}[{}] = {}; /* ({}, {}) */\n", o.array, i, v,
-                                i % static_cast<size_t>(o.rows), i / static_cast<size_t>(o.rows));
-        else
-          stores += fmt::format("  {}[{}] = {};\n", o.array, i, v);
-      }
+    for (size_t i = 0; i < o.ids.size() && !early_stores; ++i)
+      if (o.skip.empty() || !o.skip[i])
+        stores += store_text(o, i, operand(o.ids[i], num_parts - 1));
   body.functions = num_parts;
   body.max_function_ops = *std::max_element(part_ops.begin(), part_ops.end());
   if (num_parts == 1) {

@@ -197,12 +197,23 @@ BuiltBody forward_dynamics_derivatives_body(const BuildContext& c) {
 
 // The step and its Jacobians call the model's forward dynamics (derivatives) kernel four
 // times (emit/step_kernels); they read every input.
+// The leading columns of d xi_ddot/d xi that are constant zero on the graph.
+int zero_leading_columns(const BuildContext& c) {
+  const std::vector<sym::Id>& J = c.dd.fd.da_dq;
+  const size_t rows = static_cast<size_t>(c.sm.dof);
+  int k = 0;
+  for (; static_cast<size_t>(k + 1) * rows <= J.size(); ++k)
+    for (size_t i = 0; i < rows; ++i)
+      if (!c.sm.graph.is_constant(J[static_cast<size_t>(k) * rows + i], 0.0)) return k;
+  return k;
+}
+
 BuiltBody step_like(const BuildContext& c, bool derivatives) {
   BuiltBody b{{}, {}, std::vector<bool>(6, true)};
   b.code = derivatives
                ? step_derivatives_body(
                      kernel_symbol(c.model.name, "forward_dynamics_derivatives", c.precision),
-                     c.sm.dof, c.precision)
+                     c.sm.dof, c.precision, zero_leading_columns(c))
                : step_body(kernel_symbol(c.model.name, "forward_dynamics", c.precision), c.sm.dof,
                            c.precision);
   b.counted = false;  // loops and calls: no straight-line count

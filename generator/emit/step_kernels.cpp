@@ -61,13 +61,24 @@ constexpr const char* kPropagate = R"(    for (j = 0; j < {{M}}; ++j)
 )";
 
 // D = [Aq Av] [Q; V] (+ Bi in the u_bar columns), a column of D at a time with the row index
-// innermost (contiguous, so the compiler vectorises it); each entry sums its k terms in order.
+// innermost (contiguous, so the compiler vectorises it). Structure the loops skip: the first
+// zero_q_columns columns of Aq are zero (the forward-dynamics derivatives' structural zeros, the
+// base position's columns), and at stage 1 Q = [I, c I, 0] (V_0 = [0 I 0]), so Aq Q is one column
+// of Aq scaled.
 constexpr const char* kAccumulate = R"(    for (j = 0; j < {{M}}; ++j) {
       {{T}}* const d = D + {{N}} * j;
       for (i = 0; i < {{N}}; ++i) d[i] = j < {{N2}} ? {{ZERO}} : Bi[i + {{N}} * j - {{N2N}}];
+      if (s == 1 && j < {{N2}}) {
+        const int kq = j < {{N}} ? j : j - {{N}};
+        const {{T}} qk = Q[kq + {{N}} * j];
+        for (i = 0; i < {{N}}; ++i) d[i] += Aq[i + {{N}} * kq] * qk;
+      }
       for (k = 0; k < {{N}}; ++k) {
         const {{T}} qk = Q[k + {{N}} * j], vk = V[k + {{N}} * j];
-        for (i = 0; i < {{N}}; ++i) d[i] += Aq[i + {{N}} * k] * qk + Av[i + {{N}} * k] * vk;
+        if (s == 1 || k < {{QZ}})
+          for (i = 0; i < {{N}}; ++i) d[i] += Av[i + {{N}} * k] * vk;
+        else
+          for (i = 0; i < {{N}}; ++i) d[i] += Aq[i + {{N}} * k] * qk + Av[i + {{N}} * k] * vk;
       }
     }
     {
@@ -103,7 +114,7 @@ std::string fill(std::string_view tmpl, const std::map<std::string, std::string>
 }
 
 std::string stages(const std::string& call, const std::string& extra, int N, Precision p,
-                   bool derivatives) {
+                   bool derivatives, int zero_q_columns) {
   std::map<std::string, std::string> keys = {{"T", scalar_type(p)},
                                              {"N", std::to_string(N)},
                                              {"NN", std::to_string(N * N)},
@@ -116,6 +127,7 @@ std::string stages(const std::string& call, const std::string& extra, int N, Pre
                                              {"TWO", format_literal(2.0, p)},
                                              {"HALF", format_literal(0.5, p)},
                                              {"SIX", format_literal(6.0, p)},
+                                             {"QZ", std::to_string(zero_q_columns)},
                                              {"CALL", call},
                                              {"EXTRA", extra}};
   auto part = [&](const char* tmpl) { return derivatives ? fill(tmpl, keys) : std::string(); };
@@ -130,11 +142,12 @@ std::string stages(const std::string& call, const std::string& extra, int N, Pre
 }  // namespace
 
 std::string step_body(const std::string& forward_dynamics, int dof, Precision precision) {
-  return stages(forward_dynamics, "", dof, precision, false);
+  return stages(forward_dynamics, "", dof, precision, false, 0);
 }
 
-std::string step_derivatives_body(const std::string& derivatives, int dof, Precision precision) {
-  return stages(derivatives, ", Aq, Av, Bi", dof, precision, true);
+std::string step_derivatives_body(const std::string& derivatives, int dof, Precision precision,
+                                  int zero_q_columns) {
+  return stages(derivatives, ", Aq, Av, Bi", dof, precision, true, zero_q_columns);
 }
 
 }  // namespace ars::gen::emit

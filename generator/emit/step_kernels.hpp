@@ -22,7 +22,10 @@ namespace ars::gen::emit {
 std::string step_body(const std::string& forward_dynamics, int dof, Precision precision);
 
 // `derivatives`: the forward-dynamics derivative kernel's symbol
-// (theta, xi, xi_dot, u_bar -> xi_ddot, da_dxi, da_dxi_dot, B_inv; int status).
-std::string step_derivatives_body(const std::string& derivatives, int dof, Precision precision);
+// (theta, xi, xi_dot, u_bar -> xi_ddot, da_dxi, da_dxi_dot, B_inv; int status);
+// `zero_q_columns`: how many leading columns of its da_dxi are zero for every input (the
+// products skip them).
+std::string step_derivatives_body(const std::string& derivatives, int dof, Precision precision,
+                                  int zero_q_columns);
 
 }  // namespace ars::gen::emit
