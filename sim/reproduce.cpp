@@ -34,12 +34,33 @@ std::string reached(const ExperimentResult& r) {
   return fmt::format("{} of {} reach the target ({:.0f}%)", c.passed, c.runs.size(), 100 * c.share);
 }
 
-}  // namespace
+// `base` again with the physical limits on (joint stops, effort and velocity limits, rotor
+// saturation): the same scenario and options, then physical_limits.enforce.
+Experiment with_limits(const Experiment& base) {
+  Experiment e;
+  e.name = base.name + "_limits";
+  e.scenario = base.scenario;
+  e.options = [options = base.options](Scenario& s) {
+    if (options) options(s);
+    s.physical.enforce = true;
+  };
+  e.campaign = base.campaign;
+  e.title = [title = base.title](const Scenario& s, int seeds) {
+    return title(s, seeds) + ", limits on";
+  };
+  e.reported = {{"(limits)", limits_text}};
+  e.heading = nullptr;
+  e.limits_of = base.name;
+  return e;
+}
 
-const std::vector<Experiment>& experiments() {
+// The experiments REPORT.md's "Physical limits" section repeats with the limits on.
+const char* const kWithLimits[] = {"fig2", "fig3", "fig3_no_integral", "fig4", "fig5", "campaign"};
+
+std::vector<Experiment> all_experiments() {
   using S = const Scenario&;
   using R = const ExperimentResult&;
-  static const std::vector<Experiment> list = {
+  std::vector<Experiment> list = {
       {"fig2",
        "fig2_velocity_ideal.yaml",
        nullptr,
@@ -187,58 +208,17 @@ const std::vector<Experiment>& experiments() {
        {{"(not in the paper)", reached}},
        nullptr,
        {{"campaign.png", "per-seed RMS 3D error, the paper's law exactly"}}},
-      // The reference experiments again with the physical limits on (joint stops, effort and
-      // velocity limits, rotor saturation): REPORT.md's "Physical limits" section sets each
-      // beside its unlimited run (limits_variant_of).
-      {"fig2_limits",
-       "fig2_velocity_ideal.yaml",
-       [](Scenario& s) { s.physical.enforce = true; },
-       false,
-       [](S, int) { return std::string("Fig. 2, limits on"); },
-       {{"(limits)", limits_text}},
-       nullptr,
-       {}},
-      {"fig3_limits",
-       "fig3_velocity_robust.yaml",
-       [](Scenario& s) { s.physical.enforce = true; },
-       false,
-       [](S, int) { return std::string("Fig. 3, limits on"); },
-       {{"(limits)", limits_text}},
-       nullptr,
-       {}},
-      {"fig3_no_integral_limits",
-       "fig3_velocity_robust.yaml",
-       [](Scenario& s) { s.integral = false, s.physical.enforce = true; },
-       false,
-       [](S, int) { return std::string("Fig. 3 with alpha = 0, limits on"); },
-       {{"(limits)", limits_text}},
-       nullptr,
-       {}},
-      {"fig4_limits",
-       "fig4_visual_servo_ideal.yaml",
-       [](Scenario& s) { s.physical.enforce = true; },
-       false,
-       [](S, int) { return std::string("Fig. 4, limits on"); },
-       {{"(limits)", limits_text}},
-       nullptr,
-       {}},
-      {"fig5_limits",
-       "fig5_visual_servo_robust.yaml",
-       [](Scenario& s) { s.physical.enforce = true; },
-       false,
-       [](S, int) { return std::string("Fig. 5, limits on"); },
-       {{"(limits)", limits_text}},
-       nullptr,
-       {}},
-      {"campaign_limits",
-       "fig5_visual_servo_robust.yaml",
-       [](Scenario& s) { s.physical.enforce = true; },
-       true,
-       [](S, int) { return std::string("Fig. 5 campaign, limits on"); },
-       {{"(limits)", limits_text}},
-       nullptr,
-       {}},
   };
+  for (const char* base : kWithLimits)
+    for (std::size_t i = 0, n = list.size(); i < n; ++i)
+      if (list[i].name == base) list.push_back(with_limits(list[i]));
+  return list;
+}
+
+}  // namespace
+
+const std::vector<Experiment>& experiments() {
+  static const std::vector<Experiment> list = all_experiments();
   return list;
 }
 
@@ -324,21 +304,12 @@ std::string campaign_limits_text(const campaign::Result& c) {
       c.passed, c.runs.size(), violated, saturated, at_effort);
 }
 
-// "fig2" for "fig2_limits"; "" for an experiment that is not a limits variant.
-std::string limits_variant_of(const Experiment& e) {
-  const std::string name = e.name, suffix = "_limits";
-  if (name.size() <= suffix.size() ||
-      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
-    return "";
-  return name.substr(0, name.size() - suffix.size());
-}
-
 // REPORT.md's "Physical limits" section: each experiment with a limits variant, its criteria
 // and its limits without and with the limits applied.
 std::string limits_markdown(const std::vector<ExperimentResult>& results) {
   std::string md;
   for (const ExperimentResult& lim : results) {
-    const std::string base = limits_variant_of(*lim.experiment);
+    const std::string& base = lim.experiment->limits_of;
     if (base.empty()) continue;
     const ExperimentResult* unlimited = nullptr;
     for (const ExperimentResult& r : results)
@@ -417,7 +388,7 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
       "paper |\n|---|---|---|---|---|\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
-    if (!limits_variant_of(e).empty()) continue;  // in the "Physical limits" section
+    if (!e.limits_of.empty()) continue;  // in the "Physical limits" section
     const int seeds = r.campaign ? static_cast<int>(r.campaign->runs.size()) : 0;
     if (e.group) md += fmt::format("| **{}** | | | | |\n", e.group);
     std::string first = fmt::format("{} (`{}/`)", e.title(r.scenario, seeds), e.name);

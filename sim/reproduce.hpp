@@ -29,12 +29,13 @@ struct ReportFigure {
 
 /// One experiment of `ars reproduce`.
 struct Experiment {
-  const char* name;            ///< the experiment's name and its output folder under --out
-  const char* scenario;        ///< the scenario file in scenarios/
-  void (*options)(Scenario&);  ///< what the experiment changes in the scenario (nullptr: none)
-  bool campaign;               ///< over seeds 1..N (ars campaign) instead of one run (ars sim)
+  std::string name;      ///< the experiment's name and its output folder under --out
+  const char* scenario;  ///< the scenario file in scenarios/
+  /// What the experiment changes in the scenario (empty: nothing).
+  std::function<void(Scenario&)> options;
+  bool campaign;  ///< over seeds 1..N (ars campaign) instead of one run (ars sim)
   /// The report table's first column (the folder is appended).
-  std::string (*title)(const Scenario&, int seeds);
+  std::function<std::string(const Scenario&, int seeds)> title;
   /// Rows reported without a criterion, after the experiment's criteria (criteria.cpp).
   std::vector<ReportedRow> reported;
   const char* heading;  ///< Markdown before the experiment's figures (nullptr: none)
@@ -43,8 +44,11 @@ struct Experiment {
   const char* criteria_of = nullptr;
   /// A row group the report's table opens before this experiment (nullptr: none).
   const char* group = nullptr;
+  /// The experiment this one repeats with the physical limits applied (empty: none); REPORT.md
+  /// shows such a variant in its "Physical limits" section beside the base experiment.
+  std::string limits_of = {};
   /// The experiment whose criteria judge the run.
-  const char* judged_as() const { return criteria_of ? criteria_of : name; }
+  const char* judged_as() const { return criteria_of ? criteria_of : name.c_str(); }
 };
 
 /// Every experiment, in the order they run and appear in the report.

@@ -15,10 +15,7 @@ namespace runtime = ars::runtime;
 
 namespace {
 
-bool is_limits_variant(const Experiment& e) {
-  const std::string name = e.name;
-  return name.size() > 7 && name.compare(name.size() - 7, 7, "_limits") == 0;
-}
+bool is_limits_variant(const Experiment& e) { return !e.limits_of.empty(); }
 
 // Results that meet every criterion but Fig. 3's thrust (off by 20% of m g).
 std::vector<ExperimentResult> made_up() {
@@ -154,9 +151,18 @@ TEST_CASE("REPORT.md sets each experiment with the limits on beside its run with
     const Experiment& e = *r.experiment;
     if (!is_limits_variant(e)) continue;
     ++variants;
-    const std::string base = std::string(e.name).substr(0, std::string(e.name).size() - 7);
+    const std::string& base = e.limits_of;
     INFO(e.name);
     CHECK_THAT(limits, Catch::Contains(fmt::format("`{}/`, `{}/`", base, e.name)));
+    // The row is titled by the base experiment, a campaign with its number of seeds.
+    const ExperimentResult* unlimited = nullptr;
+    for (const ExperimentResult& u : results)
+      if (u.experiment->name == base) unlimited = &u;
+    REQUIRE(unlimited);
+    CHECK_THAT(limits, Catch::Contains(fmt::format(
+                           "| {} (`{}/`", unlimited->experiment->title(unlimited->scenario, 4),
+                           base)));
+    if (e.campaign) CHECK_THAT(limits, Catch::Contains("Fig. 5 over 4 seeds"));
     if (!r.run) continue;
     for (const Criterion& c : criteria())
       if (c.report && base == c.experiment)
@@ -172,6 +178,31 @@ TEST_CASE("REPORT.md sets each experiment with the limits on beside its run with
   CHECK_THAT(limits,
              Catch::Contains("| fig3.thrust | **not met**: thrust 21.000 -> 22.766 N, "
                              "+1.766 N | **not met**: thrust 21.000 -> 22.766 N, +1.766 N |"));
+}
+
+TEST_CASE("Each limits variant runs its base experiment's scenario with the limits applied",
+          "[report][limits]") {
+  int variants = 0;
+  for (const Experiment& e : experiments()) {
+    if (!is_limits_variant(e)) continue;
+    ++variants;
+    INFO(e.name);
+    const Experiment& base = experiment(e.limits_of);
+    CHECK(e.name == base.name + "_limits");
+    CHECK(std::string(e.scenario) == base.scenario);
+    CHECK(e.campaign == base.campaign);
+    const Scenario with = experiment_scenario(e), without = experiment_scenario(base);
+    CHECK(with.physical.enforce);
+    CHECK_FALSE(without.physical.enforce);
+    // Everything the base's options set is kept (fig3_no_integral: alpha = 0).
+    CHECK(with.integral == without.integral);
+    CHECK(with.events.size() == without.events.size());
+    CHECK(with.model_error == without.model_error);
+    CHECK(with.duration == without.duration);
+    CHECK(e.title(with, 3) == base.title(without, 3) + ", limits on");
+  }
+  CHECK(variants == 6);
+  CHECK_FALSE(experiment_scenario(experiment("fig3_no_integral_limits")).integral);
 }
 
 TEST_CASE("Each run's deviations from the paper come from its scenario, and paper_law removes them",
