@@ -61,14 +61,35 @@ ars_add_test_suite(ars_identify_tests identify LIBS ars::identify ars::sim ars::
 ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::campaign ars::model_reference)
 # The one reader and every format through it: description, scenario, gains file, job.
 ars_add_test_suite(ars_io_tests io LIBS ars::io ars::generator ars::tune ars::model_reference)
-# A plant with 2% longer links than the reference (the link-length model error).
-ars_add_model(reference_long_quat DESCRIPTION ${CMAKE_CURRENT_SOURCE_DIR}/sim/data/reference_long_quat.yaml
-              MODULE)
+# A plant with 2% longer links than the reference (the link-length model error): derived from
+# models/reference.yaml here, so that the two cannot drift apart; the upper arm (q3's origin
+# 0.15 -> 0.153 m) and the forearm (q4's origin 0.13 -> 0.1326 m), on the quaternion base.
+set(ref_yaml ${PROJECT_SOURCE_DIR}/models/reference.yaml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ref_yaml})
+file(READ ${ref_yaml} long_yaml)
+foreach(edit "name: reference\n|name: reference_long_quat\nbase: quaternion\n"
+             "origin: {xyz: [0, 0, 0.15]}|origin: {xyz: [0, 0, 0.153]}"
+             "origin: {xyz: [0, 0, 0.13]}|origin: {xyz: [0, 0, 0.1326]}")
+  string(REPLACE "|" ";" edit "${edit}")
+  list(GET edit 0 from)
+  list(GET edit 1 to)
+  string(FIND "${long_yaml}" "${from}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "tests/CMakeLists.txt: ${ref_yaml} no longer has '${from}', which the "
+                        "link-length plant reference_long_quat changes")
+  endif()
+  string(REPLACE "${from}" "${to}" long_yaml "${long_yaml}")
+endforeach()
+set(long_yaml_file ${CMAKE_CURRENT_BINARY_DIR}/reference_long_quat.yaml)
+file(CONFIGURE OUTPUT ${long_yaml_file} @ONLY CONTENT
+  "# Written by tests/CMakeLists.txt from models/reference.yaml (links 2% longer); do not edit.\n${long_yaml}")
+ars_add_model(reference_long_quat DESCRIPTION ${long_yaml_file} MODULE)
 set_target_properties(ars_model_reference_long_quat PROPERTIES EXCLUDE_FROM_ALL ON)  # module only
 add_dependencies(ars_sim_tests ars ars-tune ars_model_z1_quad_module ars_model_reference_long_quat_module)  # the CLI tests run build/bin/ars
 target_compile_definitions(ars_sim_tests PRIVATE  # a user's model, loaded by a scenario
   ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>" ARS_CC="${CMAKE_C_COMPILER}"
-  ARS_REFERENCE_LONG_QUAT_MODULE="$<TARGET_FILE:ars_model_reference_long_quat_module>")
+  ARS_REFERENCE_LONG_QUAT_MODULE="$<TARGET_FILE:ars_model_reference_long_quat_module>"
+  ARS_REFERENCE_LONG_QUAT_YAML="${long_yaml_file}")
 ars_add_test_suite(ars_campaign_tests campaign LIBS ars::campaign ars::model_reference)
 add_dependencies(ars_campaign_tests ars)  # the command-line tests run build/bin/ars
 target_compile_definitions(ars_campaign_tests PRIVATE ARS_MPIEXEC="${ARS_MPIEXEC}")

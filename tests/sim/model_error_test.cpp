@@ -112,9 +112,10 @@ TEST_CASE("kinematic model error: read from the scenario, and the servo ends off
 
 TEST_CASE("link-length error: a plant from another description, the servo ends off by the arm's",
           "[model_error][kinematic_error]") {
-  // The plant's kernels from tests/sim/data/reference_long_quat.yaml: reference.yaml with the
-  // upper arm and the forearm 2% longer (3 mm and 2.6 mm). First, that it is that and nothing
-  // else: the two texts differ in those two lines and the name only.
+  // The plant's kernels from reference_long_quat.yaml, which tests/CMakeLists.txt derives from
+  // reference.yaml: the upper arm and the forearm 2% longer (3 mm and 2.6 mm), on the
+  // quaternion base. First, that it is that and nothing else: the two texts differ in those two
+  // lines and the name only.
   auto lines = [](const std::string& path) {
     std::ifstream in(path);
     std::vector<std::string> out;
@@ -122,8 +123,9 @@ TEST_CASE("link-length error: a plant from another description, the servo ends o
     return out;
   };
   const std::vector<std::string> ref = lines(ARS_SOURCE_DIR "/models/reference.yaml");
-  std::vector<std::string> lng = lines(ARS_SOURCE_DIR "/tests/sim/data/reference_long_quat.yaml");
-  lng.erase(lng.begin(), std::find(lng.begin(), lng.end(), "# ---") + 1);
+  std::vector<std::string> lng = lines(ARS_REFERENCE_LONG_QUAT_YAML);
+  REQUIRE(!lng.empty());
+  lng.erase(lng.begin());  // "# Written by tests/CMakeLists.txt ..."
   REQUIRE(lng.size() == ref.size() + 1);
   std::vector<std::string> changed;
   for (size_t i = 0, k = 0; i < ref.size(); ++i, ++k) {
