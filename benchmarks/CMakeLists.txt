@@ -10,7 +10,7 @@ if(ARS_BUILD_TESTS AND ARS_WITH_MUJOCO)
 endif()
 
 add_executable(ars-bench-scaling scaling_bench.cpp)
-target_link_libraries(ars-bench-scaling PRIVATE ars::generator ars::warnings)
+target_link_libraries(ars-bench-scaling PRIVATE ars::generator ars::warnings ${CMAKE_DL_LIBS})
 target_compile_definitions(ars-bench-scaling PRIVATE ARS_C_COMPILER="${CMAKE_C_COMPILER}")
 
 # The paper's 50 s closed loop against real time (target >= 1000x), with its parts as baselines.
