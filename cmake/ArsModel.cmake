@@ -1,5 +1,5 @@
 # ars_add_model(<name> DESCRIPTION <file.yaml> [OUTPUT_DIR <dir>] [FLOAT] [MODULE]
-#               [TRANSLATION_UNITS <n>])
+#               [TRANSLATION_UNITS <n> [PARTS_COMPILE_OPTIONS <option>...]])
 #
 # Generates the kernels of an aerial manipulator from its description at build time with
 # ars-gen and builds them as the library target ars_model_<name> (alias ars::model_<name>).
@@ -13,11 +13,14 @@
 # description or the generator changes. TRANSLATION_UNITS n (large arms) emits the split
 # kernels' parts into <name>_parts1.c ... <name>_parts<n-1>.c beside <name>.c (ars-gen
 # --translation-units), which the build compiles in parallel, each compiler process with a share
-# of the code. The generator is the target ars::ars-gen: ars's own
+# of the code. The parts are compiled with PARTS_COMPILE_OPTIONS, after the build's own flags
+# (default -O1: at n = 30 joints it takes the compile from 164 to 93 s of CPU, for split kernels
+# 0-30% slower; benchmarks/RESULTS.md, "Large arms"); PARTS_COMPILE_OPTIONS -O2 keeps the
+# build's optimisation at the compile's cost. The generator is the target ars::ars-gen: ars's own
 # in its build tree, the installed executable after find_package(ars) (cmake/arsConfig.cmake).
 function(ars_add_model name)
   cmake_parse_arguments(PARSE_ARGV 1 ARG "FLOAT;MODULE" "DESCRIPTION;OUTPUT_DIR;TRANSLATION_UNITS"
-                        "DEPENDS")
+                        "DEPENDS;PARTS_COMPILE_OPTIONS")
   if(NOT ARG_DESCRIPTION)
     message(FATAL_ERROR "ars_add_model(${name}): DESCRIPTION <file.yaml> is required")
   endif()
@@ -42,6 +45,15 @@ function(ars_add_model name)
     endforeach()
     list(APPEND outputs ${parts})
     list(APPEND flags --translation-units ${ARG_TRANSLATION_UNITS})
+    if(NOT DEFINED ARG_PARTS_COMPILE_OPTIONS)
+      set(ARG_PARTS_COMPILE_OPTIONS -O1)
+    endif()
+    if(parts)
+      set_source_files_properties(${parts} PROPERTIES COMPILE_OPTIONS "${ARG_PARTS_COMPILE_OPTIONS}")
+    endif()
+  elseif(DEFINED ARG_PARTS_COMPILE_OPTIONS)
+    message(FATAL_ERROR "ars_add_model(${name}): PARTS_COMPILE_OPTIONS applies to the parts of "
+                        "TRANSLATION_UNITS n > 1, found no TRANSLATION_UNITS")
   endif()
   if(ARG_FLOAT)
     list(APPEND outputs "${ARG_OUTPUT_DIR}/${name}_float.c" "${ARG_OUTPUT_DIR}/${name}_float.h")
