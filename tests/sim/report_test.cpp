@@ -159,9 +159,9 @@ TEST_CASE("REPORT.md sets each experiment with the limits on beside its run with
     for (const ExperimentResult& u : results)
       if (u.experiment->name == base) unlimited = &u;
     REQUIRE(unlimited);
-    CHECK_THAT(limits, Catch::Contains(fmt::format(
-                           "| {} (`{}/`", unlimited->experiment->title(unlimited->scenario, 4),
-                           base)));
+    CHECK_THAT(limits,
+               Catch::Contains(fmt::format(
+                   "| {} (`{}/`", unlimited->experiment->title(unlimited->scenario, 4), base)));
     if (e.campaign) CHECK_THAT(limits, Catch::Contains("Fig. 5 over 4 seeds"));
     if (!r.run) continue;
     for (const Criterion& c : criteria())
