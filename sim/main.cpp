@@ -1,11 +1,15 @@
 // The `ars` command line: closed-loop runs of scenario files, and gain-tuning jobs.
 //
+// clang-format off
 //   ars sim SCENARIO --out DIR [--gains FILE] [--no-integral] [--limits] [--plant-base B]
-//   [--no-plots] [--quiet] ars identify LOG.csv --out DIR [--model NAME] (sim/identify/cli.hpp)
-//   ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet]
-//   (sim/campaign/cli.hpp) ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume]
-//   [--quiet] ars reproduce --out DIR [--seeds N] [--plant-base B] [--quiet] ars tune JOB.yaml
-//   --out DIR [--quiet]          (sim/tune/cli.hpp) ars [COMMAND] --help (usage on stdout, exit 0)
+//                              [--no-plots] [--quiet]
+//   ars identify LOG.csv --out DIR [--model NAME]                      (sim/identify/cli.hpp)
+//   ars campaign CAMPAIGN.yaml --out DIR [--jobs J] [--resume] [--quiet] (sim/campaign/cli.hpp)
+//   ars campaign SCENARIO --seeds N --out DIR [--jobs J] [--resume] [--quiet]
+//   ars reproduce --out DIR [--seeds N] [--plant-base B] [--quiet]
+//   ars tune JOB.yaml --out DIR [--quiet]                                  (sim/tune/cli.hpp)
+//   ars [COMMAND] --help                                   (usage on stdout, exit 0)
+// clang-format on
 //
 // sim writes DIR/log.csv, DIR/summary.json and DIR/*.png; campaign runs a campaign file or a
 // scenario over seeds 1..N and writes DIR/summary.json, runs.csv, journal.tsv, plots; reproduce
