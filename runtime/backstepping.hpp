@@ -102,6 +102,9 @@ class BacksteppingController {
   const ControllerState& state() const { return state_; }
   /// The controller's model.
   const Model& model() const { return model_; }
+  /// The payload mass the controller's model assumes from now on, kg (an estimate of the
+  /// grasped mass: runtime/payload_estimator.hpp). No allocation.
+  void set_payload_mass(double kg) { model_.set_parameter(model_.payload_index(), kg); }
   /// The gains in use.
   const Gains& gains() const { return gains_; }
   /// The options in use.

@@ -21,6 +21,13 @@ Model::Model(const ars_kernels* kernels, const Eigen::VectorXd& theta) : Model(k
   set_theta(theta);
 }
 
+void Model::set_parameter(int index, double value) {
+  if (index < 0 || index >= theta_.size() || !std::isfinite(value))
+    throw std::invalid_argument("Model::set_parameter: expected an index below " +
+                                std::to_string(theta_.size()) + " and a finite value");
+  theta_(index) = value;
+}
+
 void Model::set_theta(const Eigen::VectorXd& theta) {
   if (theta.size() != num_params())
     throw std::invalid_argument(fmt::format("model '{}': expected {} parameters, found {}",

@@ -39,6 +39,9 @@ class Model {
   const Eigen::VectorXd& theta() const { return theta_; }
   /// Replaces theta (same size; throws std::invalid_argument otherwise).
   void set_theta(const Eigen::VectorXd& theta);
+  /// Sets theta(index) (no allocation; throws std::invalid_argument for an index out of range
+  /// or a value that is not finite).
+  void set_parameter(int index, double value);
 
   /// Where the parameters are in theta (the model's table: one source).
   const ars_parameter_layout& layout() const { return kernels_->params; }

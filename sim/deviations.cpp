@@ -49,6 +49,13 @@ const std::vector<Deviation>& deviations() {
                             o.max_damping);
        },
        true},
+      {"payload_estimate", "docs/identification.md#the-payload-estimator",
+       [](S s) {
+         return s.payload_estimator.enabled && s.payload_estimator.use
+                    ? std::string("the controller's model takes the payload estimate")
+                    : std::string();
+       },
+       true},
       {"warmup", "docs/visual-servo.md#scenarios",
        [](S s) {
          return servo(s) && s.visual_servo.warmup > 0
@@ -129,6 +136,7 @@ void paper_law(Scenario& s) {
   o.secondary_gain = 0;
   o.gain.law = runtime::AdaptiveGain::Law::paper;
   s.visual_servo.warmup = 0;
+  s.payload_estimator.use = false;
 }
 
 }  // namespace ars::sim

@@ -103,6 +103,9 @@ const std::vector<LogEntry>& log_schema() {
      [](S s, O o) { o.put(s.controller->sigma_r.tail(s.controller->sigma_r.size() - 3)); }},
     {"payload_true", "payload_true", scalar, "kg", "", "the plant's payload mass (events)", false,
      [](S s, O o) { o.put(s.payload); }},
+    {"payload_est", "payload_est", scalar, "kg", "",
+     "payload mass estimate, RLS on the regressor's payload column (0 without payload_estimator)",
+     false, [](S s, O o) { o.put(s.payload_estimate); }},
     // The visual servo, eqs. (28)-(30), and the camera.
     {"e", "e_{}_{}", point_xy, "1", "", "image error e = s_r - s_o, eq. (28)", true,
      [](S s, O o) { o.put(s.servo->e); }},

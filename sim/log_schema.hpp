@@ -32,7 +32,8 @@ struct LogSample {
   const runtime::Measurement* measurement = nullptr;
   const runtime::Reference* reference = nullptr;
   const runtime::ControllerState* controller = nullptr;
-  double payload = 0;                                ///< the plant's payload mass, kg
+  double payload = 0;           ///< the plant's payload mass, kg
+  double payload_estimate = 0;  ///< the payload estimator's mass, kg (0 without one)
   const runtime::VisualServoState* servo = nullptr;  ///< null without a visual servo
   const Eigen::VectorXd* point_errors = nullptr;     ///< |p_ri - p_oi| per point, m
   const ars_kernels* kernels = nullptr;

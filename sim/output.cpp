@@ -403,6 +403,7 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
   const bool grasp = !sc.events.empty();
   if (grasp) files.push_back("grasp.png");
   if (sc.flip.enabled) files.push_back("flip.png");
+  if (sim.payload_estimator()) files.push_back("payload.png");
   // The payload events, marked "OG" (object grasped) as in the paper's Fig. 3.
   std::string events;
   for (const PayloadEvent& e : sc.events)
@@ -571,6 +572,28 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
     gp += s + "\n";
     gp += "unset multiplot\n";
   }
+  // The payload estimate over time against the plant's payload, and around the first grasp
+  // with the 5% band.
+  if (sim.payload_estimator()) {
+    const size_t est = log.column("payload_est") + 1, pay = log.column("payload_true") + 1;
+    gp += out_file("payload.png") + kResetAxes + events + "EVERY = 10\n";
+    gp += fmt::format("set multiplot layout 2,1 title '{}: the payload estimate (RLS)'\n", title);
+    gp += "set ylabel 'payload [kg]'\n";
+    gp += fmt::format(
+        "plot 'log.csv' every EVERY using 1:{} with lines lw 2 title 'estimate', 'log.csv' every "
+        "EVERY using 1:{} with lines lw 2 dt 2 title 'true (plant)'\n",
+        est, pay);
+    if (grasp) {
+      const PayloadEvent& e = sc.events.front();
+      gp += fmt::format("set xrange [{}:{}]\nEVERY = 1\n", std::max(0.0, e.time - 1), e.time + 3);
+      gp += "set ylabel 'estimate - true [kg]'\n";
+      gp += fmt::format(
+          "plot 'log.csv' every EVERY using 1:(${}-${}) with lines lw 2 title 'estimate - true', "
+          "{} dt 2 lc rgb 'red' title '5% of the grasped mass', {} dt 2 lc rgb 'red' notitle\n",
+          est, pay, 0.05 * e.mass, -0.05 * e.mass);
+    }
+    gp += "unset multiplot\n";
+  }
   gp += "unset output\n";
 
   write_file_atomically(dir + "/plots.gp", gp);
@@ -608,11 +631,10 @@ PlotResult write_plots(const Simulation& sim, const std::string& dir) {
 
 const std::vector<std::string>& run_output_files() {
   static const std::vector<std::string> files = {
-      "log.csv",      "log.csv.partial", "summary.json",     "plots.gp",
-      ".gnuplot.log", "velocity.png",    "joint_rates.png",  "thrust.png",
-      "attitude.png", "grasp.png",       "visual_error.png", "error_3d.png",
-      "weights.png",  "image.png",       "paths_3d.png",     "joints.png",
-      "tracking_error.png", "flip.png"};
+      "log.csv",          "log.csv.partial",    "summary.json", "plots.gp",     ".gnuplot.log",
+      "velocity.png",     "joint_rates.png",    "thrust.png",   "attitude.png", "grasp.png",
+      "visual_error.png", "error_3d.png",       "weights.png",  "image.png",    "paths_3d.png",
+      "joints.png",       "tracking_error.png", "flip.png",     "payload.png"};
   return files;
 }
 

@@ -418,9 +418,11 @@ Scenario read_scenario(const Node& top) {
   const std::string& file = top.file();
   Scenario s;
   s.file = file;
-  top.require_keys({"name", "description", "model", "model_library", "duration", "seed", "rates",
-                    "controller", "initial", "references", "noise", "model_error", "events",
-                    "limits", "metrics", "integral", "visual_servo", "plant", "flip"});
+  top.require_keys({"name",         "description", "model",   "model_library",
+                    "duration",     "seed",        "rates",   "controller",
+                    "initial",      "references",  "noise",   "model_error",
+                    "events",       "limits",      "metrics", "integral",
+                    "visual_servo", "plant",       "flip",    "payload_estimator"});
   s.name = top.required("name", "a string").string("");
   s.description = top.get("description").string("");
   s.model = top.get("model").string("reference");
@@ -460,6 +462,39 @@ Scenario read_scenario(const Node& top) {
     if (s.plant_base == "quaternion")
       if (std::string why = plant_twin(s).second; !why.empty())
         (p.get("model").present() ? p.get("model") : p.get("base")).fail(why);
+  }
+  if (const Node pe = top.get("payload_estimator"); pe.present()) {
+    pe.require_keys({"model", "cutoff", "memory", "variance_memory", "use"});
+    PayloadEstimatorScenario& e = s.payload_estimator;
+    e.enabled = true;
+    e.model = pe.get("model").string("plant");
+    if (e.model != "plant") {
+      // ars identify's estimate, relative to the scenario file like every path in it.
+      std::filesystem::path path = e.model;
+      if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
+      try {
+        const io::Json j = io::read_json(path.string(), "identification.json of ars identify");
+        for (const auto& p : j.at("parameters"))
+          e.theta_b.push_back(p.at("estimate").get<double>());
+      } catch (const std::exception& err) {
+        pe.get("model").fail(
+            fmt::format("expected plant or an identification.json of ars "
+                        "identify, found '{}' ({})",
+                        e.model, err.what()));
+      }
+      if (static_cast<int>(e.theta_b.size()) != kernels->num_base_params)
+        pe.get("model").fail(
+            fmt::format("expected {} base parameters of model '{}', found {} in '{}'",
+                        kernels->num_base_params, s.model, e.theta_b.size(), e.model));
+    }
+    e.options.cutoff = pe.get("cutoff").at_least(e.options.cutoff, 0, true, " Hz");
+    e.options.memory = pe.get("memory").at_least(e.options.memory, 0, true, " s");
+    e.options.variance_memory =
+        pe.get("variance_memory").at_least(e.options.variance_memory, 0, true, " s");
+    e.use = pe.get("use").boolean(false);
+    if (kernels->base_kind != ARS_BASE_EULER_ZYX || !kernels->base_regressor)
+      pe.fail(fmt::format("expected a model with Euler angles and a base regressor, found '{}'",
+                          s.model));
   }
   if (const Node f = top.get("flip"); f.present()) {
     f.require_keys({"start", "duration", "thrust", "turns", "recovery", "attitude_kp",

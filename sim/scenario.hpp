@@ -5,6 +5,7 @@
 
 #include "io/error.hpp"
 #include "runtime/gains.hpp"
+#include "runtime/payload_estimator.hpp"
 #include "runtime/visual_servo.hpp"
 #include "sim/camera.hpp"
 #include "sim/sensors.hpp"
@@ -109,6 +110,20 @@ struct FlipManoeuvre {
   bool active(double t) const { return enabled && t >= start && t < end(); }
 };
 
+/// The payload estimator (scenario key `payload_estimator:`): the grasped mass online
+/// (runtime/payload_estimator.hpp), logged as payload_est; with `use`, the controller's model
+/// takes the estimate as its payload mass at every control step.
+struct PayloadEstimatorScenario {
+  bool enabled = false;
+  /// "plant": the payload-free base parameters of the plant's description (a perfect
+  /// identification); otherwise the path of an `ars identify` identification.json (relative
+  /// to the scenario file), whose estimates are used.
+  std::string model = "plant";
+  std::vector<double> theta_b;  ///< the identification's estimates (model != "plant")
+  runtime::PayloadEstimatorOptions options;
+  bool use = false;
+};
+
 /// One run.
 struct Scenario {
   std::string file;         ///< where it was read from ("" when built in code)
@@ -141,6 +156,7 @@ struct Scenario {
   bool integral = true;  ///< false: every integral gain zeroed (the alpha = 0 comparison)
   VisualServoScenario visual_servo;
   FlipManoeuvre flip;
+  PayloadEstimatorScenario payload_estimator;
 
   /// Seeds of the noise and the model error, derived from `seed`.
   std::uint64_t noise_seed() const;

@@ -86,6 +86,20 @@ Simulation::Simulation(const Scenario& scenario, const std::string& log_dir)
     servo_.emplace(kernels_, v.options);
     camera_.emplace(kernels_, v.target, v.camera, v.noise, scenario.camera_seed());
   }
+  if (scenario.payload_estimator.enabled) {
+    // The estimator's payload-free model: the plant's description, or ars identify's estimate.
+    const PayloadEstimatorScenario& e = scenario.payload_estimator;
+    Eigen::VectorXd theta_b(kernels_->num_base_params);
+    if (e.model == "plant") {
+      Eigen::VectorXd theta = theta_true0_;
+      theta(kernels_->params.payload_mass) = 0;
+      kernels_->base_parameters(theta.data(), theta_b.data());
+    } else {
+      theta_b = Eigen::Map<const Eigen::VectorXd>(e.theta_b.data(),
+                                                  static_cast<Eigen::Index>(e.theta_b.size()));
+    }
+    estimator_.emplace(kernels_, theta_b, e.options, dt_);
+  }
   point_errors_.setZero(kernels_->num_points);
   part_S_.setZero(3, kernels_->num_points);
   // Initial state: at rest at the scenario's pose.
@@ -312,7 +326,12 @@ bool Simulation::step() {
       flip_done_ = true;
       controller_.reset(measurement_);
     }
+    // With payload_estimator.use, the controller's model carries the estimate so far.
+    if (estimator_ && scenario_.payload_estimator.use)
+      controller_.set_payload_mass(std::max(0.0, estimator_->mass()));
     u_applied = &controller_.step(measurement_, reference_);
+    // The estimator reads what the controller reads and the input it is about to apply.
+    if (estimator_) estimator_->update(measurement_, *u_applied);
   }
   odometry_ += dt_ * measurement_.v_W;
   const runtime::ControllerState& cs = flipping ? flip_state_ : controller_.state();
@@ -351,6 +370,7 @@ bool Simulation::step() {
     row.q_WB = q_WB;
     row.measurement = &measurement_, row.reference = &reference_, row.controller = &cs;
     row.payload = plant_.theta()(kernels_->params.payload_mass);
+    row.payload_estimate = estimator_ ? estimator_->mass() : 0;
     row.servo = servo_ ? &servo_->state() : nullptr;
     row.point_errors = &point_errors_;
     row.kernels = kernels_;

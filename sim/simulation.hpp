@@ -5,6 +5,7 @@
 #pragma once
 
 #include "runtime/backstepping.hpp"
+#include "runtime/payload_estimator.hpp"
 #include "runtime/visual_servo.hpp"
 #include "sim/camera.hpp"
 #include "sim/log_file.hpp"
@@ -108,6 +109,10 @@ class Simulation {
   /// The visual servo and the camera (scenarios with visual_servo; nullptr otherwise).
   const runtime::VisualServo* servo() const { return servo_ ? &*servo_ : nullptr; }
   const Camera* camera() const { return camera_ ? &*camera_ : nullptr; }
+  /// The payload estimator (scenarios with payload_estimator; nullptr otherwise).
+  const runtime::PayloadEstimator* payload_estimator() const {
+    return estimator_ ? &*estimator_ : nullptr;
+  }
   /// The true 3D distance between each part point and its target point (m), now.
   const Eigen::VectorXd& point_errors() const { return point_errors_; }
 
@@ -139,6 +144,7 @@ class Simulation {
   std::vector<bool> event_done_;
   std::optional<runtime::VisualServo> servo_;
   std::optional<Camera> camera_;
+  std::optional<runtime::PayloadEstimator> estimator_;
   Eigen::VectorXd point_errors_;
   Eigen::Vector3d odometry_ = Eigen::Vector3d::Zero();  // integral of the measured velocity
   Eigen::Vector3d hold_phi_ = Eigen::Vector3d::Zero();  // the measured attitude at t = 0

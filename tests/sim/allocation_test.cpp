@@ -93,6 +93,31 @@ TEST_CASE("the loop writing log.csv as it goes (20 blocks of rows to disk) alloc
   CHECK(bad == 0);
 }
 
+TEST_CASE(
+    "the loop with the payload estimator, its estimate used by the controller, allocates "
+    "nothing",
+    "[simulation][allocation][payload_estimator]") {
+  ars::sim::Scenario s = ars::sim::testing::moving(5);
+  s.noise.velocity = 0.05;
+  s.noise.angular_velocity = 0.08;
+  s.noise.attitude = 0.03;
+  s.model_error = 0.3;
+  s.events.push_back({1.0, 0.15});
+  s.payload_estimator.enabled = true;
+  s.payload_estimator.use = true;
+  ars::sim::Simulation sim(s);
+  REQUIRE(sim.step());
+  allocations = 0;
+  counting = true;
+  long steps = 0;
+  while (sim.step()) ++steps;
+  counting = false;
+  CHECK(steps > 4990);
+  CHECK(allocations == 0);
+  REQUIRE(sim.payload_estimator() != nullptr);
+  CHECK(std::abs(sim.payload_estimator()->mass() - 0.15) < 0.05);
+}
+
 TEST_CASE("the visual-servo loop (camera frames, servo updates, 1 kHz control) allocates nothing",
           "[simulation][allocation][visual_servo]") {
   for (bool fast : {false, true}) {
