@@ -25,6 +25,10 @@ const std::vector<ReportFigure> kServoFigures = {
     {"joints.png", "joint angles against their limits"},
 };
 
+// The physical limits (sim/physical_limits.hpp) as REPORT.md states them, one run's or a
+// campaign's.
+std::string limits_text(const ExperimentResult& r);
+
 std::string reached(const ExperimentResult& r) {
   const campaign::Result& c = *r.campaign;
   return fmt::format("{} of {} reach the target ({:.0f}%)", c.passed, c.runs.size(), 100 * c.share);
@@ -106,10 +110,24 @@ const std::vector<Experiment>& experiments() {
                               r.campaign->wall_seconds);
          }}},
        "## Robustness campaign\n\n"
-       "Fig. 5 over seeds 1..N of noise and model error, with the paper's gains and the joint "
-       "position anchor; then under the paper's law (no anchor); then that with the joints' "
-       "integral gain alpha_r raised from 10 to 100 (docs/visual-servo.md explains why).\n\n",
+       "Fig. 5 over seeds 1..N of noise and model error (30% dynamic, and the scenario's "
+       "kinematic error: camera mounting and joint zeros), with the paper's gains and the joint "
+       "position anchor; then with the dynamic error alone; then under the paper's law (no "
+       "anchor); then that with the joints' integral gain alpha_r raised from 10 to 100 "
+       "(docs/visual-servo.md explains why).\n\n",
        {{"campaign.png", "per-seed RMS 3D error, the paper's gains with the anchor"}}},
+      {"campaign_dynamic_error",
+       "fig5_visual_servo_robust.yaml",
+       [](Scenario& s) { s.kinematic_error = KinematicError{}; },
+       true,
+       [](S, int) {
+         return std::string(
+             "The same campaign with the dynamic model error alone (the controllers' camera "
+             "mounting and joint zeros exact)");
+       },
+       {{"(not in the paper)", reached}},
+       nullptr,
+       {{"campaign.png", "per-seed RMS 3D error, dynamic model error only"}}},
       {"campaign_paper_law",
        "fig5_visual_servo_robust.yaml",
        [](Scenario& s) { s.visual_servo.options.position_anchor = 0; },
@@ -169,6 +187,57 @@ const std::vector<Experiment>& experiments() {
        {{"(not in the paper)", reached}},
        nullptr,
        {{"campaign.png", "per-seed RMS 3D error, the paper's law exactly"}}},
+      // The reference experiments again with the physical limits on (joint stops, effort and
+      // velocity limits, rotor saturation): REPORT.md's "Physical limits" section sets each
+      // beside its unlimited run (limits_variant_of).
+      {"fig2_limits",
+       "fig2_velocity_ideal.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 2, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"fig3_limits",
+       "fig3_velocity_robust.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 3, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"fig3_no_integral_limits",
+       "fig3_velocity_robust.yaml",
+       [](Scenario& s) { s.integral = false, s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 3 with alpha = 0, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"fig4_limits",
+       "fig4_visual_servo_ideal.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 4, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"fig5_limits",
+       "fig5_visual_servo_robust.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       false,
+       [](S, int) { return std::string("Fig. 5, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
+      {"campaign_limits",
+       "fig5_visual_servo_robust.yaml",
+       [](Scenario& s) { s.physical.enforce = true; },
+       true,
+       [](S, int) { return std::string("Fig. 5 campaign, limits on"); },
+       {{"(limits)", limits_text}},
+       nullptr,
+       {}},
   };
   return list;
 }
@@ -211,6 +280,115 @@ namespace {
 
 const char* mark(bool ok) { return ok ? "met" : "**not met**"; }
 
+// The joints and rotors against their limits in one run.
+std::string run_limits_text(const LimitsMetrics& l) {
+  std::string joints;
+  for (const JointLimitMetrics& j : l.joints) {
+    std::string parts;
+    auto add = [&](const std::string& p) { parts += (parts.empty() ? "" : ", ") + p; };
+    if (j.beyond_position_s > 0)
+      add(fmt::format("beyond its position limit {:.2f} s (by up to {:.1f} deg)",
+                      j.beyond_position_s, j.max_beyond_rad * 180 / 3.141592653589793));
+    if (j.beyond_velocity_s > 0)
+      add(fmt::format("|q_dot| up to {:.2f}x its limit", j.peak_rate_ratio));
+    if (j.at_effort_s > 0) add(fmt::format("at its effort limit {:.2f} s", j.at_effort_s));
+    if (!parts.empty())
+      joints += fmt::format("{}{}: {}", joints.empty() ? "" : "; ", j.name, parts);
+  }
+  std::string rotors;
+  for (size_t i = 0; i < l.rotors.size(); ++i)
+    if (l.rotors[i].saturated_s > 0)
+      rotors += fmt::format("{}rotor {} {:.3g} s", rotors.empty() ? "" : ", ", i + 1,
+                            l.rotors[i].saturated_s);
+  return fmt::format("{}; rotors ({}, {:g} N each) {}{}",
+                     joints.empty() ? "joints within every limit" : joints, l.layout, l.max_thrust,
+                     rotors.empty() ? "never saturated" : "saturated: " + rotors,
+                     l.enforced ? fmt::format(" (limits applied; {} stop impacts)", l.stop_impacts)
+                                : std::string(" (not applied)"));
+}
+
+std::string campaign_limits_text(const campaign::Result& c) {
+  size_t violated = 0, saturated = 0, at_effort = 0;
+  for (size_t k = 0; k < c.runs.size(); ++k) {
+    violated += c.value(k, "limits_violated") > 0 ? 1 : 0;
+    saturated += c.value(k, "rotors_saturated_s") > 0 ? 1 : 0;
+    bool effort = false;
+    for (const std::string& m : c.metrics)
+      if (m.size() > 12 && m.compare(m.size() - 12, 12, "_at_effort_s") == 0)
+        effort = effort || c.value(k, m) > 0;
+    at_effort += effort ? 1 : 0;
+  }
+  return fmt::format(
+      "{} of {} reach the target; {} take a joint beyond its position or velocity limit, {} "
+      "saturate a rotor, {} reach a joint's effort limit",
+      c.passed, c.runs.size(), violated, saturated, at_effort);
+}
+
+// "fig2" for "fig2_limits"; "" for an experiment that is not a limits variant.
+std::string limits_variant_of(const Experiment& e) {
+  const std::string name = e.name, suffix = "_limits";
+  if (name.size() <= suffix.size() ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return "";
+  return name.substr(0, name.size() - suffix.size());
+}
+
+// REPORT.md's "Physical limits" section: each experiment with a limits variant, its criteria
+// and its limits without and with the limits applied.
+std::string limits_markdown(const std::vector<ExperimentResult>& results) {
+  std::string md;
+  for (const ExperimentResult& lim : results) {
+    const std::string base = limits_variant_of(*lim.experiment);
+    if (base.empty()) continue;
+    const ExperimentResult* unlimited = nullptr;
+    for (const ExperimentResult& r : results)
+      if (r.experiment->name == base) unlimited = &r;
+    if (!unlimited) continue;
+    if (md.empty())
+      md +=
+          "\n## Physical limits\n\n"
+          "Each experiment again with the physical limits applied (`physical_limits: {enforce: "
+          "true}`: the joints' stops, velocity and effort limits from the description, the "
+          "thrust and body torques through the rotors of a quadrotor X, each saturated; "
+          "docs/closed-loop.md, \"Physical limits\"), beside the run without them. The "
+          "limits are measured in both.\n\n"
+          "| experiment | | without the limits | with the limits |\n|---|---|---|---|\n";
+    const int seeds = unlimited->campaign ? static_cast<int>(unlimited->campaign->runs.size()) : 0;
+    std::string first =
+        fmt::format("{} (`{}/`, `{}/`)", unlimited->experiment->title(unlimited->scenario, seeds),
+                    base, lim.experiment->name);
+    auto row = [&](const std::string& what, const std::string& a, const std::string& b) {
+      md += fmt::format("| {} | {} | {} | {} |\n", first, what, a, b);
+      first.clear();
+    };
+    if (unlimited->run && lim.run) {
+      for (const Criterion& c : criteria())
+        if (c.report && base == c.experiment) {
+          const Verdict a = c.judge(unlimited->scenario, unlimited->run->summary);
+          const Verdict b = c.judge(lim.scenario, lim.run->summary);
+          row(c.id, fmt::format("{}: {}", mark(a.met), a.measured),
+              fmt::format("{}: {}", mark(b.met), b.measured));
+        }
+      row("limits", run_limits_text(unlimited->run->summary.limits),
+          run_limits_text(lim.run->summary.limits));
+      if (lim.run->outcome.diverged) row("outcome", "", lim.run->outcome.message);
+    } else if (unlimited->campaign && lim.campaign) {
+      row("limits", campaign_limits_text(*unlimited->campaign),
+          campaign_limits_text(*lim.campaign));
+    }
+  }
+  return md;
+}
+
+}  // namespace
+
+namespace {
+
+std::string limits_text(const ExperimentResult& r) {
+  if (r.campaign) return campaign_limits_text(*r.campaign);
+  return run_limits_text(r.run->summary.limits);
+}
+
 // The deviations active in a run, each linked to its justification (REPORT.md is one folder
 // below the repository's root).
 std::string deviation_cell(const Scenario& s) {
@@ -239,6 +417,7 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
       "paper |\n|---|---|---|---|---|\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
+    if (!limits_variant_of(e).empty()) continue;  // in the "Physical limits" section
     const int seeds = r.campaign ? static_cast<int>(r.campaign->runs.size()) : 0;
     if (e.group) md += fmt::format("| **{}** | | | | |\n", e.group);
     std::string first = fmt::format("{} (`{}/`)", e.title(r.scenario, seeds), e.name);
@@ -261,7 +440,9 @@ std::string report_markdown(const std::vector<ExperimentResult>& results) {
       "\nThe criteria in parentheses are the project's reading of the paper's figures "
       "(sim/criteria.cpp, docs/closed-loop.md, docs/visual-servo.md); the paper gives curves, "
       "not numbers. The last column lists what ran differently from the paper in that row's run "
-      "(sim/deviations.cpp), each linked to its justification.\n\n";
+      "(sim/deviations.cpp), each linked to its justification.\n";
+  md += limits_markdown(results);
+  md += "\n";
   for (const ExperimentResult& r : results) {
     const Experiment& e = *r.experiment;
     if (e.heading) md += e.heading;

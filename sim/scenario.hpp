@@ -8,6 +8,7 @@
 #include "runtime/payload_estimator.hpp"
 #include "runtime/visual_servo.hpp"
 #include "sim/camera.hpp"
+#include "sim/physical_limits.hpp"
 #include "sim/sensors.hpp"
 
 #include <Eigen/Core>
@@ -58,6 +59,32 @@ struct DivergenceLimits {
   double max_angular_rate = 20;  ///< |omega_B|, rad/s
   double max_joint_rate = 30;    ///< |q_dot_i|, rad/s
   double max_distance = 1000;    ///< |p_W| from the start, m
+};
+
+/// Kinematic model error (scenario key `model_error.kinematic`): where the controller's and the
+/// servo's model of the arm and the camera differ from the plant's. The generated kinematics
+/// have the link lengths compiled in (theta holds inertial parameters, the payload and gravity
+/// only), so what can differ is what the controllers add to the kernels: the camera mounting
+/// they use (an offset from the description's, runtime::VisualServoOptions) and the joints'
+/// zero positions (the controllers read q + joint_offsets where the plant is at q).
+struct KinematicError {
+  Eigen::Vector3d camera_position = Eigen::Vector3d::Zero();  ///< m, body frame
+  Eigen::Vector3d camera_rpy = Eigen::Vector3d::Zero();       ///< rad, about the camera's axes
+  Eigen::VectorXd joint_offsets;                              ///< rad, n (empty: none)
+  bool any() const {
+    return !camera_position.isZero(0) || !camera_rpy.isZero(0) ||
+           (joint_offsets.size() > 0 && !joint_offsets.isZero(0));
+  }
+};
+
+/// The physical limits (scenario key `physical_limits:`, sim/physical_limits.hpp). Every run's
+/// summary reports the joints against the description's limits and the rotor thrusts the
+/// commands demand of `rotors`; with `enforce` the plant also applies them: the joint stops,
+/// the joints' effort and velocity limits, the rotors' saturation. Off by default (the paper's
+/// set-up).
+struct PhysicalLimitsScenario {
+  bool enforce = false;
+  RotorLayout rotors = named_rotor_layout("quad_x");
 };
 
 /// How summary.json measures the run.
@@ -136,7 +163,11 @@ struct Scenario {
   /// itself). A scenario file that does not say it gets the quaternion plant when its model's
   /// twin is known, else the Euler plant (load_scenario()).
   std::string plant_base = "quaternion";
-  std::string plant_model;     ///< the quaternion twin (default: model + "_quat")
+  std::string plant_model;  ///< the quaternion twin (default: model + "_quat")
+  /// The shared library plant_model was loaded from (`plant: {model_library: PATH}`; "" built
+  /// in or the scenario's own): a plant with other link lengths, joint axes or part points
+  /// than the controllers' model, the kinematic errors the kernels compile in.
+  std::string plant_model_library;
   double duration = 50;        ///< s
   std::uint64_t seed = 1;      ///< the seed every stream derives from
   double control_rate = 1000;  ///< Hz (controller and sensors)
@@ -150,8 +181,10 @@ struct Scenario {
   References references;
   SensorNoise noise;
   double model_error = 0;  ///< fraction (0.3 = 30%)
+  KinematicError kinematic_error;
   std::vector<PayloadEvent> events;
   DivergenceLimits limits;
+  PhysicalLimitsScenario physical;
   MetricsOptions metrics;
   bool integral = true;  ///< false: every integral gain zeroed (the alpha = 0 comparison)
   VisualServoScenario visual_servo;

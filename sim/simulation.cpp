@@ -1,5 +1,6 @@
 #include "sim/simulation.hpp"
 
+#include "runtime/geometry.hpp"
 #include "sim/output.hpp"
 
 #include <fmt/format.h>
@@ -60,6 +61,8 @@ runtime::BacksteppingController Simulation::make_controller(const Scenario& s,
   // The camera {Rs} in the body from the model, the same R_BS the visual servo uses.
   Eigen::Vector3d p_BS;
   runtime::camera_in_body(kernels, p_BS, options.R_BS);
+  const Eigen::Vector3d& o = s.kinematic_error.camera_rpy;  // the controller's mounting
+  options.R_BS = options.R_BS * runtime::rotation_zyx(o(0), o(1), o(2));
   runtime::Gains gains = s.integral ? s.gains : s.gains.without_integral();
   return runtime::BacksteppingController(runtime::Model(kernels, theta), gains, options);
 }
@@ -83,8 +86,17 @@ Simulation::Simulation(const Scenario& scenario, const std::string& log_dir)
   if (scenario.visual_servo.enabled) {
     const VisualServoScenario& v = scenario.visual_servo;
     // The servo runs on the controller's side: it sees the camera and the sensors only.
-    servo_.emplace(kernels_, v.options);
-    camera_.emplace(kernels_, v.target, v.camera, v.noise, scenario.camera_seed());
+    runtime::VisualServoOptions options = v.options;  // with the kinematic model error
+    options.camera_position_offset = scenario.kinematic_error.camera_position;
+    options.camera_rpy_offset = scenario.kinematic_error.camera_rpy;
+    servo_.emplace(kernels_, options);
+    camera_.emplace(plant_.integrated(), v.target, v.camera, v.noise, scenario.camera_seed());
+  }
+  if (scenario.physical.enforce) {
+    // The actuators on the commands, the joint stops in the plant (sim/physical_limits.hpp).
+    actuators_.emplace(kernels_, scenario.physical.rotors);
+    plant_.set_joint_stops(actuators_->joints().lower, actuators_->joints().upper,
+                           actuators_->joints().velocity);
   }
   if (scenario.payload_estimator.enabled) {
     // The estimator's payload-free model: the plant's description, or ars identify's estimate.
@@ -109,6 +121,7 @@ Simulation::Simulation(const Scenario& scenario, const std::string& log_dir)
   xi.tail(n_) = scenario.q0;
   plant_.set_state(xi, xi_dot);
   sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
+  offset_joints();
   controller_.reset(measurement_);
   if (scenario.flip.enabled) {
     // The flip's scales from the integrated model at the start: the pitch inertia about the
@@ -186,7 +199,8 @@ void Simulation::finish_log() {
 }
 
 void Simulation::define_columns() {
-  log_ = Log(LogDims{n_, kernels_->num_points, servo_.has_value()});
+  log_ = Log(LogDims{n_, kernels_->num_points, servo_.has_value(),
+                     actuators_ ? scenario_.physical.rotors.rotors() : 0});
   // The tracked channels: each reference column and its true value, found by name.
   const LogGroup &v_ref = log_.group("v_ref"), &v = log_.group("v");
   const LogGroup &qdot_ref = log_.group("qdot_ref"), &qdot = log_.group("qdot");
@@ -244,14 +258,20 @@ bool Simulation::check_divergence(double t, const Eigen::VectorXd& u_bar,
   return true;
 }
 
+void Simulation::offset_joints() {
+  // The controllers' joint zeros off the plant's (model_error.kinematic.joint_offsets).
+  const Eigen::VectorXd& d = scenario_.kinematic_error.joint_offsets;
+  if (d.size() == n_) measurement_.q += d;
+}
+
 void Simulation::update_point_errors() {
   if (!camera_) return;
   // The part's true points in W, from the camera frame: p_W = p_WS + R_WS p_S.
   Eigen::Vector3d p_WS;
   Eigen::Matrix3d R_WS;
-  const Eigen::VectorXd& xi = plant_.xi();
-  kernels_->camera_pose(xi.data(), p_WS.data(), R_WS.data());
-  kernels_->part_points_camera(xi.data(), part_S_.data());
+  const Eigen::VectorXd& x = true_configuration();
+  plant_.integrated()->camera_pose(x.data(), p_WS.data(), R_WS.data());
+  plant_.integrated()->part_points_camera(x.data(), part_S_.data());
   for (Eigen::Index i = 0; i < part_S_.cols(); ++i)
     point_errors_(i) = (p_WS + R_WS * part_S_.col(i) - camera_->target().col(i)).norm();
 }
@@ -280,6 +300,7 @@ bool Simulation::step() {
 
   // Sensors (1 kHz).
   sensors_.sample(plant_.xi(), plant_.xi_dot(), measurement_);
+  offset_joints();
 
   // Camera clock: the high-level references update at the camera rate and are held.
   const bool warming_up = servo_ && t < scenario_.visual_servo.warmup - 0.5 * dt_;
@@ -296,7 +317,7 @@ bool Simulation::step() {
   } else if (k_ % camera_every_ == 0 || (servo_ && !servo_started_)) {
     if (servo_) {
       servo_started_ = true;
-      const CameraFrame& frame = camera_->capture(plant_.xi());
+      const CameraFrame& frame = camera_->capture(true_configuration());
       reference_ = servo_->update(frame.measured, measurement_);
     } else {
       const References& r = scenario_.references;
@@ -330,8 +351,10 @@ bool Simulation::step() {
     if (estimator_ && scenario_.payload_estimator.use)
       controller_.set_payload_mass(std::max(0.0, estimator_->mass()));
     u_applied = &controller_.step(measurement_, reference_);
-    // The estimator reads what the controller reads and the input it is about to apply.
+    // The estimator reads what the controller reads and the input it commands.
     if (estimator_) estimator_->update(measurement_, *u_applied);
+    // What the rotors and the joints' actuators can give of it.
+    if (actuators_) u_applied = &actuators_->apply(*u_applied, plant_.xi(), plant_.xi_dot());
   }
   odometry_ += dt_ * measurement_.v_W;
   const runtime::ControllerState& cs = flipping ? flip_state_ : controller_.state();
@@ -374,6 +397,8 @@ bool Simulation::step() {
     row.servo = servo_ ? &servo_->state() : nullptr;
     row.point_errors = &point_errors_;
     row.kernels = kernels_;
+    if (actuators_)
+      row.u_applied = &actuators_->applied(), row.rotor_thrust = &actuators_->rotor_thrust();
     log_.append(row);
     if (log_file_ && log_.rows() - log_file_->rows_written() >= kLogBlockRows &&
         !log_file_->write_rows(log_)) {

@@ -11,6 +11,7 @@
 #include "sim/log_file.hpp"
 #include "sim/log_schema.hpp"
 #include "sim/model_error.hpp"
+#include "sim/physical_limits.hpp"
 #include "sim/plant.hpp"
 #include "sim/scenario.hpp"
 #include "sim/sensors.hpp"
@@ -113,6 +114,8 @@ class Simulation {
   const runtime::PayloadEstimator* payload_estimator() const {
     return estimator_ ? &*estimator_ : nullptr;
   }
+  /// The actuators' limits (scenarios with physical_limits.enforce; nullptr otherwise).
+  const Actuators* actuators() const { return actuators_ ? &*actuators_ : nullptr; }
   /// The true 3D distance between each part point and its target point (m), now.
   const Eigen::VectorXd& point_errors() const { return point_errors_; }
 
@@ -127,6 +130,13 @@ class Simulation {
                         bool flipping);
   void flip_inputs(double t);  // the manoeuvre's inputs at t into flip_u_
   void update_point_errors();
+  /// The true geometry (the camera's image, the part's points) comes from the kernels the
+  /// plant integrates, on their configuration: a plant from another description (other link
+  /// lengths, plant.model_library) moves the real part where the controllers' model does not.
+  const Eigen::VectorXd& true_configuration() const {
+    return plant_.integrated() != kernels_ ? plant_.state_xi() : plant_.xi();
+  }
+  void offset_joints();  // the kinematic error's joint offsets on measurement_.q
 
   Scenario scenario_;
   const ars_kernels* kernels_;
@@ -145,6 +155,7 @@ class Simulation {
   std::optional<runtime::VisualServo> servo_;
   std::optional<Camera> camera_;
   std::optional<runtime::PayloadEstimator> estimator_;
+  std::optional<Actuators> actuators_;
   Eigen::VectorXd point_errors_;
   Eigen::Vector3d odometry_ = Eigen::Vector3d::Zero();  // integral of the measured velocity
   Eigen::Vector3d hold_phi_ = Eigen::Vector3d::Zero();  // the measured attitude at t = 0

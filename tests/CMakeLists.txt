@@ -33,9 +33,11 @@ endif()
 ars_add_model(z1_quad DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml FLOAT MODULE
               DEPENDS ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
 
-# The 7-joint arm of one whole-system URDF, for the derivative and regressor kernels' tests.
+# The 7-joint arm of one whole-system URDF, for the derivative and regressor kernels' tests;
+# its split forward-dynamics derivatives' parts in two more translation units (the tests hold
+# them to numeric derivatives).
 ars_add_model(seven_joint_arm DESCRIPTION ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.yaml
-              DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.urdf)
+              TRANSLATION_UNITS 3 DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/generator/data/seven_joint_arm.urdf)
 # The Z1 model on the quaternion base (models/z1_quad_quat.yaml extends z1_quad.yaml).
 ars_add_model(z1_quad_quat DESCRIPTION ${PROJECT_SOURCE_DIR}/models/z1_quad_quat.yaml
               DEPENDS ${PROJECT_SOURCE_DIR}/models/z1_quad.yaml ${ARS_SHARED_DIR}/models/unitree_z1.urdf)
@@ -59,9 +61,14 @@ ars_add_test_suite(ars_identify_tests identify LIBS ars::identify ars::sim ars::
 ars_add_test_suite(ars_tune_tests tune LIBS ars::tune ars::campaign ars::model_reference)
 # The one reader and every format through it: description, scenario, gains file, job.
 ars_add_test_suite(ars_io_tests io LIBS ars::io ars::generator ars::tune ars::model_reference)
-add_dependencies(ars_sim_tests ars ars-tune ars_model_z1_quad_module)  # the CLI tests run build/bin/ars
+# A plant with 2% longer links than the reference (the link-length model error).
+ars_add_model(reference_long_quat DESCRIPTION ${CMAKE_CURRENT_SOURCE_DIR}/sim/data/reference_long_quat.yaml
+              MODULE)
+set_target_properties(ars_model_reference_long_quat PROPERTIES EXCLUDE_FROM_ALL ON)  # module only
+add_dependencies(ars_sim_tests ars ars-tune ars_model_z1_quad_module ars_model_reference_long_quat_module)  # the CLI tests run build/bin/ars
 target_compile_definitions(ars_sim_tests PRIVATE  # a user's model, loaded by a scenario
-  ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>" ARS_CC="${CMAKE_C_COMPILER}")
+  ARS_Z1_QUAD_MODULE="$<TARGET_FILE:ars_model_z1_quad_module>" ARS_CC="${CMAKE_C_COMPILER}"
+  ARS_REFERENCE_LONG_QUAT_MODULE="$<TARGET_FILE:ars_model_reference_long_quat_module>")
 ars_add_test_suite(ars_campaign_tests campaign LIBS ars::campaign ars::model_reference)
 add_dependencies(ars_campaign_tests ars)  # the command-line tests run build/bin/ars
 target_compile_definitions(ars_campaign_tests PRIVATE ARS_MPIEXEC="${ARS_MPIEXEC}")

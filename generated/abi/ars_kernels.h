@@ -144,6 +144,9 @@ typedef struct ars_kernels {
   /* theta_b, the base (identifiable) parameters: each a linear combination of theta, as NAME.json's base_parameters name them.
      theta_b: num_base_params x 1 */
   void (*base_parameters)(const double* theta, double* theta_b);
+  /* The joints' effort limits in N m (the largest |torque| each actuator gives; 0 where the description gives none).
+     effort: num_joints x 1 */
+  void (*joint_efforts)(double* effort);
 } ars_kernels;
 
 typedef struct ars_kernels_f {
@@ -185,6 +188,7 @@ typedef struct ars_kernels_f {
   void (*regressor)(const float* theta, const float* xi, const float* xi_dot, const float* xi_ddot, float* Y);
   void (*base_regressor)(const float* theta, const float* xi, const float* xi_dot, const float* xi_ddot, float* Y_b);
   void (*base_parameters)(const float* theta, float* theta_b);
+  void (*joint_efforts)(float* effort);
 } ars_kernels_f;
 
 /* The kernels' field names in table order, for code that visits every kernel:
@@ -213,7 +217,8 @@ typedef struct ars_kernels_f {
   X(step_derivatives) \
   X(regressor) \
   X(base_regressor) \
-  X(base_parameters)
+  X(base_parameters) \
+  X(joint_efforts)
 
 /* The index in theta of body `body`'s `field` (ARS_BODY_*). */
 static inline int ars_body_parameter(const ars_parameter_layout* p, int body, int field) {

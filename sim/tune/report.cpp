@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -44,6 +46,135 @@ std::string vec_text(const Eigen::VectorXd& v, int digits = 3) {
   std::string s;
   for (Eigen::Index i = 0; i < v.size(); ++i)
     s += fmt::format("{}{:.{}f}", i ? ", " : "", v(i), digits);
+  return s;
+}
+
+std::string error_text(const std::vector<sim::BodyError>& e) {
+  std::string s;
+  for (size_t b = 0; b < e.size(); ++b)
+    s += fmt::format("{}{:+.0f}/{:+.0f}/{:+.0f}", b ? " " : "", 100 * (e[b].mass - 1),
+                     100 * (e[b].com - 1), 100 * (e[b].inertia - 1));
+  return s;
+}
+
+std::string inner_section(const JobResult& r) {
+  const InnerStability& in = r.inner;
+  if (in.cases.empty()) return {};
+  std::string s = "## The inner loop at the control rate\n\n";
+  s += fmt::format(
+      "Spectral radius rho of the sampled map of the attitude-rate and joint-rate loops of (27) "
+      "at dt = {:g} s, with the true-to-model gain M = G^-1 S_t^-1 S_m G scaled by 1 + {:.3g} "
+      "(gain margin); each case below is a constraint rho <= 1. Cases: {}.\n\n",
+      in.dt, in.margin, in.sampling);
+  s += "| case | found with | q (rad) | payload (kg) | model error per body, % (mass/com/inertia) "
+       "| largest eig(M) | rho, start | rho, tuned |\n|---|---|---|---|---|---|---|---|\n";
+  for (size_t c = 0; c < in.cases.size(); ++c) {
+    const InnerCase& k = in.cases[c];
+    const Eigen::VectorXcd ev = k.M.eigenvalues();
+    double top = 0;
+    for (Eigen::Index i = 0; i < ev.size(); ++i) top = std::max(top, ev(i).real());
+    InnerStability one = in;
+    one.cases = {k};
+    s += fmt::format("| {} | {} | {} | {:.3g} | {} | {:.4f} | {:.6f} | {:.6f} |\n", c + 1, k.probe,
+                     vec_text(k.q), k.payload, error_text(k.error), top,
+                     one.worst(r.job.start.inner), one.worst(r.tuning.gains.inner));
+  }
+  s += fmt::format(
+      "\nLargest rho: start {:.6f}, tuned {:.6f}; the tuned gains hold rho <= 1 on every case: "
+      "**{}**.\n\n",
+      in.worst(r.job.start.inner), in.worst(r.tuning.gains.inner), r.inner_holds ? "yes" : "NO");
+  return s;
+}
+
+std::string validation_section(const JobResult& r) {
+  const ValidationResult& v = r.validation;
+  if (v.rows.empty()) return {};
+  const ValidationOptions& o = r.job.validation;
+  std::string s = "## Validation on fresh seeds\n\n";
+  s += fmt::format(
+      "{} seeds ({}..{}), none used in training or held out, per scenario and condition, at the "
+      "scenarios' full duration, the start and the tuned gains on the same seeds (the campaign "
+      "engine; {} simulations, {:.1f} s). A failure is a run that diverged (the simulator's "
+      "divergence limits). J as above, over the runs that did not fail.\n\n",
+      o.seeds.size(), o.seeds.front(), o.seeds.back(), v.simulations, v.wall);
+  s += "| condition | failures, start | failures, tuned | median J, start | median J, tuned | "
+       "median change | 90% J, start | 90% J, tuned | worst J, start | worst J, tuned |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
+  bool nominal_ok = true, failures_ok = true, median_ok = true;
+  for (size_t i = 0; i < v.rows.size(); ++i) {
+    const ValidationRow& w = v.rows[i];
+    s += fmt::format(
+        "| {} | {} / {} | {} / {} | {:.4e} | {:.4e} | {} | {:.4e} | {:.4e} | {:.4e} | "
+        "{:.4e} |\n",
+        cell(w.condition), w.start.failures, w.start.runs, w.tuned.failures, w.tuned.runs,
+        w.start.median, w.tuned.median, pct(w.tuned.median / w.start.median - 1), w.start.p90,
+        w.tuned.p90, w.start.worst, w.tuned.worst);
+    if (i == 0) nominal_ok = w.tuned.failures == 0;
+    if (i > 0) failures_ok = failures_ok && w.tuned.failures <= w.start.failures;
+    median_ok = median_ok && w.tuned.median <= 0.5 * w.start.median;
+  }
+  s += fmt::format(
+      "\nTargets: no failure of the tuned gains at the nominal conditions: **{}**; at every "
+      "variation no more failures than the start gains: **{}**; median J at least 50% below "
+      "the start gains' everywhere: **{}**.\n\n",
+      nominal_ok ? "met" : "NOT met", failures_ok ? "met" : "NOT met",
+      median_ok ? "met" : "NOT met");
+  for (const ValidationRow& w : v.rows)
+    if (!w.tuned.failed_seeds.empty() || !w.start.failed_seeds.empty())
+      s +=
+          fmt::format("Failed seeds, {}: start [{}], tuned [{}].\n\n", w.condition,
+                      fmt::join(w.start.failed_seeds, ", "), fmt::join(w.tuned.failed_seeds, ", "));
+  s += "![validation](validation.png)\n\n";
+  return s;
+}
+
+std::string optimiser_section(const JobResult& r) {
+  const TuningResult& t = r.tuning;
+  std::string s;
+  s += fmt::format(
+      "Final KKT error (Ipopt's NLP error at its last point): {:.3e} scaled (the objective "
+      "scaled by 1 / J(start)), {:.3e} unscaled. Ipopt's trial points: {} evaluated, {} "
+      "diverged (an evaluation error: Ipopt cuts its step back); finite-difference stencil "
+      "points: {} evaluated, {} diverged.\n\n",
+      t.kkt_error, t.kkt_error_unscaled, t.trial_points, t.trial_diverged, t.stencil_points,
+      t.stencil_diverged);
+  if (t.final_x.size() != r.job.variables.size()) return s;
+  const runtime::Gains& g1 = t.gains;
+  std::string bounds;
+  for (size_t i = 0; i < r.job.variables.size(); ++i) {
+    const GainVariable& v = r.job.variables[i];
+    const double lo = std::log(v.lower), hi = std::log(v.upper), x = t.final_x[i];
+    const double zl = i < t.z_lower.size() ? t.z_lower[i] : std::nan("");
+    const double zu = i < t.z_upper.size() ? t.z_upper[i] : std::nan("");
+    if (x - lo < 1e-3)
+      bounds += fmt::format("| {} | lower {:.6g} | {:.6g} | {:.3e} |\n", v.name(), v.lower,
+                            std::exp(x), zl);
+    else if (hi - x < 1e-3)
+      bounds += fmt::format("| {} | upper {:.6g} | {:.6g} | {:.3e} |\n", v.name(), v.upper,
+                            std::exp(x), zu);
+  }
+  s += "Active variable bounds at Ipopt's final point (within 0.1% of the bound; z: Ipopt's "
+       "bound multiplier, scaled):\n\n";
+  s += bounds.empty() ? "none\n\n"
+                      : "| gain | bound | value | z |\n|---|---|---|---|\n" + bounds + "\n";
+  std::string rows;
+  for (size_t j = 0; j < t.g.size() && j < t.g_upper.size(); ++j) {
+    const double lam = j < t.lambda.size() ? t.lambda[j] : std::nan("");
+    if (t.g_upper[j] - t.g[j] < 1e-3 || std::abs(lam) > 1e-6)
+      rows += fmt::format("| {} | {:.8g} | {:.8g} | {:.3e} |\n",
+                          cell(j < t.constraint_names.size() ? t.constraint_names[j] : "?"), t.g[j],
+                          t.g_upper[j], lam);
+  }
+  s += "Active constraints at Ipopt's final point (within 1e-3 of the upper bound, or a "
+       "multiplier above 1e-6; lambda scaled):\n\n";
+  s += rows.empty()
+           ? "none\n\n"
+           : "| constraint | value | upper bound | lambda |\n|---|---|---|---|\n" + rows + "\n";
+  const bool same = gains_yaml_map(g1) ==
+                    gains_yaml_map(gains_at(r.job.variables, r.job.start, t.final_x.data()));
+  s += same ? "The result is Ipopt's final point.\n\n"
+            : "The result is not Ipopt's final point but the best evaluated point that holds every "
+              "constraint (docs/tuning.md, \"Stopping\").\n\n";
   return s;
 }
 
@@ -131,14 +262,14 @@ std::string tuned_scenario_text(const std::string& text, const std::string& file
 std::string history_csv(const JobResult& r) {
   std::string s = "iteration,cost,cost_vs_start,inf_pr,inf_du,mu,alpha_pr";
   for (const GainVariable& v : r.job.variables) s += fmt::format(",{}", v.name());
-  s += ",slack_38a,slack_38b,slack_condensed,min_slack,wall_s,cost_evaluations\n";
+  s += ",slack_38a,slack_38b,slack_condensed,min_slack,wall_s,cost_evaluations,inner_rho\n";
   for (const IterationRecord& h : r.tuning.history) {
     s += fmt::format("{},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g}", h.iteration, h.cost,
                      h.cost / r.tuning.start_cost, h.inf_pr, h.inf_du, h.mu, h.alpha_pr);
     for (const GainVariable& v : r.job.variables) s += fmt::format(",{:.9g}", v.get(h.gains));
-    s += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g},{:.3f},{}\n", h.slacks[0], h.slacks[1],
+    s += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g},{:.3f},{},{:.9g}\n", h.slacks[0], h.slacks[1],
                      h.slacks[2], *std::min_element(h.slacks.begin(), h.slacks.end()), h.wall,
-                     h.cost_evaluations);
+                     h.cost_evaluations, h.inner_rho);
   }
   return s;
 }
@@ -221,6 +352,8 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
   s += fmt::format("\nk1(k1+k2)+alpha1: start {:.5g}, tuned {:.5g} (> 0 required).\n\n",
                    gain_combination(g0.outer), gain_combination(g1.outer));
 
+  s += inner_section(r);
+
   s += "## Held-out runs (full duration)\n\n| scenario | seed | J start | J tuned | change |\n"
        "|---|---|---|---|---|\n";
   for (const HeldOutRun& h : r.held_out)
@@ -254,6 +387,8 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
       "3.11", job.ipopt.limited_memory_max_history, job.gradient.central ? "central" : "forward",
       job.gradient.step, job.gradient.threads, job.ipopt.tol, job.ipopt.acceptable_tol,
       job.ipopt.max_iter, r.tuning.status, r.tuning.iterations);
+  s += optimiser_section(r);
+  s += validation_section(r);
   s += "## Plots\n\n" + plots + "\n\n";
   s += "![cost](cost.png)\n\n![slack](slack.png)\n\n![convergence](convergence.png)\n\n"
        "![gains](gains.png)\n";
@@ -291,6 +426,25 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
   for (const GainVariable& v : r.job.variables)
     gains += fmt::format("\"{}\" {:.9g}\n", v.name(), v.get(r.tuning.gains) / v.get(r.job.start));
   sim::write_file_atomically(tmp + "/gains.dat", gains);
+  // Validation: the sorted costs per condition and gain set (an empirical distribution).
+  std::string vplot;
+  for (size_t c = 0; c < r.validation.rows.size(); ++c) {
+    const ValidationRow& w = r.validation.rows[c];
+    for (int which = 0; which < 2; ++which) {
+      const ValidationStats& st = which == 0 ? w.start : w.tuned;
+      std::string d = "# J fraction_of_runs\n";
+      for (size_t i = 0; i < st.costs.size(); ++i)
+        d += fmt::format("{:.9g} {:.6g}\n", st.costs[i],
+                         static_cast<double>(i + 1) / static_cast<double>(st.runs));
+      const std::string f = fmt::format("v{}_{}.dat", c, which);
+      sim::write_file_atomically(tmp + "/" + f, d.size() > 22 ? d : d + "nan nan\n");
+      vplot += fmt::format(
+          "{}'{}' using 1:2 with steps lw 2 dt {} lc {} title '{} ({}, {} "
+          "failed)'",
+          vplot.empty() ? "" : ", ", f, which == 0 ? 2 : 1, c + 1, w.condition,
+          which == 0 ? "start" : "tuned", st.failures);
+    }
+  }
   sim::write_file_atomically(tmp + "/history.csv",
                              fmt::format("#{}", history_csv(r)));  // header as a comment
 
@@ -326,13 +480,24 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
       std::to_string(11 + r.job.variables.size()) + " axes x1y2 lw 2 title 'smallest slack', " +
       fmt::format("{:.9g}", r.constraints.margin) +
       " axes x1y2 with lines dt 2 lc rgb 'red' title 'margin'\n";
+  if (!vplot.empty())
+    gp +=
+        "set output 'validation.png'\nunset y2tics\nunset y2label\nset ytics mirror\n"
+        "set datafile separator whitespace\nset logscale x\nunset logscale y\n"
+        "set yrange [0:1.02]\nset key bottom right\nset xlabel 'J (tracking cost)'\n"
+        "set ylabel 'fraction of runs with J <= x (failed runs never)'\n"
+        "set title 'validation on fresh seeds: cost distribution, start (dashed) vs tuned'\n"
+        "plot " +
+        vplot + "\n";
   gp += "unset output\n";
   sim::write_file_atomically(tmp + "/plots.gp", gp);
   const std::string cmd = fmt::format("cd '{}' && gnuplot plots.gp > gnuplot.log 2>&1", tmp);
   if (std::system(cmd.c_str()) != 0)
     return fmt::format("Plots skipped: gnuplot failed or is missing (see {}/gnuplot.log).", tmp);
   std::string written;
-  for (const char* f : {"cost.png", "slack.png", "gains.png", "convergence.png"}) {
+  std::vector<std::string> pngs = {"cost.png", "slack.png", "gains.png", "convergence.png"};
+  if (!vplot.empty()) pngs.push_back("validation.png");
+  for (const std::string& f : pngs) {
     std::error_code ec;
     fs::rename(tmp + "/" + f, dir + "/" + f, ec);
     if (ec) return fmt::format("Plots skipped: gnuplot wrote no {}.", f);

@@ -144,7 +144,7 @@ TEST_CASE("ars and every subcommand answer --help with their usage on stdout, ex
   // Each subcommand's own usage, with its options (the spellings the README documents).
   const std::vector<std::pair<std::string, std::vector<std::string>>> usage = {
       {"sim",
-       {"SCENARIO", "--out", "--gains", "--no-integral", "--no-plots", "--quiet",
+       {"SCENARIO", "--out", "--gains", "--no-integral", "--limits", "--no-plots", "--quiet",
         "--library-dir DIR"}},
       {"campaign", {"FILE", "--out", "--seeds", "--jobs", "--resume", "--quiet", "--library-dir"}},
       {"reproduce", {"--out", "--seeds", "--quiet"}},
@@ -174,8 +174,8 @@ TEST_CASE("a bad command line is one line naming the command and the option, exi
        "ars: expected one of sim, campaign, reproduce, tune, identify, found unknown command "
        "'simulate'; see ars --help"},
       {"sim s.yaml --out o --bogus",
-       "ars sim: expected one of --out, --gains, --no-integral, --plant-base, --no-plots, "
-       "--quiet, --library-dir, found unknown option '--bogus'; see ars sim --help"},
+       "ars sim: expected one of --out, --gains, --no-integral, --limits, --plant-base, "
+       "--no-plots, --quiet, --library-dir, found unknown option '--bogus'; see ars sim --help"},
       {"sim --out o",
        "ars sim: SCENARIO: expected FILE (required), found none; see ars sim --help"},
       {"sim s.yaml", "ars sim: --out: expected DIR (required), found none; see ars sim --help"},
@@ -268,10 +268,10 @@ TEST_CASE("summary.json is JSON with the documented keys, values from the run", 
   std::vector<std::string> keys;
   const auto ordered = nlohmann::ordered_json::parse(slurp(d / "out" / "summary.json"));
   for (const auto& [k, v] : ordered.items()) keys.push_back(k);
-  CHECK(keys == std::vector<std::string>{"scenario", "file", "model", "integral_terms",
-                                         "deviations_from_paper", "gains", "rates", "plant",
-                                         "seeds", "noise_sd", "model_error", "outcome",
-                                         "rms_after_transient", "events", "timing"});
+  CHECK(keys == std::vector<std::string>{
+                    "scenario", "file", "model", "integral_terms", "deviations_from_paper", "gains",
+                    "rates", "plant", "seeds", "noise_sd", "kinematic_model_error", "model_error",
+                    "outcome", "rms_after_transient", "events", "physical_limits", "timing"});
   // A velocity scenario as the paper runs it: no deviation.
   CHECK(j.at("deviations_from_paper").empty());
   // The plant's base (the default: the model's quaternion twin, renormalised each step).

@@ -123,4 +123,51 @@ TEST_CASE("a diverging trial point is an evaluation error, not a result", "[tnlp
   CHECK(r.gains.outer.k1 <= 8);
   CHECK(r.gains.outer.k1 > 6);
   CHECK(std::isfinite(r.cost));
+  // The report's counts: some trial points diverged, and none counts as a result.
+  CHECK(r.trial_diverged >= 1);
+  CHECK(r.trial_diverged < r.trial_points);
+  CHECK(r.stencil_points > 0);
+}
+
+TEST_CASE("an optimum on the inner loop's sampled stability ends on rho = 1", "[tnlp][inner]") {
+  // J = sum_j 1 / K_r[j] over two joints improves with stiffer joint loops, whose box allows up
+  // to 5000; one inner-loop case with M = 1.6 I (the model 1.6 times too heavy) and gain margin
+  // 0.25 caps them: per channel rho = 1 where dt 2 K = 2 + dt^2 2 alpha / 2 (Jury, scalar
+  // m = 1.6 x 1.25 = 2), i.e. K = (2 + dt^2 alpha) / (2 dt) with the paper's alpha = 2500.
+  const Job job =
+      parse_job(job_text("{\"K_r[3]\": [100, 5000], \"K_r[4]\": [100, 5000]}", 0.1), "t.yaml");
+  TuningProblem p = problem_of(job, 1e-4, 100, each([](const ars::runtime::Gains& g) {
+                                 return 1 / g.inner.K_r(3) + 1 / g.inner.K_r(4);
+                               }));
+  InnerCase c;
+  c.M = 1.6 * Eigen::MatrixXd::Identity(8, 8);
+  p.inner.cases = {c};
+  p.inner.dt = 1e-3;
+  p.inner.margin = 0.25;
+  REQUIRE(inner_constrained(p));
+  const TuningResult r = solve(p, nullptr);
+  CHECK(r.converged);
+  const double K_max = (2 + 1e-6 * 2500) / (2 * 1e-3);
+  CHECK_THAT(r.gains.inner.K_r(3), WithinRel(K_max, 1e-5));
+  CHECK_THAT(r.gains.inner.K_r(4), WithinRel(K_max, 1e-5));
+  CHECK(r.inner_rho <= 1);
+  CHECK_THAT(r.inner_rho, WithinAbs(1, 1e-6));
+  CHECK(feasible(p, r.gains));
+  // What the report shows: Ipopt's KKT error at the end, and the active rows with positive
+  // multipliers (the two joints' fast poles at -1; cost decreasing in K_r pushes on them).
+  CHECK(r.kkt_error <= 1e-8);
+  REQUIRE(r.lambda.size() == r.constraint_names.size());
+  int active = 0;
+  for (size_t j = 0; j < r.lambda.size(); ++j)
+    if (r.g_upper[j] - r.g[j] < 1e-6) {
+      ++active;
+      CHECK(r.lambda[j] > 0);
+      CHECK_THAT(r.constraint_names[j], Contains("inner case 1"));
+    }
+  CHECK(active == 2);
+  // Neither variable sits at its bound (100 and 5000 are far from 1001.25).
+  for (size_t i = 0; i < r.final_x.size(); ++i) {
+    CHECK(r.final_x[i] > std::log(100.0) + 0.1);
+    CHECK(r.final_x[i] < std::log(5000.0) - 0.1);
+  }
 }
