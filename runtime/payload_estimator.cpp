@@ -11,9 +11,10 @@ namespace ars::runtime {
 
 std::string PayloadEstimatorOptions::check() const {
   if (!(cutoff > 0) || !std::isfinite(cutoff)) return "cutoff: expected a positive frequency (Hz)";
-  if (!(memory > 0) || !std::isfinite(memory)) return "memory: expected a positive time (s)";
-  if (!(variance_memory > 0) || !std::isfinite(variance_memory))
-    return "variance_memory: expected a positive time (s)";
+  if (!(memory > 0) || !std::isfinite(memory))
+    return "memory: expected a positive time (s; the forgetting factor is exp(-dt / memory))";
+  if (!(variance_time > 0) || !std::isfinite(variance_time))
+    return "variance_time: expected a positive time (s)";
   if (!std::isfinite(initial_mass)) return "initial_mass: expected a finite mass (kg)";
   return "";
 }
@@ -35,7 +36,9 @@ PayloadEstimator::PayloadEstimator(const ars_kernels* k, const Eigen::VectorXd& 
   if (!(dt > 0)) throw std::invalid_argument("payload estimator: expected a positive dt");
   const int nv = k->nv, p = k->num_base_params;
   lambda_ = std::exp(-dt / options.memory);
-  beta_ = 1 - std::exp(-dt / options.variance_memory);
+  // The filters' start (5 time constants 1 / (zeta w)), then the variances' window.
+  start_steps_ = std::lround(5 * std::sqrt(2.0) / (2 * M_PI * options.cutoff) / dt);
+  variance_steps_ = std::max(2L, std::lround(options.variance_time / dt));
   // The filter x' = A x + b u, A = [0 1; -w^2 -2 zeta w], b = (0, w^2), discretised exactly for
   // an input held over dt: Phi = exp(A dt), Gamma = int_0^dt exp(A s) ds b (power series; w dt
   // is small).
@@ -66,7 +69,7 @@ PayloadEstimator::PayloadEstimator(const ars_kernels* k, const Eigen::VectorXd& 
   xi_dot_ = Eigen::VectorXd::Zero(nv);
   xi_f_ = xi_fd_ = v_f_ = a_f_ = u_f_ = u_fd_ = Eigen::VectorXd::Zero(nv);
   Y_b_ = Eigen::MatrixXd::Zero(nv, p);
-  r_ = y_p_ = var_ = Eigen::VectorXd::Zero(nv);
+  r_ = y_p_ = var_ = w_ = Eigen::VectorXd::Zero(nv);
   mass_ = options.initial_mass;
 }
 
@@ -93,7 +96,7 @@ void PayloadEstimator::filter_step(Eigen::VectorXd& y, Eigen::VectorXd& ydot,
   }
 }
 
-void PayloadEstimator::reset(const Measurement& m, const Eigen::VectorXd& u_bar) {
+void PayloadEstimator::start_filters(const Measurement& m, const Eigen::VectorXd& u_bar) {
   load(m);
   xi_f_ = xi_;
   xi_fd_.setZero();
@@ -101,16 +104,31 @@ void PayloadEstimator::reset(const Measurement& m, const Eigen::VectorXd& u_bar)
   a_f_.setZero();
   u_f_ = u_bar;
   u_fd_.setZero();
+  restart_ = !(xi_.allFinite() && xi_dot_.allFinite() && u_bar.allFinite());
+}
+
+void PayloadEstimator::reset(const Measurement& m, const Eigen::VectorXd& u_bar) {
+  start_filters(m, u_bar);
   var_.setZero();
+  w_.setZero();
   mass_ = options_.initial_mass;
   info_ = 0;
   started_ = true;
+  updated_ = false;
   steps_ = 0;
+  skipped_ = 0;
+  hold_ = 0;
 }
 
 double PayloadEstimator::update(const Measurement& m, const Eigen::VectorXd& u_bar) {
+  updated_ = false;
   if (!started_) {
     reset(m, u_bar);
+    return mass_;
+  }
+  if (restart_) {
+    start_filters(m, u_bar);
+    hold_ = start_steps_;  // the filters' start again before the next update
     return mass_;
   }
   load(m);
@@ -121,23 +139,40 @@ double PayloadEstimator::update(const Measurement& m, const Eigen::VectorXd& u_b
   r_ = u_f_;
   r_.noalias() -= Y_b_ * theta_b0_;
   y_p_.noalias() = Y_b_ * d_b_;
-  // The rows' residual variances (a running mean at first, then exponentially forgotten).
-  ++steps_;
-  const double beta = std::max(beta_, 1.0 / static_cast<double>(steps_));
-  for (Eigen::Index c = 0; c < r_.size(); ++c) {
-    const double e = r_(c) - y_p_(c) * mass_;
-    var_(c) = (1 - beta) * var_(c) + beta * e * e;
+  if (!r_.allFinite() || !y_p_.allFinite()) {
+    // A sensor or the input was not finite: the estimate holds, the filters start again at
+    // the next sample (they hold the NaN otherwise).
+    ++skipped_;
+    restart_ = true;
+    return mass_;
   }
-  // The filters' start and the variances' first estimates: 5 time constants of the filter.
-  if (static_cast<double>(steps_) * dt_ < 5 / (2 * M_PI * options_.cutoff)) return mass_;
+  if (hold_ > 0) {
+    --hold_;
+    return mass_;
+  }
+  ++steps_;
+  if (steps_ <= start_steps_) return mass_;
+  if (steps_ <= start_steps_ + variance_steps_) {
+    // The rows' residual variances at the initial mass (a running mean), then held.
+    const double n = static_cast<double>(steps_ - start_steps_);
+    for (Eigen::Index c = 0; c < r_.size(); ++c) {
+      const double e = r_(c) - y_p_(c) * options_.initial_mass;
+      var_(c) += (e * e - var_(c)) / n;
+    }
+    if (steps_ < start_steps_ + variance_steps_) return mass_;
+    // The weights: 1 / s_c^2, a floor of 1e-12 of the largest variance for exact rows.
+    const double floor = std::max(var_.maxCoeff() * 1e-12, 1e-300);
+    for (Eigen::Index c = 0; c < r_.size(); ++c) w_(c) = 1 / std::max(var_(c), floor);
+    return mass_;
+  }
   double info = 0, gain = 0;
   for (Eigen::Index c = 0; c < r_.size(); ++c) {
-    const double w = 1 / std::max(var_(c), 1e-18);
-    info += w * y_p_(c) * y_p_(c);
-    gain += w * y_p_(c) * (r_(c) - y_p_(c) * mass_);
+    info += w_(c) * y_p_(c) * y_p_(c);
+    gain += w_(c) * y_p_(c) * (r_(c) - y_p_(c) * mass_);
   }
   info_ = lambda_ * info_ + info;
   if (info_ > 0) mass_ += gain / info_;
+  updated_ = true;
   return mass_;
 }
 

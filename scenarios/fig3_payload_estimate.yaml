@@ -49,6 +49,7 @@ payload_estimator:
   model: plant
   cutoff: 5          # Hz, the state-variable filter
   memory: 0.2        # s, forgetting factor lambda = exp(-dt / memory)
+  variance_time: 1   # s, the rows' residual variances (the weights), measured before the grasp
   use: false
 
 metrics: {transient: 2, tolerance: 0.02, recovery_limit: 3, thrust_window: 4, thrust_lag: 40}

@@ -11,6 +11,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -63,6 +64,23 @@ std::string Scenario::check(int num_joints) const {
           "time {} and mass {}",
           i, events[i].time, events[i].mass);
   if (std::string m = noise.check(); !m.empty()) return m;
+  if (payload_estimator.enabled) {
+    if (std::string m = payload_estimator.options.check(); !m.empty())
+      return "payload_estimator." + m;
+    // Its weights are measured over the filters' start and variance_time, before any grasp.
+    const auto grasp = std::find_if(events.begin(), events.end(),
+                                    [](const PayloadEvent& e) { return e.mass > 0; });
+    const double start = 5 * std::sqrt(2.0) / (2 * M_PI * payload_estimator.options.cutoff) +
+                         payload_estimator.options.variance_time;
+    if (grasp == events.end())
+      return "payload_estimator: expected a grasp to estimate (an events entry with "
+             "payload_mass > 0), found none";
+    if (events.front().time < start)
+      return fmt::format(
+          "payload_estimator.variance_time: expected the first event after the filters' start "
+          "and variance_time, {:.3g} s, found it at {} s",
+          start, events.front().time);
+  }
   if (kinematic_error.joint_offsets.size() != 0 &&
       kinematic_error.joint_offsets.size() != num_joints)
     return fmt::format("model_error.kinematic.joint_offsets: expected {} offsets, found {}",
@@ -479,11 +497,13 @@ Scenario read_scenario(const Node& top) {
   const std::string& file = top.file();
   Scenario s;
   s.file = file;
-  top.require_keys({"name",     "description",  "model",      "model_library", "duration",
-                    "seed",     "rates",        "controller", "initial",       "references",
-                    "noise",    "model_error",  "events",     "limits",        "metrics",
-                    "integral", "visual_servo", "plant",      "flip",          "physical_limits",
-                    "payload_estimator"});
+  top.require_keys({"name",          "description",     "model",
+                    "model_library", "duration",        "seed",
+                    "rates",         "controller",      "initial",
+                    "references",    "noise",           "model_error",
+                    "events",        "limits",          "metrics",
+                    "integral",      "visual_servo",    "plant",
+                    "flip",          "physical_limits", "payload_estimator"});
   s.name = top.required("name", "a string").string("");
   s.description = top.get("description").string("");
   s.model = top.get("model").string("reference");
@@ -535,7 +555,7 @@ Scenario read_scenario(const Node& top) {
         (p.get("model").present() ? p.get("model") : p.get("base")).fail(why);
   }
   if (const Node pe = top.get("payload_estimator"); pe.present()) {
-    pe.require_keys({"model", "cutoff", "memory", "variance_memory", "use"});
+    pe.require_keys({"model", "cutoff", "memory", "variance_time", "use"});
     PayloadEstimatorScenario& e = s.payload_estimator;
     e.enabled = true;
     e.model = pe.get("model").string("plant");
@@ -559,9 +579,10 @@ Scenario read_scenario(const Node& top) {
                         kernels->num_base_params, s.model, e.theta_b.size(), e.model));
     }
     e.options.cutoff = pe.get("cutoff").at_least(e.options.cutoff, 0, true, " Hz");
-    e.options.memory = pe.get("memory").at_least(e.options.memory, 0, true, " s");
-    e.options.variance_memory =
-        pe.get("variance_memory").at_least(e.options.variance_memory, 0, true, " s");
+    e.options.memory = pe.get("memory").at_least(e.options.memory, 0, true,
+                                                 " s (the forgetting factor is exp(-dt / memory))");
+    e.options.variance_time =
+        pe.get("variance_time").at_least(e.options.variance_time, 0, true, " s");
     e.use = pe.get("use").boolean(false);
     if (kernels->base_kind != ARS_BASE_EULER_ZYX || !kernels->base_regressor)
       pe.fail(fmt::format("expected a model with Euler angles and a base regressor, found '{}'",

@@ -102,7 +102,7 @@ TEST_CASE(
   s.noise.angular_velocity = 0.08;
   s.noise.attitude = 0.03;
   s.model_error = 0.3;
-  s.events.push_back({1.0, 0.15});
+  s.events.push_back({2.0, 0.15});
   s.payload_estimator.enabled = true;
   s.payload_estimator.use = true;
   ars::sim::Simulation sim(s);

@@ -51,7 +51,7 @@ TEST_CASE("scenario errors are one line: file:line: key: expected ..., found ...
         "x.yaml:5: (top level): expected one of name, description, model, model_library, "
         "duration, seed, rates, "
         "controller, initial, references, noise, model_error, events, limits, metrics, integral, "
-        "visual_servo, plant, flip, physical_limits, "
+        "visual_servo, plant, flip, physical_limits, payload_estimator, "
         "found unknown key 'speed'; did you mean 'seed'?");
   CHECK(error_of("name: t\nduration: -1\nreferences: {}\n") ==
         "x.yaml:2: duration: expected a value > 0 s, found -1");
