@@ -212,6 +212,7 @@ TEST_CASE("Each run's deviations from the paper come from its scenario, and pape
   o.gain.law = runtime::AdaptiveGain::Law::exponential;
   all.gains_preset = "tuned.yaml";
   all.kinematic_error = KinematicError{};  // a dynamic error alone deviates from Fig. 5's
+  all.payload_estimator.enabled = all.payload_estimator.use = true;
   CHECK(ids(all).size() == deviations().size());
   paper_law(all);
   for (const ActiveDeviation& d : active_deviations(all))
