@@ -98,6 +98,20 @@ Simulation::Simulation(const Scenario& scenario, const std::string& log_dir)
     plant_.set_joint_stops(actuators_->joints().lower, actuators_->joints().upper,
                            actuators_->joints().velocity);
   }
+  if (scenario.payload_estimator.enabled) {
+    // The estimator's payload-free model: the plant's description, or ars identify's estimate.
+    const PayloadEstimatorScenario& e = scenario.payload_estimator;
+    Eigen::VectorXd theta_b(kernels_->num_base_params);
+    if (e.model == "plant") {
+      Eigen::VectorXd theta = theta_true0_;
+      theta(kernels_->params.payload_mass) = 0;
+      kernels_->base_parameters(theta.data(), theta_b.data());
+    } else {
+      theta_b = Eigen::Map<const Eigen::VectorXd>(e.theta_b.data(),
+                                                  static_cast<Eigen::Index>(e.theta_b.size()));
+    }
+    estimator_.emplace(kernels_, theta_b, e.options, dt_);
+  }
   point_errors_.setZero(kernels_->num_points);
   part_S_.setZero(3, kernels_->num_points);
   // Initial state: at rest at the scenario's pose.
@@ -333,7 +347,12 @@ bool Simulation::step() {
       flip_done_ = true;
       controller_.reset(measurement_);
     }
+    // With payload_estimator.use, the controller's model carries the estimate so far.
+    if (estimator_ && scenario_.payload_estimator.use)
+      controller_.set_payload_mass(std::max(0.0, estimator_->mass()));
     u_applied = &controller_.step(measurement_, reference_);
+    // The estimator reads what the controller reads and the input it commands.
+    if (estimator_) estimator_->update(measurement_, *u_applied);
     // What the rotors and the joints' actuators can give of it.
     if (actuators_) u_applied = &actuators_->apply(*u_applied, plant_.xi(), plant_.xi_dot());
   }
@@ -374,6 +393,7 @@ bool Simulation::step() {
     row.q_WB = q_WB;
     row.measurement = &measurement_, row.reference = &reference_, row.controller = &cs;
     row.payload = plant_.theta()(kernels_->params.payload_mass);
+    row.payload_estimate = estimator_ ? estimator_->mass() : 0;
     row.servo = servo_ ? &servo_->state() : nullptr;
     row.point_errors = &point_errors_;
     row.kernels = kernels_;

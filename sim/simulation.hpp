@@ -5,6 +5,7 @@
 #pragma once
 
 #include "runtime/backstepping.hpp"
+#include "runtime/payload_estimator.hpp"
 #include "runtime/visual_servo.hpp"
 #include "sim/camera.hpp"
 #include "sim/log_file.hpp"
@@ -109,6 +110,10 @@ class Simulation {
   /// The visual servo and the camera (scenarios with visual_servo; nullptr otherwise).
   const runtime::VisualServo* servo() const { return servo_ ? &*servo_ : nullptr; }
   const Camera* camera() const { return camera_ ? &*camera_ : nullptr; }
+  /// The payload estimator (scenarios with payload_estimator; nullptr otherwise).
+  const runtime::PayloadEstimator* payload_estimator() const {
+    return estimator_ ? &*estimator_ : nullptr;
+  }
   /// The actuators' limits (scenarios with physical_limits.enforce; nullptr otherwise).
   const Actuators* actuators() const { return actuators_ ? &*actuators_ : nullptr; }
   /// The true 3D distance between each part point and its target point (m), now.
@@ -149,6 +154,7 @@ class Simulation {
   std::vector<bool> event_done_;
   std::optional<runtime::VisualServo> servo_;
   std::optional<Camera> camera_;
+  std::optional<runtime::PayloadEstimator> estimator_;
   std::optional<Actuators> actuators_;
   Eigen::VectorXd point_errors_;
   Eigen::Vector3d odometry_ = Eigen::Vector3d::Zero();  // integral of the measured velocity
