@@ -20,6 +20,27 @@
 using ars::test::allocations;
 using ars::test::counting;
 
+namespace {
+
+// What the loop allocated from its second step to the run's end (the first row, checked against
+// the columns, is taken before counting).
+struct CountedRun {
+  long steps = 0;
+  long allocations = 0;
+};
+CountedRun count_allocations_to_end(ars::sim::Simulation& sim) {
+  REQUIRE(sim.step());
+  allocations = 0;
+  counting = true;
+  CountedRun run;
+  while (sim.step()) ++run.steps;
+  counting = false;
+  run.allocations = allocations;
+  return run;
+}
+
+}  // namespace
+
 TEST_CASE("5000 closed-loop steps (with noise, model error, an event, the log) allocate nothing",
           "[simulation][allocation]") {
   ars::sim::Scenario s = ars::sim::testing::moving(5);
@@ -28,18 +49,13 @@ TEST_CASE("5000 closed-loop steps (with noise, model error, an event, the log) a
   s.model_error = 0.3;
   s.events.push_back({1.0, 0.15});
   ars::sim::Simulation sim(s);
-  REQUIRE(sim.step());  // the first row (checked against the columns) before counting
-  counting = true;
+  counting = true;  // the counter counts
   ::operator delete(::operator new(16));
   counting = false;
   REQUIRE(allocations == 1);
-  allocations = 0;
-  counting = true;
-  long steps = 0;
-  while (sim.step()) ++steps;
-  counting = false;
-  CHECK(steps > 4990);
-  CHECK(allocations == 0);
+  const CountedRun run = count_allocations_to_end(sim);
+  CHECK(run.steps > 4990);
+  CHECK(run.allocations == 0);
   CHECK_FALSE(sim.outcome().diverged);
 }
 
@@ -57,14 +73,9 @@ TEST_CASE("the loop writing log.csv as it goes (20 blocks of rows to disk) alloc
   REQUIRE(sim.log_file() != nullptr);
   const auto file_size = [&] { return std::filesystem::file_size(dir / "log.csv.partial"); };
   const auto header = file_size();
-  REQUIRE(sim.step());
-  allocations = 0;
-  counting = true;
-  long steps = 0;
-  while (sim.step()) ++steps;
-  counting = false;
-  CHECK(steps > 4990);
-  CHECK(allocations == 0);
+  const CountedRun run = count_allocations_to_end(sim);
+  CHECK(run.steps > 4990);
+  CHECK(run.allocations == 0);
   CHECK_FALSE(sim.outcome().diverged);
   CHECK_FALSE(sim.outcome().log_failed);
   // The blocks went to the file while the loop ran: all rows but the last block's remainder.
@@ -106,14 +117,9 @@ TEST_CASE(
   s.payload_estimator.enabled = true;
   s.payload_estimator.use = true;
   ars::sim::Simulation sim(s);
-  REQUIRE(sim.step());
-  allocations = 0;
-  counting = true;
-  long steps = 0;
-  while (sim.step()) ++steps;
-  counting = false;
-  CHECK(steps > 4990);
-  CHECK(allocations == 0);
+  const CountedRun run = count_allocations_to_end(sim);
+  CHECK(run.steps > 4990);
+  CHECK(run.allocations == 0);
   REQUIRE(sim.payload_estimator() != nullptr);
   CHECK(std::abs(sim.payload_estimator()->mass() - 0.15) < 0.05);
 }
@@ -127,15 +133,10 @@ TEST_CASE("the visual-servo loop (camera frames, servo updates, 1 kHz control) a
     s.visual_servo.warmup = 3;
     s.visual_servo.options.fast_compensation = fast;
     ars::sim::Simulation sim(s);
-    REQUIRE(sim.step());
-    allocations = 0;
-    counting = true;
-    long steps = 0;
-    while (sim.step()) ++steps;
-    counting = false;
+    const CountedRun run = count_allocations_to_end(sim);
     INFO("fast compensation " << fast);
-    CHECK(steps > 7990);
-    CHECK(allocations == 0);
+    CHECK(run.steps > 7990);
+    CHECK(run.allocations == 0);
     REQUIRE(sim.camera() != nullptr);
     CHECK(sim.camera()->frames() >= 124);
     CHECK(sim.servo()->state().used_points == 4);
@@ -151,13 +152,7 @@ TEST_CASE(
   s.events.push_back({1.0, 0.15});
   s.physical.enforce = true;
   ars::sim::Simulation sim(s);
-  REQUIRE(sim.step());
-  allocations = 0;
-  counting = true;
-  while (sim.step()) {
-  }
-  counting = false;
-  CHECK(allocations == 0);
+  CHECK(count_allocations_to_end(sim).allocations == 0);
   INFO(sim.outcome().message);
   CHECK_FALSE(sim.outcome().diverged);  // (the message allocates on the way out)
   CHECK(sim.plant().stop_impacts() > 0);
