@@ -100,28 +100,14 @@ void call_with(void* f, bool returns_status, std::vector<std::vector<double>>& a
   else
     reinterpret_cast<void (*)(Array<I>...)>(f)(a[I].data()...);
 }
-// Returns false for a signature of more arrays than it has a cast for.
+// Returns false for a signature of more arrays than it has a cast for (8).
+template <size_t N = 1>
 bool call_kernel(void* f, bool returns_status, std::vector<std::vector<double>>& a) {
-  switch (a.size()) {
-    case 1:
-      return call_with(f, returns_status, a, std::make_index_sequence<1>{}), true;
-    case 2:
-      return call_with(f, returns_status, a, std::make_index_sequence<2>{}), true;
-    case 3:
-      return call_with(f, returns_status, a, std::make_index_sequence<3>{}), true;
-    case 4:
-      return call_with(f, returns_status, a, std::make_index_sequence<4>{}), true;
-    case 5:
-      return call_with(f, returns_status, a, std::make_index_sequence<5>{}), true;
-    case 6:
-      return call_with(f, returns_status, a, std::make_index_sequence<6>{}), true;
-    case 7:
-      return call_with(f, returns_status, a, std::make_index_sequence<7>{}), true;
-    case 8:
-      return call_with(f, returns_status, a, std::make_index_sequence<8>{}), true;
-    default:
-      return false;
-  }
+  if (a.size() == N) return call_with(f, returns_status, a, std::make_index_sequence<N>{}), true;
+  if constexpr (N < 8)
+    return call_kernel<N + 1>(f, returns_status, a);
+  else
+    return false;
 }
 
 // Times every double-precision kernel of the model in each library (same inputs; the libraries
