@@ -213,12 +213,16 @@ const std::vector<Criterion>& criteria() {
        [](S s, M m) {
          if (!m.visual_servo) return missing("visual servo");
          const VisualServoMetrics& v = *m.visual_servo;
+         // A run that never gets below the tolerance says so, not "from t = nan s".
+         const std::string reached =
+             std::isfinite(v.time_to_tolerance)
+                 ? fmt::format("below {:g} mm from t = {:.1f} s", 1e3 * s.visual_servo.tolerance,
+                               v.time_to_tolerance)
+                 : fmt::format("never below {:g} mm", 1e3 * s.visual_servo.tolerance);
          return Verdict{std::isfinite(v.time_to_tolerance) && v.time_to_tolerance <= kReachWithin &&
                             v.error3d_end < s.visual_servo.tolerance,
-                        fmt::format("from {:.2f} m: 3D error {:.3g} m -> {:.3g} m, below {:g} mm "
-                                    "from t = {:.1f} s",
-                                    v.initial_distance, v.error3d_start, v.error3d_end,
-                                    1e3 * s.visual_servo.tolerance, v.time_to_tolerance)};
+                        fmt::format("from {:.2f} m: 3D error {:.3g} m -> {:.3g} m, {}",
+                                    v.initial_distance, v.error3d_start, v.error3d_end, reached)};
        }},
       {"fig4.visual_error", "fig4", true, true,
        [](S, M) {

@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
+#include <limits>
 #include <sstream>
 
 using namespace ars::sim;
@@ -253,4 +254,29 @@ TEST_CASE("Each run's deviations from the paper come from its scenario, and pape
   // The paper-law rows are judged by the criteria of the run they restate.
   CHECK(std::string(experiment("fig4_paper_law").judged_as()) == "fig4");
   CHECK(std::string(experiment("fig4").judged_as()) == "fig4");
+}
+
+TEST_CASE("Fig. 4's reach row says when the error never got below the tolerance", "[report]") {
+  const Criterion& reach = criterion("fig4.reach");
+  const Experiment* fig4 = nullptr;
+  for (const Experiment& e : experiments())
+    if (e.name == "fig4") fig4 = &e;
+  REQUIRE(fig4);
+  const Scenario s = experiment_scenario(*fig4);
+  REQUIRE(s.visual_servo.tolerance > 1e-5);
+  Summary m;
+  VisualServoMetrics v;
+  v.initial_distance = 4.77, v.error3d_start = 4.45, v.error3d_end = 4.87;
+  v.time_to_tolerance = std::numeric_limits<double>::quiet_NaN();
+  m.visual_servo = v;
+  const Verdict never = reach.judge(s, m);
+  CHECK_FALSE(never.met);
+  CHECK(never.measured.find("never below") != std::string::npos);
+  CHECK(never.measured.find("nan") == std::string::npos);
+
+  m.visual_servo->error3d_end = 1e-5;
+  m.visual_servo->time_to_tolerance = 12.3;
+  const Verdict reached = reach.judge(s, m);
+  CHECK(reached.met);
+  CHECK(reached.measured.find("from t = 12.3 s") != std::string::npos);
 }
