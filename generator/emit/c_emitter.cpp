@@ -151,37 +151,57 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     const Op op = g.node(x).op;
     return op != Op::kConst && op != Op::kVar;
   };
+  // The sin/cos calls (and what their arguments need) come first, before the outputs' trees:
+  // the x86-64 System V ABI keeps no floating-point register across a call, so every value
+  // live at a call is spilled to the stack and reloaded after it; first, only the earlier
+  // calls' results are live there (and, with early stores below, not the other inputs).
+  std::vector<Id> roots;
+  for (Id i = 0; i <= last; ++i)
+    if (need[static_cast<size_t>(i)] && (g.node(i).op == Op::kSin || g.node(i).op == Op::kCos))
+      roots.push_back(i);
+  std::sort(roots.begin(), roots.end(), before);
   for (const OutputArray& o : outputs)
-    for (size_t k = 0; k < o.ids.size(); ++k) {
-      if (!(o.skip.empty() || !o.skip[k]) || !is_op(o.ids[k])) continue;
-      stack.push_back({o.ids[k], 0});
-      while (!stack.empty()) {
-        auto [x, expanded] = stack.back();
-        if (placed[static_cast<size_t>(x)]) {
-          stack.pop_back();
-          continue;
-        }
-        const Node& n = g.node(x);
-        // A difference folded into its negation is emitted by the negation.
-        Id a = n.a, b = n.b;
-        if (n.op == Op::kNeg && folded[static_cast<size_t>(a)])
-          a = g.node(n.a).a, b = g.node(n.a).b;
-        if (!expanded) {
-          stack.back().second = 1;
-          Id first = a, second = b;
-          if (second >= 0 && before(second, first)) std::swap(first, second);
-          // Pushed in reverse: `first` is visited first.
-          if (second >= 0 && is_op(second) && !placed[static_cast<size_t>(second)])
-            stack.push_back({second, 0});
-          if (first >= 0 && is_op(first) && !placed[static_cast<size_t>(first)])
-            stack.push_back({first, 0});
-          continue;
-        }
+    for (size_t k = 0; k < o.ids.size(); ++k)
+      if ((o.skip.empty() || !o.skip[k]) && is_op(o.ids[k])) roots.push_back(o.ids[k]);
+  const size_t num_calls = roots.size() - [&] {
+    size_t outputs_roots = 0;
+    for (const OutputArray& o : outputs)
+      for (size_t k = 0; k < o.ids.size(); ++k)
+        outputs_roots += (o.skip.empty() || !o.skip[k]) && is_op(o.ids[k]);
+    return outputs_roots;
+  }();
+  size_t calls_end = 0;  // order[0, calls_end): the calls and what their arguments need
+  for (size_t r = 0; r < roots.size(); ++r) {
+    if (r == num_calls) calls_end = order.size();
+    const Id root = roots[r];
+    stack.push_back({root, 0});
+    while (!stack.empty()) {
+      auto [x, expanded] = stack.back();
+      if (placed[static_cast<size_t>(x)]) {
         stack.pop_back();
-        placed[static_cast<size_t>(x)] = 1;
-        if (!folded[static_cast<size_t>(x)]) order.push_back(x);
+        continue;
       }
+      const Node& n = g.node(x);
+      // A difference folded into its negation is emitted by the negation.
+      Id a = n.a, b = n.b;
+      if (n.op == Op::kNeg && folded[static_cast<size_t>(a)]) a = g.node(n.a).a, b = g.node(n.a).b;
+      if (!expanded) {
+        stack.back().second = 1;
+        Id first = a, second = b;
+        if (second >= 0 && before(second, first)) std::swap(first, second);
+        // Pushed in reverse: `first` is visited first.
+        if (second >= 0 && is_op(second) && !placed[static_cast<size_t>(second)])
+          stack.push_back({second, 0});
+        if (first >= 0 && is_op(first) && !placed[static_cast<size_t>(first)])
+          stack.push_back({first, 0});
+        continue;
+      }
+      stack.pop_back();
+      placed[static_cast<size_t>(x)] = 1;
+      if (!folded[static_cast<size_t>(x)]) order.push_back(x);
     }
+  }
+  if (num_calls == roots.size()) calls_end = order.size();
 
   // Operand text: leaves inline, operations by their temporary.
   std::vector<std::string> name(static_cast<size_t>(last) + 1);
@@ -286,16 +306,28 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
                              i % static_cast<size_t>(o.rows), i / static_cast<size_t>(o.rows))
                : fmt::format("  {}[{}] = {};\n", o.array, i, v);
   };
+  // early_stores: the inputs the calls need are read first, the calls made, then the other
+  // inputs read (none of them live across a call), then the outputs stored as computed.
+  std::string late_reads;
   if (early_stores) {
     std::sort(leaves.begin(), leaves.end(), [&](Id x, Id y) {
       const Node &a = g.node(x), &b = g.node(y);
       return std::make_pair(static_cast<int>(a.input), a.index) <
              std::make_pair(static_cast<int>(b.input), b.index);
     });
+    std::vector<char> call_input(static_cast<size_t>(last) + 1, 0);
+    for (size_t s = 0; s < calls_end; ++s) {
+      const Node& n = g.node(order[s]);
+      const bool reversed = n.op == Op::kNeg && folded[static_cast<size_t>(n.a)];
+      for (Id x :
+           reversed ? std::vector<Id>{g.node(n.a).a, g.node(n.a).b} : std::vector<Id>{n.a, n.b})
+        if (x >= 0) call_input[static_cast<size_t>(x)] = 1;
+    }
     for (Id x : leaves) {
       const std::string local =
           fmt::format("{}_{}", text(x).substr(0, text(x).find('[')), g.node(x).index);
-      code[0] += fmt::format("  const {} {} = {};\n", type, local, text(x));
+      (call_input[static_cast<size_t>(x)] ? code[0] : late_reads) +=
+          fmt::format("  const {} {} = {};\n", type, local, text(x));
       name[static_cast<size_t>(x)] = local;
     }
     for (const OutputArray& o : outputs)
@@ -304,12 +336,16 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
         if (is_op(o.ids[i]))
           stores_of[o.ids[i]].push_back({&o, i});
         else
-          code[0] += store_text(o, i, text(o.ids[i]));
+          late_reads += store_text(o, i, text(o.ids[i]));
       }
   }
   std::vector<int> part_ops(static_cast<size_t>(num_parts), 0);
   int next = 0;
-  for (Id i : order) {
+  std::string deferred_stores;  // early_stores: outputs among the calls, stored after every read
+  for (size_t s = 0; s <= order.size(); ++s) {
+    if (early_stores && s == calls_end) code[0] += late_reads + deferred_stores;
+    if (s == order.size()) break;
+    const Id i = order[s];
     const Node& n = g.node(i);
     const int p = part[static_cast<size_t>(i)];
     auto t = [&](Id x) { return operand(x, p); };
@@ -360,7 +396,8 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     if (early_stores) {
       const auto it = stores_of.find(i);
       if (it != stores_of.end())
-        for (const auto& [o, k] : it->second) c += store_text(*o, k, name[static_cast<size_t>(i)]);
+        for (const auto& [o, k] : it->second)
+          (s < calls_end ? deferred_stores : c) += store_text(*o, k, name[static_cast<size_t>(i)]);
     }
   }
   std::string& stores = code.back();

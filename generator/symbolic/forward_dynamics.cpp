@@ -1,12 +1,17 @@
 #include "symbolic/forward_dynamics.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <unordered_map>
 
 namespace ars::gen::sym {
 
-StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N) {
+StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N, std::vector<int> order) {
   const int K = N - 3;
+  if (order.empty())
+    for (int i = 0; i < K; ++i) order.push_back(i);
+  if (static_cast<int>(order.size()) != K)
+    throw std::logic_error("factorise: the order is not a permutation of the Schur complement");
   auto b = [&](int i, int j) { return B[static_cast<size_t>(i + N * j)]; };
   // The structure this relies on: B11 = m I3 exactly.
   for (int i = 0; i < 3; ++i)
@@ -15,6 +20,7 @@ StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N) {
         throw std::logic_error("forward_dynamics: B11 is not m*I3");
   StructuredFactor f;
   f.dof = N;
+  f.order = order;
   f.B = B;
   f.inv_m = g.div(g.one(), b(0, 0));
 
@@ -29,6 +35,14 @@ StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N) {
       for (int k = 0; k < 3; ++k) s = g.sub(s, g.mul(b(3 + i, k), f.B12m[k + 3 * j]));
       S[i + K * j] = s;
     }
+  // In the factorisation's order: P S P^T, lower triangle.
+  std::vector<Id> Sp(static_cast<size_t>(K * K), g.zero());
+  for (int a = 0; a < K; ++a)
+    for (int c = 0; c <= a; ++c) {
+      const int i = std::max(order[a], order[c]), j = std::min(order[a], order[c]);
+      Sp[a + K * c] = S[i + K * j];
+    }
+  S = Sp;
 
   // S = L D L^T, column by column; Ld(i, j) = L_ij d_j.
   f.L.assign(static_cast<size_t>(K * K), g.zero());
@@ -36,7 +50,11 @@ StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N) {
   f.inv_d.resize(static_cast<size_t>(K));
   for (int j = 0; j < K; ++j) {
     Id dj = S[j + K * j];
-    for (int k = 0; k < j; ++k) dj = g.sub(dj, g.mul(f.L[j + K * k], Ld[j + K * k]));
+    // The last term as (Ld_jk Ld_jk) (1 / d_k), not L_jk Ld_jk: the square does not wait for
+    // the previous pivot's division, after which d_j is two operations away instead of three.
+    for (int k = 0; k < j; ++k)
+      dj = g.sub(dj, k + 1 < j ? g.mul(f.L[j + K * k], Ld[j + K * k])
+                               : g.mul(g.mul(Ld[j + K * k], Ld[j + K * k]), f.inv_d[k]));
     f.inv_d[j] = g.div(g.one(), dj);
     f.pivots.push_back(dj);
     for (int i = j + 1; i < K; ++i) {
@@ -54,10 +72,11 @@ std::vector<Id> solve(Graph& g, const StructuredFactor& f, const std::vector<Id>
   auto b = [&](int i, int j) { return f.B[static_cast<size_t>(i + N * j)]; };
   // Reduced right-hand side r2 - B21 r1 / m, then L y = r2, D z = y, L^T x2 = z.
   std::vector<Id> x2(static_cast<size_t>(K));
-  for (int i = 0; i < K; ++i) {
+  for (int a = 0; a < K; ++a) {
+    const int i = f.order[a];
     Id s = r[3 + i];
     for (int k = 0; k < 3; ++k) s = g.sub(s, g.mul(f.B12m[k + 3 * i], r[k]));
-    x2[i] = s;
+    x2[a] = s;
   }
   for (int i = 0; i < K; ++i) {
     Id s = x2[i];
@@ -67,10 +86,15 @@ std::vector<Id> solve(Graph& g, const StructuredFactor& f, const std::vector<Id>
   for (int i = 0; i < K; ++i) x2[i] = g.mul(x2[i], f.inv_d[i]);
   for (int i = K - 1; i >= 0; --i) {
     Id s = x2[i];
-    for (int k = i + 1; k < K; ++k) s = g.sub(s, g.mul(f.L[k + K * i], x2[k]));
+    // The latest unknown, x2[i + 1], subtracted last: one multiply-subtract after it.
+    for (int k = K - 1; k > i; --k) s = g.sub(s, g.mul(f.L[k + K * i], x2[k]));
     x2[i] = s;
   }
-  // m x1 = r1 - B12 x2.
+  // Back to S's order, then m x1 = r1 - B12 x2.
+  {
+    std::vector<Id> y(x2);
+    for (int a = 0; a < K; ++a) x2[f.order[a]] = y[a];
+  }
   std::vector<Id> x(static_cast<size_t>(N));
   for (int k = 0; k < 3; ++k) {
     Id s = r[k];
@@ -115,7 +139,12 @@ ForwardDynamics forward_dynamics_body_frame(Graph& g, const std::vector<Id>& B,
   const std::vector<Id> u_B = to_body([&](int k) { return g.variable(Input::kUBar, k); });
   std::vector<Id> r(static_cast<size_t>(N));
   for (int i = 0; i < N; ++i) r[i] = g.sub(i < 3 ? u_B[i] : g.variable(Input::kUBar, i), c_b[i]);
-  const StructuredFactor f = factorise(g, B_b, N);
+  // S factorised tip first: its entries of the outer joints, and the joints' rows of r, are
+  // ready first (the composite inertias and the force sweep run from the tip to the root), so
+  // the factorisation's sequential pivots overlap with the rest of B_b and C nu.
+  std::vector<int> tip_first;
+  for (int i = N - 4; i >= 0; --i) tip_first.push_back(i);
+  const StructuredFactor f = factorise(g, B_b, N, tip_first);
   std::vector<Id> x = solve(g, f, r);
   std::vector<Id> a(x);
   for (int i = 0; i < 3; ++i) {

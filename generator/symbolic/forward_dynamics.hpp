@@ -9,9 +9,12 @@
 namespace ars::gen::sym {
 
 // B (dof x dof, column-major) with B11 = m I3 factorised through its Schur complement:
-// with B = [m I3, B12; B21, B22], S = B22 - B21 B12 / m = L D L^T (unit L, no square roots).
+// with B = [m I3, B12; B21, B22], S = B22 - B21 B12 / m = L D L^T (unit L, no square roots),
+// S's rows and columns taken in `order` (P S P^T = L D L^T with (P S P^T)_ab = S_(order a,
+// order b)); identity by default.
 struct StructuredFactor {
   int dof = 0;
+  std::vector<int> order;  // dof - 3: the factorisation's a-th index is S's order[a]
   std::vector<Id> B;       // dof x dof, the factorised matrix
   Id inv_m = -1;           // 1 / m
   std::vector<Id> B12m;    // 3 x (dof - 3), B12 / m
@@ -19,7 +22,8 @@ struct StructuredFactor {
   std::vector<Id> inv_d;   // dof - 3, 1 / D
   std::vector<Id> pivots;  // dof - 3, D (> 0 iff B > 0, given m > 0)
 };
-StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int dof);
+StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int dof,
+                           std::vector<int> order = {});
 
 // x = B^-1 r: the rotational and joint rows solve S x2 = r2 - B21 r1 / m, then m x1 = r1 - B12 x2.
 // Zero entries of r fold, so B^-1's columns (r a unit vector) cost only what they need.
@@ -41,7 +45,9 @@ ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::
 // the body-frame C nu are the same expressions at the identity attitude (R_WB's terms fold
 // away). And g = grav B e_z gives B^-1 g = grav e_z. So
 //   nu_dot = T B_b^-1 (T^T u_bar - C nu(1, R_WB^T v_W, omega_B, q, q_dot)) - grav e_z,
-// exact for a unit q_WB (which every quaternion kernel assumes). `coriolis` is C nu (dof),
+// exact for a unit q_WB (which every quaternion kernel assumes). The Schur complement is
+// factorised tip first (the last joint first, the body's rotation last), in the order in which
+// the composite inertias and the force sweep make its entries available. `coriolis` is C nu (dof),
 // `R` R_WB (3 x 3, column-major), `gravity` the parameter grav.
 ForwardDynamics forward_dynamics_body_frame(Graph& g, const std::vector<Id>& B,
                                             const std::vector<Id>& coriolis,
