@@ -186,13 +186,65 @@ BuiltBody forward_dynamics_like(const BuildContext& c, std::vector<OutputArray> 
   return b;
 }
 
+int zero_leading_columns(const BuildContext& c);  // below
+
+// Forward-dynamics derivatives: the straight-line code computes xi_ddot, B^-1 and d tau/dx at
+// xi_ddot into stack arrays, then d xi_ddot/dx = -B^-1 d tau/dx as dense products, a column
+// at a time with the row index innermost (fixed sizes: the compiler unrolls and vectorises),
+// the structurally zero leading columns of d tau/d xi skipped. The graph's column solves
+// (ForwardDynamicsDerivatives::da_dq) do the same arithmetic one scalar at a time; the loops
+// take less time (benchmarks/RESULTS.md).
+constexpr const char* kForwardDynamicsDerivatives =
+    R"(  {{T}} pivot[{{PIVOTS}}], dtau_dxi[{{NQN}}], dtau_dxi_dot[{{NN}}], Binv[{{NN}}];
+  int i, j, k;
+{{BODY}}
+  /* B > 0 iff the total mass and every pivot of the Schur complement are positive. */
+  for (i = 0; i < {{PIVOTS}}; ++i)
+    if (!(pivot[i] > {{ZERO}})) return 1;
+  for (i = 0; i < {{DOF}}; ++i)
+    if (!(xi_ddot[i] - xi_ddot[i] == {{ZERO}})) return 2;
+  /* d xi_ddot/dx = -B^-1 d tau/dx; the first {{QZ}} columns of d tau/d xi are zero. */
+  for (j = 0; j < {{NQ}} + {{DOF}}; ++j) {
+    const {{T}}* const t =
+        j < {{NQ}} ? dtau_dxi + {{DOF}} * j : dtau_dxi_dot + {{DOF}} * (j - {{NQ}});
+    {{T}} col[{{DOF}}];
+    for (i = 0; i < {{DOF}}; ++i) col[i] = {{ZERO}};
+    if (j >= {{QZ}})
+      for (k = 0; k < {{DOF}}; ++k) {
+        const {{T}} tk = t[k];
+        for (i = 0; i < {{DOF}}; ++i) col[i] -= Binv[i + {{DOF}} * k] * tk;
+      }
+    {{T}}* const d = j < {{NQ}} ? da_dxi + {{DOF}} * j : da_dxi_dot + {{DOF}} * (j - {{NQ}});
+    for (i = 0; i < {{DOF}}; ++i) d[i] = col[i];
+  }
+  for (i = 0; i < {{NN}}; ++i) B_inv[i] = Binv[i];
+  return 0;
+)";
+
 BuiltBody forward_dynamics_derivatives_body(const BuildContext& c) {
-  return forward_dynamics_like(c,
-                               {{"xi_ddot", c.dd.fd.xi_ddot, {}},
-                                {"da_dxi", c.dd.fd.da_dq, {}},
-                                {"da_dxi_dot", c.dd.fd.da_dv, {}},
-                                {"B_inv", c.dd.fd.B_inv, {}}},
-                               c.dd.fd.pivots);
+  const int N = c.sm.dof, NQ = c.sm.nq, QZ = zero_leading_columns(c);
+  const std::vector<OutputArray> outputs = {{"xi_ddot", c.dd.fd.xi_ddot, {}},
+                                            {"dtau_dxi", c.dd.fd.dtau_dq_at, {}},
+                                            {"dtau_dxi_dot", c.dd.fd.dtau_dv_at, {}},
+                                            {"Binv", c.dd.fd.B_inv, {}},
+                                            {"pivot", c.dd.fd.pivots, {}}};
+  const SplitOptions split{c.symbol, c.max_function_ops};
+  const KernelBody body = emit_body(c.sm.graph, outputs, c.precision, &split);
+  BuiltBody b = from_emitted(body);
+  // The products' multiplications and subtractions, counted as the straight-line code's.
+  const int columns = NQ - QZ + N;
+  b.ops.mul += N * N * columns;
+  b.ops.add += N * N * columns;
+  b.code = render(kForwardDynamicsDerivatives, {{"T", scalar_type(c.precision)},
+                                                {"ZERO", format_literal(0.0, c.precision)},
+                                                {"DOF", std::to_string(N)},
+                                                {"NQ", std::to_string(NQ)},
+                                                {"NN", std::to_string(N * N)},
+                                                {"NQN", std::to_string(N * NQ)},
+                                                {"QZ", std::to_string(QZ)},
+                                                {"PIVOTS", std::to_string(c.dd.fd.pivots.size())},
+                                                {"BODY", body.code}});
+  return b;
 }
 
 // The step and its Jacobians call the model's forward dynamics (derivatives) kernel four

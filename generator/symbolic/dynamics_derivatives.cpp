@@ -63,8 +63,9 @@ ForwardDynamicsDerivatives forward_dynamics_derivatives(Graph& g, const Dynamics
   // d tau/dx at a = xi_ddot, then each column through the same factors.
   std::unordered_map<Id, Id> at_solution;
   for (int i = 0; i < nv; ++i) at_solution[m.a[i]] = out.xi_ddot[i];
-  auto columns = [&](const std::vector<Id>& dtau, int cols) {
-    const std::vector<Id> at = substitute(g, dtau, at_solution);
+  out.dtau_dq_at = substitute(g, id.dtau_dq, at_solution);
+  out.dtau_dv_at = substitute(g, id.dtau_dv, at_solution);
+  auto columns = [&](const std::vector<Id>& at, int cols) {
     std::vector<Id> result;
     for (int c = 0; c < cols; ++c) {
       std::vector<Id> rhs(at.begin() + nv * c, at.begin() + nv * (c + 1));
@@ -74,8 +75,8 @@ ForwardDynamicsDerivatives forward_dynamics_derivatives(Graph& g, const Dynamics
     }
     return result;
   };
-  out.da_dq = columns(id.dtau_dq, nq);
-  out.da_dv = columns(id.dtau_dv, nv);
+  out.da_dq = columns(out.dtau_dq_at, nq);
+  out.da_dv = columns(out.dtau_dv_at, nv);
   // B^-1 is symmetric: its lower triangle from the unit columns' solves, the upper mirrored.
   // Rows i >= c of column c need only the back substitution's rows i >= c (and no base rows
   // for a joint column), so the other rows' operations are never emitted.

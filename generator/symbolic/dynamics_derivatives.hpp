@@ -56,6 +56,10 @@ struct ForwardDynamicsDerivatives {
   std::vector<Id> da_dv;    // nv x nv
   std::vector<Id> B_inv;    // nv x nv, d xi_ddot / d u_bar
   std::vector<Id> pivots;   // m and the Schur complement's pivots (all > 0 iff B > 0)
+  // d tau/dq and d tau/dv at a = xi_ddot (nv x nq, nv x nv): da_dq = -B_inv dtau_dq_at, as
+  // the emitted kernel computes it (a dense product in loops, emit/kernels.cpp), where da_dq
+  // above solves each column with the factors on the graph.
+  std::vector<Id> dtau_dq_at, dtau_dv_at;
 };
 ForwardDynamicsDerivatives forward_dynamics_derivatives(Graph& g, const DynamicsGraph& m,
                                                         const InverseDynamicsDerivatives& id);

@@ -199,6 +199,31 @@ TEST_CASE("forward dynamics derivatives equal central differences of forward dyn
   }
 }
 
+// The emitted kernel's form: d tau/dx at the solution (substituted on the graph) times -B^-1,
+// against d tau/dx evaluated with the solution as the acceleration input and against the
+// column solves with the factors (the previous case holds those to central differences).
+TEST_CASE("forward dynamics derivatives: -B^-1 d tau/dx at xi_ddot equals the column solves",
+          "[dynamics_derivatives]") {
+  for (size_t m = 0; m < model_files().size(); ++m) {
+    const Derived& d = derived(m);
+    INFO(d.model.name);
+    Rng rng(350 + m);
+    for (int trial = 0; trial < 4; ++trial) {
+      Point p = random_point(d, rng);
+      p.u_bar = eval(d, d.dg.tau, p, d.N);
+      Point at = p;
+      at.xi_ddot = eval(d, d.fdd.xi_ddot, p, d.N);
+      const MatrixXd tq = eval(d, d.fdd.dtau_dq_at, p, d.N);
+      const MatrixXd tv = eval(d, d.fdd.dtau_dv_at, p, d.N);
+      CHECK(rel_error(tq, eval(d, d.id.dtau_dq, at, d.N)) < 1e-12);
+      CHECK(rel_error(tv, eval(d, d.id.dtau_dv, at, d.N)) < 1e-12);
+      const MatrixXd B_inv = eval(d, d.fdd.B_inv, p, d.N);
+      CHECK(rel_error(-B_inv * tq, eval(d, d.fdd.da_dq, p, d.N)) < 1e-10);
+      CHECK(rel_error(-B_inv * tv, eval(d, d.fdd.da_dv, p, d.N)) < 1e-10);
+    }
+  }
+}
+
 TEST_CASE("regressor: Y theta = tau at random parameters, Y independent of theta but gravity",
           "[dynamics_derivatives]") {
   for (size_t m = 0; m < model_files().size(); ++m) {
