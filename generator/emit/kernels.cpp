@@ -231,10 +231,8 @@ BuiltBody forward_dynamics_derivatives_body(const BuildContext& c) {
   const SplitOptions split{c.symbol, c.max_function_ops};
   const KernelBody body = emit_body(c.sm.graph, outputs, c.precision, &split);
   BuiltBody b = from_emitted(body);
-  // The products' multiplications and subtractions, counted as the straight-line code's.
-  const int columns = NQ - QZ + N;
-  b.ops.mul += N * N * columns;
-  b.ops.add += N * N * columns;
+  // The count is the straight-line code's (as the parts of a split body hold it); the loops
+  // add N * N * (NQ - QZ + N) multiplications and as many subtractions (docs/derivation.md).
   b.code = render(kForwardDynamicsDerivatives, {{"T", scalar_type(c.precision)},
                                                 {"ZERO", format_literal(0.0, c.precision)},
                                                 {"DOF", std::to_string(N)},
