@@ -26,11 +26,13 @@ std::string GainVariable::name() const {
       return fmt::format("K_r[{}]", index);
     case Kind::alpha_r:
       return fmt::format("alpha_r[{}]", index);
+    case Kind::servo:
+      return servo_parameters()[static_cast<size_t>(index)].name;
   }
   return "?";
 }
 
-double GainVariable::get(const runtime::Gains& g) const {
+double GainVariable::get(const GainSet& g) const {
   switch (kind) {
     case Kind::k1:
       return g.outer.k1;
@@ -44,11 +46,13 @@ double GainVariable::get(const runtime::Gains& g) const {
       return g.inner.K_r(index);
     case Kind::alpha_r:
       return g.inner.alpha_r(index);
+    case Kind::servo:
+      return servo_parameters()[static_cast<size_t>(index)].get(g.visual);
   }
   return 0;
 }
 
-void GainVariable::set(runtime::Gains& g, double value) const {
+void GainVariable::set(GainSet& g, double value) const {
   switch (kind) {
     case Kind::k1:
       g.outer.k1 = value;
@@ -68,6 +72,9 @@ void GainVariable::set(runtime::Gains& g, double value) const {
     case Kind::alpha_r:
       g.inner.alpha_r(index) = value;
       break;
+    case Kind::servo:
+      servo_parameters()[static_cast<size_t>(index)].ref(g.visual) = value;
+      break;
   }
 }
 
@@ -82,6 +89,13 @@ std::optional<GainVariable> GainVariable::parse(const std::string& name) {
   else if (name == "alpha2")
     v.kind = Kind::alpha2;
   else {
+    const std::vector<ServoParameter>& servo = servo_parameters();
+    for (size_t i = 0; i < servo.size(); ++i)
+      if (name == servo[i].name) {
+        v.kind = Kind::servo;
+        v.index = static_cast<int>(i);
+        return v;
+      }
     const size_t open = name.find('[');
     if (open == std::string::npos || name.back() != ']') return std::nullopt;
     const std::string base = name.substr(0, open);
@@ -158,7 +172,7 @@ Job read_job(const Node& top) {
       top.get("scenarios")
           .fail(fmt::format("expected scenarios of one model, found '{}' and '{}'", first.model,
                             sc.model));
-  job.start = first.gains;
+  job.start = GainSet::of(first);
   const int n = static_cast<int>(first.q0.size());
 
   {
@@ -199,7 +213,27 @@ Job read_job(const Node& top) {
                           s));
   }
   if (const Node c = top.get("cost"); c.present()) {
-    c.require_keys({"transient", "aggregate", "cvar_tail", "weights", "normalise", "effort"});
+    c.require_keys(
+        {"transient", "aggregate", "cvar_tail", "weights", "normalise", "effort", "visual"});
+    if (const Node v = c.get("visual"); v.present()) {
+      // The cost of the visual-servo scenarios' runs (sim/tune/visual_cost.hpp).
+      for (size_t k = 0; k < job.scenarios.size(); ++k)
+        if (!job.scenarios[k].visual_servo.enabled)
+          v.fail(fmt::format("expected visual-servo scenarios only (a camera and a target), "
+                             "found scenario '{}' ({}) without visual_servo",
+                             job.scenarios[k].name, job.scenario_files[k]));
+      v.require_keys({"rms_weight", "time_weight", "levels", "softness"});
+      VisualCostOptions& o = job.cost.visual;
+      o.rms_weight = v.get("rms_weight").in_range(o.rms_weight, 0, 1e12, "a weight >= 0");
+      o.time_weight = v.get("time_weight").in_range(o.time_weight, 0, 1e12, "a weight >= 0");
+      o.softness = v.get("softness").in_range(o.softness, 1e-6, 10, "a width in [1e-6, 10]");
+      if (const Node l = v.get("levels"); l.present()) {
+        o.levels.clear();
+        for (const Node& x : l.items())
+          o.levels.push_back(x.in_range(0, 1e-9, 1e3, "a distance in m, > 0"));
+        if (o.levels.empty()) l.expected("a non-empty list of distances in m");
+      }
+    }
     if (c.get("transient").present())
       job.cost_transient = c.get("transient").in_range(-1, 0, 1e6, "a time >= 0 s");
     if (const Node a = c.get("aggregate"); a.present()) {
@@ -232,14 +266,24 @@ Job read_job(const Node& top) {
     if (!v.yaml().IsMap() || v.yaml().size() == 0)
       v.expected("a non-empty map of gain: [lower, upper]");
     std::set<std::string> seen;
+    std::vector<Node> nodes;
     for (const auto& [name, entry] : v.entries()) {
       const Node item = entry;
       std::optional<GainVariable> var = GainVariable::parse(name);
-      if (!var)
-        item.fail(
-            fmt::format("expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found "
-                        "'{}'",
-                        name));
+      if (!var) {
+        std::string servo;
+        for (const ServoParameter& p : servo_parameters()) servo += fmt::format(", {}", p.name);
+        item.fail(fmt::format(
+            "expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i]{} (the visual servo's), "
+            "found '{}'",
+            servo, name));
+      }
+      if (var->kind == GainVariable::Kind::servo)
+        for (size_t k = 0; k < job.scenarios.size(); ++k)
+          if (!job.scenarios[k].visual_servo.enabled)
+            item.fail(fmt::format("expected a gain of every scenario, found the visual servo's "
+                                  "'{}', and scenario '{}' ({}) has no visual_servo",
+                                  name, job.scenarios[k].name, job.scenario_files[k]));
       if ((var->kind == GainVariable::Kind::K_r || var->kind == GainVariable::Kind::alpha_r) &&
           var->index >= 3 + n)
         item.fail(fmt::format("expected an index in [0, {}] (3 + {} joints), found {}", 2 + n, n,
@@ -256,7 +300,31 @@ Job read_job(const Node& top) {
                         "found [{}, {}]",
                         var->lower, var->upper));
       job.variables.push_back(*var);
+      nodes.push_back(item);
     }
+    // Every servo option the bounds allow is one the servo accepts (VisualServoOptions::check):
+    // each at its lower and its upper bound with the others at the start, and lambda_min at its
+    // upper bound against lambda_max at its lower one (lambda_min <= lambda_max).
+    GainSet corner = job.start;
+    for (size_t i = 0; i < job.variables.size(); ++i) {
+      const GainVariable& var = job.variables[i];
+      if (var.kind != GainVariable::Kind::servo) continue;
+      const std::string name = var.name();
+      var.set(corner, name == "lambda_max" ? var.lower : name == "lambda_min" ? var.upper
+                                                                            : var.get(job.start));
+      for (double b : {var.lower, var.upper}) {
+        GainSet g = job.start;
+        var.set(g, b);
+        if (std::string m = g.visual.check(); !m.empty())
+          nodes[i].fail(fmt::format("expected bounds the visual servo accepts, found {} at {}: {}",
+                                    name, b, m));
+      }
+    }
+    if (job.start.servo)
+      if (std::string m = corner.visual.check(); !m.empty())
+        v.fail(fmt::format("expected bounds the visual servo accepts together, found "
+                           "lambda_min's upper bound above lambda_max's lower bound: {}",
+                           m));
   }
   if (const Node s = top.get("stability"); s.present()) {
     s.require_keys({"margin", "samples", "seed", "attitudes", "payload_masses"});

@@ -7,6 +7,7 @@
 #include "io/error.hpp"
 #include "runtime/gains.hpp"
 #include "sim/scenario.hpp"
+#include "sim/tune/gain_set.hpp"
 #include "sim/tune/objective.hpp"
 #include "sim/tune/validation.hpp"
 
@@ -26,21 +27,24 @@ class JobError : public io::InputError {
   using io::InputError::InputError;
 };
 
-/// One gain the optimiser varies: an outer gain or one entry of an inner diagonal.
+/// One gain the optimiser varies: an outer gain, one entry of an inner diagonal, or one of the
+/// visual servo's options (servo_parameters(), sim/tune/gain_set.hpp).
 struct GainVariable {
-  enum class Kind { k1, alpha1, k2, alpha2, K_r, alpha_r };
+  enum class Kind { k1, alpha1, k2, alpha2, K_r, alpha_r, servo };
   Kind kind = Kind::k1;
-  int index = 0;     ///< entry of K_r / alpha_r (0-based), unused for outer gains
+  /// entry of K_r / alpha_r (0-based), or of servo_parameters(); unused for outer gains
+  int index = 0;
   double lower = 0;  ///< > 0 (the optimiser works on log(gain))
   double upper = 0;  ///< >= lower
 
-  /// "k1", "K_r[3]", ...
+  /// "k1", "K_r[3]", "lambda_max", ...
   std::string name() const;
   /// The gain's value in `g`.
-  double get(const runtime::Gains& g) const;
+  double get(const GainSet& g) const;
   /// Sets the gain's value in `g`.
-  void set(runtime::Gains& g, double value) const;
-  /// Parses "k1", "alpha1", "k2", "alpha2", "K_r[i]", "alpha_r[i]"; nullopt when malformed.
+  void set(GainSet& g, double value) const;
+  /// Parses "k1", "alpha1", "k2", "alpha2", "K_r[i]", "alpha_r[i]" and the names of
+  /// servo_parameters(); nullopt when malformed.
   static std::optional<GainVariable> parse(const std::string& name);
 };
 
@@ -84,7 +88,7 @@ struct Job {
   double cost_transient = -1;    ///< s; < 0 = each scenario's metrics.transient
   CostOptions cost;              ///< aggregation over draws, scenario weights, effort term
   std::vector<GainVariable> variables;
-  runtime::Gains start;  ///< the starting point (the first scenario's gains)
+  GainSet start;  ///< the starting point (the first scenario's gains, and its servo's)
 
   // Stability bound (38).
   double margin = 0.1;  ///< each form must hold as value <= 1 - margin

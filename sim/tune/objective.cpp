@@ -88,12 +88,14 @@ RunLimits run_limits(const sim::Simulation& sim) {
   return out;
 }
 
-RunCost simulate_cost(const sim::Scenario& scenario, double t0) {
+RunCost simulate_cost(const sim::Scenario& scenario, double t0, const VisualCostOptions& visual) {
   const auto start = std::chrono::steady_clock::now();
   sim::Simulation sim(scenario);
   sim.run();
   RunCost c = tracking_cost(sim, t0 < 0 ? scenario.metrics.transient : t0);
   c.limits = run_limits(sim);
+  c.visual = visual_run_cost(sim, visual);
+  if (c.visual.present) c.cost = c.visual.cost;
   c.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return c;
 }
@@ -110,7 +112,7 @@ std::string cost_text(const RunCost& c) {
       l.joints_at_effort, l.rotors_saturated_s, l.peak_rate_ratio, c.channels.size());
   for (size_t i = 0; i < c.channels.size(); ++i)
     t += fmt::format(" {} {:.17g}", c.channels[i], c.channel_costs[i]);
-  return t + "\n" + c.message;
+  return t + " " + visual_text(c.visual) + "\n" + c.message;
 }
 
 RunCost cost_from_text(const std::string& text) {
@@ -136,6 +138,7 @@ RunCost cost_from_text(const std::string& text) {
     c.channels.push_back(name);
     c.channel_costs.push_back(std::strtod(value.c_str(), nullptr));
   }
+  c.visual = visual_from_text(in);
   if (!in) throw std::runtime_error("simulate_costs: a malformed cost record");
   c.message = nl == std::string::npos ? "" : text.substr(nl + 1);
   return c;
@@ -144,12 +147,12 @@ RunCost cost_from_text(const std::string& text) {
 }  // namespace
 
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
-                                    int threads) {
+                                    int threads, const VisualCostOptions& visual) {
   // The campaign engine: the runs over this process's threads and, under MPI, every rank;
   // each rank gets every cost, in input order, whatever ran where.
   const std::vector<std::string> records = campaign::distribute_all(
       scenarios.size(), threads,
-      [&](std::size_t i) { return cost_text(simulate_cost(scenarios[i], t0)); });
+      [&](std::size_t i) { return cost_text(simulate_cost(scenarios[i], t0, visual)); });
   std::vector<RunCost> out;
   out.reserve(records.size());
   for (const std::string& r : records) out.push_back(cost_from_text(r));
@@ -230,7 +233,7 @@ double TrackingObjective::combine(const std::vector<RunCost>& costs) const {
   return total / weights;
 }
 
-std::vector<double> TrackingObjective::normalise_at(const runtime::Gains& start) {
+std::vector<double> TrackingObjective::normalise_at(const GainSet& start) {
   const std::vector<RunCost> costs = runs(start);
   std::vector<double> out;
   for (int g = 0; g < groups_count_; ++g) {
@@ -246,17 +249,16 @@ std::vector<double> TrackingObjective::normalise_at(const runtime::Gains& start)
 }
 
 std::vector<double> TrackingObjective::operator()(
-    const std::vector<runtime::Gains>& candidates) const {
+    const std::vector<GainSet>& candidates) const {
   // Every (candidate, run) pair is one simulation; they all share the thread pool.
   std::vector<sim::Scenario> all;
   all.reserve(candidates.size() * runs_.size());
-  for (const runtime::Gains& g : candidates)
+  for (const GainSet& g : candidates)
     for (sim::Scenario s : runs_) {
-      s.gains = g;
-      s.gains_preset.clear();
+      apply(g, s);
       all.push_back(std::move(s));
     }
-  const std::vector<RunCost> costs = simulate_costs(all, t0_, threads_);
+  const std::vector<RunCost> costs = simulate_costs(all, t0_, threads_, options_.visual);
   *simulations_ += static_cast<long>(all.size());
   std::vector<double> out(candidates.size(), 0.0);
   for (size_t c = 0; c < candidates.size(); ++c)
@@ -266,11 +268,11 @@ std::vector<double> TrackingObjective::operator()(
   return out;
 }
 
-std::vector<RunCost> TrackingObjective::runs(const runtime::Gains& gains) const {
+std::vector<RunCost> TrackingObjective::runs(const GainSet& gains) const {
   std::vector<sim::Scenario> all = runs_;
-  for (sim::Scenario& s : all) s.gains = gains, s.gains_preset.clear();
+  for (sim::Scenario& s : all) apply(gains, s);
   *simulations_ += static_cast<long>(all.size());
-  return simulate_costs(all, t0_, threads_);
+  return simulate_costs(all, t0_, threads_, options_.visual);
 }
 
 }  // namespace ars::tune

@@ -15,6 +15,8 @@
 #include "runtime/gains.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
+#include "sim/tune/gain_set.hpp"
+#include "sim/tune/visual_cost.hpp"
 
 #include <functional>
 #include <memory>
@@ -47,6 +49,9 @@ struct RunCost {
   /// limit, 1 N m where the description gives none; rates as differences of the logged rows).
   double effort = 0;
   RunLimits limits;  ///< the run against the physical limits
+  /// A visual-servo run's cost (sim/tune/visual_cost.hpp; present = false without a servo). For
+  /// such a run `cost` is visual.cost: the servo tracks no reference channel.
+  VisualRunCost visual;
 };
 
 /// J_run of a finished run from its log, with the transient `t0` (s) left out.
@@ -56,20 +61,21 @@ RunCost tracking_cost(const sim::Simulation& sim, double t0);
 RunLimits run_limits(const sim::Simulation& sim);
 
 /// Simulates `scenario` and measures it (the cost and the limits); t0 < 0 takes the scenario's
-/// metrics.transient.
-RunCost simulate_cost(const sim::Scenario& scenario, double t0 = -1);
+/// metrics.transient. A visual-servo scenario's cost is its visual cost (`visual`).
+RunCost simulate_cost(const sim::Scenario& scenario, double t0 = -1,
+                      const VisualCostOptions& visual = {});
 
 /// Simulates every scenario on `threads` threads per rank over every MPI rank (the campaign
 /// engine, sim/campaign/engine.hpp); every rank gets all results, in input order, identical
 /// for any number of ranks and threads. An exception of any run (a bad scenario) is rethrown
 /// (on every rank) after every run has stopped.
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
-                                    int threads);
+                                    int threads, const VisualCostOptions& visual = {});
 
 /// The cost of each of several gain candidates, evaluated together so that a whole
 /// finite-difference stencil runs in parallel. A NaN entry means the candidate failed (a run
 /// diverged); the optimiser treats it as an evaluation error.
-using BatchCost = std::function<std::vector<double>(const std::vector<runtime::Gains>&)>;
+using BatchCost = std::function<std::vector<double>(const std::vector<GainSet>&)>;
 
 /// How a job's objective combines its runs (the job's `cost:`).
 struct CostOptions {
@@ -81,6 +87,7 @@ struct CostOptions {
   /// whose cost is large in absolute terms does not swamp the others).
   bool normalise = false;
   double effort = 0;  ///< s^2: weight of RunCost::effort, added to each run's J
+  VisualCostOptions visual;  ///< the cost of the visual-servo scenarios' runs
   /// "mean", "worst", "cvar".
   static const char* name(Aggregate a);
 };
@@ -109,15 +116,15 @@ class TrackingObjective {
                     std::vector<int> groups = {}, CostOptions options = {});
 
   /// The objective for each candidate (NaN when any run diverged).
-  std::vector<double> operator()(const std::vector<runtime::Gains>& candidates) const;
+  std::vector<double> operator()(const std::vector<GainSet>& candidates) const;
   /// The objective from every run's cost of one candidate (in the order of the runs).
   double combine(const std::vector<RunCost>& runs) const;
   /// Sets each scenario's normalisation (options.normalise) from the runs at `start`; returns
   /// the per-scenario aggregates there.
-  std::vector<double> normalise_at(const runtime::Gains& start);
+  std::vector<double> normalise_at(const GainSet& start);
   int group_count() const { return groups_count_; }
   /// Every run's cost with `gains`.
-  std::vector<RunCost> runs(const runtime::Gains& gains) const;
+  std::vector<RunCost> runs(const GainSet& gains) const;
   /// Number of simulations made so far.
   long simulations() const { return *simulations_; }
   const std::vector<sim::Scenario>& scenarios() const { return runs_; }

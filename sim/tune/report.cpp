@@ -1,5 +1,7 @@
 #include "sim/tune/report.hpp"
 
+#include "sim/tune/visual_report.hpp"
+
 #include "sim/output.hpp"
 #include "sim/scenario.hpp"
 
@@ -163,7 +165,7 @@ std::string optimiser_section(const JobResult& r) {
       t.kkt_error, t.kkt_error_unscaled, t.trial_points, t.trial_diverged, t.stencil_points,
       t.stencil_diverged);
   if (t.final_x.size() != r.job.variables.size()) return s;
-  const runtime::Gains& g1 = t.gains;
+  const GainSet& g1 = t.gains;
   std::string bounds;
   for (size_t i = 0; i < r.job.variables.size(); ++i) {
     const GainVariable& v = r.job.variables[i];
@@ -302,8 +304,8 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
   const Job& job = r.job;
   const StabilityConstraints& c = r.constraints;
   const WorkspaceBound& w = r.workspace;
-  const runtime::Gains& g0 = job.start;
-  const runtime::Gains& g1 = r.tuning.gains;
+  const GainSet& g0 = job.start;
+  const GainSet& g1 = r.tuning.gains;
   std::string s;
   s += fmt::format("# Gain tuning: {}\n\n{}\n\n", job.name, job.description);
   s += fmt::format(
@@ -413,6 +415,7 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
       job.ipopt.max_iter, r.tuning.status, r.tuning.iterations);
   s += optimiser_section(r);
   s += validation_section(r);
+  s += visual_section(r);
   s += "## Plots\n\n" + plots + "\n\n";
   s += "![cost](cost.png)\n\n![slack](slack.png)\n\n![convergence](convergence.png)\n\n"
        "![gains](gains.png)\n";
@@ -554,13 +557,24 @@ std::string write_outputs(const JobResult& r, const std::string& dir) {
         "{}); everything else is unchanged. Run it with: build/bin/ars sim {}/{} --out DIR",
         r.job.scenario_files[i], r.job.name, r.job.file, dir, name);
     sim::write_file_atomically(
-        dir + "/" + name, tuned_scenario_text(read_text(r.job.scenario_files[i]), dir + "/" + name,
-                                              r.tuning.gains, header));
+        dir + "/" + name,
+        tuned_servo_text(tuned_scenario_text(read_text(r.job.scenario_files[i]), dir + "/" + name,
+                                             r.tuning.gains, header),
+                         dir + "/" + name, r.tuning.gains));
     files.push_back(name);
   }
   sim::write_file_atomically(dir + "/history.csv", history_csv(r));
   files.push_back("history.csv");
-  const std::string plots = write_plots(r, dir);
+  if (has_servo(r.job)) {
+    sim::write_file_atomically(
+        dir + "/servo.yaml",
+        fmt::format("# Tuned by ars-tune, job {} ({}): the visual servo's options, the keys of a "
+                    "scenario's visual_servo.\n{}",
+                    r.job.name, r.job.file, servo_yaml(r.tuning.gains)));
+    files.push_back("servo.yaml");
+  }
+  std::string plots = write_plots(r, dir);
+  if (const std::string v = write_visual_plots(r, dir); !v.empty()) plots += " " + v;
   sim::write_file_atomically(dir + "/report.md", report_markdown(r, plots));
   files.push_back("report.md");
   return fmt::format("{}; {}", fmt::join(files, ", "), plots);

@@ -15,9 +15,9 @@
 
 namespace ars::tune {
 
-runtime::Gains gains_at(const std::vector<GainVariable>& variables, const runtime::Gains& base,
+GainSet gains_at(const std::vector<GainVariable>& variables, const GainSet& base,
                         const double* x) {
-  runtime::Gains g = base;
+  GainSet g = base;
   for (size_t i = 0; i < variables.size(); ++i) variables[i].set(g, std::exp(x[i]));
   return g;
 }
@@ -45,8 +45,8 @@ std::vector<int> inner_positions(const std::vector<GainVariable>& vars) {
 }
 
 // The starting gains clipped into the bounds.
-runtime::Gains clipped_start(const TuningProblem& p) {
-  runtime::Gains g = p.start;
+GainSet clipped_start(const TuningProblem& p) {
+  GainSet g = p.start;
   for (const GainVariable& v : p.variables) v.set(g, std::clamp(v.get(g), v.lower, v.upper));
   return g;
 }
@@ -161,7 +161,7 @@ class TuningTnlp : public Ipopt::TNLP {
     // The whole stencil in one batch: the simulations share the threads.
     const double h = p_.gradient.step;
     const bool central = p_.gradient.central;
-    std::vector<runtime::Gains> batch;
+    std::vector<GainSet> batch;
     std::vector<double> xs(x, x + n);
     const bool have_f = cached(n, x);
     if (!have_f) batch.push_back(gains_at(p_.variables, base_, x));
@@ -187,7 +187,7 @@ class TuningTnlp : public Ipopt::TNLP {
     }
     // Forward differences: where x + h e_i failed (its run diverged), try x - h e_i.
     if (!central) {
-      std::vector<runtime::Gains> retry;
+      std::vector<GainSet> retry;
       std::vector<Ipopt::Index> which;
       for (Ipopt::Index i = 0; i < n; ++i)
         if (!std::isfinite(plus[i])) {
@@ -220,7 +220,7 @@ class TuningTnlp : public Ipopt::TNLP {
 
   bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m,
               Ipopt::Number* g) override {
-    const runtime::Gains gains = gains_at(p_.variables, base_, x);
+    const GainSet gains = gains_at(p_.variables, base_, x);
     const auto v = p_.constraints.values(gains.outer);
     (void)n;
     const Ipopt::Index nf = static_cast<Ipopt::Index>(forms_.size());
@@ -246,7 +246,7 @@ class TuningTnlp : public Ipopt::TNLP {
       return true;
     }
     // Chain rule through gain = exp(x): d/dx = gain d/dgain.
-    const runtime::Gains g = gains_at(p_.variables, base_, x);
+    const GainSet g = gains_at(p_.variables, base_, x);
     const auto J = p_.constraints.jacobian(g.outer);
     const std::array<double, 3> outer = {g.outer.k1, g.outer.alpha1, g.outer.k2};
     for (Ipopt::Index j = 0; j < nf; ++j)
@@ -399,7 +399,7 @@ class TuningTnlp : public Ipopt::TNLP {
     }
     return cols;
   }
-  std::vector<double> evaluate(const std::vector<runtime::Gains>& batch) {
+  std::vector<double> evaluate(const std::vector<GainSet>& batch) {
     evaluations_ += static_cast<long>(batch.size());
     return p_.cost(batch);
   }
@@ -411,7 +411,7 @@ class TuningTnlp : public Ipopt::TNLP {
   }
   double cost_at(Ipopt::Index n, const Ipopt::Number* x) {
     if (!cached(n, x)) {
-      const runtime::Gains g = gains_at(p_.variables, base_, x);
+      const GainSet g = gains_at(p_.variables, base_, x);
       remember(n, x, evaluate({g})[0]);
       // The best point evaluated so far that holds (38) with the margin.
       if (std::isfinite(cache_f_) && cache_f_ < best_cost_ && feasible(p_, g))
@@ -423,9 +423,9 @@ class TuningTnlp : public Ipopt::TNLP {
  public:
   /// The best evaluated point that holds (38) with the margin (cost +inf when none).
   double best_cost() const { return best_cost_; }
-  const runtime::Gains& best_gains() const { return best_gains_; }
+  const GainSet& best_gains() const { return best_gains_; }
   /// A point evaluated outside Ipopt's iterations (kept when it holds (38) with the margin).
-  void offer_best(const runtime::Gains& g, double cost) {
+  void offer_best(const GainSet& g, double cost) {
     if (std::isfinite(cost) && cost < best_cost_ && feasible(p_, g))
       best_cost_ = cost, best_gains_ = g;
   }
@@ -440,13 +440,13 @@ class TuningTnlp : public Ipopt::TNLP {
   std::FILE* progress_;
   double f0_;
   std::chrono::steady_clock::time_point start_;
-  runtime::Gains base_;
+  GainSet base_;
   std::vector<double> cache_x_, final_x_;
   double cache_f_ = std::nan("");
   double best_cost_ = std::numeric_limits<double>::infinity();
   std::vector<double> best_history_;
   std::vector<double> grad_x_, grad_;
-  runtime::Gains best_gains_;
+  GainSet best_gains_;
   bool have_cache_ = false;
   long evaluations_ = 0;
 };
@@ -472,7 +472,7 @@ std::vector<int> active_forms(const std::vector<GainVariable>& variables) {
 std::string infeasibility(const TuningProblem& p) {
   // Every form increases with k1, alpha1, k2 (> 0): the smallest gains the bounds allow are the
   // most favourable point; if a form fails there it fails everywhere.
-  runtime::Gains best = p.start;
+  GainSet best = p.start;
   for (const GainVariable& v : p.variables) v.set(best, v.lower);
   const StabilityConstraints& c = p.constraints;
   const auto values = c.values(best.outer);
@@ -505,7 +505,7 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
 
   // The starting cost scales the objective to 1 for Ipopt.
   TuningResult result;
-  const runtime::Gains g0 = clipped_start(p);
+  const GainSet g0 = clipped_start(p);
   result.start_cost = p.cost({g0})[0];
   if (!std::isfinite(result.start_cost) || result.start_cost <= 0)
     throw std::runtime_error(
@@ -544,13 +544,13 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   // crosses the margin (bisection in log(gain) on the analytic constraints) is evaluated too.
   // (When Ipopt is stopped between iterations it may not report a final point: the last
   // iterate seen by intermediate_callback stands in.)
-  const runtime::Gains last = !tnlp->final_x().empty()  ? result.gains
+  const GainSet last = !tnlp->final_x().empty()  ? result.gains
                               : !result.history.empty() ? result.history.back().gains
                                                         : g0;
   if (!feasible(p, last) && std::isfinite(tnlp->best_cost())) {
-    const runtime::Gains a = tnlp->best_gains();
+    const GainSet a = tnlp->best_gains();
     auto blend = [&](double t) {
-      runtime::Gains g = a;
+      GainSet g = a;
       for (const GainVariable& v : p.variables)
         v.set(g, std::exp((1 - t) * std::log(v.get(a)) + t * std::log(v.get(last))));
       return g;
@@ -561,7 +561,7 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
       (feasible(p, blend(mid)) ? lo : hi) = mid;
     }
     if (lo > 0) {
-      const runtime::Gains g = blend(lo);
+      const GainSet g = blend(lo);
       const double c = p.cost({g})[0];
       ++result.cost_evaluations;
       if (progress)

@@ -38,7 +38,7 @@ class InfeasibleError : public std::runtime_error {
 /// The problem Ipopt solves.
 struct TuningProblem {
   std::vector<GainVariable> variables;  ///< what varies, with bounds
-  runtime::Gains start;              ///< fixed gains, and the starting values (clipped to bounds)
+  GainSet start;                     ///< fixed gains, and the starting values (clipped to bounds)
   StabilityConstraints constraints;  ///< (38) with its margin
   /// The inner loop's sampled stability, rho <= 1 per case (a constraint when a K_r or alpha_r
   /// entry varies and it has cases).
@@ -53,7 +53,7 @@ struct IterationRecord {
   int iteration = 0;
   double cost = 0;  ///< J at the iterate (unscaled)
   double inf_pr = 0, inf_du = 0, mu = 0, alpha_pr = 0;
-  runtime::Gains gains;                                       ///< the iterate
+  GainSet gains;                                              ///< the iterate
   std::array<double, StabilityConstraints::kCount> slacks{};  ///< 1 - value of each form
   double inner_rho = 0;       ///< the largest rho of the inner loop's cases (0 without cases)
   double wall = 0;            ///< s since the solve started
@@ -62,7 +62,7 @@ struct IterationRecord {
 
 /// The outcome of a solve.
 struct TuningResult {
-  runtime::Gains gains;    ///< the final iterate
+  GainSet gains;           ///< the final iterate
   double cost = 0;         ///< J at it
   double start_cost = 0;   ///< J at the starting point
   std::string status;      ///< Ipopt's return status, in words
@@ -107,7 +107,6 @@ std::vector<int> active_forms(const std::vector<GainVariable>& variables);
 TuningResult solve(const TuningProblem& problem, std::FILE* progress);
 
 /// The gains at log-gains x (x.size() == variables.size()), the other gains from `base`.
-runtime::Gains gains_at(const std::vector<GainVariable>& variables, const runtime::Gains& base,
-                        const double* x);
+GainSet gains_at(const std::vector<GainVariable>& variables, const GainSet& base, const double* x);
 
 }  // namespace ars::tune

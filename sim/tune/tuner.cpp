@@ -73,7 +73,7 @@ InnerStability job_inner_stability(
   runtime::camera_in_body(kernels, p_BS, o.R_BS);
   // Probes: the start, the stiffest gains the bounds allow, and the integral's corner (K_r low,
   // alpha_r high: the slow poles' limit dt alpha < K).
-  runtime::Gains upper = job.start, corner = job.start;
+  GainSet upper = job.start, corner = job.start;
   for (const GainVariable& v : job.variables) {
     if (v.kind == GainVariable::Kind::K_r) v.set(upper, v.upper), v.set(corner, v.lower);
     if (v.kind == GainVariable::Kind::alpha_r) v.set(upper, v.upper), v.set(corner, v.upper);
@@ -160,7 +160,7 @@ JobResult run_job(const Job& job, std::FILE* progress) {
                "worst cases; rho at the start gains {:.6f}\n  {}\n",
                job.name, out.inner.dt, out.inner.margin, out.inner.cases.size(),
                out.inner.worst(job.start.inner), out.inner.sampling);
-  problem.cost = [&objective](const std::vector<runtime::Gains>& c) { return objective(c); };
+  problem.cost = [&objective](const std::vector<GainSet>& c) { return objective(c); };
   problem.gradient = job.gradient;
   problem.ipopt = job.ipopt;
   const auto t_tune = std::chrono::steady_clock::now();
@@ -237,8 +237,8 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   std::vector<sim::Scenario> all;
   for (const sim::Scenario& s : held) {
     sim::Scenario a = s, b = s;
-    a.gains = job.start;
-    b.gains = out.tuning.gains, b.gains_preset.clear();
+    apply(job.start, a);
+    apply(out.tuning.gains, b);
     all.push_back(a), all.push_back(b);
   }
   if (progress)
@@ -246,7 +246,8 @@ JobResult run_job(const Job& job, std::FILE* progress) {
                "ars-tune {}: evaluating {} held-out runs (full duration) at the start "
                "and the tuned gains\n",
                job.name, held.size());
-  const std::vector<RunCost> costs = simulate_costs(all, job.cost_transient, job.gradient.threads);
+  const std::vector<RunCost> costs =
+      simulate_costs(all, job.cost_transient, job.gradient.threads, job.cost.visual);
   for (size_t i = 0; i < held.size(); ++i) {
     HeldOutRun h;
     h.scenario = held[i].name;
@@ -267,7 +268,7 @@ JobResult run_job(const Job& job, std::FILE* progress) {
                  "tuned gains (full duration)\n",
                  job.name, job.validation.seeds.size(), job.validation.conditions.size());
     out.validation = validate(job.scenarios, job.validation, job.start, out.tuning.gains,
-                              job.cost_transient, job.gradient.threads, progress);
+                              job.cost_transient, job.gradient.threads, progress, job.cost.visual);
   }
   out.wall = since(t0);
   return out;

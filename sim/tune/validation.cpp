@@ -1,5 +1,7 @@
 #include "sim/tune/validation.hpp"
 
+#include "sim/tune/visual_report.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -29,6 +31,7 @@ std::string FailureCauses::text() const {
   if (joint_velocity) t.push_back("joint velocity");
   if (joint_effort) t.push_back("joint effort");
   if (rotor_saturation) t.push_back("rotor saturation");
+  if (not_positioned) t.push_back("not positioned");
   return fmt::format("{}", fmt::join(t, ", "));
 }
 
@@ -39,6 +42,7 @@ FailureCauses failure_causes(const RunCost& run, double max_rotor_saturation) {
   f.joint_velocity = run.limits.joints_beyond_velocity > 0;
   f.joint_effort = run.limits.joints_at_effort > 0;
   f.rotor_saturation = run.limits.rotors_saturated_s > max_rotor_saturation;
+  f.not_positioned = run.visual.present && !run.visual.positioned;
   return f;
 }
 
@@ -51,7 +55,7 @@ ValidationStats validation_stats(const std::vector<RunCost>& runs,
     const FailureCauses f = failure_causes(runs[i], max_rotor_saturation);
     st.diverged += f.diverged, st.joint_position += f.joint_position;
     st.joint_velocity += f.joint_velocity, st.joint_effort += f.joint_effort;
-    st.rotor_saturation += f.rotor_saturation;
+    st.rotor_saturation += f.rotor_saturation, st.not_positioned += f.not_positioned;
     if (f.any()) {
       ++st.failures;
       st.failed_seeds.push_back(seeds[i]);
@@ -72,9 +76,9 @@ ValidationStats validation_stats(const std::vector<RunCost>& runs,
 }
 
 ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
-                          const ValidationOptions& options, const runtime::Gains& start,
-                          const runtime::Gains& tuned, double t0, int threads,
-                          std::FILE* progress) {
+                          const ValidationOptions& options, const GainSet& start,
+                          const GainSet& tuned, double t0, int threads, std::FILE* progress,
+                          const VisualCostOptions& visual) {
   const auto t_begin = std::chrono::steady_clock::now();
   ValidationResult out;
   for (const ValidationCondition& c : options.conditions) {
@@ -86,17 +90,17 @@ ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
         sim::Scenario a = c.apply(s);
         a.seed = seed;
         sim::Scenario b = a;
-        a.gains = start, a.gains_preset.clear();
-        b.gains = tuned, b.gains_preset.clear();
+        apply(start, a);
+        apply(tuned, b);
         runs.push_back(a), runs.push_back(b);
         seeds.push_back(seed);
       }
-    const std::vector<RunCost> costs = simulate_costs(runs, t0, threads);
+    const std::vector<RunCost> costs = simulate_costs(runs, t0, threads, visual);
     out.simulations += static_cast<long>(costs.size());
     std::vector<RunCost> a, b;
     for (size_t i = 0; i < costs.size(); i += 2) a.push_back(costs[i]), b.push_back(costs[i + 1]);
     ValidationRow row{c.name, validation_stats(a, seeds, options.max_rotor_saturation),
-                      validation_stats(b, seeds, options.max_rotor_saturation)};
+                      validation_stats(b, seeds, options.max_rotor_saturation), a, b, seeds};
     if (progress)
       fmt::print(progress,
                  "ars-tune validation '{}': {} runs per gain set; failures start {} ({} diverged), "
@@ -104,6 +108,7 @@ ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
                  c.name, row.start.runs, row.start.failures, row.start.diverged, row.tuned.failures,
                  row.tuned.diverged, row.start.median, row.tuned.median,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t_c).count());
+    if (progress) fmt::print(progress, "{}", visual_validation_line(row));
     out.rows.push_back(std::move(row));
   }
   out.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();

@@ -45,8 +45,11 @@ struct FailureCauses {
   bool joint_velocity = false;    ///< a joint faster than its velocity limit
   bool joint_effort = false;      ///< a commanded joint torque at or beyond its effort limit
   bool rotor_saturation = false;  ///< rotors saturated longer than max_rotor_saturation
+  /// A visual-servo run that does not meet the criterion fig5.positioned (sim/criteria.hpp)
+  bool not_positioned = false;
   bool any() const {
-    return diverged || joint_position || joint_velocity || joint_effort || rotor_saturation;
+    return diverged || joint_position || joint_velocity || joint_effort || rotor_saturation ||
+           not_positioned;
   }
   /// "diverged, joint velocity", ... ("" when none).
   std::string text() const;
@@ -60,7 +63,8 @@ struct ValidationStats {
   int runs = 0;
   int failures = 0;  ///< runs that diverged or broke a physical limit (failure_causes)
   /// Runs per cause (a run with several causes counts in each).
-  int diverged = 0, joint_position = 0, joint_velocity = 0, joint_effort = 0, rotor_saturation = 0;
+  int diverged = 0, joint_position = 0, joint_velocity = 0, joint_effort = 0, rotor_saturation = 0,
+      not_positioned = 0;
   std::vector<double> costs;  ///< J of the runs that did not diverge, sorted
   std::vector<std::uint64_t> failed_seeds;
   std::vector<std::string> failed_causes;  ///< per failed seed, FailureCauses::text()
@@ -70,6 +74,8 @@ struct ValidationStats {
 struct ValidationRow {
   std::string condition;
   ValidationStats start, tuned;
+  std::vector<RunCost> start_runs, tuned_runs;  ///< every run, in the order of `seeds`
+  std::vector<std::uint64_t> seeds;
 };
 
 struct ValidationResult {
@@ -86,7 +92,8 @@ ValidationStats validation_stats(const std::vector<RunCost>& runs,
 /// Runs every (condition, scenario, seed) at the start and the tuned gains at full duration on
 /// `threads` threads (and every MPI rank); one progress line per condition to `progress`.
 ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
-                          const ValidationOptions& options, const runtime::Gains& start,
-                          const runtime::Gains& tuned, double t0, int threads, std::FILE* progress);
+                          const ValidationOptions& options, const GainSet& start,
+                          const GainSet& tuned, double t0, int threads, std::FILE* progress,
+                          const VisualCostOptions& visual = {});
 
 }  // namespace ars::tune

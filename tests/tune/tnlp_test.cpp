@@ -45,7 +45,7 @@ TuningProblem problem_of(const Job& job, double beta, double k, BatchCost cost) 
 // Applies f to each candidate.
 template <class F>
 BatchCost each(F f) {
-  return [f](const std::vector<ars::runtime::Gains>& c) {
+  return [f](const std::vector<ars::tune::GainSet>& c) {
     std::vector<double> out;
     for (const auto& g : c) out.push_back(f(g));
     return out;
