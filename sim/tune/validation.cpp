@@ -95,7 +95,20 @@ ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
         runs.push_back(a), runs.push_back(b);
         seeds.push_back(seed);
       }
-    const std::vector<RunCost> costs = simulate_costs(runs, t0, threads, visual);
+    // In chunks, so that a long campaign shows its progress (one line per chunk).
+    std::vector<RunCost> costs;
+    const size_t chunk = 20;
+    for (size_t k = 0; k < runs.size(); k += chunk) {
+      const std::vector<sim::Scenario> part(
+          runs.begin() + static_cast<long>(k),
+          runs.begin() + static_cast<long>(std::min(runs.size(), k + chunk)));
+      const std::vector<RunCost> done = simulate_costs(part, t0, threads, visual);
+      costs.insert(costs.end(), done.begin(), done.end());
+      if (progress && runs.size() > chunk)
+        fmt::print(progress, "ars-tune validation '{}': {}/{} runs, {:.1f} s\n", c.name,
+                   costs.size(), runs.size(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_c).count());
+    }
     out.simulations += static_cast<long>(costs.size());
     std::vector<RunCost> a, b;
     for (size_t i = 0; i < costs.size(); i += 2) a.push_back(costs[i]), b.push_back(costs[i + 1]);
