@@ -75,9 +75,10 @@ TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
         "j.yaml:6: (top level): expected one of name, description, scenarios, training, "
         "held_out, cost, vary, stability, inner_stability, validation, ipopt, gradient, found "
         "unknown key 'bogus'");
-  CHECK(
-      error_of(job("", "{k3: [1, 2]}")) ==
-      "j.yaml:5: vary.k3: expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], found 'k3'");
+  CHECK(error_of(job("", "{k3: [1, 2]}")) ==
+        "j.yaml:5: vary.k3: expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], "
+        "lambda_max, lambda_min, beta, error_half, floor, limit_margin, position_anchor (the "
+        "visual servo's), found 'k3'");
   // Block style (in a flow map a bracketed name needs quotes: {"K_r[8]": [1, 2]}).
   CHECK(error_of(job("", "\n  k1: [1, 2]\n  K_r[8]: [1, 2]")) ==
         "j.yaml:7: vary.K_r[8]: expected an index in [0, 7] (3 + 5 joints), found 8");
