@@ -60,6 +60,9 @@ bool reads_array(const std::string& code, const std::string& name) {
 // kernels of a few outputs (bias, forward dynamics) 3-7% slower with their inputs read first.
 constexpr size_t kEarlyStoreOutputs = 3, kEarlyStoreInputs = 2;
 
+// The calls first (emit_body) in kernels of at most this many operations.
+constexpr size_t kCallsFirstOps = 4000;
+
 }  // namespace
 
 KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs,
@@ -155,8 +158,13 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
   // the x86-64 System V ABI keeps no floating-point register across a call, so every value
   // live at a call is spilled to the stack and reloaded after it; first, only the earlier
   // calls' results are live there (and, with early stores below, not the other inputs).
+  // Kernels of up to kCallsFirstOps operations only: the derivative kernels ran 16-27% slower
+  // with this commit's changes in a side-by-side run (benchmarks/RESULTS.md), and are kept as
+  // they were.
   std::vector<Id> roots;
-  for (Id i = 0; i <= last; ++i)
+  size_t num_ops = 0;
+  for (Id i = 0; i <= last; ++i) num_ops += need[static_cast<size_t>(i)] && is_op(i);
+  for (Id i = 0; i <= last && num_ops <= kCallsFirstOps; ++i)
     if (need[static_cast<size_t>(i)] && (g.node(i).op == Op::kSin || g.node(i).op == Op::kCos))
       roots.push_back(i);
   std::sort(roots.begin(), roots.end(), before);

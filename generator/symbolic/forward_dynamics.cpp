@@ -8,6 +8,10 @@ namespace ars::gen::sym {
 
 StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N, std::vector<int> order) {
   const int K = N - 3;
+  // An explicit order (the forward dynamics kernels) also selects the latency-shortened
+  // pivots and back substitution below; without one (the derivative kernels), S's order and
+  // the plain recurrences.
+  const bool latency = !order.empty();
   if (order.empty())
     for (int i = 0; i < K; ++i) order.push_back(i);
   if (static_cast<int>(order.size()) != K)
@@ -21,6 +25,7 @@ StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N, std::vecto
   StructuredFactor f;
   f.dof = N;
   f.order = order;
+  f.latency = latency;
   f.B = B;
   f.inv_m = g.div(g.one(), b(0, 0));
 
@@ -53,8 +58,9 @@ StructuredFactor factorise(Graph& g, const std::vector<Id>& B, int N, std::vecto
     // The last term as (Ld_jk Ld_jk) (1 / d_k), not L_jk Ld_jk: the square does not wait for
     // the previous pivot's division, after which d_j is two operations away instead of three.
     for (int k = 0; k < j; ++k)
-      dj = g.sub(dj, k + 1 < j ? g.mul(f.L[j + K * k], Ld[j + K * k])
-                               : g.mul(g.mul(Ld[j + K * k], Ld[j + K * k]), f.inv_d[k]));
+      dj =
+          g.sub(dj, !latency || k + 1 < j ? g.mul(f.L[j + K * k], Ld[j + K * k])
+                                          : g.mul(g.mul(Ld[j + K * k], Ld[j + K * k]), f.inv_d[k]));
     f.inv_d[j] = g.div(g.one(), dj);
     f.pivots.push_back(dj);
     for (int i = j + 1; i < K; ++i) {
@@ -87,7 +93,10 @@ std::vector<Id> solve(Graph& g, const StructuredFactor& f, const std::vector<Id>
   for (int i = K - 1; i >= 0; --i) {
     Id s = x2[i];
     // The latest unknown, x2[i + 1], subtracted last: one multiply-subtract after it.
-    for (int k = K - 1; k > i; --k) s = g.sub(s, g.mul(f.L[k + K * i], x2[k]));
+    if (f.latency)
+      for (int k = K - 1; k > i; --k) s = g.sub(s, g.mul(f.L[k + K * i], x2[k]));
+    else
+      for (int k = i + 1; k < K; ++k) s = g.sub(s, g.mul(f.L[k + K * i], x2[k]));
     x2[i] = s;
   }
   // Back to S's order, then m x1 = r1 - B12 x2.
@@ -107,7 +116,9 @@ std::vector<Id> solve(Graph& g, const StructuredFactor& f, const std::vector<Id>
 
 ForwardDynamics forward_dynamics(Graph& g, const std::vector<Id>& B, const std::vector<Id>& h,
                                  int N) {
-  const StructuredFactor f = factorise(g, B, N);
+  std::vector<int> order;
+  for (int i = 0; i < N - 3; ++i) order.push_back(i);
+  const StructuredFactor f = factorise(g, B, N, order);
   std::vector<Id> r(static_cast<size_t>(N));
   for (int i = 0; i < N; ++i) r[i] = g.sub(g.variable(Input::kUBar, i), h[i]);
   return {solve(g, f, r), f.pivots};

@@ -15,6 +15,7 @@ namespace ars::gen::sym {
 struct StructuredFactor {
   int dof = 0;
   std::vector<int> order;  // dof - 3: the factorisation's a-th index is S's order[a]
+  bool latency = false;    // an order was given: the latency-shortened recurrences
   std::vector<Id> B;       // dof x dof, the factorised matrix
   Id inv_m = -1;           // 1 / m
   std::vector<Id> B12m;    // 3 x (dof - 3), B12 / m
