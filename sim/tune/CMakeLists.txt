@@ -4,7 +4,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(Threads REQUIRED)
 
-add_library(ars_tune STATIC stability_bound.cpp inner_stability.cpp validation.cpp job.cpp objective.cpp tnlp.cpp tuner.cpp report.cpp cli.cpp)
+add_library(ars_tune STATIC stability_bound.cpp inner_stability.cpp validation.cpp job.cpp specs.cpp objective.cpp tnlp.cpp tuner.cpp report.cpp cli.cpp)
 add_library(ars::tune ALIAS ars_tune)
 target_include_directories(ars_tune PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(ars_tune PUBLIC ars::sim ars::campaign ars::runtime ars::io Eigen3::Eigen Threads::Threads

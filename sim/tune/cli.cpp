@@ -5,7 +5,8 @@
 // Prints Ipopt's iteration log (stdout) and one progress line per iteration (stderr); writes
 // DIR/gains.yaml, DIR/<scenario>_tuned.yaml, DIR/report.md, DIR/history.csv and DIR/*.png.
 // Exit status: 0 when the tuned gains hold (38) with the margin, 4 when the job is infeasible
-// (its bounds contradict (38): the message names the form), 3 when the tuned gains do not hold
+// (its bounds contradict (38): the message names the form; or no point meets a time-domain
+// specification: the message and the report name it), 3 when the tuned gains do not hold
 // (38) with the margin, 2 for bad usage or input (one line on stderr, io/cli.hpp).
 #include "io/cli.hpp"
 #include "sim/tune/cli.hpp"
@@ -39,8 +40,8 @@ constexpr const char* kDescription =
     "Tunes the controller's gains with Ipopt on the job's training runs under the stability\n"
     "bound (38), evaluates them on the held-out seeds, and writes DIR/gains.yaml,\n"
     "DIR/<scenario>_tuned.yaml, DIR/report.md, DIR/history.csv and DIR/*.png. Exit status 4:\n"
-    "the job's bounds contradict (38); 3: the tuned gains do not hold (38) with the margin or the\n"
-    "inner loop's rho <= 1.";
+    "the job's bounds contradict (38), or a time-domain specification cannot be met; 3: the\n"
+    "tuned gains do not hold (38) with the margin or the inner loop's rho <= 1.";
 
 }  // namespace
 
@@ -71,8 +72,14 @@ int tune_command(const TuneArgs& args) {
     if (quiet || !root) job.ipopt.print_level = 0;
     const ars::tune::JobResult r = ars::tune::run_job(job, quiet || !root ? nullptr : stderr);
     const bool holds = r.bound_holds && r.inner_holds;
-    if (!root) return holds ? 0 : 3;
+    if (!root) return !r.spec_unmet.empty() ? 4 : holds ? 0 : 3;
     const std::string files = ars::tune::write_outputs(r, out_dir);
+    if (!r.spec_unmet.empty()) {
+      // The report is written (it names the constraint too); the job failed its specification.
+      fmt::print(stderr, "ars tune: {}: infeasible job: {} (report in {})\n", job_path,
+                 r.spec_unmet, out_dir);
+      return 4;
+    }
     if (!quiet)
       fmt::print(
           "ars-tune {}: held-out cost {:.5e} -> {:.5e} ({:+.1f}%) over {} runs ({} "

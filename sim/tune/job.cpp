@@ -136,8 +136,8 @@ Job read_job(const Node& top) {
   const std::string& file = top.file();
   Job job;
   job.file = file;
-  top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "vary",
-                    "stability", "inner_stability", "validation", "ipopt", "gradient"});
+  top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "specs",
+                    "vary", "stability", "inner_stability", "validation", "ipopt", "gradient"});
   job.name = top.required("name", "a string").string("");
   job.description = top.get("description").string("");
 
@@ -226,6 +226,91 @@ Job read_job(const Node& top) {
     }
     job.cost.normalise = c.get("normalise").boolean(false);
     job.cost.effort = c.get("effort").in_range(0, 0, 1e12, "a weight >= 0 (s^2)");
+  }
+  if (const Node sp = top.get("specs"); sp.present()) {
+    // Time-domain specifications (sim/tune/specs.hpp): constraints on every training run.
+    for (const Node& item : sp.items()) {
+      item.require_keys({"kind", "channel", "tolerance", "within", "limit", "margin", "sharpness"});
+      Spec spec;
+      const Node k = item.required("kind", "a specification kind");
+      const std::string kind = k.string("");
+      using K = Spec::Kind;
+      bool known = false;
+      for (K x : {K::recovery, K::overshoot, K::joint_position, K::joint_velocity,
+                  K::rotor_thrust})
+        if (kind == Spec::kind_name(x)) spec.kind = x, known = true;
+      if (!known)
+        k.fail(fmt::format("expected recovery, overshoot, joint_position, joint_velocity or "
+                           "rotor_thrust, found '{}'",
+                           kind));
+      const bool channelled = spec.kind == K::recovery || spec.kind == K::overshoot;
+      // Each key belongs to some kinds only: another kind's key is an error, not ignored.
+      auto only = [&](const char* key, bool allowed) {
+        if (item.get(key).present() && !allowed)
+          item.get(key).fail(fmt::format(
+              "expected no {} for a {} specification, found {}", key, kind,
+              item.get(key).yaml().IsScalar() ? item.get(key).yaml().Scalar() : "a value"));
+      };
+      only("channel", channelled);
+      only("tolerance", spec.kind == K::recovery);
+      only("within", spec.kind == K::recovery);
+      only("limit", spec.kind == K::overshoot);
+      only("margin", !channelled);
+      if (channelled) {
+        const Node ch = item.required("channel", "a channel (v_x, v_y, v_z, omega_z, qdot_J)");
+        spec.channel = ch.string("");
+        bool ok = spec.channel == "v_x" || spec.channel == "v_y" || spec.channel == "v_z" ||
+                  spec.channel == "omega_z";
+        for (int j = 1; j <= n; ++j) ok = ok || spec.channel == fmt::format("qdot_{}", j);
+        if (!ok)
+          ch.fail(fmt::format("expected v_x, v_y, v_z, omega_z or qdot_1..qdot_{}, found '{}'", n,
+                              spec.channel));
+        for (const sim::Scenario& sc : job.scenarios) {
+          const sim::References& r = sc.references;
+          const double a = spec.channel == "v_x"       ? r.v_W[0].amplitude
+                           : spec.channel == "v_y"     ? r.v_W[1].amplitude
+                           : spec.channel == "v_z"     ? r.v_W[2].amplitude
+                           : spec.channel == "omega_z" ? r.omega_z.amplitude
+                                                       : r.q_dot[std::stoi(spec.channel.substr(5)) - 1]
+                                                             .amplitude;
+          if (!(a > 0))
+            ch.fail(fmt::format("expected a channel with a reference amplitude > 0 (the bound "
+                                "is a fraction of it), found amplitude 0 in scenario '{}'",
+                                sc.name));
+        }
+      }
+      if (spec.kind == K::recovery) {
+        if (item.get("tolerance").present())
+          spec.tolerance =
+              item.get("tolerance").in_range(0, 1e-6, 10, "a fraction of the amplitude > 0");
+        if (item.get("within").present())
+          spec.within = item.get("within").in_range(0, 0, 1e6, "a time >= 0 s");
+        for (const sim::Scenario& sc : job.scenarios) {
+          const double d =
+              job.training_duration > 0 ? std::min(sc.duration, job.training_duration)
+                                        : sc.duration;
+          if (std::string m = spec_check(spec, sc, d); !m.empty())
+            item.fail("expected a recovery window inside the training runs, found " + m);
+        }
+      }
+      if (spec.kind == K::overshoot)
+        spec.limit =
+            item.required("limit", "a fraction of the amplitude")
+                .in_range(0, 1e-6, 1e3, "a fraction of the amplitude > 0");
+      if (spec.kind == K::joint_position)
+        spec.margin = item.get("margin").in_range(0, 0, 1, "a margin in [0, 1] rad");
+      if (spec.kind == K::joint_velocity || spec.kind == K::rotor_thrust)
+        spec.margin = item.get("margin").in_range(
+            0, 0, spec.kind == K::rotor_thrust ? 0.49 : 0.99,
+            spec.kind == K::rotor_thrust ? "a fraction in [0, 0.49]" : "a fraction in [0, 0.99]");
+      spec.sharpness =
+          item.get("sharpness").in_range(spec.sharpness, 1, 1e6, "a KS sharpness in [1, 1e6]");
+      for (const Spec& other : job.cost.specs)
+        if (other.name() == spec.name())
+          item.fail(fmt::format("expected each specification once, found '{}' twice",
+                                spec.name()));
+      job.cost.specs.push_back(spec);
+    }
   }
   {
     const Node v = top.required("vary", "a map of gain: [lower, upper]");

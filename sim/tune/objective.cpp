@@ -88,12 +88,14 @@ RunLimits run_limits(const sim::Simulation& sim) {
   return out;
 }
 
-RunCost simulate_cost(const sim::Scenario& scenario, double t0) {
+RunCost simulate_cost(const sim::Scenario& scenario, double t0, const std::vector<Spec>& specs) {
   const auto start = std::chrono::steady_clock::now();
   sim::Simulation sim(scenario);
   sim.run();
-  RunCost c = tracking_cost(sim, t0 < 0 ? scenario.metrics.transient : t0);
+  const double transient = t0 < 0 ? scenario.metrics.transient : t0;
+  RunCost c = tracking_cost(sim, transient);
   c.limits = run_limits(sim);
+  c.specs = spec_samples(specs, sim, transient);
   c.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return c;
 }
@@ -110,6 +112,8 @@ std::string cost_text(const RunCost& c) {
       l.joints_at_effort, l.rotors_saturated_s, l.peak_rate_ratio, c.channels.size());
   for (size_t i = 0; i < c.channels.size(); ++i)
     t += fmt::format(" {} {:.17g}", c.channels[i], c.channel_costs[i]);
+  t += fmt::format(" {}", c.specs.size());
+  for (const SpecSample& s : c.specs) t += fmt::format(" {:.17g} {:.17g}", s.max, s.sum);
   return t + "\n" + c.message;
 }
 
@@ -136,6 +140,13 @@ RunCost cost_from_text(const std::string& text) {
     c.channels.push_back(name);
     c.channel_costs.push_back(std::strtod(value.c_str(), nullptr));
   }
+  size_t m = 0;
+  in >> m;
+  for (size_t i = 0; i < m; ++i) {
+    std::string mx, sum;
+    in >> mx >> sum;
+    c.specs.push_back({std::strtod(mx.c_str(), nullptr), std::strtod(sum.c_str(), nullptr)});
+  }
   if (!in) throw std::runtime_error("simulate_costs: a malformed cost record");
   c.message = nl == std::string::npos ? "" : text.substr(nl + 1);
   return c;
@@ -144,12 +155,12 @@ RunCost cost_from_text(const std::string& text) {
 }  // namespace
 
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
-                                    int threads) {
+                                    int threads, const std::vector<Spec>& specs) {
   // The campaign engine: the runs over this process's threads and, under MPI, every rank;
   // each rank gets every cost, in input order, whatever ran where.
   const std::vector<std::string> records = campaign::distribute_all(
       scenarios.size(), threads,
-      [&](std::size_t i) { return cost_text(simulate_cost(scenarios[i], t0)); });
+      [&](std::size_t i) { return cost_text(simulate_cost(scenarios[i], t0, specs)); });
   std::vector<RunCost> out;
   out.reserve(records.size());
   for (const std::string& r : records) out.push_back(cost_from_text(r));
@@ -247,6 +258,35 @@ std::vector<double> TrackingObjective::normalise_at(const runtime::Gains& start)
 
 std::vector<double> TrackingObjective::operator()(
     const std::vector<runtime::Gains>& candidates) const {
+  std::vector<double> out;
+  for (const std::vector<double>& v : evaluate(candidates)) out.push_back(v.front());
+  return out;
+}
+
+std::vector<double> TrackingObjective::spec_envelopes(const std::vector<RunCost>& runs) const {
+  std::vector<double> out;
+  for (size_t k = 0; k < options_.specs.size(); ++k) {
+    std::vector<SpecSample> s;
+    for (const RunCost& r : runs)
+      s.push_back(k < r.specs.size() ? r.specs[k] : SpecSample{std::nan(""), 0});
+    out.push_back(spec_envelope(s, options_.specs[k].sharpness));
+  }
+  return out;
+}
+
+std::vector<double> TrackingObjective::spec_maxima(const std::vector<RunCost>& runs) const {
+  std::vector<double> out;
+  for (size_t k = 0; k < options_.specs.size(); ++k) {
+    std::vector<SpecSample> s;
+    for (const RunCost& r : runs)
+      s.push_back(k < r.specs.size() ? r.specs[k] : SpecSample{std::nan(""), 0});
+    out.push_back(spec_maximum(s));
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> TrackingObjective::evaluate(
+    const std::vector<runtime::Gains>& candidates) const {
   // Every (candidate, run) pair is one simulation; they all share the thread pool.
   std::vector<sim::Scenario> all;
   all.reserve(candidates.size() * runs_.size());
@@ -256,13 +296,15 @@ std::vector<double> TrackingObjective::operator()(
       s.gains_preset.clear();
       all.push_back(std::move(s));
     }
-  const std::vector<RunCost> costs = simulate_costs(all, t0_, threads_);
+  const std::vector<RunCost> costs = simulate_costs(all, t0_, threads_, options_.specs);
   *simulations_ += static_cast<long>(all.size());
-  std::vector<double> out(candidates.size(), 0.0);
-  for (size_t c = 0; c < candidates.size(); ++c)
-    out[c] =
-        combine(std::vector<RunCost>(costs.begin() + static_cast<long>(c * runs_.size()),
-                                     costs.begin() + static_cast<long>((c + 1) * runs_.size())));
+  std::vector<std::vector<double>> out(candidates.size());
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    const std::vector<RunCost> mine(costs.begin() + static_cast<long>(c * runs_.size()),
+                                    costs.begin() + static_cast<long>((c + 1) * runs_.size()));
+    out[c].push_back(combine(mine));
+    for (double v : spec_envelopes(mine)) out[c].push_back(v);
+  }
   return out;
 }
 
@@ -270,7 +312,7 @@ std::vector<RunCost> TrackingObjective::runs(const runtime::Gains& gains) const 
   std::vector<sim::Scenario> all = runs_;
   for (sim::Scenario& s : all) s.gains = gains, s.gains_preset.clear();
   *simulations_ += static_cast<long>(all.size());
-  return simulate_costs(all, t0_, threads_);
+  return simulate_costs(all, t0_, threads_, options_.specs);
 }
 
 }  // namespace ars::tune

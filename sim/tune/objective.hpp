@@ -15,6 +15,7 @@
 #include "runtime/gains.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
+#include "sim/tune/specs.hpp"
 
 #include <functional>
 #include <memory>
@@ -47,6 +48,7 @@ struct RunCost {
   /// limit, 1 N m where the description gives none; rates as differences of the logged rows).
   double effort = 0;
   RunLimits limits;  ///< the run against the physical limits
+  std::vector<SpecSample> specs;  ///< per time-domain specification (sim/tune/specs.hpp)
 };
 
 /// J_run of a finished run from its log, with the transient `t0` (s) left out.
@@ -55,16 +57,17 @@ RunCost tracking_cost(const sim::Simulation& sim, double t0);
 /// The run's limits block (sim/metrics.hpp) as RunLimits.
 RunLimits run_limits(const sim::Simulation& sim);
 
-/// Simulates `scenario` and measures it (the cost and the limits); t0 < 0 takes the scenario's
-/// metrics.transient.
-RunCost simulate_cost(const sim::Scenario& scenario, double t0 = -1);
+/// Simulates `scenario` and measures it (the cost, the limits and the specifications' samples);
+/// t0 < 0 takes the scenario's metrics.transient.
+RunCost simulate_cost(const sim::Scenario& scenario, double t0 = -1,
+                      const std::vector<Spec>& specs = {});
 
 /// Simulates every scenario on `threads` threads per rank over every MPI rank (the campaign
 /// engine, sim/campaign/engine.hpp); every rank gets all results, in input order, identical
 /// for any number of ranks and threads. An exception of any run (a bad scenario) is rethrown
 /// (on every rank) after every run has stopped.
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
-                                    int threads);
+                                    int threads, const std::vector<Spec>& specs = {});
 
 /// The cost of each of several gain candidates, evaluated together so that a whole
 /// finite-difference stencil runs in parallel. A NaN entry means the candidate failed (a run
@@ -81,6 +84,9 @@ struct CostOptions {
   /// whose cost is large in absolute terms does not swamp the others).
   bool normalise = false;
   double effort = 0;  ///< s^2: weight of RunCost::effort, added to each run's J
+  /// Time-domain specifications (the job's `specs:`): constraints KS <= 1 over every training
+  /// run (sim/tune/specs.hpp).
+  std::vector<Spec> specs;
   /// "mean", "worst", "cvar".
   static const char* name(Aggregate a);
 };
@@ -110,6 +116,13 @@ class TrackingObjective {
 
   /// The objective for each candidate (NaN when any run diverged).
   std::vector<double> operator()(const std::vector<runtime::Gains>& candidates) const;
+  /// For each candidate: the objective, then each specification's KS envelope over every run
+  /// (NaN when any run diverged).
+  std::vector<std::vector<double>> evaluate(const std::vector<runtime::Gains>& candidates) const;
+  /// Each specification's envelope and hard maximum over the runs of one candidate.
+  std::vector<double> spec_envelopes(const std::vector<RunCost>& runs) const;
+  std::vector<double> spec_maxima(const std::vector<RunCost>& runs) const;
+  const CostOptions& options() const { return options_; }
   /// The objective from every run's cost of one candidate (in the order of the runs).
   double combine(const std::vector<RunCost>& runs) const;
   /// Sets each scenario's normalisation (options.normalise) from the runs at `start`; returns

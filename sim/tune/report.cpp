@@ -92,6 +92,30 @@ std::string inner_section(const JobResult& r) {
   return s;
 }
 
+std::string specs_section(const JobResult& r) {
+  const std::vector<Spec>& specs = r.job.cost.specs;
+  if (specs.empty()) return {};
+  std::string s = "## Time-domain specifications\n\n";
+  s += fmt::format(
+      "Each is a constraint on every training run ({} runs), its samples x <= 1 combined into "
+      "the Kreisselmeier-Steinhauser envelope KS = M + log(sum exp(rho (x - M))) / rho >= max x "
+      "(docs/tuning.md, \"Time-domain specifications\"); the table gives KS and the hard maximum "
+      "M of the samples.\n\n",
+      r.training_start.size());
+  if (!r.spec_unmet.empty()) s += "**Not met**: " + r.spec_unmet + ".\n\n";
+  s += "| specification | bound | KS start | max start | KS tuned | max tuned | holds |\n"
+       "|---|---|---|---|---|---|---|\n";
+  auto at = [](const std::vector<double>& v, size_t i) {
+    return i < v.size() ? v[i] : std::nan("");
+  };
+  for (size_t i = 0; i < specs.size(); ++i)
+    s += fmt::format("| {} | {} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {} |\n", specs[i].name(),
+                     cell(specs[i].bound()), at(r.spec_start, i), at(r.spec_max_start, i),
+                     at(r.spec_tuned, i), at(r.spec_max_tuned, i),
+                     at(r.spec_tuned, i) <= 1 ? "yes" : "**NO**");
+  return s + "\n";
+}
+
 std::string validation_section(const JobResult& r) {
   const ValidationResult& v = r.validation;
   if (v.rows.empty()) return {};
@@ -377,6 +401,7 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
                    gain_combination(g0.outer), gain_combination(g1.outer));
 
   s += inner_section(r);
+  s += specs_section(r);
 
   s += "## Held-out runs (full duration)\n\n| scenario | seed | J start | J tuned | change |\n"
        "|---|---|---|---|---|\n";

@@ -99,6 +99,7 @@ class TuningTnlp : public Ipopt::TNLP {
         inner_rows_(inner_constrained(p)
                         ? static_cast<int>(p.inner.cases.size()) * p.inner.rows_per_case()
                         : 0),
+        spec_rows_(p.evaluate ? static_cast<int>(p.spec_names.size()) : 0),
         result_(result),
         progress_(progress),
         f0_(f0),
@@ -109,10 +110,11 @@ class TuningTnlp : public Ipopt::TNLP {
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
                     Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
     n = static_cast<Ipopt::Index>(p_.variables.size());
-    m = static_cast<Ipopt::Index>(forms_.size() + inner_rows_);
+    m = static_cast<Ipopt::Index>(forms_.size() + inner_rows_ + spec_rows_);
     nnz_jac_g = 0;
     for (int f : forms_) nnz_jac_g += static_cast<Ipopt::Index>(jac_columns(f).size());
     nnz_jac_g += static_cast<Ipopt::Index>(inner_rows_ * inner_vars_.size());
+    nnz_jac_g += static_cast<Ipopt::Index>(spec_rows_) * n;  // dense: by finite differences
     nnz_h_lag = 0;  // limited-memory Hessian
     index_style = C_STYLE;
     return true;
@@ -133,6 +135,7 @@ class TuningTnlp : public Ipopt::TNLP {
     }
     // The inner loop's cases: rho (with the gain margin in M) <= 1, the same guard.
     for (Ipopt::Index j = nf; j < m; ++j) g_l[j] = -2e19, g_u[j] = 1 - 1e-7;
+    // The specifications: KS envelope <= 1 (the same guard).
     return true;
   }
 
@@ -153,11 +156,16 @@ class TuningTnlp : public Ipopt::TNLP {
   }
 
   bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
-    // Ipopt asks twice at the starting point (its gradient-based scaling, then iteration 0).
-    if (grad_x_.size() == static_cast<size_t>(n) && std::equal(x, x + n, grad_x_.begin())) {
-      std::copy(grad_.begin(), grad_.end(), grad_f);
-      return true;
-    }
+    if (!stencil(n, x)) return false;
+    std::copy(grad_.begin(), grad_.end(), grad_f);
+    return true;
+  }
+
+  // The finite-difference derivatives of J and of every specification at x (cached: Ipopt asks
+  // twice at the starting point, and eval_jac_g at the gradient's point).
+  bool stencil(Ipopt::Index n, const Ipopt::Number* x) {
+    if (grad_x_.size() == static_cast<size_t>(n) && std::equal(x, x + n, grad_x_.begin()))
+      return grad_ok_;
     // The whole stencil in one batch: the simulations share the threads.
     const double h = p_.gradient.step;
     const bool central = p_.gradient.central;
@@ -174,13 +182,14 @@ class TuningTnlp : public Ipopt::TNLP {
       }
       xs[i] = x[i];
     }
-    const std::vector<double> c = evaluate(batch);
+    const std::vector<std::vector<double>> c = evaluate(batch);
     for (size_t j = have_f ? 0 : 1; j < c.size(); ++j)
-      ++result_.stencil_points, result_.stencil_diverged += !std::isfinite(c[j]);
+      ++result_.stencil_points, result_.stencil_diverged += !finite(c[j]);
     size_t k = 0;
     if (!have_f) remember(n, x, c[k++]);
-    const double f = cache_f_;
-    std::vector<double> plus(n), minus(n, std::nan(""));
+    const std::vector<double> f = cache_v_;
+    const std::vector<double> none(f.size(), std::nan(""));
+    std::vector<std::vector<double>> plus(n), minus(n, none);
     for (Ipopt::Index i = 0; i < n; ++i) {
       plus[i] = c[k++];
       if (central) minus[i] = c[k++];
@@ -190,31 +199,41 @@ class TuningTnlp : public Ipopt::TNLP {
       std::vector<runtime::Gains> retry;
       std::vector<Ipopt::Index> which;
       for (Ipopt::Index i = 0; i < n; ++i)
-        if (!std::isfinite(plus[i])) {
+        if (!finite(plus[i])) {
           xs[i] = x[i] - h;
           retry.push_back(gains_at(p_.variables, base_, xs.data()));
           xs[i] = x[i];
           which.push_back(i);
         }
       if (!retry.empty()) {
-        const std::vector<double> r = evaluate(retry);
+        const std::vector<std::vector<double>> r = evaluate(retry);
         for (size_t j = 0; j < which.size(); ++j)
           minus[which[j]] = r[j], ++result_.stencil_points,
-          result_.stencil_diverged += !std::isfinite(r[j]);
+          result_.stencil_diverged += !finite(r[j]);
       }
     }
-    for (Ipopt::Index i = 0; i < n; ++i) {
-      if (central && std::isfinite(plus[i]) && std::isfinite(minus[i]))
-        grad_f[i] = (plus[i] - minus[i]) / (2 * h);
-      else if (std::isfinite(plus[i]) && std::isfinite(f))
-        grad_f[i] = (plus[i] - f) / h;
-      else if (std::isfinite(minus[i]) && std::isfinite(f))
-        grad_f[i] = (f - minus[i]) / h;
-      else
-        return false;
-    }
     grad_x_.assign(x, x + n);
-    grad_.assign(grad_f, grad_f + n);
+    grad_.assign(n, 0);
+    spec_jac_.assign(static_cast<size_t>(spec_rows_) * n, 0);
+    grad_ok_ = false;
+    for (Ipopt::Index i = 0; i < n; ++i) {
+      for (size_t o = 0; o < f.size(); ++o) {
+        double d = 0;
+        if (central && finite(plus[i]) && finite(minus[i]))
+          d = (plus[i][o] - minus[i][o]) / (2 * h);
+        else if (finite(plus[i]) && finite(f))
+          d = (plus[i][o] - f[o]) / h;
+        else if (finite(minus[i]) && finite(f))
+          d = (f[o] - minus[i][o]) / h;
+        else
+          return false;
+        if (o == 0)
+          grad_[i] = d;
+        else
+          spec_jac_[(o - 1) * n + i] = d;
+      }
+    }
+    grad_ok_ = true;
     return true;
   }
 
@@ -225,24 +244,32 @@ class TuningTnlp : public Ipopt::TNLP {
     (void)n;
     const Ipopt::Index nf = static_cast<Ipopt::Index>(forms_.size());
     for (Ipopt::Index j = 0; j < nf; ++j) g[j] = v[forms_[j]];
+    Ipopt::Index j = nf;
     if (inner_rows_ > 0) {
-      Ipopt::Index j = nf;
       for (size_t c = 0; c < p_.inner.cases.size(); ++c)
         for (const SpectralRadius& row : p_.inner.rows(c, gains.inner, false)) g[j++] = row.rho;
-      (void)m;
     }
+    if (spec_rows_ > 0) {
+      // The specifications come from the same simulations as J (cached per point).
+      cost_at(n, x);
+      if (!finite(cache_v_)) return false;
+      for (int s = 0; s < spec_rows_; ++s) g[j++] = cache_v_[static_cast<size_t>(1 + s)];
+    }
+    (void)m;
     return true;
   }
 
-  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index,
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index,
                   Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override {
     Ipopt::Index k = 0;
     const Ipopt::Index nf = static_cast<Ipopt::Index>(forms_.size());
     if (!values) {
       for (Ipopt::Index j = 0; j < nf; ++j)
         for (int col : jac_columns(forms_[j])) iRow[k] = j, jCol[k] = col, ++k;
-      for (Ipopt::Index j = nf; j < m; ++j)
+      for (Ipopt::Index j = nf; j < nf + inner_rows_; ++j)
         for (int col : inner_vars_) iRow[k] = j, jCol[k] = col, ++k;
+      for (Ipopt::Index j = nf + inner_rows_; j < m; ++j)
+        for (Ipopt::Index col = 0; col < n; ++col) iRow[k] = j, jCol[k] = col, ++k;
       return true;
     }
     // Chain rule through gain = exp(x): d/dx = gain d/dgain.
@@ -262,6 +289,11 @@ class TuningTnlp : public Ipopt::TNLP {
                 v.kind == GainVariable::Kind::K_r ? row.d_K(v.index) : row.d_alpha(v.index);
             values[k++] = d * v.get(g);
           }
+    // The specifications: the finite differences of the gradient's stencil at x.
+    if (spec_rows_ > 0) {
+      if (!stencil(n, x)) return false;
+      for (double d : spec_jac_) values[k++] = d;
+    }
     return true;
   }
 
@@ -296,6 +328,7 @@ class TuningTnlp : public Ipopt::TNLP {
     r.gains = x.size() == n ? gains_at(p_.variables, base_, x.data()) : base_;
     r.slacks = p_.constraints.slacks(r.gains.outer);
     r.inner_rho = inner_rows_ > 0 ? p_.inner.worst(r.gains.inner) : 0;
+    if (spec_rows_ > 0 && cache_v_.size() > 1) r.specs.assign(cache_v_.begin() + 1, cache_v_.end());
     r.wall = seconds();
     r.cost_evaluations = evaluations_;
     result_.history.push_back(r);
@@ -305,8 +338,11 @@ class TuningTnlp : public Ipopt::TNLP {
       for (const GainVariable& v : p_.variables)
         gains += fmt::format(" {}={:.4g}", v.name(), v.get(r.gains));
       const double min_slack = *std::min_element(r.slacks.begin(), r.slacks.end());
-      const std::string inner =
+      std::string inner =
           inner_rows_ > 0 ? fmt::format(", inner-loop rho {:.5f} (<= 1)", r.inner_rho) : "";
+      if (!r.specs.empty())
+        inner += fmt::format(", worst spec {:.4f} (<= 1)",
+                             *std::max_element(r.specs.begin(), r.specs.end()));
       fmt::print(progress_,
                  "ars-tune iter {:3d}: cost {:.5e} ({:+.1f}% vs start), min slack of "
                  "(38) {:.3f} (margin {:.3g}){}, {} evaluations, {:.1f} s{}:{}\n",
@@ -315,7 +351,7 @@ class TuningTnlp : public Ipopt::TNLP {
                  mode == Ipopt::RestorationPhaseMode ? " (restoration)" : "", gains);
       std::fflush(progress_);
     }
-    if (mode == Ipopt::RestorationPhaseMode) {
+    if (mode == Ipopt::RestorationPhaseMode && spec_rows_ == 0) {
       // Every iterate is feasible for the bound constraints; a restoration phase means the line
       // search failed, i.e. the step reached the finite differences' noise floor.
       if (progress_)
@@ -382,6 +418,8 @@ class TuningTnlp : public Ipopt::TNLP {
       for (size_t c = 0; c < p_.inner.cases.size(); ++c)
         for (int j = 0; j < p_.inner.rows_per_case(); ++j)
           names.push_back(fmt::format("inner case {} |lambda_{}| <= 1", c + 1, j + 1));
+    for (int j = 0; j < spec_rows_; ++j)
+      names.push_back("spec " + p_.spec_names[static_cast<size_t>(j)] + " <= 1");
     return names;
   }
   long evaluations() const { return evaluations_; }
@@ -399,24 +437,31 @@ class TuningTnlp : public Ipopt::TNLP {
     }
     return cols;
   }
-  std::vector<double> evaluate(const std::vector<runtime::Gains>& batch) {
+  std::vector<std::vector<double>> evaluate(const std::vector<runtime::Gains>& batch) {
     evaluations_ += static_cast<long>(batch.size());
-    return p_.cost(batch);
+    if (p_.evaluate) return p_.evaluate(batch);
+    std::vector<std::vector<double>> out;
+    for (double c : p_.cost(batch)) out.push_back({c});
+    return out;
+  }
+  static bool finite(const std::vector<double>& v) {
+    for (double d : v)
+      if (!std::isfinite(d)) return false;
+    return !v.empty();
   }
   bool cached(Ipopt::Index n, const Ipopt::Number* x) const {
     return have_cache_ && std::equal(x, x + n, cache_x_.begin(), cache_x_.end());
   }
-  void remember(Ipopt::Index n, const Ipopt::Number* x, double f) {
-    cache_x_.assign(x, x + n), cache_f_ = f, have_cache_ = true;
+  void remember(Ipopt::Index n, const Ipopt::Number* x, const std::vector<double>& v) {
+    cache_x_.assign(x, x + n), cache_v_ = v, cache_f_ = v.front(), have_cache_ = true;
+    // The best point evaluated so far that holds every constraint.
+    const runtime::Gains g = gains_at(p_.variables, base_, x);
+    if (finite(v) && cache_f_ < best_cost_ &&
+        feasible(p_, g, std::vector<double>(v.begin() + 1, v.end())))
+      best_cost_ = cache_f_, best_gains_ = g, best_specs_.assign(v.begin() + 1, v.end());
   }
   double cost_at(Ipopt::Index n, const Ipopt::Number* x) {
-    if (!cached(n, x)) {
-      const runtime::Gains g = gains_at(p_.variables, base_, x);
-      remember(n, x, evaluate({g})[0]);
-      // The best point evaluated so far that holds (38) with the margin.
-      if (std::isfinite(cache_f_) && cache_f_ < best_cost_ && feasible(p_, g))
-        best_cost_ = cache_f_, best_gains_ = g;
-    }
+    if (!cached(n, x)) remember(n, x, evaluate({gains_at(p_.variables, base_, x)})[0]);
     return cache_f_;
   }
 
@@ -424,6 +469,8 @@ class TuningTnlp : public Ipopt::TNLP {
   /// The best evaluated point that holds (38) with the margin (cost +inf when none).
   double best_cost() const { return best_cost_; }
   const runtime::Gains& best_gains() const { return best_gains_; }
+  const std::vector<double>& best_specs() const { return best_specs_; }
+  bool has_specs() const { return spec_rows_ > 0; }
   /// A point evaluated outside Ipopt's iterations (kept when it holds (38) with the margin).
   void offer_best(const runtime::Gains& g, double cost) {
     if (std::isfinite(cost) && cost < best_cost_ && feasible(p_, g))
@@ -436,6 +483,7 @@ class TuningTnlp : public Ipopt::TNLP {
   std::array<int, 3> outer_;
   std::vector<int> inner_vars_;
   int inner_rows_ = 0;
+  int spec_rows_ = 0;
   TuningResult& result_;
   std::FILE* progress_;
   double f0_;
@@ -445,7 +493,8 @@ class TuningTnlp : public Ipopt::TNLP {
   double cache_f_ = std::nan("");
   double best_cost_ = std::numeric_limits<double>::infinity();
   std::vector<double> best_history_;
-  std::vector<double> grad_x_, grad_;
+  std::vector<double> grad_x_, grad_, spec_jac_, cache_v_, best_specs_;
+  bool grad_ok_ = false;
   runtime::Gains best_gains_;
   bool have_cache_ = false;
   long evaluations_ = 0;
@@ -459,6 +508,12 @@ bool inner_constrained(const TuningProblem& p) {
 
 bool feasible(const TuningProblem& p, const runtime::Gains& g) {
   return p.constraints.hold(g.outer) && (!inner_constrained(p) || p.inner.hold(g.inner));
+}
+
+bool feasible(const TuningProblem& p, const runtime::Gains& g, const std::vector<double>& specs) {
+  for (double s : specs)
+    if (!(s <= 1)) return false;
+  return feasible(p, g);
 }
 
 std::vector<int> active_forms(const std::vector<GainVariable>& variables) {
@@ -506,7 +561,13 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   // The starting cost scales the objective to 1 for Ipopt.
   TuningResult result;
   const runtime::Gains g0 = clipped_start(p);
-  result.start_cost = p.cost({g0})[0];
+  if (p.evaluate) {
+    const std::vector<double> v = p.evaluate({g0})[0];
+    result.start_cost = v.front();
+    result.start_specs.assign(v.begin() + 1, v.end());
+  } else {
+    result.start_cost = p.cost({g0})[0];
+  }
   if (!std::isfinite(result.start_cost) || result.start_cost <= 0)
     throw std::runtime_error(
         fmt::format("solve: the starting gains give no usable cost ({}): a "
@@ -547,7 +608,7 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   const runtime::Gains last = !tnlp->final_x().empty()  ? result.gains
                               : !result.history.empty() ? result.history.back().gains
                                                         : g0;
-  if (!feasible(p, last) && std::isfinite(tnlp->best_cost())) {
+  if (!tnlp->has_specs() && !feasible(p, last) && std::isfinite(tnlp->best_cost())) {
     const runtime::Gains a = tnlp->best_gains();
     auto blend = [&](double t) {
       runtime::Gains g = a;
@@ -574,20 +635,59 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
       tnlp->offer_best(g, c);
     }
   }
-  // The result is the best evaluated point that holds (38) with the margin (the final iterate
-  // unless Ipopt stopped after a worse trial point).
-  if (tnlp->best_cost() < result.cost || !std::isfinite(result.cost) ||
-      !feasible(p, result.gains)) {
+  if (tnlp->has_specs()) {
+    // With specifications: Ipopt's final point when it converged there and holds every
+    // constraint, else the best evaluated point that does; when none did, the final point, and
+    // the specification it breaks most is named.
+    const std::vector<double> at_final =
+        !tnlp->final_x().empty() ? p.evaluate({result.gains})[0] : std::vector<double>{};
+    const std::vector<double> final_specs =
+        at_final.empty() ? std::vector<double>{} : std::vector<double>(at_final.begin() + 1,
+                                                                       at_final.end());
+    if (!at_final.empty()) result.cost = at_final.front();
+    const bool final_ok = !at_final.empty() && std::isfinite(at_final.front()) &&
+                          feasible(p, result.gains, final_specs);
+    if (final_ok && (result.converged || !(tnlp->best_cost() < result.cost))) {
+      result.specs = final_specs;
+    } else if (std::isfinite(tnlp->best_cost())) {
+      result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
+      result.specs = tnlp->best_specs();
+    } else {
+      if (at_final.empty()) result.gains = g0, result.cost = result.start_cost;
+      result.specs = at_final.empty() ? result.start_specs : final_specs;
+      size_t worst = 0;
+      for (size_t i = 1; i < result.specs.size(); ++i)
+        if (!(result.specs[i] <= result.specs[worst])) worst = i;
+      const double v = result.specs.empty() ? std::nan("") : result.specs[worst];
+      const bool spec_breaks = !(v <= 1);
+      result.unmet =
+          spec_breaks
+              ? fmt::format(
+                    "specification '{}' cannot be met: no point Ipopt evaluated holds it (at the "
+                    "result its KS envelope is {:.4g} > 1; at the start {:.4g}); Ipopt {}",
+                    p.spec_names[worst], v,
+                    worst < result.start_specs.size() ? result.start_specs[worst] : std::nan(""),
+                    result.status)
+              : fmt::format(
+                    "no point Ipopt evaluated holds every constraint ((38) with its margin, the "
+                    "inner loop's rho <= 1 and the specifications); Ipopt {}",
+                    result.status);
+    }
+  } else if (tnlp->best_cost() < result.cost || !std::isfinite(result.cost) ||
+             !feasible(p, result.gains)) {
+    // The result is the best evaluated point that holds (38) with the margin (the final
+    // iterate unless Ipopt stopped after a worse trial point).
     if (std::isfinite(tnlp->best_cost()))
       result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
   }
   // Never a point that breaks the margin when the start holds it.
-  if (!feasible(p, result.gains) && feasible(p, g0))
+  if (!tnlp->has_specs() && !feasible(p, result.gains) && feasible(p, g0))
     result.gains = g0, result.cost = result.start_cost;
   result.slacks = p.constraints.slacks(result.gains.outer);
   result.inner_rho = inner_constrained(p) ? p.inner.worst(result.gains.inner) : 0;
   result.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (status == Ipopt::Infeasible_Problem_Detected) {
+  if (status == Ipopt::Infeasible_Problem_Detected && result.unmet.empty() &&
+      !(tnlp->has_specs() && feasible(p, result.gains, result.specs))) {
     if (inner_constrained(p) && result.inner_rho > 1)
       throw InfeasibleError(fmt::format(
           "Ipopt: {}: the inner loop's sampled stability rho <= 1 (gain margin {:.3g}) cannot be "

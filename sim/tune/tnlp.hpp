@@ -22,6 +22,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -44,6 +45,11 @@ struct TuningProblem {
   /// entry varies and it has cases).
   InnerStability inner;
   BatchCost cost;  ///< J for a batch of candidates (NaN: failed)
+  /// When set, replaces `cost`: per candidate J followed by one value per time-domain
+  /// specification (`spec_names`), each a constraint value <= 1 whose derivative comes from the
+  /// same finite-difference stencil as J's (sim/tune/specs.hpp).
+  std::function<std::vector<std::vector<double>>(const std::vector<runtime::Gains>&)> evaluate;
+  std::vector<std::string> spec_names;
   GradientOptions gradient;
   IpoptOptions ipopt;
 };
@@ -56,6 +62,7 @@ struct IterationRecord {
   runtime::Gains gains;                                       ///< the iterate
   std::array<double, StabilityConstraints::kCount> slacks{};  ///< 1 - value of each form
   double inner_rho = 0;       ///< the largest rho of the inner loop's cases (0 without cases)
+  std::vector<double> specs;  ///< each specification's value (<= 1) at the iterate, when known
   double wall = 0;            ///< s since the solve started
   long cost_evaluations = 0;  ///< candidates evaluated so far (each = one batch entry)
 };
@@ -71,6 +78,11 @@ struct TuningResult {
   std::vector<IterationRecord> history;
   std::array<double, StabilityConstraints::kCount> slacks{};
   double inner_rho = 0;  ///< the largest rho of the inner loop's cases at the result
+  std::vector<double> specs;  ///< each specification's value (KS envelope, <= 1) at the result
+  std::vector<double> start_specs;  ///< ... at the starting point
+  /// When no evaluated point met every specification: one line naming the one the result
+  /// breaks most, with its value (the job then ends with exit 4).
+  std::string unmet;
   double wall = 0;       ///< s
   long cost_evaluations = 0;
   // What Ipopt reported at its final point (empty / NaN when it reported none).
@@ -94,6 +106,9 @@ std::string infeasibility(const TuningProblem& problem);
 /// True when the gains hold every form of (38) with the margin and, when the inner loop is a
 /// constraint (inner_constrained), rho <= 1 for every case.
 bool feasible(const TuningProblem& problem, const runtime::Gains& gains);
+/// The same with the specifications' values at the gains (each must be <= 1).
+bool feasible(const TuningProblem& problem, const runtime::Gains& gains,
+              const std::vector<double>& specs);
 /// Whether the inner loop's condition is a constraint of the problem.
 bool inner_constrained(const TuningProblem& problem);
 

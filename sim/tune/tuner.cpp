@@ -161,6 +161,12 @@ JobResult run_job(const Job& job, std::FILE* progress) {
                job.name, out.inner.dt, out.inner.margin, out.inner.cases.size(),
                out.inner.worst(job.start.inner), out.inner.sampling);
   problem.cost = [&objective](const std::vector<runtime::Gains>& c) { return objective(c); };
+  if (!job.cost.specs.empty()) {
+    problem.evaluate = [&objective](const std::vector<runtime::Gains>& c) {
+      return objective.evaluate(c);
+    };
+    for (const Spec& s : job.cost.specs) problem.spec_names.push_back(s.name());
+  }
   problem.gradient = job.gradient;
   problem.ipopt = job.ipopt;
   const auto t_tune = std::chrono::steady_clock::now();
@@ -226,12 +232,19 @@ JobResult run_job(const Job& job, std::FILE* progress) {
     throw;
   }
   out.tuning_wall = since(t_tune);
+  out.spec_unmet = out.tuning.unmet;
   out.bound_holds = out.constraints.hold(out.tuning.gains.outer);
   out.inner_holds = out.inner.hold(out.tuning.gains.inner) && out.inner_search_worst <= 1;
 
   // Training runs at both gain sets (for the report), then the held-out runs at full length.
   out.training_start = objective.runs(job.start);
   out.training_tuned = objective.runs(out.tuning.gains);
+  if (!job.cost.specs.empty()) {
+    out.spec_start = objective.spec_envelopes(out.training_start);
+    out.spec_tuned = objective.spec_envelopes(out.training_tuned);
+    out.spec_max_start = objective.spec_maxima(out.training_start);
+    out.spec_max_tuned = objective.spec_maxima(out.training_tuned);
+  }
   const auto t_held = std::chrono::steady_clock::now();
   const std::vector<sim::Scenario> held = held_out_runs(job);
   std::vector<sim::Scenario> all;

@@ -48,6 +48,11 @@ struct JobResult {
   std::vector<double> scenario_scales;
   /// The largest rho the last search at the result found (0 without the inner constraint).
   double inner_search_worst = 0;
+  /// The specifications over the training runs at the start and the tuned gains: the KS
+  /// envelope (the constraint's value) and the hard maximum of the samples (both <= 1 to hold).
+  std::vector<double> spec_start, spec_tuned, spec_max_start, spec_max_tuned;
+  /// Non-empty when no point met every specification: one line naming it (exit 4).
+  std::string spec_unmet;
 };
 
 /// The worst case of (38) for a job: the model's default parameters, its joint limits from its
