@@ -1,7 +1,9 @@
 # Gain tuning on the paper's Fig. 3 scenario (30% model error, 150 g grasped at t = 9 s): Ipopt
 # varies the outer-loop gains and the joint-rate loops' diagonals of K_r and alpha_r, under the
-# stability bound (38) with a 10% margin, trained on four model-error seeds and judged on eight
-# held-out seeds it never sees, at the scenario's full 50 s. docs/tuning.md explains each key.
+# stability bound (38) with a 10% margin, the inner loop's sampled stability and time-domain
+# specifications, trained on 32 model-error draws and judged on eight held-out seeds and a
+# validation on 100 fresh ones it never sees, at the scenario's full 50 s. docs/tuning.md
+# explains each key.
 #
 #   build/bin/ars-tune jobs/tune_fig3.yaml --out results/tune_fig3
 name: tune_fig3
@@ -10,18 +12,29 @@ description: "Fig. 3 (30% model error, 150 g grasp): outer gains and joint-rate 
 scenarios: [../scenarios/fig3_velocity_robust.yaml]
 
 # The seeds draw the model error's signs (sim/model_error.hpp): each is another wrong model.
-# Training: two ordinary draws (11, 13) and the two extreme draws for the distal links, where
-# the tuning stiffens the loops: 354 (every factor of links 3-5 at +30%: the model's inertia
-# there up to 2.2x the truth, the adversarial case for the sampled joint loops) and 281 (every
-# factor of links 1-5 at -30%). Training runs stop at 20 s: the grasp at 9 s and 11 s of
-# recovery, one full period of the joint-rate references (20 s), 0.8 and 0.5 of the velocity
-# ones (25 s, 40 s) (docs/tuning.md, "Training duration"). Held out: eight seeds the tuning
+# Training: 32 consecutive draws, every candidate on the same ones (common random numbers), the
+# cost their mean. Training runs stop at 16 s: the grasp at 9 s and 7 s of recovery after it,
+# where the tracking error that dominates J is, and the joint sweep near 14-15 s where the
+# rotors' demand peaks (docs/tuning.md, "Training duration"). Held out: eight seeds the tuning
 # never sees, at the full 50 s.
-training: {seeds: [11, 13, 354, 281], duration: 20}
+training: {seeds: {first: 11, count: 32}, duration: 16}
 held_out: {seeds: [101, 102, 103, 104, 105, 106, 107, 108]}
-cost: {transient: 2}
+cost: {transient: 2, aggregate: mean}
 
-# gain: [lower, upper]; the starting point is the scenario's gains (the paper's).
+# Time-domain specifications, constraints on every training run (smooth KS envelopes of the
+# samples, docs/tuning.md): the v_z dip at the grasp below half the amplitude, every joint below
+# 90% of its velocity limit. (A recovery within 2% in 3 s, a 0.02 rad joint-stop margin and a
+# rotor-demand margin are specifications too, but the initial gains break them on some of these
+# 32 draws and Ipopt made no progress on them within the time budget: docs/tuning.md.)
+specs:
+  - {kind: overshoot, channel: v_z, limit: 0.5}
+  - {kind: joint_velocity, margin: 0.1}
+
+# Ipopt starts from an earlier, longer run's gains (the file says which); every comparison is
+# against the scenario's gains (the paper's). Without this key it starts from the paper's.
+initial: tune_fig3_initial.yaml
+
+# gain: [lower, upper].
 vary:
   k1: [0.5, 30]
   alpha1: [0.1, 100]
@@ -68,12 +81,11 @@ validation:
       noise: {attitude: 0.005, angular_velocity: 0.01, velocity: 0.01, joint_angle: 0.001,
               joint_rate: 0.01}
 
-# Ends at Ipopt's tolerance, or when 3 iterations in a row change the cost by < 0.1% with the
-# scaled NLP error below 1e-2, or when the best cost holding (38) improved by < 0.1% over 4
-# iterations (the finite differences' plateau), or at 30 iterations, or between iterations
-# after 420 s of wall time.
-ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 1e-2, acceptable_iter: 3,
-        acceptable_obj_change_tol: 1e-3, plateau_iter: 4, plateau_tol: 1e-3, print_level: 5,
-        max_wall_time: 420}
-# Forward differences: 15 training batches of 4 runs per gradient (central: 29).
-gradient: {scheme: forward, step: 1e-3, threads: 2}
+# Ends at Ipopt's tolerance or its acceptable level (the NLP error below acceptable_tol for 2
+# iterations in a row), or at max_iter; max_wall_time is the guard of the 15-min budget.
+# A warm start: the barrier parameter starts small and the start is not pushed off its bounds.
+ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 1e-3, acceptable_iter: 2, print_level: 5,
+        max_wall_time: 600, mu_init: 1e-4, bound_push: 1e-6}
+# Forward differences: 15 training batches of 32 runs per gradient (central: 29); one thread,
+# one core (the 15-min target is on one core while another job runs on the other).
+gradient: {scheme: forward, step: 1e-3, threads: 1}

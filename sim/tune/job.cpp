@@ -137,7 +137,7 @@ Job read_job(const Node& top) {
   Job job;
   job.file = file;
   top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "specs",
-                    "vary", "stability", "inner_stability", "validation", "ipopt", "gradient"});
+                    "vary", "initial", "stability", "inner_stability", "validation", "ipopt", "gradient"});
   job.name = top.required("name", "a string").string("");
   job.description = top.get("description").string("");
 
@@ -419,7 +419,7 @@ Job read_job(const Node& top) {
   if (const Node i = top.get("ipopt"); i.present()) {
     i.require_keys({"max_iter", "tol", "acceptable_tol", "acceptable_iter",
                     "acceptable_obj_change_tol", "print_level", "limited_memory_max_history",
-                    "max_wall_time", "plateau_iter", "plateau_tol"});
+                    "max_wall_time", "plateau_iter", "plateau_tol", "mu_init", "bound_push"});
     IpoptOptions& o = job.ipopt;
     o.max_iter = static_cast<int>(i.get("max_iter").integer(o.max_iter, 0, 100000));
     o.tol = i.get("tol").in_range(o.tol, 1e-12, 1, "a tolerance in [1e-12, 1]");
@@ -438,6 +438,9 @@ Job read_job(const Node& top) {
         i.get("plateau_tol").in_range(o.plateau_tol, 0, 1, "a relative change in [0, 1]");
     o.max_wall_time =
         i.get("max_wall_time").in_range(o.max_wall_time, 1, 1e6, "a time in [1, 1e6] s");
+    o.mu_init = i.get("mu_init").in_range(o.mu_init, 1e-12, 1e3, "a barrier parameter > 0");
+    o.bound_push =
+        i.get("bound_push").in_range(o.bound_push, 1e-12, 0.5, "a fraction in [1e-12, 0.5]");
   }
   if (const Node g = top.get("gradient"); g.present()) {
     g.require_keys({"scheme", "step", "threads"});
@@ -451,6 +454,22 @@ Job read_job(const Node& top) {
   // Every varied gain's starting value exists (inner diagonals sized for the model).
   if (std::string m = job.start.check(n); !m.empty())
     top.get("scenarios").fail("expected usable starting gains, found " + m);
+  if (const Node i = top.get("initial"); i.present()) {
+    job.initial_file = resolve(file, i.string(""));
+    if (job.initial_file.empty()) i.expected("a gains file (a map like gains.yaml)");
+    const runtime::Gains loaded = sim::load_gains(job.initial_file);
+    if (std::string m = loaded.check(n); !m.empty())
+      i.fail(fmt::format("expected gains for {} joints in {}, found {}", n, job.initial_file, m));
+    runtime::Gains g = job.start;
+    for (const GainVariable& v : job.variables) {
+      const double x = v.get(loaded);
+      if (!(x >= v.lower && x <= v.upper))
+        i.fail(fmt::format("expected {} within its bounds [{:g}, {:g}] in {}, found {:g}",
+                           v.name(), v.lower, v.upper, job.initial_file, x));
+      v.set(g, x);
+    }
+    job.initial = g;
+  }
   return job;
 }
 

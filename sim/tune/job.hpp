@@ -63,6 +63,10 @@ struct IpoptOptions {
   /// last plateau_iter iterations.
   int plateau_iter = 0;
   double plateau_tol = 1e-3;
+  /// Ipopt's mu_init (the barrier parameter's start) and bound_push = bound_frac (how far the
+  /// start is pushed inside its bounds): small values keep a warm start (`initial:`) where it is.
+  double mu_init = 0.1;
+  double bound_push = 1e-2;
 };
 
 /// How the objective's gradient is approximated.
@@ -84,7 +88,12 @@ struct Job {
   double cost_transient = -1;    ///< s; < 0 = each scenario's metrics.transient
   CostOptions cost;              ///< aggregation over draws, scenario weights, effort term
   std::vector<GainVariable> variables;
-  runtime::Gains start;  ///< the starting point (the first scenario's gains)
+  runtime::Gains start;  ///< the baseline and default starting point (the first scenario's gains)
+  /// Ipopt's starting point when the job gives `initial:` (a gains file, e.g. an earlier run's
+  /// gains.yaml): the baseline's gains with the varied ones from that file. The baseline
+  /// (report, held-out and validation comparisons) stays `start`.
+  std::optional<runtime::Gains> initial;
+  std::string initial_file;
 
   // Stability bound (38).
   double margin = 0.1;  ///< each form must hold as value <= 1 - margin

@@ -173,6 +173,15 @@ std::string validation_section(const JobResult& r) {
       s += fmt::format("Failed seeds, {}: start [{}], tuned [{}].\n\n", w.condition,
                        failed(w.start), failed(w.tuned));
   s += "![validation](validation.png)\n\n";
+  if (!v.responses.empty()) {
+    s += "Time responses (`responses.png`) of the nominal condition's best, median and worst run "
+         "by J (a failed run counts as worst), simulated again:\n\n| gains | run | seed | J |\n"
+         "|---|---|---|---|\n";
+    for (const TimeResponse& tr : v.responses)
+      s += fmt::format("| {} | {} | {} | {:.4e} |\n", tr.tuned ? "tuned" : "start", tr.label,
+                       tr.seed, tr.cost);
+    s += "\n![responses](responses.png)\n\n";
+  }
   return s;
 }
 
@@ -370,6 +379,12 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
       r.wall, r.tuning_wall, r.held_out_wall, job.gradient.threads);
   s += "J is the mean over the tracked channels of the mean squared error normalised by the "
        "channel's reference amplitude, after the transient (docs/tuning.md).\n\n";
+  if (job.initial)
+    s += fmt::format(
+        "Ipopt started from `{}` (`initial:`, the varied gains only; training cost there "
+        "{:.5e}), not from the start gains; every comparison above and below is against the "
+        "start gains.\n\n",
+        job.initial_file, r.tuning.start_cost);
 
   s += "## Gains\n\n| gain | bounds | start | tuned | tuned / start |\n|---|---|---|---|---|\n";
   for (const GainVariable& v : job.variables)
@@ -496,6 +511,23 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
   }
   sim::write_file_atomically(tmp + "/history.csv",
                              fmt::format("#{}", history_csv(r)));  // header as a comment
+  // Time responses of the nominal validation's best, median and worst runs.
+  std::string rplot_vz, rplot_e;
+  for (size_t k = 0; k < r.validation.responses.size(); ++k) {
+    const TimeResponse& tr = r.validation.responses[k];
+    std::string d = "# t vz_error tracking_error\n";
+    for (size_t i = 0; i < tr.t.size(); ++i)
+      d += fmt::format("{:.4f} {:.6g} {:.6g}\n", tr.t[i], tr.vz_error[i], tr.tracking[i]);
+    const std::string f = fmt::format("resp{}.dat", k);
+    sim::write_file_atomically(tmp + "/" + f, d);
+    const int colour = tr.label == std::string("best") ? 2 : tr.label == std::string("median") ? 3 : 1;
+    const std::string title = fmt::format("{} {} (seed {}, J {:.3g})", tr.tuned ? "tuned" : "start",
+                                          tr.label, tr.seed, tr.cost);
+    for (std::string* plot : {&rplot_vz, &rplot_e})
+      *plot += fmt::format("{}'{}' using 1:{} with lines lw {} dt {} lc {} title '{}'",
+                           plot->empty() ? "" : ", ", f, plot == &rplot_vz ? 2 : 3,
+                           tr.tuned ? 2 : 1, tr.tuned ? 1 : 2, colour, title);
+  }
 
   std::string gp = "set terminal pngcairo noenhanced size 1100,600 font ',11'\nset grid ytics\n";
   gp +=
@@ -538,6 +570,18 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
         "set title 'validation on fresh seeds: cost distribution, start (dashed) vs tuned'\n"
         "plot " +
         vplot + "\n";
+  if (!rplot_vz.empty())
+    gp +=
+        "set terminal pngcairo noenhanced size 1100,900 font ',11'\nset output 'responses.png'\n"
+        "unset y2tics\nunset y2label\nset ytics mirror\nset datafile separator whitespace\n"
+        "unset logscale\nset xrange [*:*]\nset yrange [*:*]\nset key outside right\n"
+        "set multiplot layout 2,1 title 'nominal validation: best, median and worst run, start "
+        "(dashed) vs tuned (solid)'\nset xlabel 't (s)'\nset ylabel 'v_z - v_z* (m/s)'\n"
+        "set title 'v_z error (the grasp at its event time)'\nplot " +
+        rplot_vz +
+        "\nset logscale y\nset ylabel 'e(t)'\nset title 'tracking error e(t) = sqrt(mean over "
+        "channels of ((y - y*)/A)^2); J is its mean square after the transient'\nplot " +
+        rplot_e + "\nunset multiplot\n";
   gp += "unset output\n";
   sim::write_file_atomically(tmp + "/plots.gp", gp);
   const std::string cmd = fmt::format("cd '{}' && gnuplot plots.gp > gnuplot.log 2>&1", tmp);
@@ -546,6 +590,7 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
   std::string written;
   std::vector<std::string> pngs = {"cost.png", "slack.png", "gains.png", "convergence.png"};
   if (!vplot.empty()) pngs.push_back("validation.png");
+  if (!rplot_vz.empty()) pngs.push_back("responses.png");
   for (const std::string& f : pngs) {
     std::error_code ec;
     fs::rename(tmp + "/" + f, dir + "/" + f, ec);

@@ -586,6 +586,9 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   o->SetNumericValue("constr_viol_tol", 1e-8);
   o->SetNumericValue("obj_scaling_factor", 1 / result.start_cost);
   o->SetStringValue("mu_strategy", "adaptive");
+  o->SetNumericValue("mu_init", p.ipopt.mu_init);
+  o->SetNumericValue("bound_push", p.ipopt.bound_push);
+  o->SetNumericValue("bound_frac", p.ipopt.bound_push);
   o->SetIntegerValue("print_level", p.ipopt.print_level);
   o->SetStringValue("sb", "yes");  // no Ipopt banner
   if (app->Initialize() != Ipopt::Solve_Succeeded)

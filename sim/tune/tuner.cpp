@@ -151,7 +151,7 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   if (job.cost.normalise) out.scenario_scales = objective.normalise_at(job.start);
   TuningProblem problem;
   problem.variables = job.variables;
-  problem.start = job.start;
+  problem.start = job.initial ? *job.initial : job.start;
   problem.constraints = out.constraints;
   problem.inner = out.inner;
   if (progress && !out.inner.cases.empty())
@@ -176,6 +176,8 @@ JobResult run_job(const Job& job, std::FILE* progress) {
     // After each solve the search runs again at its result; the cases it finds that break
     // rho <= 1 join the constraint, and Ipopt starts again from that result.
     for (int round = 1;; ++round) {
+      // ipopt.max_wall_time is the budget of the whole tuning, every round included.
+      problem.ipopt.max_wall_time = std::max(1.0, job.ipopt.max_wall_time - since(t_tune));
       TuningResult t = solve(problem, progress);
       if (round > 1) {
         // One record of the whole solve: counts add up, the history continues.
@@ -201,18 +203,21 @@ JobResult run_job(const Job& job, std::FILE* progress) {
           round, problem.inner.cases.size(), before, after);
       const bool breaks = after > 1;
       out.inner_search_worst = after;
-      if (breaks && round < job.inner_rounds) {
+      const bool out_of_time = since(t_tune) >= job.ipopt.max_wall_time;
+      if (breaks && round < job.inner_rounds && !out_of_time) {
         const std::vector<double> values = found.values(at);
         for (size_t c = 0; c < found.cases.size(); ++c)
           if (values[c] > 1) problem.inner.cases.push_back(found.cases[c]);
         line += fmt::format(" > 1: its cases that break it join the constraint ({} in all)",
                             problem.inner.cases.size());
       } else {
-        line += breaks ? " > 1, and no round is left (inner_stability.rounds)" : " <= 1: done";
+        line += !breaks       ? " <= 1: done"
+                : out_of_time ? " > 1, and ipopt.max_wall_time is spent"
+                              : " > 1, and no round is left (inner_stability.rounds)";
       }
       out.inner_rounds.push_back(line);
       if (progress) fmt::print(progress, "ars-tune {}: inner loop {}\n", job.name, line);
-      if (!breaks || round >= job.inner_rounds) break;
+      if (!breaks || round >= job.inner_rounds || out_of_time) break;
       problem.start = out.tuning.gains;
     }
     out.inner = problem.inner;

@@ -60,6 +60,18 @@ ValidationStats validation_stats(const std::vector<RunCost>& runs,
     if (!f.diverged) st.costs.push_back(runs[i].cost);
   }
   std::sort(st.costs.begin(), st.costs.end());
+  {
+    // Seeds by J, a failed run after every run that held (by its J, a diverged one last).
+    std::vector<std::pair<std::pair<int, double>, std::uint64_t>> order;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      const FailureCauses f = failure_causes(runs[i], max_rotor_saturation);
+      order.push_back({{f.diverged ? 2 : f.any() ? 1 : 0, f.diverged ? 0.0 : runs[i].cost},
+                       seeds[i]});
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& o : order) st.ranked_seeds.push_back(o.second);
+  }
   auto quantile = [&](double p) {
     if (st.costs.empty()) return std::nan("");
     const double at = p * static_cast<double>(st.costs.size() - 1);
@@ -69,6 +81,32 @@ ValidationStats validation_stats(const std::vector<RunCost>& runs,
   };
   st.median = quantile(0.5), st.p90 = quantile(0.9), st.worst = quantile(1.0);
   return st;
+}
+
+TimeResponse time_response(const sim::Scenario& scenario, double t0, const std::string& label,
+                           bool tuned) {
+  sim::Simulation sim(scenario);
+  sim.run();
+  TimeResponse r;
+  r.label = label, r.tuned = tuned, r.seed = scenario.seed;
+  r.cost = tracking_cost(sim, t0 < 0 ? scenario.metrics.transient : t0).cost;
+  const sim::Log& log = sim.log();
+  const size_t t_col = log.column("t");
+  const int every = std::max(1, static_cast<int>(std::lround(scenario.control_rate / 100)));
+  for (size_t row = 0; row < log.rows(); row += static_cast<size_t>(every)) {
+    double sum = 0, vz = 0;
+    int count = 0;
+    for (const sim::Channel& c : sim.channels()) {
+      if (!(c.amplitude > 0)) continue;
+      const double e = log.at(row, c.true_column) - log.at(row, c.reference_column);
+      if (c.name == "v_z") vz = e;
+      sum += (e / c.amplitude) * (e / c.amplitude), ++count;
+    }
+    r.t.push_back(log.at(row, t_col));
+    r.vz_error.push_back(vz);
+    r.tracking.push_back(count ? std::sqrt(sum / count) : 0);
+  }
+  return r;
 }
 
 ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
@@ -105,6 +143,24 @@ ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
                  row.tuned.diverged, row.start.median, row.tuned.median,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t_c).count());
     out.rows.push_back(std::move(row));
+  }
+  // The nominal condition's best, median and worst runs, simulated again for their time response.
+  if (!options.conditions.empty() && !scenarios.empty() && !out.rows.empty()) {
+    const ValidationRow& row = out.rows.front();
+    for (int which = 0; which < 2; ++which) {
+      const ValidationStats& st = which == 0 ? row.start : row.tuned;
+      if (st.ranked_seeds.empty()) continue;
+      const size_t n = st.ranked_seeds.size();
+      const std::pair<const char*, size_t> picks[3] = {{"best", 0}, {"median", (n - 1) / 2},
+                                                        {"worst", n - 1}};
+      for (const auto& [label, at] : picks) {
+        sim::Scenario s = options.conditions.front().apply(scenarios.front());
+        s.seed = st.ranked_seeds[at];
+        s.gains = which == 0 ? start : tuned, s.gains_preset.clear();
+        out.responses.push_back(time_response(s, t0, label, which == 1));
+        ++out.simulations;
+      }
+    }
   }
   out.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
   return out;

@@ -63,6 +63,7 @@ struct ValidationStats {
   int diverged = 0, joint_position = 0, joint_velocity = 0, joint_effort = 0, rotor_saturation = 0;
   std::vector<double> costs;  ///< J of the runs that did not diverge, sorted
   std::vector<std::uint64_t> failed_seeds;
+  std::vector<std::uint64_t> ranked_seeds;  ///< every seed by J, lowest first (failed runs last)
   std::vector<std::string> failed_causes;  ///< per failed seed, FailureCauses::text()
   double median = 0, p90 = 0, worst = 0;   ///< over `costs` (NaN when empty)
 };
@@ -72,8 +73,22 @@ struct ValidationRow {
   ValidationStats start, tuned;
 };
 
+/// The time response of one validation run (decimated to 100 Hz): the v_z error and the
+/// instantaneous tracking error e(t) = sqrt(mean_c ((y_c - y_c*) / A_c)^2), whose mean square
+/// after the transient is J.
+struct TimeResponse {
+  std::string label;  ///< "best", "median", "worst"
+  bool tuned = false;
+  std::uint64_t seed = 0;
+  double cost = 0;
+  std::vector<double> t, vz_error, tracking;
+};
+
 struct ValidationResult {
   std::vector<ValidationRow> rows;
+  /// The nominal condition's best, median and worst run (by J, a failed run counting as worst)
+  /// of the start and of the tuned gains.
+  std::vector<TimeResponse> responses;
   double wall = 0;  ///< s
   long simulations = 0;
 };
@@ -82,6 +97,10 @@ struct ValidationResult {
 ValidationStats validation_stats(const std::vector<RunCost>& runs,
                                  const std::vector<std::uint64_t>& seeds,
                                  double max_rotor_saturation = 0);
+
+/// Simulates `scenario` and keeps its time response (TimeResponse), J with transient t0.
+TimeResponse time_response(const sim::Scenario& scenario, double t0, const std::string& label,
+                           bool tuned);
 
 /// Runs every (condition, scenario, seed) at the start and the tuned gains at full duration on
 /// `threads` threads (and every MPI rank); one progress line per condition to `progress`.

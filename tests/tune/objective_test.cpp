@@ -176,3 +176,48 @@ TEST_CASE("central differences with common random numbers against a finer refere
     CHECK(std::abs(no_crn - reference) > 10 * std::abs(reference));
   }
 }
+
+TEST_CASE("forward differences of the cost and of a specification against a finer reference",
+          "[objective][gradient][specs]") {
+  // The shipped job's scheme: forward differences in log(gain), step 1e-3, on the same draws,
+  // for J and for a specification's KS envelope (the constraint Jacobian comes from the same
+  // stencil). Reference: Richardson's extrapolation of central differences at 2e-4 and 1e-4.
+  // Runs with the grasp (at 1.5 s of 3 s), where the specification's peak is.
+  std::vector<ars::sim::Scenario> runs = {short_fig3(11), short_fig3(12)};
+  for (ars::sim::Scenario& s : runs) s.events.front().time = 1.5;
+  CostOptions options;
+  Spec peak;
+  peak.kind = Spec::Kind::overshoot;
+  peak.channel = "v_z";
+  peak.limit = 0.5;
+  options.specs = {peak};
+  const TrackingObjective objective(runs, 1.0, 2, {}, options);
+  const ars::runtime::Gains g0 = runs[0].gains;
+  auto at = [&](int which, double x) {
+    ars::runtime::Gains g = g0;
+    if (which == 0) g.outer.k1 *= std::exp(x);
+    if (which == 1) g.inner.K_r(7) *= std::exp(x);
+    if (which == 2) g.outer.alpha1 *= std::exp(x);
+    return g;
+  };
+  for (int which = 0; which < 3; ++which) {
+    const std::vector<std::vector<double>> v =
+        objective.evaluate({at(which, 0), at(which, 1e-3), at(which, 2e-4), at(which, -2e-4),
+                            at(which, 1e-4), at(which, -1e-4)});
+    for (size_t o = 0; o < 2; ++o) {
+      const double forward = (v[1][o] - v[0][o]) / 1e-3;
+      const double d1 = (v[2][o] - v[3][o]) / 4e-4, d2 = (v[4][o] - v[5][o]) / 2e-4;
+      const double reference = (4 * d2 - d1) / 3;
+      const double error = std::abs(forward - reference) / std::abs(reference);
+      INFO("gain " << which << (o == 0 ? " J" : " spec") << ": value " << v[0][o] << ", forward "
+                   << forward << ", reference " << reference << ", relative error " << error);
+      // 1% of the derivative, or 1e-6 of the value per unit of log(gain) where the derivative
+      // is negligible (the peak of v_z barely depends on the wrist's K_r: 1e-8 of its value).
+      CHECK(std::abs(forward - reference) <=
+            1e-2 * std::abs(reference) + 1e-6 * std::abs(v[0][o]));
+      CHECK(error > 0);  // a forward difference is first order: never exact
+      WARN("gain " << which << (o == 0 ? " J" : " spec") << ": forward-difference error "
+                   << error << " of the reference");
+    }
+  }
+}

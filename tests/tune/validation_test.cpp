@@ -87,7 +87,20 @@ TEST_CASE("the same gains on the same fresh seeds give the same distribution", "
   o.conditions = {{"nominal", {}, {}, {}}, {"20% model error", {}, 0.2, {}}};
   const ValidationResult r = validate({s}, o, s.gains, s.gains, 1, 2, nullptr);
   REQUIRE(r.rows.size() == 2);
-  CHECK(r.simulations == 8);
+  // 2 seeds x 2 conditions x 2 gain sets, and the nominal condition's best, median and worst
+  // runs of each gain set simulated again for their time responses.
+  CHECK(r.simulations == 8 + 6);
+  REQUIRE(r.responses.size() == 6);
+  for (const TimeResponse& tr : r.responses) {
+    const ValidationStats& st = tr.tuned ? r.rows[0].tuned : r.rows[0].start;
+    // The run simulated again is the campaign's run: the same J, the rank it was picked at.
+    const double expected = tr.label == std::string("best") ? st.costs.front() : st.costs.back();
+    if (tr.label != std::string("median")) CHECK(tr.cost == expected);
+    CHECK(std::find(o.seeds.begin(), o.seeds.end(), tr.seed) != o.seeds.end());
+    REQUIRE_FALSE(tr.t.empty());
+    CHECK(tr.t.size() == tr.tracking.size());
+    CHECK(tr.t.back() == Approx(2.99).margin(0.011));
+  }
   for (const ValidationRow& w : r.rows) {
     CHECK(w.start.runs == 2);
     CHECK(w.start.costs == w.tuned.costs);
