@@ -85,7 +85,7 @@ validation:
 # iterations in a row), or at max_iter; max_wall_time is the guard of the 15-min budget.
 # A warm start: the barrier parameter starts small and the start is not pushed off its bounds.
 ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 1e-3, acceptable_iter: 2, print_level: 5,
-        max_wall_time: 600, mu_init: 1e-4, bound_push: 1e-6}
+        max_wall_time: 480, mu_init: 1e-4, bound_push: 1e-6}
 # Forward differences: 15 training batches of 32 runs per gradient (central: 29); one thread,
 # one core (the 15-min target is on one core while another job runs on the other).
 gradient: {scheme: forward, step: 1e-3, threads: 1}
