@@ -88,7 +88,8 @@ RunLimits run_limits(const sim::Simulation& sim) {
   return out;
 }
 
-RunCost simulate_cost(const sim::Scenario& scenario, double t0, const std::vector<Spec>& specs) {
+RunCost simulate_cost(const sim::Scenario& scenario, double t0, const VisualCostOptions& visual,
+                      const std::vector<Spec>& specs) {
   const auto start = std::chrono::steady_clock::now();
   sim::Simulation sim(scenario);
   sim.run();
@@ -96,6 +97,8 @@ RunCost simulate_cost(const sim::Scenario& scenario, double t0, const std::vecto
   RunCost c = tracking_cost(sim, transient);
   c.limits = run_limits(sim);
   c.specs = spec_samples(specs, sim, transient);
+  c.visual = visual_run_cost(sim, visual);
+  if (c.visual.present) c.cost = c.visual.cost;
   c.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return c;
 }
@@ -114,7 +117,7 @@ std::string cost_text(const RunCost& c) {
     t += fmt::format(" {} {:.17g}", c.channels[i], c.channel_costs[i]);
   t += fmt::format(" {}", c.specs.size());
   for (const SpecSample& s : c.specs) t += fmt::format(" {:.17g} {:.17g}", s.max, s.sum);
-  return t + "\n" + c.message;
+  return t + " " + visual_text(c.visual) + "\n" + c.message;
 }
 
 RunCost cost_from_text(const std::string& text) {
@@ -147,6 +150,7 @@ RunCost cost_from_text(const std::string& text) {
     in >> mx >> sum;
     c.specs.push_back({std::strtod(mx.c_str(), nullptr), std::strtod(sum.c_str(), nullptr)});
   }
+  c.visual = visual_from_text(in);
   if (!in) throw std::runtime_error("simulate_costs: a malformed cost record");
   c.message = nl == std::string::npos ? "" : text.substr(nl + 1);
   return c;
@@ -155,12 +159,13 @@ RunCost cost_from_text(const std::string& text) {
 }  // namespace
 
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
-                                    int threads, const std::vector<Spec>& specs) {
+                                    int threads, const VisualCostOptions& visual,
+                                    const std::vector<Spec>& specs) {
   // The campaign engine: the runs over this process's threads and, under MPI, every rank;
   // each rank gets every cost, in input order, whatever ran where.
   const std::vector<std::string> records = campaign::distribute_all(
       scenarios.size(), threads,
-      [&](std::size_t i) { return cost_text(simulate_cost(scenarios[i], t0, specs)); });
+      [&](std::size_t i) { return cost_text(simulate_cost(scenarios[i], t0, visual, specs)); });
   std::vector<RunCost> out;
   out.reserve(records.size());
   for (const std::string& r : records) out.push_back(cost_from_text(r));
@@ -241,7 +246,7 @@ double TrackingObjective::combine(const std::vector<RunCost>& costs) const {
   return total / weights;
 }
 
-std::vector<double> TrackingObjective::normalise_at(const runtime::Gains& start) {
+std::vector<double> TrackingObjective::normalise_at(const GainSet& start) {
   const std::vector<RunCost> costs = runs(start);
   std::vector<double> out;
   for (int g = 0; g < groups_count_; ++g) {
@@ -257,7 +262,7 @@ std::vector<double> TrackingObjective::normalise_at(const runtime::Gains& start)
 }
 
 std::vector<double> TrackingObjective::operator()(
-    const std::vector<runtime::Gains>& candidates) const {
+    const std::vector<GainSet>& candidates) const {
   std::vector<double> out;
   for (const std::vector<double>& v : evaluate(candidates)) out.push_back(v.front());
   return out;
@@ -286,17 +291,17 @@ std::vector<double> TrackingObjective::spec_maxima(const std::vector<RunCost>& r
 }
 
 std::vector<std::vector<double>> TrackingObjective::evaluate(
-    const std::vector<runtime::Gains>& candidates) const {
+    const std::vector<GainSet>& candidates) const {
   // Every (candidate, run) pair is one simulation; they all share the thread pool.
   std::vector<sim::Scenario> all;
   all.reserve(candidates.size() * runs_.size());
-  for (const runtime::Gains& g : candidates)
+  for (const GainSet& g : candidates)
     for (sim::Scenario s : runs_) {
-      s.gains = g;
-      s.gains_preset.clear();
+      apply(g, s);
       all.push_back(std::move(s));
     }
-  const std::vector<RunCost> costs = simulate_costs(all, t0_, threads_, options_.specs);
+  const std::vector<RunCost> costs =
+      simulate_costs(all, t0_, threads_, options_.visual, options_.specs);
   *simulations_ += static_cast<long>(all.size());
   std::vector<std::vector<double>> out(candidates.size());
   for (size_t c = 0; c < candidates.size(); ++c) {
@@ -308,11 +313,11 @@ std::vector<std::vector<double>> TrackingObjective::evaluate(
   return out;
 }
 
-std::vector<RunCost> TrackingObjective::runs(const runtime::Gains& gains) const {
+std::vector<RunCost> TrackingObjective::runs(const GainSet& gains) const {
   std::vector<sim::Scenario> all = runs_;
-  for (sim::Scenario& s : all) s.gains = gains, s.gains_preset.clear();
+  for (sim::Scenario& s : all) apply(gains, s);
   *simulations_ += static_cast<long>(all.size());
-  return simulate_costs(all, t0_, threads_, options_.specs);
+  return simulate_costs(all, t0_, threads_, options_.visual, options_.specs);
 }
 
 }  // namespace ars::tune

@@ -16,6 +16,8 @@
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
 #include "sim/tune/specs.hpp"
+#include "sim/tune/gain_set.hpp"
+#include "sim/tune/visual_cost.hpp"
 
 #include <functional>
 #include <memory>
@@ -49,6 +51,9 @@ struct RunCost {
   double effort = 0;
   RunLimits limits;  ///< the run against the physical limits
   std::vector<SpecSample> specs;  ///< per time-domain specification (sim/tune/specs.hpp)
+  /// A visual-servo run's cost (sim/tune/visual_cost.hpp; present = false without a servo). For
+  /// such a run `cost` is visual.cost: the servo tracks no reference channel.
+  VisualRunCost visual;
 };
 
 /// J_run of a finished run from its log, with the transient `t0` (s) left out.
@@ -58,21 +63,23 @@ RunCost tracking_cost(const sim::Simulation& sim, double t0);
 RunLimits run_limits(const sim::Simulation& sim);
 
 /// Simulates `scenario` and measures it (the cost, the limits and the specifications' samples);
-/// t0 < 0 takes the scenario's metrics.transient.
+/// t0 < 0 takes the scenario's metrics.transient. A visual-servo scenario's cost is its visual
+/// cost (`visual`).
 RunCost simulate_cost(const sim::Scenario& scenario, double t0 = -1,
-                      const std::vector<Spec>& specs = {});
+                      const VisualCostOptions& visual = {}, const std::vector<Spec>& specs = {});
 
 /// Simulates every scenario on `threads` threads per rank over every MPI rank (the campaign
 /// engine, sim/campaign/engine.hpp); every rank gets all results, in input order, identical
 /// for any number of ranks and threads. An exception of any run (a bad scenario) is rethrown
 /// (on every rank) after every run has stopped.
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
-                                    int threads, const std::vector<Spec>& specs = {});
+                                    int threads, const VisualCostOptions& visual = {},
+                                    const std::vector<Spec>& specs = {});
 
 /// The cost of each of several gain candidates, evaluated together so that a whole
 /// finite-difference stencil runs in parallel. A NaN entry means the candidate failed (a run
 /// diverged); the optimiser treats it as an evaluation error.
-using BatchCost = std::function<std::vector<double>(const std::vector<runtime::Gains>&)>;
+using BatchCost = std::function<std::vector<double>(const std::vector<GainSet>&)>;
 
 /// How a job's objective combines its runs (the job's `cost:`).
 struct CostOptions {
@@ -87,6 +94,7 @@ struct CostOptions {
   /// Time-domain specifications (the job's `specs:`): constraints KS <= 1 over every training
   /// run (sim/tune/specs.hpp).
   std::vector<Spec> specs;
+  VisualCostOptions visual;  ///< the cost of the visual-servo scenarios' runs
   /// "mean", "worst", "cvar".
   static const char* name(Aggregate a);
 };
@@ -115,10 +123,10 @@ class TrackingObjective {
                     std::vector<int> groups = {}, CostOptions options = {});
 
   /// The objective for each candidate (NaN when any run diverged).
-  std::vector<double> operator()(const std::vector<runtime::Gains>& candidates) const;
+  std::vector<double> operator()(const std::vector<GainSet>& candidates) const;
   /// For each candidate: the objective, then each specification's KS envelope over every run
   /// (NaN when any run diverged).
-  std::vector<std::vector<double>> evaluate(const std::vector<runtime::Gains>& candidates) const;
+  std::vector<std::vector<double>> evaluate(const std::vector<GainSet>& candidates) const;
   /// Each specification's envelope and hard maximum over the runs of one candidate.
   std::vector<double> spec_envelopes(const std::vector<RunCost>& runs) const;
   std::vector<double> spec_maxima(const std::vector<RunCost>& runs) const;
@@ -127,10 +135,10 @@ class TrackingObjective {
   double combine(const std::vector<RunCost>& runs) const;
   /// Sets each scenario's normalisation (options.normalise) from the runs at `start`; returns
   /// the per-scenario aggregates there.
-  std::vector<double> normalise_at(const runtime::Gains& start);
+  std::vector<double> normalise_at(const GainSet& start);
   int group_count() const { return groups_count_; }
   /// Every run's cost with `gains`.
-  std::vector<RunCost> runs(const runtime::Gains& gains) const;
+  std::vector<RunCost> runs(const GainSet& gains) const;
   /// Number of simulations made so far.
   long simulations() const { return *simulations_; }
   const std::vector<sim::Scenario>& scenarios() const { return runs_; }
