@@ -82,10 +82,12 @@ validation:
               joint_rate: 0.01}
 
 # Ends at Ipopt's tolerance or its acceptable level (the NLP error below acceptable_tol for 2
-# iterations in a row), or at max_iter; max_wall_time is the guard of the 15-min budget.
-# A warm start: the barrier parameter starts small and the start is not pushed off its bounds.
+# iterations in a row), or at max_iter; max_wall_time is the guard of the 15-min budget (the
+# measured run, 762 s in all on one core, stopped on it after 10 iterations, not converged).
+# Ipopt's own bound_push and mu_init: a start within 1e-6 of a bound (mu_init 1e-4, bound_push
+# 1e-6) made its barrier multipliers explode (dual infeasibility 1e3 after 2 iterations).
 ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 1e-3, acceptable_iter: 2, print_level: 5,
-        max_wall_time: 480, mu_init: 1e-4, bound_push: 1e-6}
+        max_wall_time: 450}
 # Forward differences: 15 training batches of 32 runs per gradient (central: 29); one thread,
 # one core (the 15-min target is on one core while another job runs on the other).
 gradient: {scheme: forward, step: 1e-3, threads: 1}

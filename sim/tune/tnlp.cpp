@@ -147,9 +147,7 @@ class TuningTnlp : public Ipopt::TNLP {
   }
 
   bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
-    const bool fresh = !cached(n, x);
-    const double f = cost_at(n, x);
-    if (fresh) ++result_.trial_points, result_.trial_diverged += !std::isfinite(f);
+    const double f = cost_at(n, x);  // counts the trial point (eval_g may have come first)
     if (!std::isfinite(f)) return false;
     obj_value = f;
     return true;
@@ -461,7 +459,11 @@ class TuningTnlp : public Ipopt::TNLP {
       best_cost_ = cache_f_, best_gains_ = g, best_specs_.assign(v.begin() + 1, v.end());
   }
   double cost_at(Ipopt::Index n, const Ipopt::Number* x) {
-    if (!cached(n, x)) remember(n, x, evaluate({gains_at(p_.variables, base_, x)})[0]);
+    if (!cached(n, x)) {
+      // A point Ipopt asked for through eval_f or eval_g: a trial point (or the start).
+      remember(n, x, evaluate({gains_at(p_.variables, base_, x)})[0]);
+      ++result_.trial_points, result_.trial_diverged += !std::isfinite(cache_f_);
+    }
     return cache_f_;
   }
 
