@@ -582,7 +582,7 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
         "(dashed) vs tuned (solid)'\nset xlabel 't (s)'\nset ylabel 'v_z - v_z* (m/s)'\n"
         "set title 'v_z error (the grasp at its event time)'\nplot " +
         rplot_vz +
-        "\nset logscale y\nset ylabel 'e(t)'\nset title 'tracking error e(t) = sqrt(mean over "
+        "\nset logscale y\nset yrange [1e-4:*]\nset ylabel 'e(t)'\nset title 'tracking error e(t) = sqrt(mean over "
         "channels of ((y - y*)/A)^2); J is its mean square after the transient'\nplot " +
         rplot_e + "\nunset multiplot\n";
   gp += "unset output\n";
