@@ -40,10 +40,14 @@ validation:
   seeds: {first: 3000, count: 100}
   max_rotor_saturation: 0
 
-# One simulation at a time (the 15-min budget is for one core); Ipopt stops between iterations
-# after 540 s. Forward differences with a step of 0.05 in log(option) (5%): see docs/tuning.md on
-# why the step is this large.
-ipopt: {max_iter: 20, tol: 1e-4, acceptable_tol: 1e-2, acceptable_iter: 3,
+# One simulation at a time (the 15-min budget is for one core). Ipopt stops after 5 iterations:
+# in the timed run (benchmarks/RESULTS.md, "Gain tuning: the visual servo") iterations 6 and 7
+# changed nothing (the line search backtracked 38 times at the finite differences' noise floor)
+# and took 573 of the job's 942 s; the cost and the objective are deterministic, so the first 5
+# iterations are the same here. max_wall_time (checked between iterations) is a safety net.
+# Forward differences with a step of 0.05 in log(option) (5%): see docs/tuning.md on why the
+# step is this large.
+ipopt: {max_iter: 5, tol: 1e-4, acceptable_tol: 1e-2, acceptable_iter: 3,
         acceptable_obj_change_tol: 1e-3, plateau_iter: 4, plateau_tol: 1e-3, print_level: 5,
         max_wall_time: 540}
 gradient: {scheme: forward, step: 0.05, threads: 1}
