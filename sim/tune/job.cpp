@@ -150,8 +150,8 @@ Job read_job(const Node& top) {
   const std::string& file = top.file();
   Job job;
   job.file = file;
-  top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "vary",
-                    "stability", "inner_stability", "validation", "ipopt", "gradient"});
+  top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "specs",
+                    "vary", "initial", "stability", "inner_stability", "validation", "ipopt", "gradient"});
   job.name = top.required("name", "a string").string("");
   job.description = top.get("description").string("");
 
@@ -260,6 +260,91 @@ Job read_job(const Node& top) {
     }
     job.cost.normalise = c.get("normalise").boolean(false);
     job.cost.effort = c.get("effort").in_range(0, 0, 1e12, "a weight >= 0 (s^2)");
+  }
+  if (const Node sp = top.get("specs"); sp.present()) {
+    // Time-domain specifications (sim/tune/specs.hpp): constraints on every training run.
+    for (const Node& item : sp.items()) {
+      item.require_keys({"kind", "channel", "tolerance", "within", "limit", "margin", "sharpness"});
+      Spec spec;
+      const Node k = item.required("kind", "a specification kind");
+      const std::string kind = k.string("");
+      using K = Spec::Kind;
+      bool known = false;
+      for (K x : {K::recovery, K::overshoot, K::joint_position, K::joint_velocity,
+                  K::rotor_thrust})
+        if (kind == Spec::kind_name(x)) spec.kind = x, known = true;
+      if (!known)
+        k.fail(fmt::format("expected recovery, overshoot, joint_position, joint_velocity or "
+                           "rotor_thrust, found '{}'",
+                           kind));
+      const bool channelled = spec.kind == K::recovery || spec.kind == K::overshoot;
+      // Each key belongs to some kinds only: another kind's key is an error, not ignored.
+      auto only = [&](const char* key, bool allowed) {
+        if (item.get(key).present() && !allowed)
+          item.get(key).fail(fmt::format(
+              "expected no {} for a {} specification, found {}", key, kind,
+              item.get(key).yaml().IsScalar() ? item.get(key).yaml().Scalar() : "a value"));
+      };
+      only("channel", channelled);
+      only("tolerance", spec.kind == K::recovery);
+      only("within", spec.kind == K::recovery);
+      only("limit", spec.kind == K::overshoot);
+      only("margin", !channelled);
+      if (channelled) {
+        const Node ch = item.required("channel", "a channel (v_x, v_y, v_z, omega_z, qdot_J)");
+        spec.channel = ch.string("");
+        bool ok = spec.channel == "v_x" || spec.channel == "v_y" || spec.channel == "v_z" ||
+                  spec.channel == "omega_z";
+        for (int j = 1; j <= n; ++j) ok = ok || spec.channel == fmt::format("qdot_{}", j);
+        if (!ok)
+          ch.fail(fmt::format("expected v_x, v_y, v_z, omega_z or qdot_1..qdot_{}, found '{}'", n,
+                              spec.channel));
+        for (const sim::Scenario& sc : job.scenarios) {
+          const sim::References& r = sc.references;
+          const double a = spec.channel == "v_x"       ? r.v_W[0].amplitude
+                           : spec.channel == "v_y"     ? r.v_W[1].amplitude
+                           : spec.channel == "v_z"     ? r.v_W[2].amplitude
+                           : spec.channel == "omega_z" ? r.omega_z.amplitude
+                                                       : r.q_dot[std::stoi(spec.channel.substr(5)) - 1]
+                                                             .amplitude;
+          if (!(a > 0))
+            ch.fail(fmt::format("expected a channel with a reference amplitude > 0 (the bound "
+                                "is a fraction of it), found amplitude 0 in scenario '{}'",
+                                sc.name));
+        }
+      }
+      if (spec.kind == K::recovery) {
+        if (item.get("tolerance").present())
+          spec.tolerance =
+              item.get("tolerance").in_range(0, 1e-6, 10, "a fraction of the amplitude > 0");
+        if (item.get("within").present())
+          spec.within = item.get("within").in_range(0, 0, 1e6, "a time >= 0 s");
+        for (const sim::Scenario& sc : job.scenarios) {
+          const double d =
+              job.training_duration > 0 ? std::min(sc.duration, job.training_duration)
+                                        : sc.duration;
+          if (std::string m = spec_check(spec, sc, d); !m.empty())
+            item.fail("expected a recovery window inside the training runs, found " + m);
+        }
+      }
+      if (spec.kind == K::overshoot)
+        spec.limit =
+            item.required("limit", "a fraction of the amplitude")
+                .in_range(0, 1e-6, 1e3, "a fraction of the amplitude > 0");
+      if (spec.kind == K::joint_position)
+        spec.margin = item.get("margin").in_range(0, 0, 1, "a margin in [0, 1] rad");
+      if (spec.kind == K::joint_velocity || spec.kind == K::rotor_thrust)
+        spec.margin = item.get("margin").in_range(
+            0, 0, spec.kind == K::rotor_thrust ? 0.49 : 0.99,
+            spec.kind == K::rotor_thrust ? "a fraction in [0, 0.49]" : "a fraction in [0, 0.99]");
+      spec.sharpness =
+          item.get("sharpness").in_range(spec.sharpness, 1, 1e6, "a KS sharpness in [1, 1e6]");
+      for (const Spec& other : job.cost.specs)
+        if (other.name() == spec.name())
+          item.fail(fmt::format("expected each specification once, found '{}' twice",
+                                spec.name()));
+      job.cost.specs.push_back(spec);
+    }
   }
   {
     const Node v = top.required("vary", "a map of gain: [lower, upper]");
@@ -402,7 +487,7 @@ Job read_job(const Node& top) {
   if (const Node i = top.get("ipopt"); i.present()) {
     i.require_keys({"max_iter", "tol", "acceptable_tol", "acceptable_iter",
                     "acceptable_obj_change_tol", "print_level", "limited_memory_max_history",
-                    "max_wall_time", "plateau_iter", "plateau_tol"});
+                    "max_wall_time", "plateau_iter", "plateau_tol", "mu_init", "bound_push"});
     IpoptOptions& o = job.ipopt;
     o.max_iter = static_cast<int>(i.get("max_iter").integer(o.max_iter, 0, 100000));
     o.tol = i.get("tol").in_range(o.tol, 1e-12, 1, "a tolerance in [1e-12, 1]");
@@ -421,6 +506,9 @@ Job read_job(const Node& top) {
         i.get("plateau_tol").in_range(o.plateau_tol, 0, 1, "a relative change in [0, 1]");
     o.max_wall_time =
         i.get("max_wall_time").in_range(o.max_wall_time, 1, 1e6, "a time in [1, 1e6] s");
+    o.mu_init = i.get("mu_init").in_range(o.mu_init, 1e-12, 1e3, "a barrier parameter > 0");
+    o.bound_push =
+        i.get("bound_push").in_range(o.bound_push, 1e-12, 0.5, "a fraction in [1e-12, 0.5]");
   }
   if (const Node g = top.get("gradient"); g.present()) {
     g.require_keys({"scheme", "step", "threads"});
@@ -434,6 +522,23 @@ Job read_job(const Node& top) {
   // Every varied gain's starting value exists (inner diagonals sized for the model).
   if (std::string m = job.start.check(n); !m.empty())
     top.get("scenarios").fail("expected usable starting gains, found " + m);
+  if (const Node i = top.get("initial"); i.present()) {
+    job.initial_file = resolve(file, i.string(""));
+    if (job.initial_file.empty()) i.expected("a gains file (a map like gains.yaml)");
+    const GainSet loaded = sim::load_gains(job.initial_file);
+    if (std::string m = loaded.check(n); !m.empty())
+      i.fail(fmt::format("expected gains for {} joints in {}, found {}", n, job.initial_file, m));
+    GainSet g = job.start;
+    for (const GainVariable& v : job.variables) {
+      if (v.kind == GainVariable::Kind::servo) continue;  // a gains file has no servo options
+      const double x = v.get(loaded);
+      if (!(x >= v.lower && x <= v.upper))
+        i.fail(fmt::format("expected {} within its bounds [{:g}, {:g}] in {}, found {:g}",
+                           v.name(), v.lower, v.upper, job.initial_file, x));
+      v.set(g, x);
+    }
+    job.initial = g;
+  }
   return job;
 }
 

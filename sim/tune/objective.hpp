@@ -15,6 +15,7 @@
 #include "runtime/gains.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
+#include "sim/tune/specs.hpp"
 #include "sim/tune/gain_set.hpp"
 #include "sim/tune/visual_cost.hpp"
 
@@ -49,6 +50,7 @@ struct RunCost {
   /// limit, 1 N m where the description gives none; rates as differences of the logged rows).
   double effort = 0;
   RunLimits limits;  ///< the run against the physical limits
+  std::vector<SpecSample> specs;  ///< per time-domain specification (sim/tune/specs.hpp)
   /// A visual-servo run's cost (sim/tune/visual_cost.hpp; present = false without a servo). For
   /// such a run `cost` is visual.cost: the servo tracks no reference channel.
   VisualRunCost visual;
@@ -60,17 +62,19 @@ RunCost tracking_cost(const sim::Simulation& sim, double t0);
 /// The run's limits block (sim/metrics.hpp) as RunLimits.
 RunLimits run_limits(const sim::Simulation& sim);
 
-/// Simulates `scenario` and measures it (the cost and the limits); t0 < 0 takes the scenario's
-/// metrics.transient. A visual-servo scenario's cost is its visual cost (`visual`).
+/// Simulates `scenario` and measures it (the cost, the limits and the specifications' samples);
+/// t0 < 0 takes the scenario's metrics.transient. A visual-servo scenario's cost is its visual
+/// cost (`visual`).
 RunCost simulate_cost(const sim::Scenario& scenario, double t0 = -1,
-                      const VisualCostOptions& visual = {});
+                      const VisualCostOptions& visual = {}, const std::vector<Spec>& specs = {});
 
 /// Simulates every scenario on `threads` threads per rank over every MPI rank (the campaign
 /// engine, sim/campaign/engine.hpp); every rank gets all results, in input order, identical
 /// for any number of ranks and threads. An exception of any run (a bad scenario) is rethrown
 /// (on every rank) after every run has stopped.
 std::vector<RunCost> simulate_costs(const std::vector<sim::Scenario>& scenarios, double t0,
-                                    int threads, const VisualCostOptions& visual = {});
+                                    int threads, const VisualCostOptions& visual = {},
+                                    const std::vector<Spec>& specs = {});
 
 /// The cost of each of several gain candidates, evaluated together so that a whole
 /// finite-difference stencil runs in parallel. A NaN entry means the candidate failed (a run
@@ -87,6 +91,9 @@ struct CostOptions {
   /// whose cost is large in absolute terms does not swamp the others).
   bool normalise = false;
   double effort = 0;  ///< s^2: weight of RunCost::effort, added to each run's J
+  /// Time-domain specifications (the job's `specs:`): constraints KS <= 1 over every training
+  /// run (sim/tune/specs.hpp).
+  std::vector<Spec> specs;
   VisualCostOptions visual;  ///< the cost of the visual-servo scenarios' runs
   /// "mean", "worst", "cvar".
   static const char* name(Aggregate a);
@@ -117,6 +124,13 @@ class TrackingObjective {
 
   /// The objective for each candidate (NaN when any run diverged).
   std::vector<double> operator()(const std::vector<GainSet>& candidates) const;
+  /// For each candidate: the objective, then each specification's KS envelope over every run
+  /// (NaN when any run diverged).
+  std::vector<std::vector<double>> evaluate(const std::vector<GainSet>& candidates) const;
+  /// Each specification's envelope and hard maximum over the runs of one candidate.
+  std::vector<double> spec_envelopes(const std::vector<RunCost>& runs) const;
+  std::vector<double> spec_maxima(const std::vector<RunCost>& runs) const;
+  const CostOptions& options() const { return options_; }
   /// The objective from every run's cost of one candidate (in the order of the runs).
   double combine(const std::vector<RunCost>& runs) const;
   /// Sets each scenario's normalisation (options.normalise) from the runs at `start`; returns

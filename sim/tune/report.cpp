@@ -94,6 +94,30 @@ std::string inner_section(const JobResult& r) {
   return s;
 }
 
+std::string specs_section(const JobResult& r) {
+  const std::vector<Spec>& specs = r.job.cost.specs;
+  if (specs.empty()) return {};
+  std::string s = "## Time-domain specifications\n\n";
+  s += fmt::format(
+      "Each is a constraint on every training run ({} runs), its samples x <= 1 combined into "
+      "the Kreisselmeier-Steinhauser envelope KS = M + log(sum exp(rho (x - M))) / rho >= max x "
+      "(docs/tuning.md, \"Time-domain specifications\"); the table gives KS and the hard maximum "
+      "M of the samples.\n\n",
+      r.training_start.size());
+  if (!r.spec_unmet.empty()) s += "**Not met**: " + r.spec_unmet + ".\n\n";
+  s += "| specification | bound | KS start | max start | KS tuned | max tuned | holds |\n"
+       "|---|---|---|---|---|---|---|\n";
+  auto at = [](const std::vector<double>& v, size_t i) {
+    return i < v.size() ? v[i] : std::nan("");
+  };
+  for (size_t i = 0; i < specs.size(); ++i)
+    s += fmt::format("| {} | {} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {} |\n", specs[i].name(),
+                     cell(specs[i].bound()), at(r.spec_start, i), at(r.spec_max_start, i),
+                     at(r.spec_tuned, i), at(r.spec_max_tuned, i),
+                     at(r.spec_tuned, i) <= 1 ? "yes" : "**NO**");
+  return s + "\n";
+}
+
 std::string validation_section(const JobResult& r) {
   const ValidationResult& v = r.validation;
   if (v.rows.empty()) return {};
@@ -151,6 +175,15 @@ std::string validation_section(const JobResult& r) {
       s += fmt::format("Failed seeds, {}: start [{}], tuned [{}].\n\n", w.condition,
                        failed(w.start), failed(w.tuned));
   s += "![validation](validation.png)\n\n";
+  if (!v.responses.empty()) {
+    s += "Time responses (`responses.png`) of the nominal condition's best, median and worst run "
+         "by J (a failed run counts as worst), simulated again:\n\n| gains | run | seed | J |\n"
+         "|---|---|---|---|\n";
+    for (const TimeResponse& tr : v.responses)
+      s += fmt::format("| {} | {} | {} | {:.4e} |\n", tr.tuned ? "tuned" : "start", tr.label,
+                       tr.seed, tr.cost);
+    s += "\n![responses](responses.png)\n\n";
+  }
   return s;
 }
 
@@ -348,6 +381,12 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
       r.wall, r.tuning_wall, r.held_out_wall, job.gradient.threads);
   s += "J is the mean over the tracked channels of the mean squared error normalised by the "
        "channel's reference amplitude, after the transient (docs/tuning.md).\n\n";
+  if (job.initial)
+    s += fmt::format(
+        "Ipopt started from `{}` (`initial:`, the varied gains only; training cost there "
+        "{:.5e}), not from the start gains; every comparison above and below is against the "
+        "start gains.\n\n",
+        job.initial_file, r.tuning.start_cost);
 
   s += "## Gains\n\n| gain | bounds | start | tuned | tuned / start |\n|---|---|---|---|---|\n";
   for (const GainVariable& v : job.variables)
@@ -379,6 +418,7 @@ std::string report_markdown(const JobResult& r, const std::string& plots) {
                    gain_combination(g0.outer), gain_combination(g1.outer));
 
   s += inner_section(r);
+  s += specs_section(r);
 
   s += "## Held-out runs (full duration)\n\n| scenario | seed | J start | J tuned | change |\n"
        "|---|---|---|---|---|\n";
@@ -474,6 +514,23 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
   }
   sim::write_file_atomically(tmp + "/history.csv",
                              fmt::format("#{}", history_csv(r)));  // header as a comment
+  // Time responses of the nominal validation's best, median and worst runs.
+  std::string rplot_vz, rplot_e;
+  for (size_t k = 0; k < r.validation.responses.size(); ++k) {
+    const TimeResponse& tr = r.validation.responses[k];
+    std::string d = "# t vz_error tracking_error\n";
+    for (size_t i = 0; i < tr.t.size(); ++i)
+      d += fmt::format("{:.4f} {:.6g} {:.6g}\n", tr.t[i], tr.vz_error[i], tr.tracking[i]);
+    const std::string f = fmt::format("resp{}.dat", k);
+    sim::write_file_atomically(tmp + "/" + f, d);
+    const int colour = tr.label == std::string("best") ? 2 : tr.label == std::string("median") ? 3 : 1;
+    const std::string title = fmt::format("{} {} (seed {}, J {:.3g})", tr.tuned ? "tuned" : "start",
+                                          tr.label, tr.seed, tr.cost);
+    for (std::string* plot : {&rplot_vz, &rplot_e})
+      *plot += fmt::format("{}'{}' using 1:{} with lines lw {} dt {} lc {} title '{}'",
+                           plot->empty() ? "" : ", ", f, plot == &rplot_vz ? 2 : 3,
+                           tr.tuned ? 2 : 1, tr.tuned ? 1 : 2, colour, title);
+  }
 
   std::string gp = "set terminal pngcairo noenhanced size 1100,600 font ',11'\nset grid ytics\n";
   gp +=
@@ -516,6 +573,18 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
         "set title 'validation on fresh seeds: cost distribution, start (dashed) vs tuned'\n"
         "plot " +
         vplot + "\n";
+  if (!rplot_vz.empty())
+    gp +=
+        "set terminal pngcairo noenhanced size 1100,900 font ',11'\nset output 'responses.png'\n"
+        "unset y2tics\nunset y2label\nset ytics mirror\nset datafile separator whitespace\n"
+        "unset logscale\nset xrange [*:*]\nset yrange [*:*]\nset key outside right\n"
+        "set multiplot layout 2,1 title 'nominal validation: best, median and worst run, start "
+        "(dashed) vs tuned (solid)'\nset xlabel 't (s)'\nset ylabel 'v_z - v_z* (m/s)'\n"
+        "set title 'v_z error (the grasp at its event time)'\nplot " +
+        rplot_vz +
+        "\nset logscale y\nset yrange [1e-4:*]\nset ylabel 'e(t)'\nset title 'tracking error e(t) = sqrt(mean over "
+        "channels of ((y - y*)/A)^2); J is its mean square after the transient'\nplot " +
+        rplot_e + "\nunset multiplot\n";
   gp += "unset output\n";
   sim::write_file_atomically(tmp + "/plots.gp", gp);
   const std::string cmd = fmt::format("cd '{}' && gnuplot plots.gp > gnuplot.log 2>&1", tmp);
@@ -524,6 +593,7 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
   std::string written;
   std::vector<std::string> pngs = {"cost.png", "slack.png", "gains.png", "convergence.png"};
   if (!vplot.empty()) pngs.push_back("validation.png");
+  if (!rplot_vz.empty()) pngs.push_back("responses.png");
   for (const std::string& f : pngs) {
     std::error_code ec;
     fs::rename(tmp + "/" + f, dir + "/" + f, ec);

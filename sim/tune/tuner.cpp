@@ -151,7 +151,7 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   if (job.cost.normalise) out.scenario_scales = objective.normalise_at(job.start);
   TuningProblem problem;
   problem.variables = job.variables;
-  problem.start = job.start;
+  problem.start = job.initial ? *job.initial : job.start;
   problem.constraints = out.constraints;
   problem.inner = out.inner;
   if (progress && !out.inner.cases.empty())
@@ -161,6 +161,12 @@ JobResult run_job(const Job& job, std::FILE* progress) {
                job.name, out.inner.dt, out.inner.margin, out.inner.cases.size(),
                out.inner.worst(job.start.inner), out.inner.sampling);
   problem.cost = [&objective](const std::vector<GainSet>& c) { return objective(c); };
+  if (!job.cost.specs.empty()) {
+    problem.evaluate = [&objective](const std::vector<GainSet>& c) {
+      return objective.evaluate(c);
+    };
+    for (const Spec& s : job.cost.specs) problem.spec_names.push_back(s.name());
+  }
   problem.gradient = job.gradient;
   problem.ipopt = job.ipopt;
   const auto t_tune = std::chrono::steady_clock::now();
@@ -170,6 +176,8 @@ JobResult run_job(const Job& job, std::FILE* progress) {
     // After each solve the search runs again at its result; the cases it finds that break
     // rho <= 1 join the constraint, and Ipopt starts again from that result.
     for (int round = 1;; ++round) {
+      // ipopt.max_wall_time is the budget of the whole tuning, every round included.
+      problem.ipopt.max_wall_time = std::max(1.0, job.ipopt.max_wall_time - since(t_tune));
       TuningResult t = solve(problem, progress);
       if (round > 1) {
         // One record of the whole solve: counts add up, the history continues.
@@ -195,18 +203,21 @@ JobResult run_job(const Job& job, std::FILE* progress) {
           round, problem.inner.cases.size(), before, after);
       const bool breaks = after > 1;
       out.inner_search_worst = after;
-      if (breaks && round < job.inner_rounds) {
+      const bool out_of_time = since(t_tune) >= job.ipopt.max_wall_time;
+      if (breaks && round < job.inner_rounds && !out_of_time) {
         const std::vector<double> values = found.values(at);
         for (size_t c = 0; c < found.cases.size(); ++c)
           if (values[c] > 1) problem.inner.cases.push_back(found.cases[c]);
         line += fmt::format(" > 1: its cases that break it join the constraint ({} in all)",
                             problem.inner.cases.size());
       } else {
-        line += breaks ? " > 1, and no round is left (inner_stability.rounds)" : " <= 1: done";
+        line += !breaks       ? " <= 1: done"
+                : out_of_time ? " > 1, and ipopt.max_wall_time is spent"
+                              : " > 1, and no round is left (inner_stability.rounds)";
       }
       out.inner_rounds.push_back(line);
       if (progress) fmt::print(progress, "ars-tune {}: inner loop {}\n", job.name, line);
-      if (!breaks || round >= job.inner_rounds) break;
+      if (!breaks || round >= job.inner_rounds || out_of_time) break;
       problem.start = out.tuning.gains;
     }
     out.inner = problem.inner;
@@ -226,12 +237,19 @@ JobResult run_job(const Job& job, std::FILE* progress) {
     throw;
   }
   out.tuning_wall = since(t_tune);
+  out.spec_unmet = out.tuning.unmet;
   out.bound_holds = out.constraints.hold(out.tuning.gains.outer);
   out.inner_holds = out.inner.hold(out.tuning.gains.inner) && out.inner_search_worst <= 1;
 
   // Training runs at both gain sets (for the report), then the held-out runs at full length.
   out.training_start = objective.runs(job.start);
   out.training_tuned = objective.runs(out.tuning.gains);
+  if (!job.cost.specs.empty()) {
+    out.spec_start = objective.spec_envelopes(out.training_start);
+    out.spec_tuned = objective.spec_envelopes(out.training_tuned);
+    out.spec_max_start = objective.spec_maxima(out.training_start);
+    out.spec_max_tuned = objective.spec_maxima(out.training_tuned);
+  }
   const auto t_held = std::chrono::steady_clock::now();
   const std::vector<sim::Scenario> held = held_out_runs(job);
   std::vector<sim::Scenario> all;
