@@ -151,7 +151,8 @@ Job read_job(const Node& top) {
   Job job;
   job.file = file;
   top.require_keys({"name", "description", "scenarios", "training", "held_out", "cost", "specs",
-                    "vary", "initial", "stability", "inner_stability", "validation", "ipopt", "gradient"});
+                    "vary", "initial", "stability", "inner_stability", "validation", "ipopt",
+                    "gradient"});
   job.name = top.required("name", "a string").string("");
   job.description = top.get("description").string("");
 
@@ -219,9 +220,10 @@ Job read_job(const Node& top) {
       // The cost of the visual-servo scenarios' runs (sim/tune/visual_cost.hpp).
       for (size_t k = 0; k < job.scenarios.size(); ++k)
         if (!job.scenarios[k].visual_servo.enabled)
-          v.fail(fmt::format("expected visual-servo scenarios only (a camera and a target), "
-                             "found scenario '{}' ({}) without visual_servo",
-                             job.scenarios[k].name, job.scenario_files[k]));
+          v.fail(
+              fmt::format("expected visual-servo scenarios only (a camera and a target), "
+                          "found scenario '{}' ({}) without visual_servo",
+                          job.scenarios[k].name, job.scenario_files[k]));
       v.require_keys({"rms_weight", "time_weight", "levels", "softness"});
       VisualCostOptions& o = job.cost.visual;
       o.rms_weight = v.get("rms_weight").in_range(o.rms_weight, 0, 1e12, "a weight >= 0");
@@ -270,13 +272,13 @@ Job read_job(const Node& top) {
       const std::string kind = k.string("");
       using K = Spec::Kind;
       bool known = false;
-      for (K x : {K::recovery, K::overshoot, K::joint_position, K::joint_velocity,
-                  K::rotor_thrust})
+      for (K x : {K::recovery, K::overshoot, K::joint_position, K::joint_velocity, K::rotor_thrust})
         if (kind == Spec::kind_name(x)) spec.kind = x, known = true;
       if (!known)
-        k.fail(fmt::format("expected recovery, overshoot, joint_position, joint_velocity or "
-                           "rotor_thrust, found '{}'",
-                           kind));
+        k.fail(
+            fmt::format("expected recovery, overshoot, joint_position, joint_velocity or "
+                        "rotor_thrust, found '{}'",
+                        kind));
       const bool channelled = spec.kind == K::recovery || spec.kind == K::overshoot;
       // Each key belongs to some kinds only: another kind's key is an error, not ignored.
       auto only = [&](const char* key, bool allowed) {
@@ -301,16 +303,17 @@ Job read_job(const Node& top) {
                               spec.channel));
         for (const sim::Scenario& sc : job.scenarios) {
           const sim::References& r = sc.references;
-          const double a = spec.channel == "v_x"       ? r.v_W[0].amplitude
-                           : spec.channel == "v_y"     ? r.v_W[1].amplitude
-                           : spec.channel == "v_z"     ? r.v_W[2].amplitude
-                           : spec.channel == "omega_z" ? r.omega_z.amplitude
-                                                       : r.q_dot[std::stoi(spec.channel.substr(5)) - 1]
-                                                             .amplitude;
+          const double a = spec.channel == "v_x"   ? r.v_W[0].amplitude
+                           : spec.channel == "v_y" ? r.v_W[1].amplitude
+                           : spec.channel == "v_z" ? r.v_W[2].amplitude
+                           : spec.channel == "omega_z"
+                               ? r.omega_z.amplitude
+                               : r.q_dot[std::stoi(spec.channel.substr(5)) - 1].amplitude;
           if (!(a > 0))
-            ch.fail(fmt::format("expected a channel with a reference amplitude > 0 (the bound "
-                                "is a fraction of it), found amplitude 0 in scenario '{}'",
-                                sc.name));
+            ch.fail(
+                fmt::format("expected a channel with a reference amplitude > 0 (the bound "
+                            "is a fraction of it), found amplitude 0 in scenario '{}'",
+                            sc.name));
         }
       }
       if (spec.kind == K::recovery) {
@@ -320,17 +323,15 @@ Job read_job(const Node& top) {
         if (item.get("within").present())
           spec.within = item.get("within").in_range(0, 0, 1e6, "a time >= 0 s");
         for (const sim::Scenario& sc : job.scenarios) {
-          const double d =
-              job.training_duration > 0 ? std::min(sc.duration, job.training_duration)
-                                        : sc.duration;
+          const double d = job.training_duration > 0 ? std::min(sc.duration, job.training_duration)
+                                                     : sc.duration;
           if (std::string m = spec_check(spec, sc, d); !m.empty())
             item.fail("expected a recovery window inside the training runs, found " + m);
         }
       }
       if (spec.kind == K::overshoot)
-        spec.limit =
-            item.required("limit", "a fraction of the amplitude")
-                .in_range(0, 1e-6, 1e3, "a fraction of the amplitude > 0");
+        spec.limit = item.required("limit", "a fraction of the amplitude")
+                         .in_range(0, 1e-6, 1e3, "a fraction of the amplitude > 0");
       if (spec.kind == K::joint_position)
         spec.margin = item.get("margin").in_range(0, 0, 1, "a margin in [0, 1] rad");
       if (spec.kind == K::joint_velocity || spec.kind == K::rotor_thrust)
@@ -341,8 +342,7 @@ Job read_job(const Node& top) {
           item.get("sharpness").in_range(spec.sharpness, 1, 1e6, "a KS sharpness in [1, 1e6]");
       for (const Spec& other : job.cost.specs)
         if (other.name() == spec.name())
-          item.fail(fmt::format("expected each specification once, found '{}' twice",
-                                spec.name()));
+          item.fail(fmt::format("expected each specification once, found '{}' twice", spec.name()));
       job.cost.specs.push_back(spec);
     }
   }
@@ -366,9 +366,10 @@ Job read_job(const Node& top) {
       if (var->kind == GainVariable::Kind::servo)
         for (size_t k = 0; k < job.scenarios.size(); ++k)
           if (!job.scenarios[k].visual_servo.enabled)
-            item.fail(fmt::format("expected a gain of every scenario, found the visual servo's "
-                                  "'{}', and scenario '{}' ({}) has no visual_servo",
-                                  name, job.scenarios[k].name, job.scenario_files[k]));
+            item.fail(
+                fmt::format("expected a gain of every scenario, found the visual servo's "
+                            "'{}', and scenario '{}' ({}) has no visual_servo",
+                            name, job.scenarios[k].name, job.scenario_files[k]));
       if ((var->kind == GainVariable::Kind::K_r || var->kind == GainVariable::Kind::alpha_r) &&
           var->index >= 3 + n)
         item.fail(fmt::format("expected an index in [0, {}] (3 + {} joints), found {}", 2 + n, n,
@@ -395,8 +396,9 @@ Job read_job(const Node& top) {
       const GainVariable& var = job.variables[i];
       if (var.kind != GainVariable::Kind::servo) continue;
       const std::string name = var.name();
-      var.set(corner, name == "lambda_max" ? var.lower : name == "lambda_min" ? var.upper
-                                                                            : var.get(job.start));
+      var.set(corner, name == "lambda_max"   ? var.lower
+                      : name == "lambda_min" ? var.upper
+                                             : var.get(job.start));
       for (double b : {var.lower, var.upper}) {
         GainSet g = job.start;
         var.set(g, b);
@@ -407,9 +409,10 @@ Job read_job(const Node& top) {
     }
     if (job.start.servo)
       if (std::string m = corner.visual.check(); !m.empty())
-        v.fail(fmt::format("expected bounds the visual servo accepts together, found "
-                           "lambda_min's upper bound above lambda_max's lower bound: {}",
-                           m));
+        v.fail(
+            fmt::format("expected bounds the visual servo accepts together, found "
+                        "lambda_min's upper bound above lambda_max's lower bound: {}",
+                        m));
   }
   if (const Node s = top.get("stability"); s.present()) {
     s.require_keys({"margin", "samples", "seed", "attitudes", "payload_masses"});
@@ -533,8 +536,8 @@ Job read_job(const Node& top) {
       if (v.kind == GainVariable::Kind::servo) continue;  // a gains file has no servo options
       const double x = v.get(loaded);
       if (!(x >= v.lower && x <= v.upper))
-        i.fail(fmt::format("expected {} within its bounds [{:g}, {:g}] in {}, found {:g}",
-                           v.name(), v.lower, v.upper, job.initial_file, x));
+        i.fail(fmt::format("expected {} within its bounds [{:g}, {:g}] in {}, found {:g}", v.name(),
+                           v.lower, v.upper, job.initial_file, x));
       v.set(g, x);
     }
     job.initial = g;

@@ -261,8 +261,7 @@ std::vector<double> TrackingObjective::normalise_at(const GainSet& start) {
   return out;
 }
 
-std::vector<double> TrackingObjective::operator()(
-    const std::vector<GainSet>& candidates) const {
+std::vector<double> TrackingObjective::operator()(const std::vector<GainSet>& candidates) const {
   std::vector<double> out;
   for (const std::vector<double>& v : evaluate(candidates)) out.push_back(v.front());
   return out;

@@ -49,7 +49,7 @@ struct RunCost {
   /// joints of (d tau_j/dt / tau_max_j)^2 (U the run's mean thrust, tau_max_j the joint's effort
   /// limit, 1 N m where the description gives none; rates as differences of the logged rows).
   double effort = 0;
-  RunLimits limits;  ///< the run against the physical limits
+  RunLimits limits;               ///< the run against the physical limits
   std::vector<SpecSample> specs;  ///< per time-domain specification (sim/tune/specs.hpp)
   /// A visual-servo run's cost (sim/tune/visual_cost.hpp; present = false without a servo). For
   /// such a run `cost` is visual.cost: the servo tracks no reference channel.

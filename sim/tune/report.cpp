@@ -523,7 +523,9 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
       d += fmt::format("{:.4f} {:.6g} {:.6g}\n", tr.t[i], tr.vz_error[i], tr.tracking[i]);
     const std::string f = fmt::format("resp{}.dat", k);
     sim::write_file_atomically(tmp + "/" + f, d);
-    const int colour = tr.label == std::string("best") ? 2 : tr.label == std::string("median") ? 3 : 1;
+    const int colour = tr.label == std::string("best")     ? 2
+                       : tr.label == std::string("median") ? 3
+                                                           : 1;
     const std::string title = fmt::format("{} {} (seed {}, J {:.3g})", tr.tuned ? "tuned" : "start",
                                           tr.label, tr.seed, tr.cost);
     for (std::string* plot : {&rplot_vz, &rplot_e})
@@ -582,7 +584,8 @@ std::string write_plots(const JobResult& r, const std::string& dir) {
         "(dashed) vs tuned (solid)'\nset xlabel 't (s)'\nset ylabel 'v_z - v_z* (m/s)'\n"
         "set title 'v_z error (the grasp at its event time)'\nplot " +
         rplot_vz +
-        "\nset logscale y\nset yrange [1e-4:*]\nset ylabel 'e(t)'\nset title 'tracking error e(t) = sqrt(mean over "
+        "\nset logscale y\nset yrange [1e-4:*]\nset ylabel 'e(t)'\nset title 'tracking error e(t) "
+        "= sqrt(mean over "
         "channels of ((y - y*)/A)^2); J is its mean square after the transient'\nplot " +
         rplot_e + "\nunset multiplot\n";
   gp += "unset output\n";

@@ -15,8 +15,7 @@
 
 namespace ars::tune {
 
-GainSet gains_at(const std::vector<GainVariable>& variables, const GainSet& base,
-                        const double* x) {
+GainSet gains_at(const std::vector<GainVariable>& variables, const GainSet& base, const double* x) {
   GainSet g = base;
   for (size_t i = 0; i < variables.size(); ++i) variables[i].set(g, std::exp(x[i]));
   return g;
@@ -115,7 +114,7 @@ class TuningTnlp : public Ipopt::TNLP {
     for (int f : forms_) nnz_jac_g += static_cast<Ipopt::Index>(jac_columns(f).size());
     nnz_jac_g += static_cast<Ipopt::Index>(inner_rows_ * inner_vars_.size());
     nnz_jac_g += static_cast<Ipopt::Index>(spec_rows_) * n;  // dense: by finite differences
-    nnz_h_lag = 0;  // limited-memory Hessian
+    nnz_h_lag = 0;                                           // limited-memory Hessian
     index_style = C_STYLE;
     return true;
   }
@@ -611,8 +610,8 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   // (When Ipopt is stopped between iterations it may not report a final point: the last
   // iterate seen by intermediate_callback stands in.)
   const GainSet last = !tnlp->final_x().empty()  ? result.gains
-                              : !result.history.empty() ? result.history.back().gains
-                                                        : g0;
+                       : !result.history.empty() ? result.history.back().gains
+                                                 : g0;
   if (!tnlp->has_specs() && !feasible(p, last) && std::isfinite(tnlp->best_cost())) {
     const GainSet a = tnlp->best_gains();
     auto blend = [&](double t) {
@@ -647,8 +646,8 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
     const std::vector<double> at_final =
         !tnlp->final_x().empty() ? p.evaluate({result.gains})[0] : std::vector<double>{};
     const std::vector<double> final_specs =
-        at_final.empty() ? std::vector<double>{} : std::vector<double>(at_final.begin() + 1,
-                                                                       at_final.end());
+        at_final.empty() ? std::vector<double>{}
+                         : std::vector<double>(at_final.begin() + 1, at_final.end());
     if (!at_final.empty()) result.cost = at_final.front();
     const bool final_ok = !at_final.empty() && std::isfinite(at_final.front()) &&
                           feasible(p, result.gains, final_specs);

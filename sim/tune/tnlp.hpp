@@ -77,13 +77,13 @@ struct TuningResult {
   int iterations = 0;
   std::vector<IterationRecord> history;
   std::array<double, StabilityConstraints::kCount> slacks{};
-  double inner_rho = 0;  ///< the largest rho of the inner loop's cases at the result
+  double inner_rho = 0;       ///< the largest rho of the inner loop's cases at the result
   std::vector<double> specs;  ///< each specification's value (KS envelope, <= 1) at the result
   std::vector<double> start_specs;  ///< ... at the starting point
   /// When no evaluated point met every specification: one line naming the one the result
   /// breaks most, with its value (the job then ends with exit 4).
   std::string unmet;
-  double wall = 0;       ///< s
+  double wall = 0;  ///< s
   long cost_evaluations = 0;
   // What Ipopt reported at its final point (empty / NaN when it reported none).
   double kkt_error = std::nan("");  ///< Ipopt's scaled NLP error (its KKT measure) at the end

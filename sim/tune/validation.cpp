@@ -69,7 +69,10 @@ ValidationStats validation_stats(const std::vector<RunCost>& runs,
     std::vector<std::pair<std::pair<int, double>, std::uint64_t>> order;
     for (size_t i = 0; i < runs.size(); ++i) {
       const FailureCauses f = failure_causes(runs[i], max_rotor_saturation);
-      order.push_back({{f.diverged ? 2 : f.any() ? 1 : 0, f.diverged ? 0.0 : runs[i].cost},
+      order.push_back({{f.diverged ? 2
+                        : f.any()  ? 1
+                                   : 0,
+                        f.diverged ? 0.0 : runs[i].cost},
                        seeds[i]});
     }
     std::stable_sort(order.begin(), order.end(),
@@ -150,8 +153,12 @@ ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
     out.simulations += static_cast<long>(costs.size());
     std::vector<RunCost> a, b;
     for (size_t i = 0; i < costs.size(); i += 2) a.push_back(costs[i]), b.push_back(costs[i + 1]);
-    ValidationRow row{c.name, validation_stats(a, seeds, options.max_rotor_saturation),
-                      validation_stats(b, seeds, options.max_rotor_saturation), a, b, seeds};
+    ValidationRow row{c.name,
+                      validation_stats(a, seeds, options.max_rotor_saturation),
+                      validation_stats(b, seeds, options.max_rotor_saturation),
+                      a,
+                      b,
+                      seeds};
     if (progress)
       fmt::print(progress,
                  "ars-tune validation '{}': {} runs per gain set; failures start {} ({} diverged), "
@@ -171,8 +178,8 @@ ValidationResult validate(const std::vector<sim::Scenario>& scenarios,
       const ValidationStats& st = which == 0 ? row.start : row.tuned;
       if (st.ranked_seeds.empty()) continue;
       const size_t n = st.ranked_seeds.size();
-      const std::pair<const char*, size_t> picks[3] = {{"best", 0}, {"median", (n - 1) / 2},
-                                                        {"worst", n - 1}};
+      const std::pair<const char*, size_t> picks[3] = {
+          {"best", 0}, {"median", (n - 1) / 2}, {"worst", n - 1}};
       for (const auto& [label, at] : picks) {
         sim::Scenario s = options.conditions.front().apply(scenarios.front());
         s.seed = st.ranked_seeds[at];

@@ -68,8 +68,8 @@ struct ValidationStats {
   std::vector<double> costs;  ///< J of the runs that did not diverge, sorted
   std::vector<std::uint64_t> failed_seeds;
   std::vector<std::uint64_t> ranked_seeds;  ///< every seed by J, lowest first (failed runs last)
-  std::vector<std::string> failed_causes;  ///< per failed seed, FailureCauses::text()
-  double median = 0, p90 = 0, worst = 0;   ///< over `costs` (NaN when empty)
+  std::vector<std::string> failed_causes;   ///< per failed seed, FailureCauses::text()
+  double median = 0, p90 = 0, worst = 0;    ///< over `costs` (NaN when empty)
 };
 
 struct ValidationRow {

@@ -73,7 +73,8 @@ TEST_CASE("gain names parse and print back", "[job]") {
 TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
   CHECK(error_of(job("bogus: 1\n")) ==
         "j.yaml:6: (top level): expected one of name, description, scenarios, training, "
-        "held_out, cost, specs, vary, initial, stability, inner_stability, validation, ipopt, gradient, "
+        "held_out, cost, specs, vary, initial, stability, inner_stability, validation, ipopt, "
+        "gradient, "
         "found "
         "unknown key 'bogus'");
   CHECK(error_of(job("", "{k3: [1, 2]}")) ==

@@ -213,11 +213,10 @@ TEST_CASE("forward differences of the cost and of a specification against a fine
                    << forward << ", reference " << reference << ", relative error " << error);
       // 1% of the derivative, or 1e-6 of the value per unit of log(gain) where the derivative
       // is negligible (the peak of v_z barely depends on the wrist's K_r: 1e-8 of its value).
-      CHECK(std::abs(forward - reference) <=
-            1e-2 * std::abs(reference) + 1e-6 * std::abs(v[0][o]));
+      CHECK(std::abs(forward - reference) <= 1e-2 * std::abs(reference) + 1e-6 * std::abs(v[0][o]));
       CHECK(error > 0);  // a forward difference is first order: never exact
-      WARN("gain " << which << (o == 0 ? " J" : " spec") << ": forward-difference error "
-                   << error << " of the reference");
+      WARN("gain " << which << (o == 0 ? " J" : " spec") << ": forward-difference error " << error
+                   << " of the reference");
     }
   }
 }
