@@ -66,7 +66,7 @@ stability:
 # The inner loop at the control rate: rho <= 1 with the model's gain M scaled by 1.1, on the
 # 4 worst (configuration, model-error vertex) cases for each of three probe gain sets, and
 # after each solve the search again at its result: up to 3 solves (cutting-plane rounds).
-inner_stability: {margin: 0.1, cases: 4, rounds: 3}
+inner_stability: {margin: 0.1, cases: 4, rounds: 3, probes: 20, reserve: 120}
 
 # The check after tuning: 100 fresh seeds (never trained on or held out), at the scenario's
 # conditions and with a 0.25 kg grasp, a 20% model error, and sensor noise; the start and the
@@ -87,7 +87,7 @@ validation:
 # Ipopt's own bound_push and mu_init: a start within 1e-6 of a bound (mu_init 1e-4, bound_push
 # 1e-6) made its barrier multipliers explode (dual infeasibility 1e3 after 2 iterations).
 ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 1e-3, acceptable_iter: 2, print_level: 5,
-        max_wall_time: 450}
+        max_wall_time: 420}
 # Forward differences: 15 training batches of 32 runs per gradient (central: 29); one thread,
 # one core (the 15-min target is on one core while another job runs on the other).
-gradient: {scheme: forward, step: 1e-3, threads: 1}
+gradient: {scheme: forward, step: 1e-3, threads: 1, check: true}

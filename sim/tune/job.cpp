@@ -438,12 +438,14 @@ Job read_job(const Node& top) {
     }
   }
   if (const Node s = top.get("inner_stability"); s.present()) {
-    s.require_keys({"enabled", "margin", "cases", "rounds"});
+    s.require_keys({"enabled", "margin", "cases", "rounds", "probes", "reserve"});
     job.inner_rounds = static_cast<int>(s.get("rounds").integer(job.inner_rounds, 1, 100));
     job.inner_enabled = s.get("enabled").boolean(job.inner_enabled);
     job.inner_margin =
         s.get("margin").in_range(job.inner_margin, 0, 10, "a gain margin in [0, 10]");
     job.inner_cases = static_cast<int>(s.get("cases").integer(job.inner_cases, 1, 1000));
+    job.inner_probes = static_cast<int>(s.get("probes").integer(job.inner_probes, 0, 1000));
+    job.inner_reserve = s.get("reserve").in_range(job.inner_reserve, 0, 1e6, "a time in s, >= 0");
   }
   if (const Node v = top.get("validation"); v.present()) {
     v.require_keys({"seeds", "conditions", "max_rotor_saturation"});
@@ -514,13 +516,14 @@ Job read_job(const Node& top) {
         i.get("bound_push").in_range(o.bound_push, 1e-12, 0.5, "a fraction in [1e-12, 0.5]");
   }
   if (const Node g = top.get("gradient"); g.present()) {
-    g.require_keys({"scheme", "step", "threads"});
+    g.require_keys({"scheme", "step", "threads", "check"});
     const std::string scheme = g.get("scheme").string("central");
     if (scheme != "central" && scheme != "forward") g.get("scheme").expected("central or forward");
     job.gradient.central = scheme == "central";
     job.gradient.step =
         g.get("step").in_range(job.gradient.step, 1e-8, 0.1, "a step in [1e-8, 0.1] (log gain)");
     job.gradient.threads = static_cast<int>(g.get("threads").integer(job.gradient.threads, 1, 256));
+    job.gradient.check = g.get("check").boolean(job.gradient.check);
   }
   // Every varied gain's starting value exists (inner diagonals sized for the model).
   if (std::string m = job.start.check(n); !m.empty())

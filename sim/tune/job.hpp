@@ -78,6 +78,9 @@ struct GradientOptions {
   bool central = true;  ///< central differences (2 runs per variable) or forward (1)
   double step = 1e-3;   ///< step in log(gain), i.e. a relative change of the gain
   int threads = 2;      ///< simulations run in parallel (std::thread)
+  /// After the solve: the gradient at the result by forward and by central differences (the
+  /// finer reference), side by side in the report (2n + 1 more evaluations of J).
+  bool check = false;
 };
 
 /// Everything a tuning run needs.
@@ -115,6 +118,13 @@ struct Job {
   /// again at its result, and when one breaks rho <= 1 they join the constraint and Ipopt starts
   /// again from that result.
   int inner_rounds = 3;
+  /// Extra probe gain sets for the search, drawn log-uniformly within the varied gains' bounds
+  /// (seed `stability.seed`): the worst cases of gains the optimiser may reach, found before it
+  /// gets there.
+  int inner_probes = 0;
+  /// s of ipopt.max_wall_time kept for the rounds after the first (the first solve gets the
+  /// rest; each later round what is left).
+  double inner_reserve = 0;
 
   /// The Monte Carlo check after tuning (none when the job has no `validation:`).
   ValidationOptions validation;

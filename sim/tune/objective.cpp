@@ -267,25 +267,27 @@ std::vector<double> TrackingObjective::operator()(const std::vector<GainSet>& ca
   return out;
 }
 
+std::vector<SpecSample> TrackingObjective::spec_samples(const std::vector<RunCost>& runs,
+                                                        size_t k) const {
+  // A run without specification k's sample (it diverged) contributes NaN: the envelope and the
+  // maximum are then NaN, an evaluation error.
+  std::vector<SpecSample> s;
+  for (const RunCost& r : runs)
+    s.push_back(k < r.specs.size() ? r.specs[k] : SpecSample{std::nan(""), 0});
+  return s;
+}
+
 std::vector<double> TrackingObjective::spec_envelopes(const std::vector<RunCost>& runs) const {
   std::vector<double> out;
-  for (size_t k = 0; k < options_.specs.size(); ++k) {
-    std::vector<SpecSample> s;
-    for (const RunCost& r : runs)
-      s.push_back(k < r.specs.size() ? r.specs[k] : SpecSample{std::nan(""), 0});
-    out.push_back(spec_envelope(s, options_.specs[k].sharpness));
-  }
+  for (size_t k = 0; k < options_.specs.size(); ++k)
+    out.push_back(spec_envelope(spec_samples(runs, k), options_.specs[k].sharpness));
   return out;
 }
 
 std::vector<double> TrackingObjective::spec_maxima(const std::vector<RunCost>& runs) const {
   std::vector<double> out;
-  for (size_t k = 0; k < options_.specs.size(); ++k) {
-    std::vector<SpecSample> s;
-    for (const RunCost& r : runs)
-      s.push_back(k < r.specs.size() ? r.specs[k] : SpecSample{std::nan(""), 0});
-    out.push_back(spec_maximum(s));
-  }
+  for (size_t k = 0; k < options_.specs.size(); ++k)
+    out.push_back(spec_maximum(spec_samples(runs, k)));
   return out;
 }
 

@@ -127,6 +127,9 @@ class TrackingObjective {
   /// For each candidate: the objective, then each specification's KS envelope over every run
   /// (NaN when any run diverged).
   std::vector<std::vector<double>> evaluate(const std::vector<GainSet>& candidates) const;
+  /// Specification k's samples over the runs of one candidate, one per run (NaN for a run
+  /// without it); the envelope and the maximum below reduce them.
+  std::vector<SpecSample> spec_samples(const std::vector<RunCost>& runs, size_t k) const;
   /// Each specification's envelope and hard maximum over the runs of one candidate.
   std::vector<double> spec_envelopes(const std::vector<RunCost>& runs) const;
   std::vector<double> spec_maxima(const std::vector<RunCost>& runs) const;

@@ -197,6 +197,27 @@ std::string optimiser_section(const JobResult& r) {
       "points: {} evaluated, {} diverged.\n\n",
       t.kkt_error, t.kkt_error_unscaled, t.trial_points, t.trial_diverged, t.stencil_points,
       t.stencil_diverged);
+  if (!r.gradient_forward.empty()) {
+    // gradient.check: the gradient's own error, the floor under Ipopt's dual infeasibility.
+    double worst = 0, norm = 0;
+    std::string rows;
+    for (size_t i = 0; i < r.gradient_forward.size(); ++i) {
+      const double f = r.gradient_forward[i], c = r.gradient_central[i];
+      worst = std::max(worst, std::abs(f - c));
+      norm = std::max(norm, std::abs(c));
+      rows += fmt::format("| {} | {:.4e} | {:.4e} | {:.2e} |\n", r.job.variables[i].name(), f, c,
+                          f - c);
+    }
+    s += fmt::format(
+        "The objective's gradient at the result (dJ/dlog(gain) in Ipopt's scaling, J / J(start); "
+        "step {:g}; {:.1f} s): forward differences against central "
+        "ones, "
+        "the finer reference (error O(h^2) against O(h)). Largest difference {:.3e}, "
+        "largest central component {:.3e}: "
+        "Ipopt's dual infeasibility cannot be resolved below about {:.1e}.\n\n"
+        "| gain | forward | central | difference |\n|---|---|---|---|\n{}\n",
+        r.job.gradient.step, r.gradient_check_wall, worst, norm, worst, rows);
+  }
   if (t.final_x.size() != r.job.variables.size()) return s;
   const GainSet& g1 = t.gains;
   std::string bounds;

@@ -380,10 +380,10 @@ class TuningTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
                          const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
                          const Ipopt::Number* g, const Ipopt::Number* lambda,
-                         Ipopt::Number obj_value, const Ipopt::IpoptData*,
+                         Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
                          Ipopt::IpoptCalculatedQuantities* ip_cq) override {
     // Multipliers and KKT error of the final point, for the report (in Ipopt's scaling: the
     // objective is scaled by 1 / J(start)).
@@ -397,7 +397,11 @@ class TuningTnlp : public Ipopt::TNLP {
     get_bounds_info(n, xl.data(), xu.data(), m, gl.data(), gu.data());
     result_.g_upper.assign(gu.begin(), gu.end());
     result_.constraint_names = constraint_names();
-    if (ip_cq) {
+    // A solve that stops on an evaluation error at its starting point has no multipliers yet:
+    // Ipopt's error computation would read null vectors (it crashed so). Its KKT error stays NaN.
+    result_.kkt_error = result_.kkt_error_unscaled = std::nan("");
+    if (ip_cq && ip_data && IsValid(ip_data->curr()) &&
+        !(status == Ipopt::INVALID_NUMBER_DETECTED && ip_data->iter_count() == 0)) {
       result_.kkt_error = ip_cq->curr_nlp_error();
       result_.kkt_error_unscaled = ip_cq->unscaled_curr_nlp_error();
     }

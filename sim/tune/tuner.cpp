@@ -1,6 +1,7 @@
 #include "sim/tune/tuner.hpp"
 
 #include "runtime/model.hpp"
+#include "sim/rng.hpp"
 #include "sim/scenario.hpp"
 
 #include <fmt/format.h>
@@ -80,10 +81,22 @@ InnerStability job_inner_stability(
   }
   if (!probes.empty())
     return find_inner_cases(kernels, theta, workspace_options(job, kernels), o, probes);
-  return find_inner_cases(kernels, theta, workspace_options(job, kernels), o,
-                          {{"start", job.start.inner},
-                           {"upper bounds", upper.inner},
-                           {"K_r lower, alpha_r upper", corner.inner}});
+  std::vector<std::pair<std::string, runtime::InnerGains>> all = {
+      {"start", job.start.inner},
+      {"upper bounds", upper.inner},
+      {"K_r lower, alpha_r upper", corner.inner}};
+  if (job.initial) all.emplace_back("initial", job.initial->inner);
+  // inner_stability.probes more, log-uniform in the box of the varied inner gains: where the
+  // optimiser may go (the start's worst cases alone missed the tuned gains' by rho 1.35).
+  sim::Rng rng(job.workspace_seed);
+  for (int i = 0; i < job.inner_probes; ++i) {
+    GainSet g = job.initial ? *job.initial : job.start;
+    for (const GainVariable& v : job.variables)
+      if (v.kind == GainVariable::Kind::K_r || v.kind == GainVariable::Kind::alpha_r)
+        v.set(g, v.lower * std::pow(v.upper / v.lower, rng.uniform()));
+    all.emplace_back(fmt::format("random {}", i + 1), g.inner);
+  }
+  return find_inner_cases(kernels, theta, workspace_options(job, kernels), o, all);
 }
 
 WorkspaceBound job_workspace(const Job& job) {
@@ -177,7 +190,10 @@ JobResult run_job(const Job& job, std::FILE* progress) {
     // rho <= 1 join the constraint, and Ipopt starts again from that result.
     for (int round = 1;; ++round) {
       // ipopt.max_wall_time is the budget of the whole tuning, every round included.
-      problem.ipopt.max_wall_time = std::max(1.0, job.ipopt.max_wall_time - since(t_tune));
+      // The first solve leaves inner_stability.reserve for the rounds after it.
+      const double reserve = round == 1 && job.inner_rounds > 1 ? job.inner_reserve : 0;
+      problem.ipopt.max_wall_time =
+          std::max(1.0, job.ipopt.max_wall_time - reserve - since(t_tune));
       TuningResult t = solve(problem, progress);
       if (round > 1) {
         // One record of the whole solve: counts add up, the history continues.
@@ -240,6 +256,31 @@ JobResult run_job(const Job& job, std::FILE* progress) {
   out.spec_unmet = out.tuning.unmet;
   out.bound_holds = out.constraints.hold(out.tuning.gains.outer);
   out.inner_holds = out.inner.hold(out.tuning.gains.inner) && out.inner_search_worst <= 1;
+
+  if (job.gradient.check) {
+    // The objective's gradient at the result by the job's forward (or central) differences and
+    // by central ones, in one batch: the error of the gradient Ipopt converged with.
+    const auto t_check = std::chrono::steady_clock::now();
+    const size_t n = job.variables.size();
+    const double h = job.gradient.step;
+    std::vector<double> x(n);
+    for (size_t i = 0; i < n; ++i) x[i] = std::log(job.variables[i].get(out.tuning.gains));
+    std::vector<GainSet> batch{out.tuning.gains};
+    for (size_t i = 0; i < n; ++i)
+      for (double side : {1.0, -1.0}) {
+        std::vector<double> xs = x;
+        xs[i] += side * h;
+        batch.push_back(gains_at(job.variables, out.tuning.gains, xs.data()));
+      }
+    const std::vector<double> c = objective(batch);
+    const double scale = 1 / out.tuning.start_cost;
+    for (size_t i = 0; i < n; ++i) {
+      const double plus = c[1 + 2 * i], minus = c[2 + 2 * i];
+      out.gradient_forward.push_back(scale * (plus - c[0]) / h);
+      out.gradient_central.push_back(scale * (plus - minus) / (2 * h));
+    }
+    out.gradient_check_wall = since(t_check);
+  }
 
   // Training runs at both gain sets (for the report), then the held-out runs at full length.
   out.training_start = objective.runs(job.start);

@@ -53,6 +53,10 @@ struct JobResult {
   std::vector<double> spec_start, spec_tuned, spec_max_start, spec_max_tuned;
   /// Non-empty when no point met every specification: one line naming it (exit 4).
   std::string spec_unmet;
+  /// gradient.check: dJ/dlog(gain) at the result in Ipopt's scaling (J / J at the solve's
+  /// start), by forward and by central differences with the job's step (empty without it).
+  std::vector<double> gradient_forward, gradient_central;
+  double gradient_check_wall = 0;  ///< s
 };
 
 /// The worst case of (38) for a job: the model's default parameters, its joint limits from its

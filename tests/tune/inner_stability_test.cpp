@@ -219,14 +219,22 @@ TEST_CASE("cases found at probe gains miss what tuned gains break, the search at
   // 2026-12-16): they hold rho <= 1 on the cases found at the job's three probes, yet seed 1058's
   // draw makes the wrist loops unstable at the start posture, and joint-rate noise (0.01 rad/s)
   // grows into a divergence within a second. The search at these gains (what a cutting-plane
-  // round runs) finds a case at least as bad as that draw.
-  const Job job = load_job(ARS_SOURCE_DIR "/jobs/tune_fig3.yaml");
+  // round runs) finds a case at least as bad as that draw. The job's three probes alone (no
+  // random probes, no warm start among them), as the job was then; with them, the cases break
+  // at these gains before any solve.
+  Job job = load_job(ARS_SOURCE_DIR "/jobs/tune_fig3.yaml");
+  job.inner_probes = 0;
+  job.initial.reset();
   ars::runtime::Gains tuned = job.start;
   const double K[5] = {547.29, 678.03, 627.30, 1031.52, 1404.89};
   const double a[5] = {5269.7, 4927.4, 17381.5, 30808.4, 89098.0};
   for (int i = 0; i < 5; ++i) tuned.inner.K_r(3 + i) = K[i], tuned.inner.alpha_r(3 + i) = a[i];
   const InnerStability probes = job_inner_stability(job);
   CHECK(probes.hold(tuned.inner));
+  {
+    Job shipped = load_job(ARS_SOURCE_DIR "/jobs/tune_fig3.yaml");
+    CHECK_FALSE(job_inner_stability(shipped).hold(tuned.inner));
+  }
 
   const ars_kernels* k = reference();
   const Eigen::VectorXd theta = reference_theta();
