@@ -609,6 +609,17 @@ class Deriver {
   }
 
   // ---- Christoffel C = 1/2 (B_dot + D - D^T), D_ij = d p_i / d xi_j ----------------------
+  // The assembly both bases share, from B's rate and D (both column-major N x N).
+  void christoffel(const std::vector<Id>& B_dot, const std::vector<Id>& D) {
+    const Id half = g_->constant(0.5);
+    out_.coriolis_matrix.resize(static_cast<size_t>(N_ * N_));
+    for (int j = 0; j < N_; ++j)
+      for (int i = 0; i < N_; ++i) {
+        const size_t ij = static_cast<size_t>(i + N_ * j), ji = static_cast<size_t>(j + N_ * i);
+        out_.coriolis_matrix[ij] = g_->mul(half, g_->add(B_dot[ij], g_->sub(D[ij], D[ji])));
+      }
+  }
+
   void coriolis_matrix() {
     std::unordered_map<Id, Id> along_xi_dot;
     for (int i = 0; i < N_; ++i) along_xi_dot[xi_[i].id()] = xid_[i].id();
@@ -620,13 +631,7 @@ class Deriver {
                 : forward_derivative(*g_, out_.momentum, {{xi_[j].id(), g_->one()}});
       for (int i = 0; i < N_; ++i) D[static_cast<size_t>(i + N_ * j)] = col[i];
     }
-    const Id half = g_->constant(0.5);
-    out_.coriolis_matrix.resize(static_cast<size_t>(N_ * N_));
-    for (int j = 0; j < N_; ++j)
-      for (int i = 0; i < N_; ++i) {
-        const size_t ij = static_cast<size_t>(i + N_ * j), ji = static_cast<size_t>(j + N_ * i);
-        out_.coriolis_matrix[ij] = g_->mul(half, g_->add(B_dot[ij], g_->sub(D[ij], D[ji])));
-      }
+    christoffel(B_dot, D);
   }
 
   // ---- C for the quaternion base ----------------------------------------------------------
@@ -648,13 +653,7 @@ class Deriver {
       const std::vector<Id> col = forward_derivative(*g_, out_.momentum, direction);
       for (int i = 0; i < N_; ++i) D[static_cast<size_t>(i + N_ * j)] = col[i];
     }
-    const Id half = g_->constant(0.5);
-    out_.coriolis_matrix.resize(static_cast<size_t>(N_ * N_));
-    for (int j = 0; j < N_; ++j)
-      for (int i = 0; i < N_; ++i) {
-        const size_t ij = static_cast<size_t>(i + N_ * j), ji = static_cast<size_t>(j + N_ * i);
-        out_.coriolis_matrix[ij] = g_->mul(half, g_->add(B_dot[ij], g_->sub(D[ij], D[ji])));
-      }
+    christoffel(B_dot, D);
     // - [L]x, L = p's omega rows: [L]x = [[0, -L2, L1], [L2, 0, -L0], [-L1, L0, 0]].
     const std::vector<Id>& p = out_.momentum;
     auto sub_at = [&](int r, int c, Id e) {

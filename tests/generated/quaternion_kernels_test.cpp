@@ -9,6 +9,7 @@
 #include "z1_quad_quat.h"
 
 #include "description/loader.hpp"
+#include "support/base_maps.hpp"
 #include "support/matchers.hpp"
 #include "support/mujoco_oracle.hpp"
 
@@ -21,6 +22,8 @@
 namespace {
 
 using ars::test::IsApproxRel;
+using ars::test::QuaternionState;
+using ars::test::to_quaternion_base;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
@@ -149,20 +152,9 @@ TEST_CASE("quaternion kernels: the Euler kernels through nu = J(xi) xi_dot",
         VectorXd xi(N), xi_dot(N);
         for (int i = 0; i < N; ++i) xi[i] = u(rng), xi_dot[i] = u(rng);
         xi[4] = std::uniform_real_distribution<double>(-1.2, 1.2)(rng);  // away from +-90 deg
-        const double roll = xi[3], pitch = xi[4], yaw = xi[5];
-        const Eigen::Quaterniond qWB(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                                     Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                                     Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
-        VectorXd xq(N + 1);
-        xq << xi.head<3>(), qWB.w(), qWB.x(), qWB.y(), qWB.z(), xi.tail(N - 6);
-        const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch),
-                     cp = std::cos(pitch), rd = xi_dot[3], pd = xi_dot[4];
-        MatrixXd J = MatrixXd::Identity(N, N), J_dot = MatrixXd::Zero(N, N);
-        J.block<3, 3>(3, 3) << 1, 0, -sp, 0, cr, sr * cp, 0, -sr, cr * cp;
-        J_dot.block<3, 3>(3, 3) << 0, 0, -cp * pd,     //
-            0, -sr * rd, cr * cp * rd - sr * sp * pd,  //
-            0, -cr * rd, -sr * cp * rd - cr * sp * pd;
-        const VectorXd nu = J * xi_dot;
+        const QuaternionState qs = to_quaternion_base(xi, xi_dot);
+        const VectorXd &xq = qs.xi, &nu = qs.nu;
+        const MatrixXd &J = qs.J, &J_dot = qs.J_dot;
         INFO("xi = " << xi.transpose() << "\nxi_dot = " << xi_dot.transpose());
 
         const MatrixXd Bq = mass_matrix(p.quat, theta, xq);

@@ -8,6 +8,7 @@
 #include "description/loader.hpp"
 #include "description/parameters.hpp"
 #include "symbolic/lagrangian.hpp"
+#include "support/base_maps.hpp"
 #include "support/matchers.hpp"
 #include "support/mujoco_oracle.hpp"
 
@@ -20,6 +21,8 @@
 
 using namespace ars::gen;
 using ars::test::IsApproxRel;
+using ars::test::QuaternionState;
+using ars::test::to_quaternion_base;
 
 namespace {
 
@@ -85,14 +88,6 @@ void random_quat_state(const Model& m, std::mt19937_64& rng, VectorXd& xi, Vecto
   Eigen::Vector4d q(normal(rng), normal(rng), normal(rng), normal(rng));
   xi.segment<4>(3) = q.normalized();
   for (int i = 0; i < m.dof(); ++i) nu[i] = u(rng);
-}
-
-Eigen::Matrix3d euler_to_body_rate(double roll, double pitch) {
-  Eigen::Matrix3d E;
-  E << 1, 0, -std::sin(pitch),                              //
-      0, std::cos(roll), std::sin(roll) * std::cos(pitch),  //
-      0, -std::sin(roll), std::cos(roll) * std::cos(pitch);
-  return E;
 }
 
 // R_WB exp([dtheta]x) as a quaternion: q (x) (cos(|d|/2), sin(|d|/2) d/|d|).
@@ -163,21 +158,9 @@ TEST_CASE("quaternion base: the Euler kernels through nu = J(xi) xi_dot", "[quat
         VectorXd xi(N), xi_dot(N);
         for (int i = 0; i < N; ++i) xi[i] = u(rng), xi_dot[i] = u(rng);
         xi[4] = std::uniform_real_distribution<double>(-1.2, 1.2)(rng);  // away from +-90 deg
-        const double roll = xi[3], pitch = xi[4], yaw = xi[5];
-        const Eigen::Quaterniond qWB(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                                     Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                                     Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
-        VectorXd xq(N + 1);
-        xq << xi.head<3>(), qWB.w(), qWB.x(), qWB.y(), qWB.z(), xi.tail(N - 6);
-        MatrixXd J = MatrixXd::Identity(N, N), J_dot = MatrixXd::Zero(N, N);
-        J.block<3, 3>(3, 3) = euler_to_body_rate(roll, pitch);
-        const double rd = xi_dot[3], pd = xi_dot[4];
-        const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch),
-                     cp = std::cos(pitch);
-        J_dot.block<3, 3>(3, 3) << 0, 0, -cp * pd,     //
-            0, -sr * rd, cr * cp * rd - sr * sp * pd,  //
-            0, -cr * rd, -sr * cp * rd - cr * sp * pd;
-        const VectorXd nu = J * xi_dot;
+        const QuaternionState qs = to_quaternion_base(xi, xi_dot);
+        const VectorXd &xq = qs.xi, &nu = qs.nu;
+        const MatrixXd &J = qs.J, &J_dot = qs.J_dot;
         const VectorXd zero = VectorXd::Zero(N);
         INFO("xi = " << xi.transpose() << "\nxi_dot = " << xi_dot.transpose());
 
