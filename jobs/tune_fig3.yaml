@@ -64,8 +64,10 @@ stability:
   # payload_masses: default 0 and the scenario's grasped 0.15 kg
 
 # The inner loop at the control rate: rho <= 1 with the model's gain M scaled by 1.1, on the
-# 4 worst (configuration, model-error vertex) cases for each of three probe gain sets, and
-# after each solve the search again at its result: up to 3 solves (cutting-plane rounds).
+# 4 worst (configuration, model-error vertex) cases for each probe gain set (the start, the
+# bounds' two corners, the warm start, and 20 random sets in the box: 96 cases, about 11 s),
+# and after each solve the search again at its result: up to 3 solves (cutting-plane rounds),
+# 120 s of max_wall_time kept for the rounds after the first.
 inner_stability: {margin: 0.1, cases: 4, rounds: 3, probes: 20, reserve: 120}
 
 # The check after tuning: 100 fresh seeds (never trained on or held out), at the scenario's
@@ -82,12 +84,14 @@ validation:
               joint_rate: 0.01}
 
 # Ends at Ipopt's tolerance or its acceptable level (the NLP error below acceptable_tol for 2
-# iterations in a row), or at max_iter; max_wall_time is the guard of the 15-min budget (the
-# measured run, 762 s in all on one core, stopped on it after 10 iterations, not converged).
+# iterations in a row), or at max_iter; max_wall_time is the guard of the 15-min budget, every
+# round included (last session's measured run, 762 s in all on one core with 450 s here, stopped
+# on it after 10 iterations, not converged).
 # Ipopt's own bound_push and mu_init: a start within 1e-6 of a bound (mu_init 1e-4, bound_push
 # 1e-6) made its barrier multipliers explode (dual infeasibility 1e3 after 2 iterations).
 ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 1e-3, acceptable_iter: 2, print_level: 5,
         max_wall_time: 420}
 # Forward differences: 15 training batches of 32 runs per gradient (central: 29); one thread,
-# one core (the 15-min target is on one core while another job runs on the other).
+# one core (the 15-min target is on one core while another job runs on the other). check: the
+# gradient at the result by forward against central differences in the report (29 more batches).
 gradient: {scheme: forward, step: 1e-3, threads: 1, check: true}
