@@ -89,7 +89,10 @@ validation:
 # on it after 10 iterations, not converged).
 # Ipopt's own bound_push and mu_init: a start within 1e-6 of a bound (mu_init 1e-4, bound_push
 # 1e-6) made its barrier multipliers explode (dual infeasibility 1e3 after 2 iterations).
-ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 1e-3, acceptable_iter: 2, print_level: 5,
+# acceptable_tol 0.1: the gradient check (report, "Optimiser") measured forward differences off
+# by up to 6.5e-2 (alpha1) of the central ones at the result, in Ipopt's scaling (2026-12-17,
+# docs/tuning.md): a smaller NLP error is below the gradient's own error.
+ipopt: {max_iter: 30, tol: 1e-4, acceptable_tol: 0.1, acceptable_iter: 2, print_level: 5,
         max_wall_time: 420}
 # Forward differences: 15 training batches of 32 runs per gradient (central: 29); one thread,
 # one core (the 15-min target is on one core while another job runs on the other). check: the
