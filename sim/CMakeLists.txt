@@ -2,7 +2,7 @@
 # command line. sim uses runtime, never the reverse.
 add_library(ars_sim STATIC plant.cpp sensors.cpp camera.cpp model_error.cpp scenario.cpp log_schema.cpp
             log_file.cpp simulation.cpp metrics.cpp output.cpp criteria.cpp deviations.cpp data_dir.cpp
-            physical_limits.cpp)
+            physical_limits.cpp cli_options.cpp)
 add_library(ars::sim ALIAS ars_sim)
 target_include_directories(ars_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 find_package(Threads REQUIRED)  # the campaign's parallel runs

@@ -24,6 +24,7 @@
 #include "io/cli.hpp"
 #include "sim/campaign/cli.hpp"
 #include "sim/campaign/engine.hpp"
+#include "sim/cli_options.hpp"
 #include "sim/data_dir.hpp"
 #include "sim/experiments.hpp"
 #include "sim/identify/cli.hpp"
@@ -132,10 +133,7 @@ CLI::App* add_sim(CLI::App& app, SimArgs& a) {
   add_plant_base(sim, a.plant_base);
   sim->add_flag("--no-plots", a.no_plots, "write no PNG plots");
   sim->add_flag("--quiet", a.quiet, "print nothing but errors and warnings");
-  sim->add_option("--library-dir", a.library_dirs,
-                  "refuse a scenario's model_library outside DIR (repeatable): a library's code "
-                  "runs when it is loaded")
-      ->type_name("DIR");
+  ars::sim::add_library_dir_option(*sim, a.library_dirs);
   return sim;
 }
 

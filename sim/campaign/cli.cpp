@@ -8,6 +8,7 @@
 
 #include "io/cli.hpp"
 #include "sim/campaign/engine.hpp"
+#include "sim/cli_options.hpp"
 #include "sim/scenario.hpp"
 
 #include <fmt/format.h>
@@ -79,10 +80,7 @@ CLI::App* add_campaign(CLI::App& app, CampaignArgs& a) {
       ->type_name("J");
   c->add_flag("--resume", a.resume, "keep the runs of DIR/journal.tsv, run the missing ones");
   c->add_flag("--quiet", a.quiet, "print nothing but errors and warnings");
-  c->add_option("--library-dir", a.library_dirs,
-                "refuse a scenario's model_library outside DIR (repeatable): a library's code runs "
-                "when it is loaded")
-      ->type_name("DIR");
+  ars::sim::add_library_dir_option(*c, a.library_dirs);
   return c;
 }
 

@@ -12,6 +12,7 @@
 #include "sim/tune/cli.hpp"
 
 #include "sim/campaign/engine.hpp"
+#include "sim/cli_options.hpp"
 #include "sim/scenario.hpp"
 #include "sim/tune/job.hpp"
 #include "sim/tune/report.hpp"
@@ -30,10 +31,7 @@ void add_options(CLI::App& app, TuneArgs& a) {
   app.add_option("JOB", a.job_path, "the tuning job (jobs/*.yaml)")->required()->type_name("FILE");
   app.add_option("--out", a.out_dir, "the output folder")->required()->type_name("DIR");
   app.add_flag("--quiet", a.quiet, "print nothing but errors and warnings (no Ipopt log)");
-  app.add_option("--library-dir", a.library_dirs,
-                 "refuse a scenario's model_library outside DIR (repeatable): a library's code "
-                 "runs when it is loaded")
-      ->type_name("DIR");
+  ars::sim::add_library_dir_option(app, a.library_dirs);
 }
 
 constexpr const char* kDescription =
