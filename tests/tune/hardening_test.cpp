@@ -4,6 +4,8 @@
 #include "sim/tune/job.hpp"
 #include "sim/tune/tuner.hpp"
 
+#include "support/job_errors.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -12,20 +14,12 @@
 #include <string>
 
 using namespace ars::tune;
+using ars::test::error_of;
 using Catch::Matchers::Contains;
 
 namespace {
 
 const std::string kScenario = ARS_SOURCE_DIR "/scenarios/fig3_velocity_robust.yaml";
-
-std::string error_of(const std::string& text) {
-  try {
-    parse_job(text, "j.yaml");
-  } catch (const JobError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 }  // namespace
 

@@ -5,6 +5,8 @@
 #include "sim/tune/stability_bound.hpp"
 #include "sim/scenario.hpp"
 
+#include "support/job_errors.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <sstream>
 
 using namespace ars::tune;
+using ars::test::error_of;
 using Catch::Matchers::Contains;
 
 namespace {
@@ -27,15 +30,6 @@ std::string job(const std::string& extra, const std::string& vary = "{k1: [1, 10
          "held_out: {seeds: [3]}\n"
          "vary: " +
          vary + "\n" + extra;
-}
-
-std::string error_of(const std::string& text) {
-  try {
-    parse_job(text, "j.yaml");
-  } catch (const JobError& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 }  // namespace

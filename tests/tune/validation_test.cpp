@@ -7,12 +7,15 @@
 #include "sim/physical_limits.hpp"
 #include "sim/simulation.hpp"
 
+#include "support/job_errors.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
 
 using namespace ars::tune;
+using ars::test::error_of;
 using Catch::Matchers::Contains;
 using Catch::Matchers::WithinRel;
 
@@ -26,15 +29,6 @@ std::string job_text(const std::string& validation) {
          "held_out: {seeds: [3]}\n"
          "vary: {k1: [1, 10]}\n" +
          validation;
-}
-
-std::string error_of(const std::string& text) {
-  try {
-    parse_job(text, "j.yaml");
-  } catch (const JobError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

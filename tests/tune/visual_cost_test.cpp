@@ -11,6 +11,8 @@
 #include "sim/tune/visual_cost.hpp"
 #include "sim/tune/visual_report.hpp"
 
+#include "support/job_errors.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -19,6 +21,7 @@
 #include <sstream>
 
 using namespace ars::tune;
+using ars::test::error_of;
 using Catch::Matchers::Contains;
 
 namespace {
@@ -45,15 +48,6 @@ std::string job(const std::string& scenario, const std::string& vary,
                 const std::string& extra = "") {
   return "name: t\nscenarios: [" + scenario +
          "]\ntraining: {seeds: [1, 2]}\nheld_out: {seeds: [3]}\nvary: " + vary + "\n" + extra;
-}
-
-std::string error_of(const std::string& text) {
-  try {
-    parse_job(text, "j.yaml");
-  } catch (const JobError& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 }  // namespace
