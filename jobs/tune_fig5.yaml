@@ -44,7 +44,8 @@ validation:
 # in the timed run (benchmarks/RESULTS.md, "Gain tuning: the visual servo") iterations 6 and 7
 # changed nothing (the line search backtracked 38 times at the finite differences' noise floor)
 # and took 573 of the job's 942 s; the cost and the objective are deterministic, so the first 5
-# iterations are the same here. max_wall_time (checked between iterations) is a safety net.
+# iterations are the same here. max_wall_time is a safety net: past it no point is evaluated,
+# also inside a line search (docs/tuning.md, "The wall-time limit").
 # Forward differences with a step of 0.05 in log(option) (5%): see docs/tuning.md on why the
 # step is this large.
 ipopt: {max_iter: 5, tol: 1e-4, acceptable_tol: 1e-2, acceptable_iter: 3,

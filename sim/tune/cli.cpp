@@ -92,7 +92,10 @@ int tune_command(const TuneArgs& args) {
           r.inner.cases.empty() ? "not a constraint"
           : r.inner_holds       ? fmt::format("holds ({:.6f})", r.tuning.inner_rho)
                                 : fmt::format("VIOLATED ({:.6f})", r.tuning.inner_rho),
-          r.tuning.status, r.tuning.iterations, r.wall, out_dir, files);
+          r.tuning.wall_stop.empty()
+              ? r.tuning.status
+              : fmt::format("{} (ipopt.max_wall_time {})", r.tuning.status, r.tuning.wall_stop),
+          r.tuning.iterations, r.wall, out_dir, files);
     return holds ? 0 : 3;
   } catch (const ars::tune::InfeasibleError& e) {
     if (campaign::rank() != 0) return 4;

@@ -197,6 +197,17 @@ std::string optimiser_section(const JobResult& r) {
       "points: {} evaluated, {} diverged.\n\n",
       t.kkt_error, t.kkt_error_unscaled, t.trial_points, t.trial_diverged, t.stencil_points,
       t.stencil_diverged);
+  if (t.wall_stop == "between iterations")
+    s += fmt::format(
+        "Stopped by `ipopt.max_wall_time` ({:g} s) between iterations; Ipopt's status "
+        "{}.\n\n",
+        r.job.ipopt.max_wall_time, t.status);
+  else if (!t.wall_stop.empty())
+    s += fmt::format(
+        "Stopped by `ipopt.max_wall_time` ({:g} s) {}: from then on every point Ipopt asked "
+        "for was refused unevaluated (an evaluation error), and Ipopt ended with status {}. "
+        "The result is the best evaluated point that holds every constraint.\n\n",
+        r.job.ipopt.max_wall_time, t.wall_stop, t.status);
   if (t.final_x.size() != r.job.variables.size()) return s;
   const GainSet& g1 = t.gains;
   std::string bounds;

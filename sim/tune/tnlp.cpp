@@ -163,6 +163,7 @@ class TuningTnlp : public Ipopt::TNLP {
   bool stencil(Ipopt::Index n, const Ipopt::Number* x) {
     if (grad_x_.size() == static_cast<size_t>(n) && std::equal(x, x + n, grad_x_.begin()))
       return grad_ok_;
+    if (out_of_time("at a gradient")) return false;
     // The whole stencil in one batch: the simulations share the threads.
     const double h = p_.gradient.step;
     const bool central = p_.gradient.central;
@@ -248,8 +249,7 @@ class TuningTnlp : public Ipopt::TNLP {
     }
     if (spec_rows_ > 0) {
       // The specifications come from the same simulations as J (cached per point).
-      cost_at(n, x);
-      if (!finite(cache_v_)) return false;
+      if (!std::isfinite(cost_at(n, x)) || !finite(cache_v_)) return false;
       for (int s = 0; s < spec_rows_; ++s) g[j++] = cache_v_[static_cast<size_t>(1 + s)];
     }
     (void)m;
@@ -348,6 +348,7 @@ class TuningTnlp : public Ipopt::TNLP {
                  mode == Ipopt::RestorationPhaseMode ? " (restoration)" : "", gains);
       std::fflush(progress_);
     }
+    if (!result_.wall_stop.empty()) return false;  // said when the deadline refused a point
     if (mode == Ipopt::RestorationPhaseMode && spec_rows_ == 0) {
       // Every iterate is feasible for the bound constraints; a restoration phase means the line
       // search failed, i.e. the step reached the finite differences' noise floor.
@@ -372,6 +373,7 @@ class TuningTnlp : public Ipopt::TNLP {
       }
     }
     if (r.wall > p_.ipopt.max_wall_time) {
+      result_.wall_stop = "between iterations";
       if (progress_)
         fmt::print(progress_, "ars-tune: stopping: {:.0f} s past ipopt.max_wall_time = {:.0f} s\n",
                    r.wall, p_.ipopt.max_wall_time);
@@ -421,6 +423,7 @@ class TuningTnlp : public Ipopt::TNLP {
   }
   long evaluations() const { return evaluations_; }
   double seconds() const {
+    if (p_.clock) return p_.clock();
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
 
@@ -457,8 +460,28 @@ class TuningTnlp : public Ipopt::TNLP {
         feasible(p_, g, std::vector<double>(v.begin() + 1, v.end())))
       best_cost_ = cache_f_, best_gains_ = g, best_specs_.assign(v.begin() + 1, v.end());
   }
+  // Ipopt checks max_wall_time only between iterations (intermediate_callback), so a failing
+  // line search could run past it for many trial points. Past the deadline every point not yet
+  // evaluated is refused: an evaluation error, which makes Ipopt cut its step back without a
+  // simulation until its line search gives up (Invalid_Number_Detected), or the next
+  // intermediate_callback stops it. The result is the best evaluated point that holds every
+  // constraint.
+  bool out_of_time(const char* where) {
+    const double now = seconds();
+    if (!(now > p_.ipopt.max_wall_time)) return false;
+    if (result_.wall_stop.empty()) {
+      result_.wall_stop = result_.history.empty() ? "before the first iteration" : where;
+      if (progress_)
+        fmt::print(progress_,
+                   "ars-tune: stopping: {:.0f} s past ipopt.max_wall_time = {:.0f} s {} (every "
+                   "further point is refused; the result is the best feasible point evaluated)\n",
+                   now, p_.ipopt.max_wall_time, result_.wall_stop);
+    }
+    return true;
+  }
   double cost_at(Ipopt::Index n, const Ipopt::Number* x) {
     if (!cached(n, x)) {
+      if (out_of_time("inside a line search")) return std::nan("");
       // A point Ipopt asked for through eval_f or eval_g: a trial point (or the start).
       remember(n, x, evaluate({gains_at(p_.variables, base_, x)})[0]);
       ++result_.trial_points, result_.trial_diverged += !std::isfinite(cache_f_);
@@ -604,6 +627,10 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
   result.iterations = result.history.empty() ? 0 : result.history.back().iteration;
   result.cost_evaluations = tnlp->evaluations() + 1;
   if (tnlp->final_x().empty()) result.gains = g0, result.cost = result.start_cost;
+  // Stopped by max_wall_time: Ipopt's final objective value may be none the tuner computed (it
+  // refused the points), so the result is the best evaluated point that holds the constraints.
+  if (!result.wall_stop.empty() && !tnlp->has_specs() && std::isfinite(tnlp->best_cost()))
+    result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
   // Ipopt's last iterate may break the margin slightly (an interior-point method is feasible
   // only at convergence). Then the point where the segment from the best feasible point to it
   // crosses the margin (bisection in log(gain) on the analytic constraints) is evaluated too.

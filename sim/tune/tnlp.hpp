@@ -52,6 +52,9 @@ struct TuningProblem {
   std::vector<std::string> spec_names;
   GradientOptions gradient;
   IpoptOptions ipopt;
+  /// Seconds since the solve started, against which ipopt.max_wall_time is checked; empty: the
+  /// steady clock (a test injects one).
+  std::function<double()> clock;
 };
 
 /// One Ipopt iteration, as intermediate_callback saw it.
@@ -84,6 +87,11 @@ struct TuningResult {
   /// breaks most, with its value (the job then ends with exit 4).
   std::string unmet;
   double wall = 0;  ///< s
+  /// Where ipopt.max_wall_time stopped the solve: empty (it did not), "between iterations"
+  /// (intermediate_callback), "inside a line search" (a trial point refused), "at a gradient"
+  /// (a stencil refused) or "before the first iteration". Past it every evaluation Ipopt asks
+  /// for is refused as an evaluation error, so that no simulation runs after the deadline.
+  std::string wall_stop;
   long cost_evaluations = 0;
   // What Ipopt reported at its final point (empty / NaN when it reported none).
   double kkt_error = std::nan("");  ///< Ipopt's scaled NLP error (its KKT measure) at the end

@@ -7,7 +7,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
+#include <utility>
+#include <vector>
 
 using namespace ars::tune;
 using Catch::Matchers::Contains;
@@ -169,5 +173,88 @@ TEST_CASE("an optimum on the inner loop's sampled stability ends on rho = 1", "[
   for (size_t i = 0; i < r.final_x.size(); ++i) {
     CHECK(r.final_x[i] > std::log(100.0) + 0.1);
     CHECK(r.final_x[i] < std::log(5000.0) - 0.1);
+  }
+}
+
+TEST_CASE("max_wall_time inside a line search ends at once with the best feasible point",
+          "[tnlp][wall]") {
+  // J = 1 / k1, every k1 > 8 "diverges" (NaN), as in the test above. The clock is injected: it
+  // stands still until one chosen evaluation, which "takes" 1e6 s, far past max_wall_time =
+  // 100 s. No candidate may be evaluated after that, and the result is the best point evaluated
+  // before it (the largest k1 below 8 among the trial points: J decreases). A diverged trial
+  // point is always followed by a shorter step of the same line search, so a deadline that
+  // falls there falls inside a line search.
+  const Job job = parse_job(job_text("{k1: [0.5, 30]}", 0.1), "t.yaml");
+  struct Evaluation {
+    double k1, cost, clock;
+    size_t batch;
+  };
+  auto run = [&](bool jump_on_diverged_trial) {
+    auto now = std::make_shared<double>(0);
+    auto seen = std::make_shared<std::vector<Evaluation>>();
+    auto moved = std::make_shared<bool>(false);  // a finite trial point beyond the start
+    TuningProblem p = problem_of(job, 1e-5, 1e5, [=](const std::vector<GainSet>& batch) {
+      std::vector<double> out;
+      for (const GainSet& g : batch) {
+        const double c = g.outer.k1 > 8 ? std::nan("") : 1 / g.outer.k1;
+        seen->push_back({g.outer.k1, c, *now, batch.size()});
+        out.push_back(c);
+      }
+      // The first diverged trial point (a batch of one) once the solve has moved from the
+      // start, or the first gradient stencil (a batch of more).
+      const bool trial = batch.size() == 1;
+      if (jump_on_diverged_trial ? trial && *moved && std::isnan(out[0]) : !trial) *now = 1e6;
+      if (trial && std::isfinite(out[0]) && batch[0].outer.k1 > 3.001) *moved = true;
+      return out;
+    });
+    p.ipopt.max_iter = 60;
+    p.ipopt.max_wall_time = 100;
+    p.clock = [now] { return *now; };
+    const TuningResult r = solve(p, nullptr);
+    return std::make_pair(r, *seen);
+  };
+
+  SECTION("the deadline passes at a diverged trial point: the line search is cut off") {
+    const auto [r, seen] = run(true);
+    CHECK(r.wall_stop == "inside a line search");
+    // Ipopt 3.11's end when every shorter step is an evaluation error too.
+    CHECK(r.status == "Invalid_Number_Detected");
+    CHECK_FALSE(r.converged);
+    // Nothing evaluated after the deadline: the trial points Ipopt asked for after it were
+    // refused (no further diverged trial is counted).
+    for (const Evaluation& e : seen) CHECK(e.clock == 0);
+    CHECK(r.trial_diverged >= 1);
+    // The best feasible point evaluated: the largest finite k1 among the single evaluations.
+    double best = 0;
+    for (const Evaluation& e : seen)
+      if (e.batch == 1 && std::isfinite(e.cost)) best = std::max(best, e.k1);
+    REQUIRE(best > 3);  // it moved from the start (k1 = 3) before the deadline
+    CHECK(r.gains.outer.k1 == best);
+    CHECK(r.cost == 1 / best);
+    CHECK(*std::min_element(r.slacks.begin(), r.slacks.end()) >= 0.1);  // (38) with the margin
+  }
+  SECTION("the deadline passes at a gradient: Ipopt stops between iterations") {
+    const auto [r, seen] = run(false);
+    CHECK(r.wall_stop == "between iterations");
+    CHECK(r.status == "User_Requested_Stop");
+    for (const Evaluation& e : seen) CHECK(e.clock == 0);
+    // Stopped at iteration 0: the result is the start.
+    CHECK(r.iterations == 0);
+    CHECK_THAT(r.gains.outer.k1, WithinRel(3.0, 1e-12));
+  }
+  SECTION("without the jump the job is not stopped by the clock") {
+    // The same problem with max_wall_time never reached: no wall stop, and k1 ends near 8.
+    const Job j = parse_job(job_text("{k1: [0.5, 30]}", 0.1), "t.yaml");
+    TuningProblem p = problem_of(j, 1e-5, 1e5, [](const std::vector<GainSet>& batch) {
+      std::vector<double> out;
+      for (const GainSet& g : batch) out.push_back(g.outer.k1 > 8 ? std::nan("") : 1 / g.outer.k1);
+      return out;
+    });
+    p.ipopt.max_iter = 60;
+    p.ipopt.max_wall_time = 100;
+    p.clock = [] { return 0.0; };
+    const TuningResult r = solve(p, nullptr);
+    CHECK(r.wall_stop.empty());
+    CHECK(r.gains.outer.k1 > 6);
   }
 }
