@@ -318,6 +318,20 @@ constexpr const char* kNoInline = R"(
 #endif
 )";
 
+// Before the first kernel with an AVX clone (BuiltBody::avx_clone): GCC and Clang emit both
+// clones and a resolver that picks one when the library is loaded (an ifunc: glibc's dynamic
+// linker runs it). Without FMA the clones' results are bitwise the same.
+constexpr const char* kAvxClone = R"(
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define ARS_AVX_CLONE __attribute__((target_clones("avx", "default")))
+#endif
+#endif
+#ifndef ARS_AVX_CLONE
+#define ARS_AVX_CLONE
+#endif
+)";
+
 // The same for parts defined in another translation unit (ars-gen --translation-units): not
 // exported from a shared library.
 constexpr const char* kPartExtern = R"(
@@ -502,6 +516,7 @@ Generated generate(const Model& model, const GenerateOptions& options) {
                                             kMaxTranslationUnits, options.translation_units));
   struct Emitted {
     bool split = false;  // a kernel was split: kNoInline (or kPartExtern) is in kernels_code
+    bool avx_clone = false;  // kAvxClone is in kernels_code
     std::string kernels_code, prototypes;
     std::vector<PartFunction> external_parts;  // defined in NAME_partsK.c, in call order
     std::vector<EntryPoint> entries;
@@ -545,7 +560,12 @@ Generated generate(const Model& model, const GenerateOptions& options) {
         if (external) em.external_parts.push_back(f);
       }
       if (external && !parts.empty()) parts = "\n" + parts;
-      em.kernels_code += parts + "\n" + doc + sig + " {\n" + unused + body.code + "}\n";
+      if (body.avx_clone && !em.avx_clone) {
+        em.avx_clone = true;
+        em.kernels_code += kAvxClone;
+      }
+      em.kernels_code += parts + "\n" + doc + (body.avx_clone ? "ARS_AVX_CLONE\n" : "") + sig +
+                         " {\n" + unused + body.code + "}\n";
       em.entries.push_back({&k, symbol(name, k, precision), precision});
       if (body.counted)
         em.reports.push_back({symbol(name, k, precision), body.ops, since(t0), body.functions,

@@ -325,6 +325,20 @@ std::function<BuiltBody(const BuildContext&)> derived(DerivedOutputs outputs) {
   };
 }
 
+// The same body, defined with an AVX clone (BuiltBody::avx_clone). For the regressor: generic
+// x86-64 has two-operand SSE2 arithmetic only, and its straight-line code of many long-lived
+// values spends 40% of its instructions on register copies; AVX's three-operand forms drop
+// them (1.3x faster side by side; inverse dynamics gains 3% that way and is left as it is;
+// benchmarks/RESULTS.md).
+std::function<BuiltBody(const BuildContext&)> avx_clone(
+    std::function<BuiltBody(const BuildContext&)> build) {
+  return [build](const BuildContext& c) {
+    BuiltBody b = build(c);
+    b.avx_clone = true;
+    return b;
+  };
+}
+
 }  // namespace
 
 const std::vector<KernelDescriptor>& kernel_descriptors() {
@@ -549,9 +563,9 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
        false,
        true,
        {},
-       derived([](const BuildContext& c) -> std::vector<OutputArray> {
+       avx_clone(derived([](const BuildContext& c) -> std::vector<OutputArray> {
          return {{"Y", c.dd.Y, {}}};
-       })},
+       }))},
       {"base_regressor",
        "Y_b: the columns of Y of the independent parameters (NAME.json's base_parameters), "
        "Y_b theta_b = Y theta = tau.",

@@ -95,6 +95,10 @@ struct BuiltBody {
   bool counted = true;     // reported with its operation count (false: constants only)
   std::vector<PartFunction> parts = {};  // a split kernel's functions (KernelBody)
   int functions = 1, max_function_ops = 0;
+  // Defined with an AVX clone beside the generic one, chosen when the library is loaded
+  // (ARS_AVX_CLONE: GCC or Clang on x86-64 glibc; elsewhere the generic code alone). The two
+  // clones compute the same values bit for bit (no FMA: AVX's three-operand forms only).
+  bool avx_clone = false;
 };
 
 struct KernelDescriptor {
