@@ -515,7 +515,7 @@ Generated generate(const Model& model, const GenerateOptions& options) {
     throw std::invalid_argument(fmt::format("expected translation_units in 1..{}, found {}",
                                             kMaxTranslationUnits, options.translation_units));
   struct Emitted {
-    bool split = false;  // a kernel was split: kNoInline (or kPartExtern) is in kernels_code
+    bool split = false;      // a kernel was split: kNoInline (or kPartExtern) is in kernels_code
     bool avx_clone = false;  // kAvxClone is in kernels_code
     std::string kernels_code, prototypes;
     std::vector<PartFunction> external_parts;  // defined in NAME_partsK.c, in call order
