@@ -320,11 +320,14 @@ constexpr const char* kNoInline = R"(
 
 // Before the first kernel with an AVX clone (BuiltBody::avx_clone): GCC and Clang emit both
 // clones and a resolver that picks one when the library is loaded (an ifunc: glibc's dynamic
-// linker runs it). Without FMA the clones' results are bitwise the same.
+// linker runs it). Without FMA the clones' results are bitwise the same. A build that defines
+// ARS_AVX_CLONE itself (empty: the generic code only) overrides it.
 constexpr const char* kAvxClone = R"(
+#ifndef ARS_AVX_CLONE
 #if defined(__x86_64__) && defined(__GLIBC__) && defined(__has_attribute)
 #if __has_attribute(target_clones)
 #define ARS_AVX_CLONE __attribute__((target_clones("avx", "default")))
+#endif
 #endif
 #endif
 #ifndef ARS_AVX_CLONE
