@@ -140,6 +140,19 @@ void quat_forward_dynamics(benchmark::State& s) {
     benchmark::DoNotOptimize(a);
   }
 }
+// What the quaternion kernels spend in libm: sin and cos of the five joint angles of the same
+// state, one glibc sincos call each as GCC emits them in the C kernels, nothing else. (Through a
+// pointer: g++ would split a direct sincos call into separate sin and cos calls.)
+void quat_joint_sincos(benchmark::State& s) {
+  void (*const volatile libm_sincos)(double, double*, double*) = ::sincos;
+  double sc[2 * ARS_REFERENCE_QUAT_NUM_JOINTS];
+  for (auto _ : s) {
+    const double* q = qx().xi.data() + 7;
+    for (int j = 0; j < ARS_REFERENCE_QUAT_NUM_JOINTS; ++j)
+      libm_sincos(q[j], &sc[2 * j], &sc[2 * j + 1]);
+    benchmark::DoNotOptimize(sc);
+  }
+}
 void mujoco_free_forward(benchmark::State& s) {
   for (auto _ : s) {
     mj_forward(mjq(), qx().d);
@@ -322,6 +335,7 @@ BENCHMARK(quat_bias);
 BENCHMARK(mujoco_free_bias);
 BENCHMARK(quat_forward_dynamics);
 BENCHMARK(mujoco_free_forward);
+BENCHMARK(quat_joint_sincos);
 
 // Keeps each benchmark's CPU time per iteration (ns) for the ratio table: CPU time, not wall
 // time, so that preemption on a shared machine does not enter the ratios. With
@@ -376,6 +390,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
                 ratio("ars_bias", "quat_bias"));
     std::printf("  ars_forward_dynamics / quat_forward_dynamics %5.2fx  [>= 1]\n",
                 ratio("ars_forward_dynamics", "quat_forward_dynamics"));
+    std::printf(
+        "  quat_joint_sincos / quat_forward_dynamics   %6.2f   (the joints' sin and cos alone)\n",
+        ratio("quat_joint_sincos", "quat_forward_dynamics"));
   }
 
  private:
