@@ -61,7 +61,7 @@ struct IpoptOptions {
   double acceptable_obj_change_tol = 1e20;
   int print_level = 5;  ///< Ipopt's iteration log (0 silences it)
   int limited_memory_max_history = 6;
-  double max_wall_time = 480;  ///< s; the tuner stops Ipopt between iterations past it
+  double max_wall_time = 480;  ///< s; past it no point is evaluated (tnlp.cpp)
   /// The tuner's own plateau stop (0: off): Ipopt is stopped between iterations when the best
   /// cost that holds (38) with the margin improved by less than plateau_tol (relative) over the
   /// last plateau_iter iterations.

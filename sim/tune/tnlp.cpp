@@ -375,8 +375,9 @@ class TuningTnlp : public Ipopt::TNLP {
     if (r.wall > p_.ipopt.max_wall_time) {
       result_.wall_stop = "between iterations";
       if (progress_)
-        fmt::print(progress_, "ars-tune: stopping: {:.0f} s past ipopt.max_wall_time = {:.0f} s\n",
-                   r.wall, p_.ipopt.max_wall_time);
+        fmt::print(progress_,
+                   "ars-tune: stopping at {:.0f} s, past ipopt.max_wall_time = {:.0f} s\n", r.wall,
+                   p_.ipopt.max_wall_time);
       return false;
     }
     return true;
@@ -473,7 +474,7 @@ class TuningTnlp : public Ipopt::TNLP {
       result_.wall_stop = result_.history.empty() ? "before the first iteration" : where;
       if (progress_)
         fmt::print(progress_,
-                   "ars-tune: stopping: {:.0f} s past ipopt.max_wall_time = {:.0f} s {} (every "
+                   "ars-tune: stopping at {:.0f} s, past ipopt.max_wall_time = {:.0f} s, {} (every "
                    "further point is refused; the result is the best feasible point evaluated)\n",
                    now, p_.ipopt.max_wall_time, result_.wall_stop);
     }
