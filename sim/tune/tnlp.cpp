@@ -409,7 +409,9 @@ class TuningTnlp : public Ipopt::TNLP {
       result_.kkt_error_unscaled = ip_cq->unscaled_curr_nlp_error();
     }
     result_.gains = gains_at(p_.variables, base_, x);
-    result_.cost = cached(n, x) ? cache_f_ : obj_value;
+    // Past max_wall_time Ipopt's obj_value may be of a point the tuner refused (none of its
+    // costs): NaN then, and solve() falls back to the best point evaluated or the start.
+    result_.cost = cached(n, x) ? cache_f_ : result_.wall_stop.empty() ? obj_value : std::nan("");
     final_x_.assign(x, x + n);
   }
 
@@ -715,6 +717,8 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
     // iterate unless Ipopt stopped after a worse trial point).
     if (std::isfinite(tnlp->best_cost()))
       result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
+    else if (!std::isfinite(result.cost))  // nothing Ipopt evaluated holds: the start
+      result.gains = g0, result.cost = result.start_cost;
   }
   // Never a point that breaks the margin when the start holds it.
   if (!tnlp->has_specs() && !feasible(p, result.gains) && feasible(p, g0))

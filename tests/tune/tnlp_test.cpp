@@ -258,3 +258,47 @@ TEST_CASE("max_wall_time inside a line search ends at once with the best feasibl
     CHECK(r.gains.outer.k1 > 6);
   }
 }
+
+TEST_CASE("an evaluation error at Ipopt's first point ends the solve with the start, no KKT error",
+          "[tnlp][wall]") {
+  // Ipopt stops with Invalid_Number_Detected before its first iteration, and finalize_solution
+  // has no multipliers to compute a KKT error from (reading Ipopt's error then crashed). The
+  // result is the start, its cost the one solve() evaluated, the KKT error NaN (not reported).
+  const Job job = parse_job(job_text("{k1: [0.5, 30], k2: [1, 100]}", 0.1), "t.yaml");
+  auto check = [](const TuningResult& r) {
+    CHECK(r.status == "Invalid_Number_Detected");
+    CHECK_FALSE(r.converged);
+    CHECK(r.iterations == 0);
+    CHECK(std::isnan(r.kkt_error));
+    CHECK(std::isnan(r.kkt_error_unscaled));
+    CHECK_THAT(r.gains.outer.k1, WithinRel(3.0, 1e-12));  // the scenario's start
+    CHECK_THAT(r.gains.outer.k2, WithinRel(10.0, 1e-12));
+    CHECK_THAT(r.cost, WithinRel(1.0 / 3, 1e-12));
+  };
+  SECTION("every run of the start's gradient diverges") {
+    // Only the start itself (k1 = 3, k2 = 10) has a cost: every point of the central stencil
+    // diverges, so the gradient at Ipopt's first point is an evaluation error.
+    TuningProblem p =
+        problem_of(job, 1e-5, 1e5, each([](const ars::runtime::Gains& g) {
+                     return g.outer.k1 == 3 && g.outer.k2 == 10 ? 1 / g.outer.k1 : std::nan("");
+                   }));
+    const TuningResult r = solve(p, nullptr);
+    check(r);
+    CHECK(r.trial_diverged == 0);
+    CHECK(r.stencil_diverged == 4);  // k1 +- h, k2 +- h
+  }
+  SECTION("max_wall_time passes before Ipopt's first point (a round with no time left)") {
+    auto now = std::make_shared<double>(0);
+    TuningProblem p = problem_of(job, 1e-5, 1e5, [now](const std::vector<GainSet>& batch) {
+      *now = 1e6;  // the starting cost "takes" past the deadline
+      std::vector<double> out;
+      for (const GainSet& g : batch) out.push_back(1 / g.outer.k1);
+      return out;
+    });
+    p.ipopt.max_wall_time = 100;
+    p.clock = [now] { return *now; };
+    const TuningResult r = solve(p, nullptr);
+    check(r);
+    CHECK(r.wall_stop == "before the first iteration");
+  }
+}
