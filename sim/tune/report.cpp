@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace ars::tune {
@@ -248,19 +249,7 @@ std::string optimiser_section(const JobResult& r) {
        "bound multiplier, scaled):\n\n";
   s += bounds.empty() ? "none\n\n"
                       : "| gain | bound | value | z |\n|---|---|---|---|\n" + bounds + "\n";
-  std::string rows;
-  for (size_t j = 0; j < t.g.size() && j < t.g_upper.size(); ++j) {
-    const double lam = j < t.lambda.size() ? t.lambda[j] : std::nan("");
-    if (t.g_upper[j] - t.g[j] < 1e-3 || std::abs(lam) > 1e-6)
-      rows += fmt::format("| {} | {:.8g} | {:.8g} | {:.3e} |\n",
-                          cell(j < t.constraint_names.size() ? t.constraint_names[j] : "?"), t.g[j],
-                          t.g_upper[j], lam);
-  }
-  s += "Active constraints at Ipopt's final point (within 1e-3 of the upper bound, or a "
-       "multiplier above 1e-6; lambda scaled):\n\n";
-  s += rows.empty()
-           ? "none\n\n"
-           : "| constraint | value | upper bound | lambda |\n|---|---|---|---|\n" + rows + "\n";
+  s += active_constraints_table(t);
   const bool same = gains_yaml_map(g1) ==
                     gains_yaml_map(gains_at(r.job.variables, r.job.start, t.final_x.data()));
   s += same ? "The result is Ipopt's final point.\n\n"
@@ -270,6 +259,56 @@ std::string optimiser_section(const JobResult& r) {
 }
 
 }  // namespace
+
+std::string active_constraints_table(const TuningResult& t) {
+  // Every active row of (38) and the specifications; of the inner loop's (up to r rows per case,
+  // hundreds with many cases) the kInnerRows with the largest multipliers, the rest counted.
+  constexpr size_t kInnerRows = 8;
+  std::string rows;
+  std::vector<size_t> inner;
+  auto name_of = [&](size_t j) {
+    return j < t.constraint_names.size() ? t.constraint_names[j] : std::string("?");
+  };
+  auto lambda_of = [&](size_t j) { return j < t.lambda.size() ? t.lambda[j] : std::nan(""); };
+  auto row = [&](size_t j) {
+    return fmt::format("| {} | {:.8g} | {:.8g} | {:.3e} |\n", cell(name_of(j)), t.g[j],
+                       t.g_upper[j], lambda_of(j));
+  };
+  for (size_t j = 0; j < t.g.size() && j < t.g_upper.size(); ++j) {
+    if (!(t.g_upper[j] - t.g[j] < 1e-3 || std::abs(lambda_of(j)) > 1e-6)) continue;
+    if (name_of(j).rfind("inner case ", 0) == 0)
+      inner.push_back(j);
+    else
+      rows += row(j);
+  }
+  std::stable_sort(inner.begin(), inner.end(), [&](size_t a, size_t b) {
+    return std::abs(lambda_of(a)) > std::abs(lambda_of(b));
+  });
+  for (size_t i = 0; i < inner.size() && i < kInnerRows; ++i) rows += row(inner[i]);
+  if (inner.size() > kInnerRows) {
+    double lo = 1e300, hi = -1e300, lam = 0;
+    std::set<std::string> cases;
+    for (size_t i = kInnerRows; i < inner.size(); ++i) {
+      const size_t j = inner[i];
+      lo = std::min(lo, t.g[j]), hi = std::max(hi, t.g[j]);
+      lam = std::max(lam, std::abs(lambda_of(j)));
+      const std::string n = name_of(j);
+      cases.insert(n.substr(0, n.find(' ', std::string("inner case ").size())));
+    }
+    rows += fmt::format(
+        "| {} more inner-loop rows, of {} cases | {:.8g} to {:.8g} | 1 | at most {:.3e} |\n",
+        inner.size() - kInnerRows, cases.size(), lo, hi, lam);
+  }
+  std::string s = fmt::format(
+      "Active constraints at Ipopt's final point (within 1e-3 of the upper bound, or a "
+      "multiplier above 1e-6; lambda scaled; of the inner loop's {} active rows the {} with the "
+      "largest multipliers, the rest in one line):\n\n",
+      inner.size(), std::min(inner.size(), kInnerRows));
+  s += rows.empty()
+           ? "none\n\n"
+           : "| constraint | value | upper bound | lambda |\n|---|---|---|---|\n" + rows + "\n";
+  return s;
+}
 
 std::string gains_yaml_map(const runtime::Gains& g) {
   // fmt's default double format is the shortest representation that round-trips.

@@ -22,6 +22,12 @@ std::string gains_yaml_map(const runtime::Gains& g);
 std::string tuned_scenario_text(const std::string& scenario_text, const std::string& file,
                                 const runtime::Gains& g, const std::string& header);
 
+/// The report's table of the constraint rows active at Ipopt's final point (within 1e-3 of the
+/// bound or a multiplier above 1e-6): every row of (38) and the specifications, the inner loop's
+/// eight with the largest multipliers and one line counting the rest (their value range, cases
+/// and largest multiplier).
+std::string active_constraints_table(const TuningResult& t);
+
 /// history.csv's text.
 std::string history_csv(const JobResult& r);
 
