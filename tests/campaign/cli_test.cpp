@@ -177,23 +177,14 @@ TEST_CASE("the tuner's cost evaluations over 3 MPI ranks give the one-process tu
     return;
   }
   const fs::path d = fresh("tune_mpi");
-  // A 1.5 s copy of Fig. 3, two training seeds, two Ipopt iterations of a forward stencil.
-  // (the grasp moved to 1 s and the transient to 0.5 s: both within the run)
-  ars::test::write_short_scenario(d / "short.yaml", "fig3_velocity_robust", "1.5",
-                                  {{"{time: 9,", "{time: 1,"}, {"transient: 2", "transient: 0.5"}});
-  std::ofstream(d / "job.yaml") << "name: short\n"
-                                   "scenarios: [short.yaml]\n"
-                                   "training: {seeds: [11, 13]}\n"
-                                   "held_out: {seeds: [101]}\n"
-                                   "cost: {transient: 0.5}\n"
-                                   "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
-                                   "stability: {margin: 0.1, samples: 16}\n"
-                                   // the paper's gains break the inner loop's condition; two
-                                   // iterations do not restore it (exit 3): off for this test
-                                   "inner_stability: {enabled: false}\n"
-                                   "ipopt: {max_iter: 2, print_level: 0}\n"
-                                   "gradient: {scheme: forward, threads: 1}\n";
-  const std::string job = (d / "job.yaml").string();
+  // The short Fig. 3 job, two Ipopt iterations of a forward stencil. The paper's gains break
+  // the inner loop's condition and two iterations do not restore it (exit 3): off for this test.
+  const std::string job =
+      ars::test::write_short_fig3_job(d,
+                                      "inner_stability: {enabled: false}\n"
+                                      "ipopt: {max_iter: 2, print_level: 0}\n"
+                                      "gradient: {scheme: forward, threads: 1}\n")
+          .string();
   const Result one = run(kArs + " tune " + job + " --out " + (d / "one").string() + " --quiet", d);
   INFO(one.err);
   REQUIRE(one.status == 0);

@@ -57,6 +57,26 @@ inline void write_short_scenario(
   std::ofstream(to) << text;
 }
 
+/// A tuning job of a few seconds in `dir`: a 1.5 s copy of the Fig. 3 scenario (short.yaml, its
+/// grasp moved from 9 s to 1 s and its transient to 0.5 s, both within the run), two training
+/// seeds, one held out, k1 and K_r[7] varied, (38) on 16 samples; `keys` appends the job's other
+/// top-level keys (ipopt, gradient, ...). Returns job.yaml's path.
+inline std::filesystem::path write_short_fig3_job(const std::filesystem::path& dir,
+                                                  const std::string& keys) {
+  write_short_scenario(dir / "short.yaml", "fig3_velocity_robust", "1.5",
+                       {{"{time: 9,", "{time: 1,"}, {"transient: 2", "transient: 0.5"}});
+  const std::filesystem::path job = dir / "job.yaml";
+  std::ofstream(job) << "name: short\n"
+                        "scenarios: [short.yaml]\n"
+                        "training: {seeds: [11, 13]}\n"
+                        "held_out: {seeds: [101]}\n"
+                        "cost: {transient: 0.5}\n"
+                        "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
+                        "stability: {margin: 0.1, samples: 16}\n"
+                     << keys;
+  return job;
+}
+
 /// An empty folder `root`/`name`, made anew.
 inline std::filesystem::path fresh_folder(const std::filesystem::path& root,
                                           const std::string& name) {

@@ -19,20 +19,11 @@ TEST_CASE("a short job tunes, holds (38), and writes every output", "[tuner]") {
   const fs::path dir = fs::path(ARS_BINARY_DIR) / "tests" / "tune_job_test";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // A 1.5 s copy of the Fig. 3 scenario, its grasp moved from 9 s to 1 s and its transient to
-  // 0.5 s (both must lie within the run).
-  ars::test::write_short_scenario(dir / "short.yaml", "fig3_velocity_robust", "1.5",
-                                  {{"{time: 9,", "{time: 1,"}, {"transient: 2", "transient: 0.5"}});
-  std::ofstream(dir / "job.yaml") << "name: short\n"
-                                     "scenarios: [short.yaml]\n"
-                                     "training: {seeds: [11, 13]}\n"
-                                     "held_out: {seeds: [101]}\n"
-                                     "cost: {transient: 0.5}\n"
-                                     "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
-                                     "stability: {margin: 0.1, samples: 16}\n"
-                                     "ipopt: {max_iter: 3, print_level: 0}\n"
-                                     "gradient: {scheme: forward, threads: 2}\n";
-  const Job job = load_job((dir / "job.yaml").string());
+  const Job job =
+      load_job(ars::test::write_short_fig3_job(dir,
+                                               "ipopt: {max_iter: 3, print_level: 0}\n"
+                                               "gradient: {scheme: forward, threads: 2}\n")
+                   .string());
   const JobResult r = run_job(job, nullptr);
   CHECK(r.bound_holds);
   CHECK(r.constraints.hold(r.tuning.gains.outer));
