@@ -66,18 +66,6 @@ void random_state(const ars_kernels* k, std::mt19937_64& rng, VectorXd& xi, Vect
   for (int i = 0; i < k->nv; ++i) nu[i] = u(rng);
 }
 
-// xi moved along nu for time h: p += h v_W, q_WB turned by h omega_B about the body axes.
-VectorXd advance(const VectorXd& xi, const VectorXd& nu, double h) {
-  VectorXd out = xi;
-  out.head<3>() += h * nu.head<3>();
-  const Eigen::Vector3d d = h * nu.segment<3>(3);
-  Eigen::Quaterniond q(xi[3], xi[4], xi[5], xi[6]);
-  if (d.norm() > 0) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(d.norm(), d.normalized()));
-  out[3] = q.w(), out[4] = q.x(), out[5] = q.y(), out[6] = q.z();
-  out.tail(nu.size() - 6) += h * nu.tail(nu.size() - 6);
-  return out;
-}
-
 }  // namespace
 
 TEST_CASE("quaternion kernels: the table states the base and lacks the Euler rate matrix",
@@ -225,9 +213,10 @@ TEST_CASE("quaternion kernels: C nu = coriolis and B_dot - 2C is skew-symmetric"
         k->coriolis(theta.data(), xi.data(), nu.data(), c.data());
         CHECK_THAT(MatrixXd(C * nu), IsApproxRel(c, 1e-12));
         const double h = 1e-5;
-        const MatrixXd B_dot = (mass_matrix(k, theta, advance(xi, nu, h)) -
-                                mass_matrix(k, theta, advance(xi, nu, -h))) /
-                               (2 * h);
+        const MatrixXd B_dot =
+            (mass_matrix(k, theta, ars::test::advance_quaternion_base(xi, nu, h)) -
+             mass_matrix(k, theta, ars::test::advance_quaternion_base(xi, nu, -h))) /
+            (2 * h);
         const MatrixXd S = B_dot - 2 * C;
         CHECK((S + S.transpose()).norm() < 1e-8 * (B_dot.norm() + C.norm()));
         CHECK(B_dot.norm() > 1e-3);

@@ -215,14 +215,6 @@ std::string urdf_description(const std::string& urdf_file) {
          "  tip_link: link06\n";
 }
 
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  if (!fs::exists(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir))
-    out[e.path().filename().string()] = e.is_regular_file() ? slurp(e.path()) : "<folder>";
-  return out;
-}
-
 // The C program every successful case is compiled with: B at xi = 0 finite and positive
 // definite (Cholesky), and the bias, forward dynamics and end-effector pose finite.
 std::string harness(const std::string& name) {
@@ -323,7 +315,7 @@ void run_shard(int shard) {
     const fs::path out = dir / "out";
     fs::create_directories(out);
     std::ofstream(out / "earlier.txt") << "kept\n";
-    const std::map<std::string, std::string> before = snapshot(out);
+    const std::map<std::string, std::string> before = ars::test::folder_snapshot(out);
     INFO("case " << number << " (seed " << seed.name << ": " << what << ") in " << dir.string());
     const CommandResult r = run_command("timeout 120 " + shq(ARS_GEN_EXE) + " " + shq(description) +
                                             " --out " + shq(out) + " --quiet",
@@ -356,8 +348,8 @@ void run_shard(int shard) {
       CHECK(r.status == 1);
       CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
       CHECK(r.err.rfind("ars-gen: error: ", 0) == 0);
-      CHECK(snapshot(out) == before);
-      if (r.status == 1 && snapshot(out) == before) fs::remove_all(dir);
+      CHECK(ars::test::folder_snapshot(out) == before);
+      if (r.status == 1 && ars::test::folder_snapshot(out) == before) fs::remove_all(dir);
     }
   }
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

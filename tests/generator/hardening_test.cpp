@@ -103,15 +103,6 @@ fs::path write(const fs::path& path, const std::string& text) {
   return path;
 }
 
-// Every file of a folder with its bytes.
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  if (!fs::exists(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir))
-    out[e.path().filename().string()] = e.is_regular_file() ? slurp(e.path()) : "<folder>";
-  return out;
-}
-
 // Compiles DIR/NAME.c with a program that prints the table's name and joint names (the C
 // compiler of this build, -std=c11 so that trigraphs are on, every warning an error) and
 // DIR/NAME.hpp (the C++ compiler), runs the program and returns its output.
@@ -408,14 +399,14 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
     fs::remove(out / "tiny.json");
     fs::create_directories(out / "tiny.json");
     write(out / "tiny.json" / "keep", "x");
-    return snapshot(out);
+    return ars::test::folder_snapshot(out);
   }();
   CommandResult r = ars_gen(shq(v2) + " --out " + shq(out), dir);
   CHECK(r.status == 1);
   CHECK(lines(r.err) == 1);
   CHECK_THAT(r.err, Contains("tiny.json: expected a file to replace, found a directory"));
   CHECK_THAT(r.err, !Contains("Success"));
-  CHECK(snapshot(out) == before);
+  CHECK(ars::test::folder_snapshot(out) == before);
   fs::remove_all(out / "tiny.json");
 
   // --float, then without: the float files go, and --check calls a folder with them stale.
@@ -425,7 +416,7 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
   REQUIRE(ars_gen(shq(v2) + " --out " + shq(out) + " --quiet", dir).status == 0);
   CHECK_FALSE(fs::exists(out / "tiny_float.c"));
   CHECK_FALSE(fs::exists(out / "tiny_float.h"));
-  CHECK(snapshot(out).size() == 4);
+  CHECK(ars::test::folder_snapshot(out).size() == 4);
   write(out / "tiny_float.c", stale_float);
   r = ars_gen(shq(v2) + " --check " + shq(out), dir);
   CHECK(r.status == 1);
@@ -434,14 +425,14 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
   CHECK(ars_gen(shq(v2) + " --check " + shq(out), dir).status == 0);
 
   // --mjcf into a folder: refused before anything is written, no DIR.tmp left.
-  const std::map<std::string, std::string> current = snapshot(out);
+  const std::map<std::string, std::string> current = ars::test::folder_snapshot(out);
   fs::create_directories(dir / "mj");
   r = ars_gen(shq(v1) + " --out " + shq(out) + " --mjcf " + shq(dir / "mj"), dir);
   CHECK(r.status == 1);
   CHECK(lines(r.err) == 1);
   CHECK_THAT(r.err, Contains("expected a file to replace, found a directory"));
-  CHECK(snapshot(out) == current);
-  CHECK(snapshot(dir / "mj").empty());
+  CHECK(ars::test::folder_snapshot(out) == current);
+  CHECK(ars::test::folder_snapshot(dir / "mj").empty());
   CHECK_FALSE(fs::exists(dir / "mj.tmp"));
 
   // --mjcf that cannot export the model (a massless last link, generated anyway): the kernels
@@ -452,7 +443,7 @@ TEST_CASE("hardening 6: the output is replaced as a set, with the real reason on
       shq(massless) + " --out " + shq(out) + " --allow-singular --mjcf " + shq(dir / "m.xml"), dir);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains("to_mjcf"));
-  CHECK(snapshot(out) == current);
+  CHECK(ars::test::folder_snapshot(out) == current);
   CHECK_FALSE(fs::exists(dir / "m.xml"));
 
   // A good --mjcf is written with the kernels; no temporary file is left anywhere.

@@ -90,25 +90,6 @@ void random_quat_state(const Model& m, std::mt19937_64& rng, VectorXd& xi, Vecto
   for (int i = 0; i < m.dof(); ++i) nu[i] = u(rng);
 }
 
-// R_WB exp([dtheta]x) as a quaternion: q (x) (cos(|d|/2), sin(|d|/2) d/|d|).
-Eigen::Quaterniond turn_in_body(const Eigen::Quaterniond& q, const Eigen::Vector3d& d) {
-  const double a = d.norm();
-  if (a == 0) return q;
-  return q * Eigen::Quaterniond(Eigen::AngleAxisd(a, d / a));
-}
-
-// xi moved along nu for time h exactly for the base (p += h v_W, q turned by h omega_B in the
-// body) and the joints.
-VectorXd advance(const VectorXd& xi, const VectorXd& nu, double h) {
-  VectorXd out = xi;
-  out.head<3>() += h * nu.head<3>();
-  const Eigen::Quaterniond q(xi[3], xi[4], xi[5], xi[6]);
-  const Eigen::Quaterniond q2 = turn_in_body(q, h * nu.segment<3>(3));
-  out[3] = q2.w(), out[4] = q2.x(), out[5] = q2.y(), out[6] = q2.z();
-  out.tail(nu.size() - 6) += h * nu.tail(nu.size() - 6);
-  return out;
-}
-
 }  // namespace
 
 TEST_CASE("quaternion base: B, bias and g equal MuJoCo's free joint to 1e-10",
@@ -203,7 +184,9 @@ TEST_CASE("quaternion base: g is the derivative of U as the body moves and turns
         const double h = 1e-5;
         for (int k = 0; k < N; ++k) {
           const VectorXd dir = VectorXd::Unit(N, k);
-          g_num[k] = (U(advance(xi, dir, h)) - U(advance(xi, dir, -h))) / (2 * h);
+          g_num[k] = (U(ars::test::advance_quaternion_base(xi, dir, h)) -
+                      U(ars::test::advance_quaternion_base(xi, dir, -h))) /
+                     (2 * h);
         }
         CHECK_THAT(MatrixXd(q.eval(q.sm.gravity, theta, xi, zero)), IsApproxRel(g_num, 1e-8));
       }
@@ -231,9 +214,10 @@ TEST_CASE("quaternion base: C nu is the Kirchhoff residual and Hamel's, B_dot - 
         CHECK_THAT(MatrixXd(C * nu), IsApproxRel(cq, 1e-12));
         // B_dot by central differences of B along the motion (the quaternion turned exactly).
         const double h = 1e-5;
-        const MatrixXd B_dot = (q.mat(q.sm.mass_matrix, theta, advance(xi, nu, h), zero) -
-                                q.mat(q.sm.mass_matrix, theta, advance(xi, nu, -h), zero)) /
-                               (2 * h);
+        const MatrixXd B_dot =
+            (q.mat(q.sm.mass_matrix, theta, ars::test::advance_quaternion_base(xi, nu, h), zero) -
+             q.mat(q.sm.mass_matrix, theta, ars::test::advance_quaternion_base(xi, nu, -h), zero)) /
+            (2 * h);
         const MatrixXd N_skew = B_dot - 2 * C;
         CHECK((N_skew + N_skew.transpose()).norm() < 1e-8 * (B_dot.norm() + C.norm()));
         // Not vacuous: C is not symmetric-trivial and B_dot is not zero.

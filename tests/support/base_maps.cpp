@@ -33,4 +33,16 @@ QuaternionState to_quaternion_base(const Eigen::VectorXd& xi, const Eigen::Vecto
   return s;
 }
 
+Eigen::VectorXd advance_quaternion_base(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                                        double h) {
+  Eigen::VectorXd out = xi;
+  out.head<3>() += h * nu.head<3>();
+  const Eigen::Vector3d d = h * nu.segment<3>(3);
+  Eigen::Quaterniond q(xi[3], xi[4], xi[5], xi[6]);
+  if (d.norm() > 0) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(d.norm(), d.normalized()));
+  out[3] = q.w(), out[4] = q.x(), out[5] = q.y(), out[6] = q.z();
+  out.tail(nu.size() - 6) += h * nu.tail(nu.size() - 6);
+  return out;
+}
+
 }  // namespace ars::test

@@ -20,4 +20,10 @@ QuaternionState to_quaternion_base(const Eigen::VectorXd& xi, const Eigen::Vecto
 // E(roll, pitch): the body rate omega_B = E (roll_dot, pitch_dot, yaw_dot) of ZYX angles.
 Eigen::Matrix3d euler_to_body_rate(double roll, double pitch);
 
+// The quaternion base's coordinates xi = (p_W, q_WB w-x-y-z, q) moved along the velocity
+// nu = (v_W, omega_B, q_dot) for time h, exactly: p += h v_W, q_WB turned by h omega_B in the
+// body frame (q_WB (x) exp(h omega_B / 2)), q += h q_dot. h may be negative.
+Eigen::VectorXd advance_quaternion_base(const Eigen::VectorXd& xi, const Eigen::VectorXd& nu,
+                                        double h);
+
 }  // namespace ars::test

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -75,6 +76,16 @@ inline std::filesystem::path write_short_fig3_job(const std::filesystem::path& d
                         "stability: {margin: 0.1, samples: 16}\n"
                      << keys;
   return job;
+}
+
+/// Every file of a folder (not below it) by name with its bytes; a subfolder as "<folder>". Empty
+/// when the folder does not exist. For checking that a failed run left a folder as it was.
+inline std::map<std::string, std::string> folder_snapshot(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> out;
+  if (!std::filesystem::exists(dir)) return out;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    out[e.path().filename().string()] = e.is_regular_file() ? slurp(e.path()) : "<folder>";
+  return out;
 }
 
 /// An empty folder `root`/`name`, made anew.
