@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -55,6 +56,36 @@ inline void write_short_scenario(
     text.replace(where, from.size(), by);
   }
   std::ofstream(to) << text;
+}
+
+/// A tuning job of a few seconds in `dir`: a 1.5 s copy of the Fig. 3 scenario (short.yaml, its
+/// grasp moved from 9 s to 1 s and its transient to 0.5 s, both within the run), two training
+/// seeds, one held out, k1 and K_r[7] varied, (38) on 16 samples; `keys` appends the job's other
+/// top-level keys (ipopt, gradient, ...). Returns job.yaml's path.
+inline std::filesystem::path write_short_fig3_job(const std::filesystem::path& dir,
+                                                  const std::string& keys) {
+  write_short_scenario(dir / "short.yaml", "fig3_velocity_robust", "1.5",
+                       {{"{time: 9,", "{time: 1,"}, {"transient: 2", "transient: 0.5"}});
+  const std::filesystem::path job = dir / "job.yaml";
+  std::ofstream(job) << "name: short\n"
+                        "scenarios: [short.yaml]\n"
+                        "training: {seeds: [11, 13]}\n"
+                        "held_out: {seeds: [101]}\n"
+                        "cost: {transient: 0.5}\n"
+                        "vary:\n  k1: [1, 10]\n  K_r[7]: [100, 1200]\n"
+                        "stability: {margin: 0.1, samples: 16}\n"
+                     << keys;
+  return job;
+}
+
+/// Every file of a folder (not below it) by name with its bytes; a subfolder as "<folder>". Empty
+/// when the folder does not exist. For checking that a failed run left a folder as it was.
+inline std::map<std::string, std::string> folder_snapshot(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> out;
+  if (!std::filesystem::exists(dir)) return out;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    out[e.path().filename().string()] = e.is_regular_file() ? slurp(e.path()) : "<folder>";
+  return out;
 }
 
 /// An empty folder `root`/`name`, made anew.
