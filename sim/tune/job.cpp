@@ -23,9 +23,10 @@ std::string GainVariable::name() const {
     case Kind::alpha2:
       return "alpha2";
     case Kind::K_r:
-      return fmt::format("K_r[{}]", index);
+      return group() ? fmt::format("K_r[{}:{}]", index, last) : fmt::format("K_r[{}]", index);
     case Kind::alpha_r:
-      return fmt::format("alpha_r[{}]", index);
+      return group() ? fmt::format("alpha_r[{}:{}]", index, last)
+                     : fmt::format("alpha_r[{}]", index);
     case Kind::servo:
       return servo_parameters()[static_cast<size_t>(index)].name;
   }
@@ -43,9 +44,9 @@ double GainVariable::get(const GainSet& g) const {
     case Kind::alpha2:
       return g.outer.alpha2;
     case Kind::K_r:
-      return g.inner.K_r(index);
+      return group() ? g.inner.K_r(index) / ref.at(0) : g.inner.K_r(index);
     case Kind::alpha_r:
-      return g.inner.alpha_r(index);
+      return group() ? g.inner.alpha_r(index) / ref.at(0) : g.inner.alpha_r(index);
     case Kind::servo:
       return servo_parameters()[static_cast<size_t>(index)].get(g.visual);
   }
@@ -67,10 +68,10 @@ void GainVariable::set(GainSet& g, double value) const {
       g.outer.alpha2 = value;
       break;
     case Kind::K_r:
-      g.inner.K_r(index) = value;
-      break;
     case Kind::alpha_r:
-      g.inner.alpha_r(index) = value;
+      for (int j = index; j <= (group() ? last : index); ++j)
+        (kind == Kind::K_r ? g.inner.K_r(j) : g.inner.alpha_r(j)) =
+            group() ? value * ref.at(static_cast<size_t>(j - index)) : value;
       break;
     case Kind::servo:
       servo_parameters()[static_cast<size_t>(index)].ref(g.visual) = value;
@@ -105,16 +106,32 @@ std::optional<GainVariable> GainVariable::parse(const std::string& name) {
       v.kind = Kind::alpha_r;
     else
       return std::nullopt;
-    const std::string digits = name.substr(open + 1, name.size() - open - 2);
-    int index = -1;
-    const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
-    if (ec != std::errc() || ptr != digits.data() + digits.size() || index < 0) return std::nullopt;
-    v.index = index;
+    const std::string inside = name.substr(open + 1, name.size() - open - 2);
+    const size_t colon = inside.find(':');
+    auto number = [](const std::string& digits) {
+      int i = -1;
+      const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), i);
+      return ec != std::errc() || ptr != digits.data() + digits.size() || digits.empty() ? -1 : i;
+    };
+    v.index = number(inside.substr(0, colon));
+    if (v.index < 0) return std::nullopt;
+    if (colon != std::string::npos) {
+      v.last = number(inside.substr(colon + 1));
+      if (v.last <= v.index) return std::nullopt;
+    }
   }
   return v;
 }
 
 namespace {
+
+// A scale variable's reference: the entries it covers, as `g` has them.
+void set_reference(GainVariable& v, const GainSet& g) {
+  v.ref.clear();
+  const Eigen::VectorXd& e = v.kind == GainVariable::Kind::K_r ? g.inner.K_r : g.inner.alpha_r;
+  for (int j = v.index; j <= v.last; ++j)
+    v.ref.push_back(j < e.size() ? e(j) : std::nan(""));  // a short list fails the gains' check
+}
 
 // One node of a job file: the shared strict reader (io/yaml.hpp) with the job's own accessors.
 struct Node : io::NodeOf<Node> {
@@ -359,7 +376,8 @@ Job read_job(const Node& top) {
         std::string servo;
         for (const ServoParameter& p : servo_parameters()) servo += fmt::format(", {}", p.name);
         item.fail(fmt::format(
-            "expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i]{} (the visual servo's), "
+            "expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], K_r[i:j], alpha_r[i:j] "
+            "(scales){} (the visual servo's), "
             "found '{}'",
             servo, name));
       }
@@ -371,10 +389,16 @@ Job read_job(const Node& top) {
                             "'{}', and scenario '{}' ({}) has no visual_servo",
                             name, job.scenarios[k].name, job.scenario_files[k]));
       if ((var->kind == GainVariable::Kind::K_r || var->kind == GainVariable::Kind::alpha_r) &&
-          var->index >= 3 + n)
+          std::max(var->index, var->last) >= 3 + n)
         item.fail(fmt::format("expected an index in [0, {}] (3 + {} joints), found {}", 2 + n, n,
-                              var->index));
+                              std::max(var->index, var->last)));
       if (!seen.insert(var->name()).second) item.fail("expected each gain once, found it twice");
+      for (const GainVariable& other : job.variables)
+        for (int j = var->index; j <= std::max(var->index, var->last); ++j)
+          if (other.covers(var->kind, j) &&
+              (var->kind == GainVariable::Kind::K_r || var->kind == GainVariable::Kind::alpha_r))
+            item.fail(fmt::format("expected each gain once, found entry {} in both {} and {}", j,
+                                  other.name(), var->name()));
       const std::vector<Node> b = item.items();
       if (b.size() != 2) item.expected("[lower, upper]");
       var->lower = b[0].number();
@@ -385,6 +409,7 @@ Job read_job(const Node& top) {
                         "gain held fixed is set in the scenario's gains, not in vary), "
                         "found [{}, {}]",
                         var->lower, var->upper));
+      if (var->group()) set_reference(*var, job.start);  // the scenario's, unless `initial:`
       job.variables.push_back(*var);
       nodes.push_back(item);
     }
@@ -535,8 +560,9 @@ Job read_job(const Node& top) {
     if (std::string m = loaded.check(n); !m.empty())
       i.fail(fmt::format("expected gains for {} joints in {}, found {}", n, job.initial_file, m));
     GainSet g = job.start;
-    for (const GainVariable& v : job.variables) {
+    for (GainVariable& v : job.variables) {
       if (v.kind == GainVariable::Kind::servo) continue;  // a gains file has no servo options
+      if (v.group()) set_reference(v, loaded);            // a scale of the warm start's entries
       const double x = v.get(loaded);
       if (!(x >= v.lower && x <= v.upper))
         i.fail(fmt::format("expected {} within its bounds [{:g}, {:g}] in {}, found {:g}", v.name(),

@@ -34,6 +34,11 @@ struct GainVariable {
   Kind kind = Kind::k1;
   /// entry of K_r / alpha_r (0-based), or of servo_parameters(); unused for outer gains
   int index = 0;
+  /// A scale of K_r / alpha_r entries index..last together ("K_r[3:7]"): the variable is a
+  /// factor s, each entry j = s ref[j - index] with ref the starting values (the warm start's,
+  /// else the scenario's; set by the job reader). -1: a single entry.
+  int last = -1;
+  std::vector<double> ref;
   double lower = 0;  ///< > 0 (the optimiser works on log(gain))
   double upper = 0;  ///< >= lower
 
@@ -43,8 +48,14 @@ struct GainVariable {
   double get(const GainSet& g) const;
   /// Sets the gain's value in `g`.
   void set(GainSet& g, double value) const;
-  /// Parses "k1", "alpha1", "k2", "alpha2", "K_r[i]", "alpha_r[i]" and the names of
-  /// servo_parameters(); nullopt when malformed.
+  /// Whether it is a scale of several entries (last >= 0).
+  bool group() const { return last >= 0; }
+  /// Whether it sets K_r or alpha_r entry j.
+  bool covers(Kind k, int j) const {
+    return kind == k && (group() ? j >= index && j <= last : j == index);
+  }
+  /// Parses "k1", "alpha1", "k2", "alpha2", "K_r[i]", "alpha_r[i]", the scales "K_r[i:j]",
+  /// "alpha_r[i:j]" (i < j) and the names of servo_parameters(); nullopt when malformed.
   static std::optional<GainVariable> parse(const std::string& name);
 };
 

@@ -280,12 +280,8 @@ class TuningTnlp : public Ipopt::TNLP {
     if (inner_rows_ > 0)
       for (size_t c = 0; c < p_.inner.cases.size(); ++c)
         for (const SpectralRadius& row : p_.inner.rows(c, g.inner, true))
-          for (int col : inner_vars_) {
-            const GainVariable& v = p_.variables[static_cast<size_t>(col)];
-            const double d =
-                v.kind == GainVariable::Kind::K_r ? row.d_K(v.index) : row.d_alpha(v.index);
-            values[k++] = d * v.get(g);
-          }
+          for (int col : inner_vars_)
+            values[k++] = inner_log_derivative(p_.variables[static_cast<size_t>(col)], row, g);
     // The specifications: the finite differences of the gradient's stencil at x.
     if (spec_rows_ > 0) {
       if (!stencil(n, x)) return false;
@@ -532,6 +528,15 @@ class TuningTnlp : public Ipopt::TNLP {
 };
 
 }  // namespace
+
+double inner_log_derivative(const GainVariable& v, const SpectralRadius& row, const GainSet& g) {
+  // d/dlog(gain) = gain d/dgain; a scale s of entries j moves each by K_j (dK_j / dlog s = K_j).
+  double d = 0;
+  for (int j = v.index; j <= (v.group() ? v.last : v.index); ++j)
+    d += v.kind == GainVariable::Kind::K_r ? row.d_K(j) * g.inner.K_r(j)
+                                           : row.d_alpha(j) * g.inner.alpha_r(j);
+  return d;
+}
 
 bool inner_constrained(const TuningProblem& p) {
   return !p.inner.cases.empty() && !inner_positions(p.variables).empty();

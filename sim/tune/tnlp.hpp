@@ -117,6 +117,9 @@ bool feasible(const TuningProblem& problem, const runtime::Gains& gains);
 /// The same with the specifications' values at the gains (each must be <= 1).
 bool feasible(const TuningProblem& problem, const runtime::Gains& gains,
               const std::vector<double>& specs);
+/// d row.rho / d log(v) at g for a K_r or alpha_r variable v (a single entry, or a scale of
+/// several: the sum over its entries of d rho / d gain_j times gain_j).
+double inner_log_derivative(const GainVariable& v, const SpectralRadius& row, const GainSet& g);
 /// Whether the inner loop's condition is a constraint of the problem.
 bool inner_constrained(const TuningProblem& problem);
 

@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -62,6 +63,65 @@ TEST_CASE("gain names parse and print back", "[job]") {
   CHECK_FALSE(GainVariable::parse("K_r"));
   CHECK_FALSE(GainVariable::parse("K_r[x]"));
   CHECK_FALSE(GainVariable::parse("k3"));
+  // Scales of several entries: i < j.
+  for (const char* name : {"K_r[3:7]", "alpha_r[0:2]"}) {
+    const auto v = GainVariable::parse(name);
+    REQUIRE(v);
+    CHECK(v->group());
+    CHECK(v->name() == name);
+  }
+  for (const char* name : {"K_r[3:3]", "K_r[4:3]", "K_r[:3]", "K_r[3:]", "alpha_r[3:x]"})
+    CHECK_FALSE(GainVariable::parse(name));
+}
+
+TEST_CASE("a scale of K_r entries multiplies the starting values, the warm start's if given",
+          "[job]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(ARS_BINARY_DIR) / "tests" / "tune_scale_job";
+  fs::create_directories(dir);
+  // The scenario's joints: K_r 1000, alpha_r 2500 (the paper's); the warm start's K_r differ.
+  std::ofstream(dir / "initial.yaml")
+      << "{k1: 3, alpha1: 5, k2: 10, alpha2: 5, K_r: [10, 10, 10, 700, 800, 900, 1000, 1100], "
+         "alpha_r: [5, 5, 5, 2500, 2500, 2500, 2500, 2500]}\n";
+  const std::string vary = "\n  K_r[3:7]: [0.5, 2]\n  alpha_r[3:7]: [0.1, 10]";
+  SECTION("from the scenario's gains") {
+    const Job j = parse_job(job("", vary), "j.yaml");
+    REQUIRE(j.variables.size() == 2);
+    const GainVariable& K = j.variables[0];
+    CHECK(K.name() == "K_r[3:7]");
+    CHECK(K.get(j.start) == 1);
+    GainSet g = j.start;
+    K.set(g, 1.5);
+    for (int i = 3; i <= 7; ++i) CHECK(g.inner.K_r(i) == 1.5 * j.start.inner.K_r(i));
+    for (int i = 0; i < 3; ++i) CHECK(g.inner.K_r(i) == j.start.inner.K_r(i));
+    CHECK(g.inner.alpha_r == j.start.inner.alpha_r);
+    CHECK(K.get(g) == 1.5);
+  }
+  SECTION("from a warm start: its entries are the reference") {
+    const Job j = parse_job(job("initial: " + (dir / "initial.yaml").string() + "\n", vary),
+                            (dir / "j.yaml").string());
+    REQUIRE(j.initial);
+    const GainVariable& K = j.variables[0];
+    CHECK(K.get(*j.initial) == 1);
+    CHECK(j.initial->inner.K_r(5) == 900);
+    GainSet g = *j.initial;
+    K.set(g, 2);
+    CHECK(g.inner.K_r(3) == 1400);
+    CHECK(g.inner.K_r(7) == 2200);
+    // The comparisons stay against the scenario's gains: its K_r of 1000 is 1000 / 700 of the
+    // reference's first entry.
+    CHECK(K.get(j.start) == Approx(1000.0 / 700));
+  }
+  SECTION("an entry in a scale and on its own is an error") {
+    CHECK(error_of(job("", "\n  K_r[3:7]: [0.5, 2]\n  K_r[5]: [100, 2000]")) ==
+          "j.yaml:7: vary.K_r[5]: expected each gain once, found entry 5 in both K_r[3:7] and "
+          "K_r[5]");
+    CHECK(error_of(job("", "\n  K_r[3:8]: [0.5, 2]")) ==
+          "j.yaml:6: vary.K_r[3:8]: expected an index in [0, 7] (3 + 5 joints), found 8");
+    // alpha_r's entries are other gains.
+    CHECK_NOTHROW(
+        parse_job(job("", "\n  K_r[3:7]: [0.5, 2]\n  alpha_r[5]: [100, 2000]"), "j.yaml"));
+  }
 }
 
 TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
@@ -73,7 +133,8 @@ TEST_CASE("job errors are one line: file:line: key: expected, found", "[job]") {
         "unknown key 'bogus'");
   CHECK(error_of(job("", "{k3: [1, 2]}")) ==
         "j.yaml:5: vary.k3: expected one of k1, alpha1, k2, alpha2, K_r[i], alpha_r[i], "
-        "lambda_max, lambda_min, beta, error_half, floor, limit_margin, position_anchor (the "
+        "K_r[i:j], alpha_r[i:j] (scales), lambda_max, lambda_min, beta, error_half, floor, "
+        "limit_margin, position_anchor (the "
         "visual servo's), found 'k3'");
   // Block style (in a flow map a bracketed name needs quotes: {"K_r[8]": [1, 2]}).
   CHECK(error_of(job("", "\n  k1: [1, 2]\n  K_r[8]: [1, 2]")) ==

@@ -302,3 +302,44 @@ TEST_CASE("an evaluation error at Ipopt's first point ends the solve with the st
     CHECK(r.wall_stop == "before the first iteration");
   }
 }
+
+TEST_CASE("a scale of several K_r entries has the summed exact derivative of rho",
+          "[tnlp][inner]") {
+  // One case with a coupled M (joints 3-7 mixed), the derivative of each of the r largest moduli
+  // in log(scale) against central differences of the moduli themselves.
+  const Job job =
+      parse_job(job_text("{\"K_r[3:7]\": [0.2, 5], \"alpha_r[3:7]\": [0.1, 10]}", 0.1), "t.yaml");
+  REQUIRE(job.variables.size() == 2);
+  InnerStability in;
+  InnerCase c;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(8, 8);
+  for (int i = 3; i < 8; ++i)
+    for (int j = 3; j < 8; ++j) A(i, j) += 0.15 * std::sin(1.0 + i + 2.0 * j);
+  c.M = 1.2 * A * A.transpose();
+  in.cases = {c};
+  in.dt = 1e-3;
+  in.margin = 0.1;
+  GainSet g = job.start;
+  for (int i = 3; i < 8; ++i) g.inner.K_r(i) = 500 + 100 * i, g.inner.alpha_r(i) = 3000 + 500 * i;
+  for (const GainVariable& v : job.variables) {
+    const std::vector<SpectralRadius> rows = in.rows(0, g.inner, true);
+    const double h = 1e-6;
+    GainSet p = g, m = g;
+    // Around g's own entries: the reference is g's, scaled by exp(+-h).
+    GainVariable at = v;
+    at.ref.clear();
+    for (int i = at.index; i <= at.last; ++i)
+      at.ref.push_back(at.kind == GainVariable::Kind::K_r ? g.inner.K_r(i) : g.inner.alpha_r(i));
+    at.set(p, std::exp(h));
+    at.set(m, std::exp(-h));
+    const std::vector<SpectralRadius> rp = in.rows(0, p.inner, false),
+                                      rm = in.rows(0, m.inner, false);
+    REQUIRE(rows.size() == rp.size());
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double fd = (rp[k].rho - rm[k].rho) / (2 * h);
+      INFO(v.name() << " row " << k << ": exact " << inner_log_derivative(at, rows[k], g)
+                    << ", central " << fd);
+      CHECK_THAT(inner_log_derivative(at, rows[k], g), WithinAbs(fd, 1e-6 * std::abs(fd) + 1e-9));
+    }
+  }
+}
