@@ -4,6 +4,7 @@
 #include "sim/tune/report.hpp"
 #include "sim/tune/tuner.hpp"
 #include "support/command.hpp"
+#include "tune/per_joint_fig3_job.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -41,7 +42,7 @@ std::string parse_error(const std::string& text) {
 
 TEST_CASE("the probes find before the solve the worst case that the start's probes missed",
           "[inner][tuner]") {
-  Job job = load_job(ARS_SOURCE_DIR "/jobs/tune_fig3.yaml");
+  Job job = per_joint_fig3_job();
   REQUIRE(job.inner_probes > 0);
   const ars::runtime::InnerGains at = earlier_result(job);
   const double searched = job_inner_stability(job, {{"at", at}}).worst(at);

@@ -12,6 +12,7 @@
 #include "sim/model_error.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
+#include "tune/per_joint_fig3_job.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -222,7 +223,7 @@ TEST_CASE("cases found at probe gains miss what tuned gains break, the search at
   // round runs) finds a case at least as bad as that draw. The job's three probes alone (no
   // random probes, no warm start among them), as the job was then; with them, the cases break
   // at these gains before any solve.
-  Job job = load_job(ARS_SOURCE_DIR "/jobs/tune_fig3.yaml");
+  Job job = per_joint_fig3_job();
   job.inner_probes = 0;
   job.initial.reset();
   ars::runtime::Gains tuned = job.start;
@@ -232,8 +233,8 @@ TEST_CASE("cases found at probe gains miss what tuned gains break, the search at
   const InnerStability probes = job_inner_stability(job);
   CHECK(probes.hold(tuned.inner));
   {
-    Job shipped = load_job(ARS_SOURCE_DIR "/jobs/tune_fig3.yaml");
-    CHECK_FALSE(job_inner_stability(shipped).hold(tuned.inner));
+    const Job with_probes = per_joint_fig3_job();
+    CHECK_FALSE(job_inner_stability(with_probes).hold(tuned.inner));
   }
 
   const ars_kernels* k = reference();
