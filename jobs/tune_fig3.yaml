@@ -62,10 +62,12 @@ stability:
 
 # The inner loop at the control rate: rho <= 1 with the model's gain M scaled by 1.1, on the
 # 4 worst (configuration, model-error vertex) cases for each probe gain set (the start, the
-# bounds' two corners, the warm start, and 20 random sets in the box: 96 cases, about 11 s),
-# and after each solve the search again at its result: up to 3 solves (cutting-plane rounds),
-# 120 s of max_wall_time kept for the rounds after the first.
-inner_stability: {margin: 0.1, cases: 4, rounds: 3, probes: 20, reserve: 120}
+# bounds' two corners, the warm start, and 4 random scales in the box: 32 cases), and after
+# each solve the search again at its result: up to 3 solves (cutting-plane rounds), 120 s of
+# max_wall_time kept for the rounds after the first. With 20 random probes (96 cases) the start
+# broke a case at rho 1.015, and Ipopt spent the budget on that boundary without converging
+# (docs/tuning.md, "Results of the shipped job"); the scales' two dimensions need fewer probes.
+inner_stability: {margin: 0.1, cases: 4, rounds: 3, probes: 4, reserve: 120}
 
 # The check after tuning: 100 fresh seeds (never trained on or held out), at the scenario's
 # conditions and with a 0.25 kg grasp, a 20% model error, and sensor noise; the start and the

@@ -1,7 +1,7 @@
 // The shipped Fig. 3 job as it was before its joints' gains became two scales (2026-12-17):
 // each joint's K_r in [100, 3000] and alpha_r in [10, 1e5] a variable of its own, Ipopt's start
-// jobs/tune_fig3_initial.yaml. The inner loop's tests that measured its probes and cases keep
-// that problem (the rest of the job, its inner_stability keys included, is the shipped file's).
+// jobs/tune_fig3_initial.yaml, 20 random probes of the inner loop. The inner loop's tests that
+// measured its probes and cases keep that problem (the rest of the job is the shipped file's).
 #pragma once
 
 #include "sim/scenario.hpp"
@@ -24,6 +24,7 @@ inline ars::tune::Job per_joint_fig3_job() {
       vars.push_back(v);
     }
   job.variables = vars;
+  job.inner_probes = 20;
   const ars::runtime::Gains loaded =
       ars::sim::load_gains(ARS_SOURCE_DIR "/jobs/tune_fig3_initial.yaml");
   ars::tune::GainSet g = job.start;
