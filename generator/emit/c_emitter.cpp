@@ -60,7 +60,7 @@ bool reads_array(const std::string& code, const std::string& name) {
 // kernels of a few outputs (bias, forward dynamics) 3-7% slower with their inputs read first.
 constexpr size_t kEarlyStoreOutputs = 3, kEarlyStoreInputs = 2;
 
-// The calls first (emit_body) in kernels of at most this many operations.
+// The calls first (emit_body) in float kernels of at most this many operations.
 constexpr size_t kCallsFirstOps = 4000;
 
 }  // namespace
@@ -158,13 +158,17 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
   // the x86-64 System V ABI keeps no floating-point register across a call, so every value
   // live at a call is spilled to the stack and reloaded after it; first, only the earlier
   // calls' results are live there (and, with early stores below, not the other inputs).
-  // Kernels of up to kCallsFirstOps operations only: the derivative kernels ran 16-27% slower
-  // with this commit's changes in a side-by-side run (benchmarks/RESULTS.md), and are kept as
-  // they were.
+  // The double kernels' sin and cos are one batch there (one ars_sincos_n call, below), in
+  // every kernel: in the derivative kernels, scattered, each angle's sin and cos took a call of
+  // their own and forward_dynamics_derivatives ran 12% slower than with libm; all first, within
+  // 1-2% of it (benchmarks/RESULTS.md). The float kernels call sinf and cosf, and only those of
+  // up to kCallsFirstOps operations put them first: the derivative kernels ran 16-27% slower
+  // with the calls first in a side-by-side run (benchmarks/RESULTS.md).
   std::vector<Id> roots;
   size_t num_ops = 0;
   for (Id i = 0; i <= last; ++i) num_ops += need[static_cast<size_t>(i)] && is_op(i);
-  for (Id i = 0; i <= last && num_ops <= kCallsFirstOps; ++i)
+  const bool calls_first = precision == Precision::kDouble || num_ops <= kCallsFirstOps;
+  for (Id i = 0; i <= last && calls_first; ++i)
     if (need[static_cast<size_t>(i)] && (g.node(i).op == Op::kSin || g.node(i).op == Op::kCos))
       roots.push_back(i);
   std::sort(roots.begin(), roots.end(), before);
@@ -232,8 +236,6 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     }
   }
   const bool single = precision == Precision::kFloat;
-  const char* const sin_name = single ? "sinf" : "sin";
-  const char* const cos_name = single ? "cosf" : "cos";
   const char* const type = scalar_type(precision);
 
   // Every statement is one operation. Part k holds statements [k max, (k + 1) max).
@@ -350,9 +352,56 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
   std::vector<int> part_ops(static_cast<size_t>(num_parts), 0);
   int next = 0;
   std::string deferred_stores;  // early_stores: outputs among the calls, stored after every read
+  // What a statement defining node d also writes: its slot in w (split bodies) and, with early
+  // stores, its outputs (those among the calls after every read, `among_calls`).
+  auto after_definition = [&](Id d, bool among_calls, std::string& c) {
+    if (slot[static_cast<size_t>(d)] >= 0)
+      c += fmt::format("  w[{}] = {};\n", slot[static_cast<size_t>(d)],
+                       name[static_cast<size_t>(d)]);
+    if (!early_stores) return;
+    const auto it = stores_of.find(d);
+    if (it != stores_of.end())
+      for (const auto& [o, k] : it->second)
+        (among_calls ? deferred_stores : c) += store_text(*o, k, name[static_cast<size_t>(d)]);
+  };
+  // Double kernels: sin and cos go through one ars_sincos_n call (sincos_routine) per batch of
+  // consecutive angles: a sin or cos node joins the pending batch (an angle of both sin and cos
+  // once), which is emitted right before the first statement that reads one of its values, at
+  // the end of the calls (calls_end), at the end of its part, or at the end of the body.
+  struct Batch {
+    int part = -1;
+    std::vector<Id> angles;                  // the arguments, in order
+    std::vector<std::pair<Id, bool>> nodes;  // (sin or cos node, among the calls)
+  } batch;
+  std::vector<char> pending(static_cast<size_t>(last) + 1, 0);
+  auto flush = [&] {
+    if (batch.nodes.empty()) return;
+    std::string& c = code[static_cast<size_t>(batch.part)];
+    // An even count (a zero angle added) for the routine's pairs of lanes.
+    const size_t m = batch.angles.size() + batch.angles.size() % 2;
+    const std::string v = fmt::format("t{}", next++);
+    c += fmt::format("  double {}[{}];\n", v, 3 * m);
+    for (size_t j = 0; j < m; ++j)
+      c += fmt::format("  {}[{}] = {};\n", v, j,
+                       j < batch.angles.size() ? operand(batch.angles[j], batch.part) : "0.0");
+    c += fmt::format("  ars_sincos_n({}, {});\n", v, m);
+    for (const auto& [d, among_calls] : batch.nodes) {
+      const Node& n = g.node(d);
+      const size_t j = static_cast<size_t>(
+          std::find(batch.angles.begin(), batch.angles.end(), n.a) - batch.angles.begin());
+      name[static_cast<size_t>(d)] = fmt::format("{}[{}]", v, (n.op == Op::kSin ? m : 2 * m) + j);
+      pending[static_cast<size_t>(d)] = 0;
+      after_definition(d, among_calls, c);
+    }
+    batch = Batch{};
+  };
   for (size_t s = 0; s <= order.size(); ++s) {
+    if (s == calls_end) flush();
     if (early_stores && s == calls_end) code[0] += late_reads + deferred_stores;
-    if (s == order.size()) break;
+    if (s == order.size()) {
+      flush();
+      break;
+    }
     const Id i = order[s];
     const Node& n = g.node(i);
     const int p = part[static_cast<size_t>(i)];
@@ -362,6 +411,13 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
     if ((n.op == Op::kAdd || n.op == Op::kMul) && g.node(a).op != Op::kConst &&
         hash[static_cast<size_t>(b)] < hash[static_cast<size_t>(a)])
       std::swap(a, b);
+    {
+      const bool reversed = n.op == Op::kNeg && folded[static_cast<size_t>(a)];
+      const Id ra = reversed ? g.node(a).a : a, rb = reversed ? g.node(a).b : b;
+      if (p != batch.part || (ra >= 0 && pending[static_cast<size_t>(ra)]) ||
+          (rb >= 0 && pending[static_cast<size_t>(rb)]))
+        flush();
+    }
     std::string rhs;
     switch (n.op) {
       case Op::kAdd:
@@ -386,27 +442,25 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
         ++body.ops.add;
         break;
       case Op::kSin:
-        rhs = fmt::format("{}({})", sin_name, t(a)), ++body.ops.trig;
-        break;
       case Op::kCos:
-        rhs = fmt::format("{}({})", cos_name, t(a)), ++body.ops.trig;
+        rhs = fmt::format("{}({})", n.op == Op::kSin ? "sinf" : "cosf", t(a)), ++body.ops.trig;
         break;
       default:
         break;
     }
-    name[static_cast<size_t>(i)] = fmt::format("t{}", next++);
-    std::string& c = code[static_cast<size_t>(p)];
-    c += fmt::format("  const {} {} = {};\n", type, name[static_cast<size_t>(i)], rhs);
-    if (slot[static_cast<size_t>(i)] >= 0)
-      c += fmt::format("  w[{}] = {};\n", slot[static_cast<size_t>(i)],
-                       name[static_cast<size_t>(i)]);
     ++part_ops[static_cast<size_t>(p)];
-    if (early_stores) {
-      const auto it = stores_of.find(i);
-      if (it != stores_of.end())
-        for (const auto& [o, k] : it->second)
-          (s < calls_end ? deferred_stores : c) += store_text(*o, k, name[static_cast<size_t>(i)]);
+    if ((n.op == Op::kSin || n.op == Op::kCos) && !single) {
+      batch.part = p;
+      if (std::find(batch.angles.begin(), batch.angles.end(), a) == batch.angles.end())
+        batch.angles.push_back(a);
+      batch.nodes.push_back({i, s < calls_end});
+      pending[static_cast<size_t>(i)] = 1;
+      continue;
     }
+    std::string& c = code[static_cast<size_t>(p)];
+    name[static_cast<size_t>(i)] = fmt::format("t{}", next++);
+    c += fmt::format("  const {} {} = {};\n", type, name[static_cast<size_t>(i)], rhs);
+    after_definition(i, s < calls_end, c);
   }
   std::string& stores = code.back();
   for (const OutputArray& o : outputs)
@@ -451,6 +505,82 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
   }
   return body;
 }
+
+// The one definition of ars_sincos (docs/kernels.md, "sin and cos"). The reduction: pi/2 =
+// P1 + P2 + P3 + (2e-43), P1 = 0x1.921fb54442800p+0 and P2 = 0x1.4611a62633000p-42 of 42
+// significant bits, so that k P1 and k P2 are exact for |k| <= 2048, i.e. |x| <= 3200 (k =
+// 2037 at most); x - k P1 is exact (Sterbenz), r = x - k (P1 + P2) a double-double (rh, rl) by
+// Knuth's two-sum, k P3 subtracted from its low part. The nearest double to a multiple of pi/2
+// in that range is 2^-60.5 away from it (x = 45.553093477052, k = 29), and the reduction's
+// error stays below 2^-126 there. The polynomials are fdlibm's __kernel_sin and __kernel_cos
+// (minimax on [-pi/4, pi/4], error below 2^-58), with the tail rl; the quadrant k mod 4 is the
+// low bits of x 2/pi + 1.5 2^52, and picks and signs the two results by bit masks.
+constexpr const char* kSinCosRoutine = R"(
+#ifndef ARS_SINCOS_ROUTINE
+#define ARS_SINCOS_ROUTINE
+/* sin and cos for the kernels: ars_sincos_n(v, n) sets v[n + j] = sin v[j] and v[2n + j] =
+   cos v[j] for j < n, within 1 ulp for |v[j]| <= 3200 without a libm call (a Cody-Waite
+   reduction by pi/2 in three parts and fdlibm's minimax polynomials, branch-free, so that the
+   compiler runs two angles at a time), libm's sin and cos for larger |v[j]|, inf and NaN (NaN
+   stays NaN); the same bits on every IEEE-754 platform that rounds to nearest. Compiled with
+   -ffast-math (which would fold its exact steps away) it is libm's sin and cos. */
+#include <string.h>
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static void ars_sincos_n(double* v, int n) {
+  int j;
+#if !defined(__FAST_MATH__)
+  int large = 0;
+  for (j = 0; j < n; ++j) {
+    const double x = v[j];
+    /* k = x 2/pi rounded to the nearest integer, its low bits in those of t */
+    const double t = x * 0.6366197723675814 + 6755399441055744.0, k = t - 6755399441055744.0;
+    /* x - k pi/2 = rh + rl */
+    const double r = x - k * 1.570796326794607, b = -(k * 2.8960739716218175e-13);
+    const double rh = r + b, bv = rh - r;
+    const double rl = ((r - (rh - bv)) + (b - bv)) - k * 1.6446256936324258e-26;
+    const double z = rh * rh, w = z * z, u = z * rh;
+    const double ps = 0.00833333333332249 +
+                      z * (-0.0001984126982985795 + z * 2.7557313707070068e-06) +
+                      z * w * (-2.5050760253406863e-08 + z * 1.58969099521155e-10);
+    const double sr = rh - ((z * (0.5 * rl - u * ps) - rl) - u * -0.16666666666666632);
+    const double pc = z * (0.0416666666666666 + z * (-0.001388888888887411 +
+                                                     z * 2.480158728947673e-05)) +
+                      w * w * (-2.7557314351390663e-07 +
+                               z * (2.087572321298175e-09 + z * -1.1359647557788195e-11));
+    const double hz = 0.5 * z, hw = 1.0 - hz;
+    const double cr = hw + (((1.0 - hw) - hz) + (z * pc - rh * rl));
+    /* quadrant k mod 4: sin x = sr, cr, -sr, -cr and cos x = cr, -sr, -cr, sr */
+    unsigned long long tb, sb, cb, q, swap, so, co;
+    memcpy(&tb, &t, sizeof tb);
+    memcpy(&sb, &sr, sizeof sb);
+    memcpy(&cb, &cr, sizeof cb);
+    q = tb & 3u;
+    swap = 0u - (q & 1u);
+    so = ((sb & ~swap) | (cb & swap)) ^ ((q & 2u) << 62);
+    co = ((cb & ~swap) | (sb & swap)) ^ (((q + 1u) & 2u) << 62);
+    memcpy(&v[n + j], &so, sizeof so);
+    memcpy(&v[2 * n + j], &co, sizeof co);
+  }
+  for (j = 0; j < n; ++j) large |= !(fabs(v[j]) <= 3200.0);
+  if (!large) return;
+  for (j = 0; j < n; ++j)
+    if (!(fabs(v[j]) <= 3200.0)) {
+      v[n + j] = sin(v[j]);
+      v[2 * n + j] = cos(v[j]);
+    }
+#else
+  for (j = 0; j < n; ++j) {
+    v[n + j] = sin(v[j]);
+    v[2 * n + j] = cos(v[j]);
+  }
+#endif
+}
+#endif
+)";
+
+const char* sincos_routine() { return kSinCosRoutine; }
 
 std::string part_definition(const PartFunction& f, const std::string& qualifiers) {
   return fmt::format("\n{} void {}({}) {{\n{}}}\n", qualifiers, f.name, f.params, f.code);

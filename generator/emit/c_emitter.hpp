@@ -76,6 +76,11 @@ struct SplitOptions {
 KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& outputs,
                      Precision precision = Precision::kDouble, const SplitOptions* split = nullptr);
 
+// The C definition of ars_sincos_n(v, n), through which the double kernels compute sin and cos
+// (v[n + j] = sin v[j], v[2n + j] = cos v[j]): emitted once in every translation unit whose
+// kernels call it, before them. See docs/kernels.md, "sin and cos".
+const char* sincos_routine();
+
 // The shortest double literal that parses back to exactly v (0.0031, not
 // 0.0031000000000000003), with a decimal point or exponent so that C reads a double.
 std::string format_double(double v);

@@ -308,6 +308,12 @@ const ars_kernels* ars_{{NAME}}_kernels(void);
 #endif
 )";
 
+// Whether emitted statements call ars_sincos (emit::sincos_routine, defined once per translation
+// unit before the first kernel or part that calls it).
+bool calls_sincos(const std::string& code) {
+  return code.find("  ars_sincos_n(") != std::string::npos;
+}
+
 // Before the first split kernel's parts: each part stays its own function (a compiler that
 // inlined them back into the kernel would compile one huge function again).
 constexpr const char* kNoInline = R"(
@@ -350,7 +356,7 @@ constexpr const char* kPartsSource = R"({{BANNER}}
 /* Parts of the split kernels of {{NAME}}.c ({{NAME}}.c calls them; see docs/kernels.md). */
 
 #include <math.h>
-{{PART_MACRO}}{{PARTS}})";
+{{PART_MACRO}}{{SINCOS}}{{PARTS}})";
 
 constexpr const char* kSource = R"({{BANNER}}
 #include "{{NAME}}.h"
@@ -520,6 +526,7 @@ Generated generate(const Model& model, const GenerateOptions& options) {
   struct Emitted {
     bool split = false;      // a kernel was split: kNoInline (or kPartExtern) is in kernels_code
     bool avx_clone = false;  // kAvxClone is in kernels_code
+    bool sincos = false;     // sincos_routine() is in kernels_code
     std::string kernels_code, prototypes;
     std::vector<PartFunction> external_parts;  // defined in NAME_partsK.c, in call order
     std::vector<EntryPoint> entries;
@@ -563,6 +570,10 @@ Generated generate(const Model& model, const GenerateOptions& options) {
         if (external) em.external_parts.push_back(f);
       }
       if (external && !parts.empty()) parts = "\n" + parts;
+      if (!em.sincos && calls_sincos(body.code + parts)) {
+        em.sincos = true;
+        em.kernels_code += sincos_routine();
+      }
       if (body.avx_clone && !em.avx_clone) {
         em.avx_clone = true;
         em.kernels_code += kAvxClone;
@@ -649,9 +660,11 @@ Generated generate(const Model& model, const GenerateOptions& options) {
       const std::string& code = parts_code[static_cast<size_t>(k - 1)];
       out.files.push_back(
           {sources.back(),
-           render(kPartsSource, with(kPartsSource, {{"BANNER", c_banner},
-                                                    {"PART_MACRO", code.empty() ? "" : kPartExtern},
-                                                    {"PARTS", code}}))});
+           render(kPartsSource,
+                  with(kPartsSource, {{"BANNER", c_banner},
+                                      {"PART_MACRO", code.empty() ? "" : kPartExtern},
+                                      {"SINCOS", calls_sincos(code) ? sincos_routine() : ""},
+                                      {"PARTS", code}}))});
     }
   }
   std::string wrappers;

@@ -198,19 +198,50 @@ TEST_CASE("emit: a small expression emits as pinned", "[emit][golden]") {
   const sym::Id s = g.sin(x);
   const sym::Id e = g.sub(g.mul(t, s), g.mul(g.constant(0.1), s));
   const emit::KernelBody body = emit::emit_body(g, {{"out", {e, s, g.zero()}, {}}});
+  // sin through the batch routine: the angle, a zero for an even count, the call, the sine
+  // at [2 + 0] (the cosines would be at [4 + j]).
   CHECK(body.code ==
-        "  const double t0 = sin(xi[3]);\n"
-        "  const double t1 = 0.1 * t0;\n"
-        "  const double t2 = theta[0] * t0;\n"
+        "  double t0[6];\n"
+        "  t0[0] = xi[3];\n"
+        "  t0[1] = 0.0;\n"
+        "  ars_sincos_n(t0, 2);\n"
+        "  const double t1 = 0.1 * t0[2];\n"
+        "  const double t2 = theta[0] * t0[2];\n"
         "  const double t3 = t2 - t1;\n"
         "  out[0] = t3;\n"
-        "  out[1] = t0;\n"
+        "  out[1] = t0[2];\n"
         "  out[2] = 0.0;\n");
   CHECK(body.ops.mul == 2);
   CHECK(body.ops.add == 1);
   CHECK(body.ops.trig == 1);
   CHECK(body.uses_theta);
   CHECK_FALSE(body.uses_xi_dot);
+}
+
+TEST_CASE("emit: the angles' sin and cos are one batch, each angle once", "[emit][golden]") {
+  sym::Graph g;
+  const sym::Id x = g.variable(sym::Input::kXi, 1), y = g.variable(sym::Input::kXi, 2);
+  const sym::Id sx = g.sin(x), cx = g.cos(x), sy = g.sin(y);
+  const std::vector<emit::OutputArray> out = {{"out", {g.mul(sx, cx), sy, cx}, {}}};
+  const emit::KernelBody body = emit::emit_body(g, out);
+  // Two angles (in the emission order, no padding), one call: sines at [2 + j], cosines at
+  // [4 + j].
+  CHECK(body.code ==
+        "  double t0[6];\n"
+        "  t0[0] = xi[2];\n"
+        "  t0[1] = xi[1];\n"
+        "  ars_sincos_n(t0, 2);\n"
+        "  const double t1 = t0[3] * t0[5];\n"
+        "  out[0] = t1;\n"
+        "  out[1] = t0[2];\n"
+        "  out[2] = t0[5];\n");
+  CHECK(body.ops.trig == 3);
+  // The float kernels call sinf and cosf.
+  const emit::KernelBody f = emit::emit_body(g, out, emit::Precision::kFloat);
+  CHECK(f.code.find("ars_sincos") == std::string::npos);
+  CHECK_THAT(f.code, Catch::Matchers::Contains("= sinf(xi[1]);\n"));
+  CHECK_THAT(f.code, Catch::Matchers::Contains("= cosf(xi[1]);\n"));
+  CHECK(f.ops.trig == 3);
 }
 
 TEST_CASE("emit: constants round-trip", "[emit]") {
