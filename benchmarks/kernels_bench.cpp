@@ -140,9 +140,10 @@ void quat_forward_dynamics(benchmark::State& s) {
     benchmark::DoNotOptimize(a);
   }
 }
-// What the quaternion kernels spend in libm: sin and cos of the five joint angles of the same
-// state, one glibc sincos call each as GCC emits them in the C kernels, nothing else. (Through a
-// pointer: g++ would split a direct sincos call into separate sin and cos calls.)
+// libm's sin and cos of the five joint angles of the same state, one glibc sincos call each, as
+// the kernels made them before they had their own routine (ars_sincos_n, docs/kernels.md), for
+// comparison. (Through a pointer: g++ would split a direct sincos call into separate sin and
+// cos calls.)
 void quat_joint_sincos(benchmark::State& s) {
   void (*const volatile libm_sincos)(double, double*, double*) = ::sincos;
   double sc[2 * ARS_REFERENCE_QUAT_NUM_JOINTS];
@@ -391,7 +392,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("  ars_forward_dynamics / quat_forward_dynamics %5.2fx  [>= 1]\n",
                 ratio("ars_forward_dynamics", "quat_forward_dynamics"));
     std::printf(
-        "  quat_joint_sincos / quat_forward_dynamics   %6.2f   (the joints' sin and cos alone)\n",
+        "  quat_joint_sincos / quat_forward_dynamics   %6.2f   (libm's sincos of the joints)\n",
         ratio("quat_joint_sincos", "quat_forward_dynamics"));
   }
 
