@@ -160,8 +160,8 @@ KernelBody emit_body(const sym::Graph& g, const std::vector<OutputArray>& output
   // calls' results are live there (and, with early stores below, not the other inputs).
   // The double kernels' sin and cos are one batch there (one ars_sincos_n call, below), in
   // every kernel: in the derivative kernels, scattered, each angle's sin and cos took a call of
-  // their own and forward_dynamics_derivatives ran 12% slower than with libm; all first, within
-  // 1-2% of it (benchmarks/RESULTS.md). The float kernels call sinf and cosf, and only those of
+  // their own and forward_dynamics_derivatives ran 12% slower than with libm; all first, 1-7%
+  // faster (side by side under load). The float kernels call sinf and cosf, and only those of
   // up to kCallsFirstOps operations put them first: the derivative kernels ran 16-27% slower
   // with the calls first in a side-by-side run (benchmarks/RESULTS.md).
   std::vector<Id> roots;

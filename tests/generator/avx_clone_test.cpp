@@ -3,6 +3,7 @@
 // kernels on both bases, compiled here three ways (as shipped, the generic code only, the AVX
 // code only) and evaluated at the same seeded states.
 #include "description/loader.hpp"
+#include "emit/c_emitter.hpp"
 #include "emit/generate.hpp"
 #include "support/command.hpp"
 
@@ -74,8 +75,9 @@ void generate(const std::string& name, const fs::path& out) {
   ars::gen::write_atomically(ars::gen::generate(model, options), out.string());
 }
 
-// The cloned kernels cut out of the generated sources (the macro's definition once, then
-// each definition from its ARS_AVX_CLONE line to its closing brace): a small file to compile.
+// The cloned kernels cut out of the generated sources (the macro's definition and the double
+// kernels' sin and cos routine once, then each definition from its ARS_AVX_CLONE line to its
+// closing brace): a small file to compile.
 std::string cloned_kernels(const fs::path& dir) {
   std::string out =
       "#include \"reference.h\"\n#include \"reference_float.h\"\n"
@@ -90,6 +92,8 @@ std::string cloned_kernels(const fs::path& dir) {
     if (!macro) {
       const std::string end = "#ifndef ARS_AVX_CLONE\n#define ARS_AVX_CLONE\n#endif\n";
       out += c.substr(first, c.find(end, first) + end.size() - first);
+      REQUIRE(c.find(ars::gen::emit::sincos_routine()) != std::string::npos);
+      out += ars::gen::emit::sincos_routine();
       macro = true;
     }
     for (size_t at = c.find("\nARS_AVX_CLONE\n"); at != std::string::npos;

@@ -12,6 +12,9 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -38,23 +41,39 @@ ars::gen::Generated generate_reference(int max_function_ops, const fs::path& out
 
 struct Function {
   std::string signature;
-  int operations = 0;  // statements `const double tK = ...;`, one operation each
+  // statements `const double tK = ...;`, one operation each, and the sines and cosines of an
+  // `ars_sincos_n(tK, m);` batch, one each (the distinct tK[j], j >= m, the function reads)
+  int operations = 0;
 };
 
-// Every function definition of a generated C source, with its operations.
+// Every function definition of a generated C source, with its operations; not the sin and cos
+// routine the kernels call (emit::sincos_routine, tests/generator/sincos_test.cpp).
 std::vector<Function> functions_of(const std::string& c) {
   std::vector<Function> out;
   std::istringstream in(c);
-  bool inside = false;
+  bool inside = false, routine = false;
+  std::map<std::string, int> batches;  // tK -> m
+  std::set<std::string> trig;          // the batches' tK[j], j >= m, read
+  const std::regex batch_call(R"(^  ars_sincos_n\((t\d+), (\d+)\);$)"), entry(R"((t\d+)\[(\d+)\])");
   for (std::string line; std::getline(in, line);) {
     if (!inside && !line.empty() && line.back() == '{' && line.find('(') != std::string::npos &&
         line.rfind("  ", 0) != 0) {
-      out.push_back({line, 0});
+      routine = line.find("ars_sincos_n(") != std::string::npos;
+      if (!routine) out.push_back({line, 0});
       inside = true;
     } else if (inside && line == "}") {
-      inside = false;
-    } else if (inside && line.rfind("  const double t", 0) == 0) {
-      ++out.back().operations;
+      if (!routine) out.back().operations += static_cast<int>(trig.size());
+      inside = false, batches.clear(), trig.clear();
+    } else if (inside && !routine) {
+      std::smatch m;
+      if (line.rfind("  const double t", 0) == 0) ++out.back().operations;
+      if (std::regex_match(line, m, batch_call)) batches[m[1].str()] = std::stoi(m[2].str());
+      for (auto it = std::sregex_iterator(line.begin(), line.end(), entry);
+           it != std::sregex_iterator(); ++it) {
+        const auto b = batches.find((*it)[1].str());
+        if (b != batches.end() && std::stoi((*it)[2].str()) >= b->second)
+          trig.insert((*it)[0].str());
+      }
     }
   }
   return out;
