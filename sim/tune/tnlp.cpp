@@ -383,10 +383,10 @@ class TuningTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
                          const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
                          const Ipopt::Number* g, const Ipopt::Number* lambda,
-                         Ipopt::Number obj_value, const Ipopt::IpoptData*,
+                         Ipopt::Number obj_value, const Ipopt::IpoptData* ip_data,
                          Ipopt::IpoptCalculatedQuantities* ip_cq) override {
     // Multipliers and KKT error of the final point, for the report (in Ipopt's scaling: the
     // objective is scaled by 1 / J(start)).
@@ -400,12 +400,18 @@ class TuningTnlp : public Ipopt::TNLP {
     get_bounds_info(n, xl.data(), xu.data(), m, gl.data(), gu.data());
     result_.g_upper.assign(gu.begin(), gu.end());
     result_.constraint_names = constraint_names();
-    if (ip_cq) {
+    // A solve that stops on an evaluation error at its starting point has no multipliers yet:
+    // Ipopt's error computation would read null vectors (it crashed so). Its KKT error stays NaN.
+    result_.kkt_error = result_.kkt_error_unscaled = std::nan("");
+    if (ip_cq && ip_data && IsValid(ip_data->curr()) &&
+        !(status == Ipopt::INVALID_NUMBER_DETECTED && ip_data->iter_count() == 0)) {
       result_.kkt_error = ip_cq->curr_nlp_error();
       result_.kkt_error_unscaled = ip_cq->unscaled_curr_nlp_error();
     }
     result_.gains = gains_at(p_.variables, base_, x);
-    result_.cost = cached(n, x) ? cache_f_ : obj_value;
+    // Past max_wall_time Ipopt's obj_value may be of a point the tuner refused (none of its
+    // costs): NaN then, and solve() falls back to the best point evaluated or the start.
+    result_.cost = cached(n, x) ? cache_f_ : result_.wall_stop.empty() ? obj_value : std::nan("");
     final_x_.assign(x, x + n);
   }
 
@@ -711,6 +717,8 @@ TuningResult solve(const TuningProblem& p, std::FILE* progress) {
     // iterate unless Ipopt stopped after a worse trial point).
     if (std::isfinite(tnlp->best_cost()))
       result.gains = tnlp->best_gains(), result.cost = tnlp->best_cost();
+    else if (!std::isfinite(result.cost))  // nothing Ipopt evaluated holds: the start
+      result.gains = g0, result.cost = result.start_cost;
   }
   // Never a point that breaks the margin when the start holds it.
   if (!tnlp->has_specs() && !feasible(p, result.gains) && feasible(p, g0))
