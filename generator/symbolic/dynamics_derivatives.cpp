@@ -16,6 +16,8 @@ DynamicsGraph dynamics_graph(SymbolicModel& sm, int num_params, int gravity_inde
   }
   for (int j = 0; j < num_params; ++j) m.theta.push_back(g.variable(Input::kTheta, j));
   m.gravity_index = gravity_index;
+  m.payload_index = sm.payload_index;
+  m.payload_fold = sm.payload_fold;
   m.tau = sm.inverse_dynamics;
   m.bias = sm.bias;
   m.mass_matrix = sm.mass_matrix;
@@ -96,13 +98,24 @@ std::vector<Id> regressor(Graph& g, const DynamicsGraph& m) {
   const size_t nv = m.tau.size();
   std::vector<Id> Y;
   for (size_t j = 0; j < m.theta.size(); ++j) {
-    if (static_cast<int>(j) == m.gravity_index) {
+    if (static_cast<int>(j) == m.gravity_index || static_cast<int>(j) == m.payload_index) {
       Y.insert(Y.end(), nv, g.zero());
       continue;
     }
     const std::vector<Id> col = forward_derivative(g, m.tau, {{m.theta[j], g.one()}});
     Y.insert(Y.end(), col.begin(), col.end());
   }
+  // tau reads the payload mass mp only through the last link's parameters phi_k(mp), so
+  // d tau/d mp = sum_k (d phi_k/d mp) d tau/d phi_k: those columns' combination.
+  if (m.payload_index >= 0)
+    for (size_t i = 0; i < nv; ++i) {
+      Id sum = g.zero();
+      for (const auto& [k, c] : m.payload_fold) {
+        const Id y = Y[i + nv * static_cast<size_t>(k)];
+        sum = g.add(sum, c == 1.0 ? y : g.mul(g.constant(c), y));
+      }
+      Y[i + nv * static_cast<size_t>(m.payload_index)] = sum;
+    }
   return Y;
 }
 

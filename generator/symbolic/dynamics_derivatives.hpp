@@ -25,11 +25,15 @@
 namespace ars::gen::sym {
 
 struct DynamicsGraph {
-  std::vector<Id> q;            // nq configuration leaves
-  std::vector<Id> v;            // nv velocity leaves
-  std::vector<Id> a;            // nv acceleration leaves (Input::kXiDdot)
-  std::vector<Id> theta;        // the parameter leaves, in the manifest's order
-  int gravity_index = -1;       // theta's gravity entry
+  std::vector<Id> q;       // nq configuration leaves
+  std::vector<Id> v;       // nv velocity leaves
+  std::vector<Id> a;       // nv acceleration leaves (Input::kXiDdot)
+  std::vector<Id> theta;   // the parameter leaves, in the manifest's order
+  int gravity_index = -1;  // theta's gravity entry
+  // theta's payload mass and how it enters (SymbolicModel::payload_fold); -1: read as any
+  // other parameter
+  int payload_index = -1;
+  std::vector<std::pair<int, double>> payload_fold;
   std::vector<Id> tau;          // nv, inverse dynamics tau(theta, q, v, a)
   std::vector<Id> bias;         // nv, tau at a = 0
   std::vector<Id> mass_matrix;  // nv x nv, column-major
@@ -64,7 +68,9 @@ struct ForwardDynamicsDerivatives {
 ForwardDynamicsDerivatives forward_dynamics_derivatives(Graph& g, const DynamicsGraph& m,
                                                         const InverseDynamicsDerivatives& id);
 
-// nv x num_params, column-major: column j = d tau / d theta_j, the gravity column zero.
+// nv x num_params, column-major: column j = d tau / d theta_j, the gravity column zero. The
+// payload mass's column is the chain rule over the last link's columns it adds to (about 10
+// multiply-adds a row, where its own forward derivative costs more).
 std::vector<Id> regressor(Graph& g, const DynamicsGraph& m);
 
 }  // namespace ars::gen::sym

@@ -208,14 +208,22 @@ class Deriver {
         });
     const Eigen::Matrix3d S = r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
     BodyParams& last = bodies_.back();
+    const int o = body_parameter_index(model_, n_);
+    out_.payload_index = payload_parameter_index(model_);
+    out_.payload_fold = {{o, 1.0}};
     last.m = last.m + mp;
-    for (int i = 0; i < 3; ++i)
-      if (r(i) != 0.0) last.h[i] = last.h[i] + r(i) * mp;
-    auto add_I = [&](Expr& e, int i, int j) {
-      if (S(i, j) != 0.0) e = e + S(i, j) * mp;
+    for (int i = 0; i < 3; ++i) {
+      if (r(i) == 0.0) continue;
+      last.h[i] = last.h[i] + r(i) * mp;
+      out_.payload_fold.push_back({o + 1 + i, r(i)});
+    }
+    auto add_I = [&](Expr& e, int f, int i, int j) {
+      if (S(i, j) == 0.0) return;
+      e = e + S(i, j) * mp;
+      out_.payload_fold.push_back({o + f, S(i, j)});
     };
-    add_I(last.I.xx, 0, 0), add_I(last.I.xy, 0, 1), add_I(last.I.xz, 0, 2);
-    add_I(last.I.yy, 1, 1), add_I(last.I.yz, 1, 2), add_I(last.I.zz, 2, 2);
+    add_I(last.I.xx, 4, 0, 0), add_I(last.I.xy, 5, 0, 1), add_I(last.I.xz, 6, 0, 2);
+    add_I(last.I.yy, 7, 1, 1), add_I(last.I.yz, 8, 1, 2), add_I(last.I.zz, 9, 2, 2);
     gravity_ = var(Input::kTheta, gravity_parameter_index(model_));
   }
 

@@ -38,6 +38,7 @@
 #include "description/model.hpp"
 #include "symbolic/graph.hpp"
 
+#include <utility>
 #include <vector>
 
 namespace ars::gen::sym {
@@ -67,6 +68,12 @@ struct SymbolicModel {
   std::vector<Id> part_jacobian;     // (3m) x n, d p_S / d q
   std::vector<Id> euler_rate;        // 3 x 3, T(phi): omega_W = T (roll, pitch, yaw)_dot
   std::vector<Id> euler_rate_dot;    // 3 x 3, d/dt T(phi)
+
+  // How the payload mass enters: only through the last link's parameters, each of which it
+  // adds to (theta index, d parameter / d payload mass): m += mp, h += mp r, I_o += mp (|r|^2 I3
+  // - r r^T) for the point r in the last link's frame; exact zeros left out.
+  int payload_index = -1;  // theta's payload mass
+  std::vector<std::pair<int, double>> payload_fold;
 
   // Not emitted; kept for the generator's self-checks.
   Id kinetic = -1;           // T

@@ -244,6 +244,43 @@ TEST_CASE("regressor: Y theta = tau at random parameters, Y independent of theta
   }
 }
 
+// The payload mass's column is built from the last link's columns (the chain rule through
+// the parameters it adds to): it must be what tau does when only the payload changes. tau is
+// linear in the payload mass, so the difference of two taus is exact up to rounding.
+TEST_CASE("regressor: the payload column is tau's change per kg of payload, both bases",
+          "[dynamics_derivatives]") {
+  for (const std::string& file : model_files())
+    for (BaseKind base : {BaseKind::kEulerZyx, BaseKind::kQuaternion}) {
+      Model model = load_description(file);
+      model.base_kind = base;
+      INFO(model.name << (base == BaseKind::kQuaternion ? " (quaternion)" : ""));
+      sym::SymbolicModel sm = sym::derive(model);
+      const int N = sm.dof, P = num_parameters(model), mp = payload_parameter_index(model);
+      const sym::DynamicsGraph dg = sym::dynamics_graph(sm, P, gravity_parameter_index(model));
+      const std::vector<sym::Id> Y = sym::regressor(sm.graph, dg);
+      Rng rng(700);
+      for (int trial = 0; trial < 4; ++trial) {
+        VectorXd theta = random_theta(model, rng), xi = rng.uniform(sm.nq, -1.5, 1.5);
+        if (base == BaseKind::kQuaternion) xi.segment<4>(3).normalize();
+        const VectorXd v = rng.uniform(N, -2.0, 2.0), a = rng.uniform(N, -3.0, 3.0);
+        auto ev = [&](const std::vector<sym::Id>& ids, const VectorXd& th) {
+          const std::vector<double> r =
+              sym::evaluate(sm.graph, ids, {th.data(), xi.data(), v.data(), nullptr, a.data()});
+          return MatrixXd(
+              Eigen::Map<const MatrixXd>(r.data(), N, static_cast<Eigen::Index>(r.size()) / N));
+        };
+        VectorXd light = theta, heavy = theta;
+        light[mp] = 0.0, heavy[mp] = rng.uniform(0.5, 2.0);
+        const VectorXd per_kg = (ev(dg.tau, heavy) - ev(dg.tau, light)) / heavy[mp];
+        const VectorXd column = ev(Y, theta).col(mp);
+        CHECK(per_kg.norm() > 1e-3);  // the payload moves tau at this state
+        CHECK(rel_error(column, per_kg) < 1e-12);
+        // Y theta = tau with a payload other than the fixture's 0.15 kg.
+        CHECK(rel_error(ev(Y, heavy) * heavy, ev(dg.tau, heavy)) < 1e-13);
+      }
+    }
+}
+
 TEST_CASE("base parameters: the numeric rank, and Y_b theta_b = Y theta at fresh states",
           "[dynamics_derivatives]") {
   for (size_t m = 0; m < model_files().size(); ++m) {
