@@ -325,11 +325,15 @@ std::function<BuiltBody(const BuildContext&)> derived(DerivedOutputs outputs) {
   };
 }
 
-// The same body, defined with an AVX clone (BuiltBody::avx_clone). For the regressor: generic
-// x86-64 has two-operand SSE2 arithmetic only, and its straight-line code of many long-lived
-// values spends 40% of its instructions on register copies; AVX's three-operand forms drop
-// them (1.3x faster side by side; inverse dynamics gains 3% that way and is left as it is;
-// benchmarks/RESULTS.md).
+// The same body, defined with an AVX clone (BuiltBody::avx_clone). The rule: a kernel is
+// cloned when its AVX code takes at most 0.9x its generic code's time on the reference models
+// (both bases, double and float, side by side: benchmarks/avx_clone_compare.sh). Generic x86-64
+// has SSE2's two-operand arithmetic only; wide code, whose many outputs reuse rotations and
+// velocities (the C matrix, the derivative kernels, the step's Jacobians, the regressors),
+// copies a register before most operations there, and AVX's three-operand forms drop the
+// copies (0.6-0.8x the time). The narrow kernels (B, C xi_dot, g, the bias, energy, forward and
+// inverse dynamics, the step), a dependency chain each, measured 0.9-1.0x and stay generic
+// (docs/kernels.md).
 std::function<BuiltBody(const BuildContext&)> avx_clone(
     std::function<BuiltBody(const BuildContext&)> build) {
   return [build](const BuildContext& c) {
@@ -390,9 +394,9 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
        false,
        true,
        {},
-       graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
+       avx_clone(graph([](const SymbolicModel& sm) -> std::vector<OutputArray> {
          return {{"C", sm.coriolis_matrix, {}}};
-       })},
+       }))},
       {"gravity",
        "g(xi) = dU/dxi, the gravity vector of eq. (2).",
        {"theta", "xi"},
@@ -522,9 +526,9 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
        false,
        true,
        {},
-       derived([](const BuildContext& c) -> std::vector<OutputArray> {
+       avx_clone(derived([](const BuildContext& c) -> std::vector<OutputArray> {
          return {{"dtau_dxi", c.dd.id.dtau_dq, {}}, {"dtau_dxi_dot", c.dd.id.dtau_dv, {}}};
-       })},
+       }))},
       {"forward_dynamics_derivatives",
        "xi_ddot (as forward_dynamics) and its derivatives d xi_ddot / d xi = -B^-1 d tau / d xi, "
        "d xi_ddot / d xi_dot = -B^-1 d tau / d xi_dot at tau = u_bar, and d xi_ddot / d u_bar = "
@@ -535,7 +539,7 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
        true,
        true,
        {},
-       forward_dynamics_derivatives_body},
+       avx_clone(forward_dynamics_derivatives_body)},
       {"step",
        "The simulator's discrete step: classical RK4 over dt[0] of (xi, xi_dot) with u_bar held. "
        "Returns the first nonzero forward_dynamics status of its four stages, else 0.",
@@ -554,7 +558,7 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
        true,
        true,
        euler_base,
-       [](const BuildContext& c) { return step_like(c, true); }},
+       avx_clone([](const BuildContext& c) { return step_like(c, true); })},
       {"regressor",
        "Y(xi, xi_dot, xi_ddot) = d tau / d theta with Y theta = tau; Y reads theta's gravity "
        "only and its gravity column is zero.",
@@ -574,9 +578,9 @@ const std::vector<KernelDescriptor>& kernel_descriptors() {
        false,
        true,
        {},
-       derived([](const BuildContext& c) -> std::vector<OutputArray> {
+       avx_clone(derived([](const BuildContext& c) -> std::vector<OutputArray> {
          return {{"Y_b", c.dd.Y_b, {}}};
-       })},
+       }))},
       {"base_parameters",
        "theta_b, the base (identifiable) parameters: each a linear combination of theta, as "
        "NAME.json's base_parameters name them.",
