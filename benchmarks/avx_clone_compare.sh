@@ -6,18 +6,30 @@
 # clone over its generic time. The data behind which kernels the generator clones
 # (docs/kernels.md, "The AVX clone").
 #
-#   benchmarks/avx_clone_compare.sh [BUILD_DIR] [--benchmark_... options]
+#   benchmarks/avx_clone_compare.sh [--build-only DIR] [BUILD_DIR] [--benchmark_... options]
 #
-# BUILD_DIR (default build) has bin/ars-gen; the scratch files go to a fresh temporary folder.
+# BUILD_DIR (default build) has bin/ars-gen; the scratch files go to a fresh temporary folder,
+# or with --build-only to DIR, where DIR/compare is left to run later (nothing is timed then).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(dirname "$here")
+keep=
+if [ "${1:-}" = --build-only ]; then
+  [ $# -ge 2 ] || { echo "avx_clone_compare.sh: --build-only needs a folder" >&2; exit 2; }
+  keep=$2
+  shift 2
+fi
 build=build
 case "${1:-}" in --*|"") ;; *) build=$1; shift ;; esac
 gen="$build/bin/ars-gen"
 [ -x "$gen" ] || { echo "avx_clone_compare.sh: $gen not found (build the target ars-gen)" >&2; exit 2; }
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+if [ -n "$keep" ]; then
+  mkdir -p "$keep"
+  work=$(cd "$keep" && pwd)
+else
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' EXIT
+fi
 "$gen" "$root/models/reference.yaml" --float --quiet --out "$work/ref"
 "$gen" "$root/models/reference_quat.yaml" --float --quiet --out "$work/quat"
 for f in ref/reference ref/reference_float quat/reference_quat quat/reference_quat_float; do
@@ -38,4 +50,8 @@ for f in ref/reference ref/reference_float quat/reference_quat quat/reference_qu
 done
 c++ -O2 -std=c++20 -I"$root/generated/abi" "$here/avx_clone_compare.cpp" "$work"/g_*.o \
   "$work"/c_*.o -lbenchmark -lpthread -lm -o "$work/compare"
-"$work/compare" "$@"
+if [ -n "$keep" ]; then
+  echo "built $work/compare"
+else
+  "$work/compare" "$@"
+fi
