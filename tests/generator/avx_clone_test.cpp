@@ -5,6 +5,7 @@
 // generated sources (their ARS_AVX_CLONE lines), so a kernel cloned later is compared too.
 #include "description/loader.hpp"
 #include "description/parameters.hpp"
+#include "emit/c_emitter.hpp"
 #include "emit/generate.hpp"
 #include "emit/kernels.hpp"
 #include "support/command.hpp"
@@ -55,8 +56,9 @@ std::set<std::string> cloned_symbols(const std::string& c) {
   return out;
 }
 
-// The cloned kernels cut out of the generated sources (the macro's definition once, then
-// each definition from its ARS_AVX_CLONE line to its closing brace): a smaller file to compile.
+// The cloned kernels cut out of the generated sources (the macro's definition and the double
+// kernels' sin and cos routine once, then each definition from its ARS_AVX_CLONE line to its
+// closing brace): a smaller file to compile.
 std::string cloned_kernels(const fs::path& dir) {
   std::string out = "#include <math.h>\n";
   for (const Source& s : kSources) out += "#include \"" + s.file + ".h\"\n";
@@ -68,6 +70,8 @@ std::string cloned_kernels(const fs::path& dir) {
     if (!macro) {
       const std::string end = "#ifndef ARS_AVX_CLONE\n#define ARS_AVX_CLONE\n#endif\n";
       out += c.substr(first, c.find(end, first) + end.size() - first);
+      REQUIRE(c.find(ars::gen::emit::sincos_routine()) != std::string::npos);
+      out += ars::gen::emit::sincos_routine();
       macro = true;
     }
     for (size_t at = c.find("\nARS_AVX_CLONE\n"); at != std::string::npos;
