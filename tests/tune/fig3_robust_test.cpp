@@ -4,6 +4,7 @@
 #include "sim/tune/report.hpp"
 #include "sim/tune/tuner.hpp"
 #include "support/command.hpp"
+#include "support/job_errors.hpp"
 #include "tune/per_joint_fig3_job.hpp"
 
 #include <catch2/catch.hpp>
@@ -27,15 +28,6 @@ ars::runtime::InnerGains earlier_result(const Job& job) {
                        99836.79766213453};
   for (int i = 0; i < 5; ++i) g.K_r(3 + i) = K[i], g.alpha_r(3 + i) = a[i];
   return g;
-}
-
-std::string parse_error(const std::string& text) {
-  try {
-    parse_job(text, "j.yaml");
-  } catch (const JobError& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 }  // namespace
@@ -70,9 +62,9 @@ TEST_CASE("inner_stability.probes and gradient.check parse, bad values are one l
   CHECK(j.inner_probes == 7);
   CHECK(j.gradient.check);
   CHECK_FALSE(parse_job(head, "j.yaml").gradient.check);
-  CHECK(parse_error(head + "inner_stability: {probes: -1}\n") ==
+  CHECK(ars::test::error_of(head + "inner_stability: {probes: -1}\n") ==
         "j.yaml:6: inner_stability.probes: expected an integer in [0, 1000], found -1");
-  CHECK_THAT(parse_error(head + "gradient: {check: 3}\n"),
+  CHECK_THAT(ars::test::error_of(head + "gradient: {check: 3}\n"),
              Contains("j.yaml:6: gradient.check: expected"));
 }
 
